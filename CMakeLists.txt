@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18)
+
+# One version for C++ and Python: read it from pyproject.toml.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _version_line
+     REGEX "^version *= *\"[0-9]+\\.[0-9]+\\.[0-9]+\"")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" SIMMODHELI_VERSION "${_version_line}")
+if(NOT SIMMODHELI_VERSION)
+  message(FATAL_ERROR "could not read the version from pyproject.toml")
+endif()
+
+project(simmodheli VERSION ${SIMMODHELI_VERSION} LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(SKBUILD)
+  set(_default_python ON)
+  set(_default_tests OFF)
+  set(_default_shared OFF)
+else()
+  set(_default_python OFF)
+  set(_default_tests ON)
+  set(_default_shared ON)
+endif()
+option(SIMMODHELI_BUILD_PYTHON "Build the pybind11 module simmodheli._core" ${_default_python})
+option(SIMMODHELI_BUILD_TESTS "Build the C++ tests (GoogleTest, ctest)" ${_default_tests})
+option(BUILD_SHARED_LIBS "Build libsimmodheli as a shared library" ${_default_shared})
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+
+add_subdirectory(cpp)
+
+if(SIMMODHELI_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+
+if(SIMMODHELI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

@@ -1,0 +1,9 @@
+#pragma once
+// One binding function per C++ module of the library.
+#include <pybind11/pybind11.h>
+
+namespace simmodheli::bindings {
+void bind_errors(pybind11::module_& m);
+void bind_integrator(pybind11::module_& m);
+void bind_rigid_body(pybind11::module_& m);
+}  // namespace simmodheli::bindings

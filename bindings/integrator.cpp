@@ -1,0 +1,131 @@
+// Bindings of the CVODE wrapper: options, counters, solutions, and an integrator for
+// systems written as Python callables.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <simmodheli/errors.hpp>
+#include <simmodheli/integrator.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+using namespace py::literals;
+
+namespace simmodheli::bindings {
+
+namespace {
+
+// An OdeSystem whose right-hand side and Jacobian are Python callables
+// fun(t, x) -> (n,) and jac(t, x) -> (n, n).
+class PythonOdeSystem final : public OdeSystem {
+ public:
+  PythonOdeSystem(int n, py::function fun, py::object jac)
+      : n_(n), fun_(std::move(fun)), jac_(std::move(jac)) {}
+  int size() const override { return n_; }
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+           Eigen::Ref<Eigen::VectorXd> xdot) override {
+    py::gil_scoped_acquire gil;
+    py::object out = fun_(t, Eigen::VectorXd(x));
+    const Eigen::VectorXd d = out.cast<Eigen::VectorXd>();
+    check_size("fun(t, x) returned an array of wrong size", n_, d.size());
+    xdot = d;
+  }
+  bool has_jacobian() const override { return !jac_.is_none(); }
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                Eigen::Ref<Eigen::MatrixXd> J) override {
+    py::gil_scoped_acquire gil;
+    const Eigen::MatrixXd Jm = jac_(t, Eigen::VectorXd(x)).cast<Eigen::MatrixXd>();
+    check_size("jac(t, x) rows", n_, Jm.rows());
+    check_size("jac(t, x) columns", n_, Jm.cols());
+    J = Jm;
+  }
+
+ private:
+  int n_;
+  py::function fun_;
+  py::object jac_;
+};
+
+}  // namespace
+
+void bind_integrator(py::module_& m) {
+  py::class_<IntegratorOptions>(m, "IntegratorOptions",
+                                "Tolerances and limits of the CVODE BDF integrator.")
+      .def(py::init([](double rtol, double atol, std::optional<Eigen::VectorXd> atol_vector,
+                       long max_steps, double max_step, double initial_step, int max_order) {
+             IntegratorOptions o;
+             o.rtol = rtol;
+             o.atol = atol;
+             if (atol_vector) o.atol_vector = *atol_vector;
+             o.max_steps = max_steps;
+             o.max_step = max_step;
+             o.initial_step = initial_step;
+             o.max_order = max_order;
+             return o;
+           }),
+           "rtol"_a = 1e-8, "atol"_a = 1e-10, "atol_vector"_a = py::none(), "max_steps"_a = 100000,
+           "max_step"_a = 0.0, "initial_step"_a = 0.0, "max_order"_a = 5,
+           "rtol: relative tolerance; atol: scalar absolute tolerance (or atol_vector, one per "
+           "state); max_steps: steps allowed between two output times; max_step: largest step "
+           "(0: unbounded); initial_step (0: CVODE's estimate); max_order: BDF order 1..5.")
+      .def_readwrite("rtol", &IntegratorOptions::rtol)
+      .def_readwrite("atol", &IntegratorOptions::atol)
+      .def_readwrite("atol_vector", &IntegratorOptions::atol_vector)
+      .def_readwrite("max_steps", &IntegratorOptions::max_steps)
+      .def_readwrite("max_step", &IntegratorOptions::max_step)
+      .def_readwrite("initial_step", &IntegratorOptions::initial_step)
+      .def_readwrite("max_order", &IntegratorOptions::max_order);
+
+  py::class_<IntegratorStats>(m, "IntegratorStats", "CVODE's counters, summed over re-initialisations.")
+      .def_readonly("steps", &IntegratorStats::steps)
+      .def_readonly("rhs_evals", &IntegratorStats::rhs_evals)
+      .def_readonly("jac_evals", &IntegratorStats::jac_evals)
+      .def_readonly("error_test_failures", &IntegratorStats::error_test_failures)
+      .def_readonly("nonlinear_iterations", &IntegratorStats::nonlinear_iterations)
+      .def_readonly("nonlinear_convergence_failures", &IntegratorStats::nonlinear_convergence_failures)
+      .def_readonly("linear_solver_setups", &IntegratorStats::linear_solver_setups)
+      .def_readonly("rhs_evals_for_jacobian", &IntegratorStats::rhs_evals_for_jacobian)
+      .def_readonly("last_step", &IntegratorStats::last_step)
+      .def_readonly("last_order", &IntegratorStats::last_order)
+      .def("as_dict", [](const IntegratorStats& s) {
+        return py::dict("steps"_a = s.steps, "rhs_evals"_a = s.rhs_evals, "jac_evals"_a = s.jac_evals,
+                        "error_test_failures"_a = s.error_test_failures,
+                        "nonlinear_iterations"_a = s.nonlinear_iterations,
+                        "nonlinear_convergence_failures"_a = s.nonlinear_convergence_failures,
+                        "linear_solver_setups"_a = s.linear_solver_setups,
+                        "rhs_evals_for_jacobian"_a = s.rhs_evals_for_jacobian);
+      }, "The counters as a dict.");
+
+  py::class_<Solution>(m, "Solution", "Raw output of CvodeIntegrator.solve: t, x (n_states, n_times).")
+      .def_readonly("t", &Solution::t)
+      .def_readonly("x", &Solution::x)
+      .def_readonly("success", &Solution::success)
+      .def_readonly("message", &Solution::message)
+      .def_readonly("stats", &Solution::stats);
+
+  py::class_<CvodeIntegrator>(m, "CvodeIntegrator",
+                              "CVODE BDF integrator (dense direct linear solver) of x' = fun(t, x).")
+      .def(py::init([](py::function fun, const Eigen::VectorXd& x0, double t0, py::object jac,
+                       const IntegratorOptions& options) {
+             auto sys = std::make_shared<PythonOdeSystem>(static_cast<int>(x0.size()), fun, jac);
+             return std::make_unique<CvodeIntegrator>(sys, t0, x0, options);
+           }),
+           "fun"_a, "x0"_a, "t0"_a = 0.0, "jac"_a = py::none(), "options"_a = IntegratorOptions(),
+           "fun(t, x) -> dx/dt of shape (n,); x0: initial state (n,); t0: initial time; "
+           "jac(t, x) -> (n, n) Jacobian d(dx/dt)/dx, or None for CVODE's difference "
+           "quotients; options: IntegratorOptions.")
+      .def("advance_to", &CvodeIntegrator::advance_to, "t_out"_a,
+           "Integrate to t_out and return the state there. Raises SolverError on failure.")
+      .def("solve", &CvodeIntegrator::solve, "t_eval"_a, "raise_on_failure"_a = true,
+           "Output at each time of t_eval (non-decreasing). With raise_on_failure=False a "
+           "failure returns the partial solution with success=False.")
+      .def("reinit", &CvodeIntegrator::reinit, "t0"_a, "x0"_a,
+           "Restart at (t0, x0), e.g. after an input change; counters continue.")
+      .def_property_readonly("t", &CvodeIntegrator::time, "Current time.")
+      .def_property_readonly("x", &CvodeIntegrator::state, "Current state.")
+      .def_property_readonly("stats", &CvodeIntegrator::stats, "Solver counters.")
+      .def_property_readonly("warnings", &CvodeIntegrator::warnings, "CVODE's warnings so far.");
+}
+
+}  // namespace simmodheli::bindings

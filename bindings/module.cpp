@@ -1,0 +1,12 @@
+// simmodheli._core: the compiled core of SimModHeli.
+#include <simmodheli/version.hpp>
+
+#include "bindings.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "SimModHeli compiled core: rigid body, CVODE integrator (SUNDIALS), helicopter model.";
+  m.attr("__version__") = simmodheli::kVersion;
+  simmodheli::bindings::bind_errors(m);
+  simmodheli::bindings::bind_integrator(m);
+  simmodheli::bindings::bind_rigid_body(m);
+}

@@ -1,0 +1,46 @@
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+configure_file(include/simmodheli/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/simmodheli/version.hpp @ONLY)
+
+add_library(simmodheli
+  src/errors.cpp
+  src/integrator.cpp
+  src/rigid_body.cpp
+)
+add_library(simmodheli::simmodheli ALIAS simmodheli)
+set_target_properties(simmodheli PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(simmodheli PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(simmodheli PUBLIC cxx_std_17)
+target_link_libraries(simmodheli
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(simmodheli PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+
+# The installable, exported CMake package: find_package(simmodheli CONFIG).
+install(TARGETS simmodheli EXPORT simmodheliTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cpp)
+install(DIRECTORY include/simmodheli DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  COMPONENT cpp FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/simmodheli/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/simmodheli COMPONENT cpp)
+set(_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/simmodheli)
+install(EXPORT simmodheliTargets NAMESPACE simmodheli:: DESTINATION ${_cmake_dir} COMPONENT cpp)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/simmodheliConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfig.cmake INSTALL_DESTINATION ${_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfigVersion.cmake
+  DESTINATION ${_cmake_dir} COMPONENT cpp)

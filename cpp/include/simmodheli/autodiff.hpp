@@ -1,0 +1,33 @@
+#pragma once
+// Scalar-type helpers so the model's templated algorithms run on double and on
+// Eigen's forward-mode AutoDiffScalar (exact Jacobians, no finite differences).
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+namespace simmodheli {
+
+/// Forward-mode scalar with N derivative directions (Eigen::Dynamic allowed).
+template <int N>
+using AutoDiff = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+
+/// The plain value of a scalar (the scalar itself for double).
+inline double value_of(double x) { return x; }
+template <class D>
+double value_of(const Eigen::AutoDiffScalar<D>& x) {
+  return value_of(x.value());
+}
+
+/// Seeds x (size N) as the independent variables of an AutoDiff vector.
+template <int N, class Derived>
+Eigen::Matrix<AutoDiff<N>, N, 1> seed_autodiff(const Eigen::MatrixBase<Derived>& x) {
+  Eigen::Matrix<AutoDiff<N>, N, 1> out;
+  const int n = static_cast<int>(x.size());
+  if constexpr (N == Eigen::Dynamic) out.resize(n);
+  for (int i = 0; i < n; ++i) {
+    out[i].value() = x[i];
+    out[i].derivatives() = Eigen::Matrix<double, N, 1>::Unit(n, i);
+  }
+  return out;
+}
+
+}  // namespace simmodheli

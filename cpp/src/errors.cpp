@@ -1,0 +1,42 @@
+#include "simmodheli/errors.hpp"
+
+#include <sstream>
+
+namespace simmodheli {
+
+namespace {
+std::string compose(const std::string& solver, const std::string& function, int flag,
+                    const std::string& flag_name, double t, const std::string& message,
+                    const std::string& cause) {
+  std::ostringstream os;
+  os.precision(10);
+  os << solver << " failed in " << function << " at t = " << t << " (" << flag_name << ", flag "
+     << flag << "): " << message;
+  // The cause's first line only (a Python exception's text carries its traceback).
+  if (!cause.empty()) os << " [caused by: " << cause.substr(0, cause.find('\n')) << "]";
+  return os.str();
+}
+}  // namespace
+
+SolverError::SolverError(std::string solver, std::string function, int flag,
+                         std::string flag_name, double t, std::string solver_message,
+                         std::string cause)
+    : std::runtime_error(
+          compose(solver, function, flag, flag_name, t, solver_message, cause)),
+      solver_(std::move(solver)),
+      function_(std::move(function)),
+      flag_(flag),
+      flag_name_(std::move(flag_name)),
+      t_(t),
+      solver_message_(std::move(solver_message)),
+      cause_(std::move(cause)) {}
+
+void check_size(const char* what, long expected, long got) {
+  if (expected != got) {
+    std::ostringstream os;
+    os << what << ": expected " << expected << ", got " << got;
+    throw std::invalid_argument(os.str());
+  }
+}
+
+}  // namespace simmodheli

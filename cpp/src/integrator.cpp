@@ -1,0 +1,384 @@
+#include "simmodheli/integrator.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <sstream>
+
+#include "simmodheli/errors.hpp"
+
+namespace simmodheli {
+
+namespace {
+
+// RAII owners of the SUNDIALS handles. Impl declares the context first, so that it
+// is destroyed last (members are destroyed in reverse order of declaration).
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct VectorDeleter {
+  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
+};
+struct LinearSolverDeleter {
+  void operator()(_generic_SUNLinearSolver* ls) const { SUNLinSolFree(ls); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
+  std::string out = name ? name : "UNKNOWN";
+  std::free(name);
+  return out;
+}
+
+}  // namespace
+
+FunctionOdeSystem::FunctionOdeSystem(int n, Rhs rhs, Jacobian jac)
+    : n_(n), rhs_(std::move(rhs)), jac_(std::move(jac)) {
+  if (n <= 0) throw std::invalid_argument("FunctionOdeSystem: n must be positive, got " + std::to_string(n));
+  if (!rhs_) throw std::invalid_argument("FunctionOdeSystem: the right-hand side is empty");
+}
+
+void IntegratorOptions::validate(int n) const {
+  auto bad = [](const char* name, double v, const char* rule) {
+    std::ostringstream os;
+    os << "IntegratorOptions." << name << " = " << v << " is invalid: " << rule;
+    throw std::invalid_argument(os.str());
+  };
+  if (!(rtol > 0.0) || !std::isfinite(rtol)) bad("rtol", rtol, "must be positive and finite");
+  if (rtol < 1e-15) bad("rtol", rtol, "must be at least 1e-15");
+  if (atol_vector.size() == 0) {
+    if (!(atol > 0.0) || !std::isfinite(atol)) bad("atol", atol, "must be positive and finite");
+  } else {
+    check_size("IntegratorOptions.atol_vector size", n, atol_vector.size());
+    for (int i = 0; i < n; ++i)
+      if (!(atol_vector[i] > 0.0) || !std::isfinite(atol_vector[i]))
+        bad(("atol_vector[" + std::to_string(i) + "]").c_str(), atol_vector[i],
+            "must be positive and finite");
+  }
+  if (max_steps <= 0) bad("max_steps", static_cast<double>(max_steps), "must be positive");
+  if (!(max_step >= 0.0)) bad("max_step", max_step, "must be >= 0 (0 means unbounded)");
+  if (!(initial_step >= 0.0)) bad("initial_step", initial_step, "must be >= 0 (0 means automatic)");
+  if (max_order < 1 || max_order > 5) bad("max_order", max_order, "BDF order must be 1..5");
+}
+
+struct CvodeIntegrator::Impl {
+  // Declaration order matters: the context first, destroyed last.
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
+  std::unique_ptr<_generic_N_Vector, VectorDeleter> y;
+  std::unique_ptr<_generic_N_Vector, VectorDeleter> abstol;
+  std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> A;
+  std::unique_ptr<_generic_SUNLinearSolver, LinearSolverDeleter> LS;
+  std::unique_ptr<void, CvodeDeleter> mem;
+
+  std::shared_ptr<OdeSystem> system;
+  int n = 0;
+  double t = 0.0;
+  Eigen::VectorXd x;
+
+  // What went wrong inside a callback, rethrown after CVode returns.
+  std::exception_ptr callback_exception;
+  std::string callback_message;
+  // CVODE's own error messages (from its error handler instead of stderr).
+  std::string last_error;
+  std::vector<std::string> warnings;
+  IntegratorStats base;  // counters accumulated before the last reinit
+
+  static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept;
+  static int jac(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector,
+                 N_Vector, N_Vector) noexcept;
+  static void error_handler(int code, const char* module, const char* function, char* msg,
+                            void* user_data) noexcept;
+
+  IntegratorStats current_counts() const;
+  [[noreturn]] void fail(const char* function, int flag);
+  void check(const char* function, int flag) {
+    if (flag < 0) fail(function, flag);
+  }
+};
+
+int CvodeIntegrator::Impl::rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
+  auto* self = static_cast<Impl*>(user_data);
+  try {
+    Eigen::Map<const Eigen::VectorXd> xv(N_VGetArrayPointer(y), self->n);
+    Eigen::Map<Eigen::VectorXd> dv(N_VGetArrayPointer(ydot), self->n);
+    self->system->rhs(t, xv, dv);
+    for (int i = 0; i < self->n; ++i) {
+      if (!std::isfinite(dv[i])) {
+        std::ostringstream os;
+        os << "right-hand side returned a non-finite value (" << dv[i] << ") in component " << i
+           << " at t = " << t;
+        self->callback_message = os.str();
+        return 1;  // recoverable: CVODE retries with a smaller step, then gives up
+      }
+    }
+    return 0;
+  } catch (const RecoverableError& e) {
+    self->callback_message = e.what();
+    return 1;
+  } catch (const std::exception& e) {
+    self->callback_exception = std::current_exception();
+    self->callback_message = e.what();
+    return -1;
+  } catch (...) {
+    self->callback_exception = std::current_exception();
+    self->callback_message = "unknown exception in the right-hand side";
+    return -1;
+  }
+}
+
+int CvodeIntegrator::Impl::jac(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data,
+                               N_Vector, N_Vector, N_Vector) noexcept {
+  auto* self = static_cast<Impl*>(user_data);
+  try {
+    Eigen::Map<const Eigen::VectorXd> xv(N_VGetArrayPointer(y), self->n);
+    // SUNDIALS dense matrices are column-major, like Eigen's default.
+    Eigen::Map<Eigen::MatrixXd> Jm(SM_DATA_D(J), self->n, self->n);
+    Jm.setZero();
+    self->system->jacobian(t, xv, Jm);
+    return 0;
+  } catch (const RecoverableError& e) {
+    self->callback_message = e.what();
+    return 1;
+  } catch (const std::exception& e) {
+    self->callback_exception = std::current_exception();
+    self->callback_message = std::string("Jacobian: ") + e.what();
+    return -1;
+  } catch (...) {
+    self->callback_exception = std::current_exception();
+    self->callback_message = "unknown exception in the Jacobian";
+    return -1;
+  }
+}
+
+void CvodeIntegrator::Impl::error_handler(int code, const char* module, const char* function,
+                                          char* msg, void* user_data) noexcept {
+  auto* self = static_cast<Impl*>(user_data);
+  try {
+    std::string text = std::string(module ? module : "CVODE") + "/" + (function ? function : "?") +
+                       ": " + (msg ? msg : "");
+    if (code == CV_WARNING)
+      self->warnings.push_back(std::move(text));
+    else
+      self->last_error = std::move(text);
+  } catch (...) {
+    // Out of memory while storing a message: nothing sensible to do in a C callback.
+  }
+}
+
+IntegratorStats CvodeIntegrator::Impl::current_counts() const {
+  IntegratorStats s;
+  void* m = mem.get();
+  long v = 0;
+  if (CVodeGetNumSteps(m, &v) == CV_SUCCESS) s.steps = v;
+  if (CVodeGetNumRhsEvals(m, &v) == CV_SUCCESS) s.rhs_evals = v;
+  if (CVodeGetNumJacEvals(m, &v) == CV_SUCCESS) s.jac_evals = v;
+  if (CVodeGetNumErrTestFails(m, &v) == CV_SUCCESS) s.error_test_failures = v;
+  if (CVodeGetNumNonlinSolvIters(m, &v) == CV_SUCCESS) s.nonlinear_iterations = v;
+  if (CVodeGetNumNonlinSolvConvFails(m, &v) == CV_SUCCESS) s.nonlinear_convergence_failures = v;
+  if (CVodeGetNumLinSolvSetups(m, &v) == CV_SUCCESS) s.linear_solver_setups = v;
+  if (CVodeGetNumLinRhsEvals(m, &v) == CV_SUCCESS) s.rhs_evals_for_jacobian = v;
+  realtype h = 0.0;
+  if (CVodeGetLastStep(m, &h) == CV_SUCCESS) s.last_step = h;
+  int q = 0;
+  if (CVodeGetLastOrder(m, &q) == CV_SUCCESS) s.last_order = q;
+  return s;
+}
+
+void CvodeIntegrator::Impl::fail(const char* function, int flag) {
+  realtype tcur = t;
+  if (mem) CVodeGetCurrentTime(mem.get(), &tcur);
+  std::string message = last_error.empty() ? std::string("(no message from CVODE)") : last_error;
+  std::string cause = callback_message;
+  std::exception_ptr inner = callback_exception;
+  callback_exception = nullptr;
+  callback_message.clear();
+  last_error.clear();
+  SolverError err("CVODE", function, flag, flag_name(flag), tcur, message, cause);
+  if (inner) {
+    // Keep the user's exception reachable as the nested exception.
+    try {
+      std::rethrow_exception(inner);
+    } catch (...) {
+      std::throw_with_nested(err);
+    }
+  }
+  throw err;
+}
+
+CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                 const IntegratorOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  if (!system) throw std::invalid_argument("CvodeIntegrator: system is null");
+  const int n = system->size();
+  if (n <= 0) throw std::invalid_argument("CvodeIntegrator: system size must be positive, got " + std::to_string(n));
+  check_size("CvodeIntegrator: initial state size", n, x0.size());
+  if (!std::isfinite(t0)) throw std::invalid_argument("CvodeIntegrator: t0 is not finite");
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(x0[i]))
+      throw std::invalid_argument("CvodeIntegrator: initial state component " + std::to_string(i) +
+                                  " is not finite");
+  options.validate(n);
+
+  Impl& d = *impl_;
+  d.system = std::move(system);
+  d.n = n;
+  d.t = t0;
+  d.x = x0;
+
+  SUNContext ctx = nullptr;
+  if (SUNContext_Create(nullptr, &ctx) != 0 || !ctx)
+    throw std::runtime_error("CvodeIntegrator: SUNContext_Create failed");
+  d.ctx.reset(ctx);
+  d.y.reset(N_VNew_Serial(n, ctx));
+  if (!d.y) throw std::bad_alloc();
+  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), n) = x0;
+  d.A.reset(SUNDenseMatrix(n, n, ctx));
+  if (!d.A) throw std::bad_alloc();
+  d.LS.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
+  if (!d.LS) throw std::bad_alloc();
+  d.mem.reset(CVodeCreate(CV_BDF, ctx));
+  if (!d.mem) throw std::bad_alloc();
+  void* mem = d.mem.get();
+
+  // Route CVODE's messages to us before anything can fail.
+  d.check("CVodeSetErrHandlerFn", CVodeSetErrHandlerFn(mem, &Impl::error_handler, &d));
+  d.check("CVodeInit", CVodeInit(mem, &Impl::rhs, t0, d.y.get()));
+  d.check("CVodeSetUserData", CVodeSetUserData(mem, &d));
+  if (options.atol_vector.size() == 0) {
+    d.check("CVodeSStolerances", CVodeSStolerances(mem, options.rtol, options.atol));
+  } else {
+    d.abstol.reset(N_VNew_Serial(n, ctx));
+    if (!d.abstol) throw std::bad_alloc();
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.abstol.get()), n) = options.atol_vector;
+    d.check("CVodeSVtolerances", CVodeSVtolerances(mem, options.rtol, d.abstol.get()));
+  }
+  d.check("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, d.LS.get(), d.A.get()));
+  if (d.system->has_jacobian()) d.check("CVodeSetJacFn", CVodeSetJacFn(mem, &Impl::jac));
+  d.check("CVodeSetMaxNumSteps", CVodeSetMaxNumSteps(mem, options.max_steps));
+  if (options.max_step > 0.0) d.check("CVodeSetMaxStep", CVodeSetMaxStep(mem, options.max_step));
+  if (options.initial_step > 0.0)
+    d.check("CVodeSetInitStep", CVodeSetInitStep(mem, options.initial_step));
+  d.check("CVodeSetMaxOrd", CVodeSetMaxOrd(mem, options.max_order));
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+CvodeIntegrator::CvodeIntegrator(CvodeIntegrator&&) noexcept = default;
+CvodeIntegrator& CvodeIntegrator::operator=(CvodeIntegrator&&) noexcept = default;
+
+void CvodeIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0) {
+  Impl& d = *impl_;
+  check_size("CvodeIntegrator::reinit: state size", d.n, x0.size());
+  if (!std::isfinite(t0)) throw std::invalid_argument("CvodeIntegrator::reinit: t0 is not finite");
+  for (int i = 0; i < d.n; ++i)
+    if (!std::isfinite(x0[i]))
+      throw std::invalid_argument("CvodeIntegrator::reinit: state component " + std::to_string(i) +
+                                  " is not finite");
+  // CVodeReInit zeroes CVODE's counters; keep the totals.
+  IntegratorStats now = d.current_counts();
+  d.base.steps += now.steps;
+  d.base.rhs_evals += now.rhs_evals;
+  d.base.jac_evals += now.jac_evals;
+  d.base.error_test_failures += now.error_test_failures;
+  d.base.nonlinear_iterations += now.nonlinear_iterations;
+  d.base.nonlinear_convergence_failures += now.nonlinear_convergence_failures;
+  d.base.linear_solver_setups += now.linear_solver_setups;
+  d.base.rhs_evals_for_jacobian += now.rhs_evals_for_jacobian;
+  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), d.n) = x0;
+  d.check("CVodeReInit", CVodeReInit(d.mem.get(), t0, d.y.get()));
+  d.t = t0;
+  d.x = x0;
+}
+
+const Eigen::VectorXd& CvodeIntegrator::advance_to(double t_out) {
+  Impl& d = *impl_;
+  if (!std::isfinite(t_out)) throw std::invalid_argument("CvodeIntegrator::advance_to: t_out is not finite");
+  if (t_out < d.t) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "CvodeIntegrator::advance_to: t_out = " << t_out << " is before the current time " << d.t;
+    throw std::invalid_argument(os.str());
+  }
+  if (t_out == d.t) return d.x;
+  realtype tret = d.t;
+  d.callback_exception = nullptr;
+  d.callback_message.clear();
+  d.last_error.clear();
+  const int flag = CVode(d.mem.get(), t_out, d.y.get(), &tret, CV_NORMAL);
+  if (flag < 0) {
+    d.t = tret;
+    d.x = Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), d.n);
+    d.fail("CVode", flag);
+  }
+  d.t = tret;
+  d.x = Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), d.n);
+  return d.x;
+}
+
+Solution CvodeIntegrator::solve(const Eigen::Ref<const Eigen::VectorXd>& t_eval,
+                                bool raise_on_failure) {
+  Impl& d = *impl_;
+  const Eigen::Index m = t_eval.size();
+  for (Eigen::Index k = 0; k < m; ++k) {
+    if (!std::isfinite(t_eval[k]))
+      throw std::invalid_argument("CvodeIntegrator::solve: t_eval[" + std::to_string(k) + "] is not finite");
+    if ((k == 0 && t_eval[k] < d.t) || (k > 0 && t_eval[k] < t_eval[k - 1])) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "CvodeIntegrator::solve: t_eval must be non-decreasing from the current time " << d.t
+         << ", but t_eval[" << k << "] = " << t_eval[k];
+      throw std::invalid_argument(os.str());
+    }
+  }
+  Solution sol;
+  sol.t = t_eval;
+  sol.x.resize(d.n, m);
+  sol.message = "The solver successfully reached the end of the integration interval.";
+  for (Eigen::Index k = 0; k < m; ++k) {
+    try {
+      sol.x.col(k) = advance_to(t_eval[k]);
+    } catch (const SolverError& e) {
+      if (raise_on_failure) throw;
+      sol.success = false;
+      sol.message = e.what();
+      sol.t.conservativeResize(k);
+      sol.x.conservativeResize(d.n, k);
+      break;
+    }
+  }
+  sol.stats = stats();
+  return sol;
+}
+
+double CvodeIntegrator::time() const { return impl_->t; }
+const Eigen::VectorXd& CvodeIntegrator::state() const { return impl_->x; }
+int CvodeIntegrator::size() const { return impl_->n; }
+const std::vector<std::string>& CvodeIntegrator::warnings() const { return impl_->warnings; }
+
+IntegratorStats CvodeIntegrator::stats() const {
+  IntegratorStats s = impl_->current_counts();
+  const IntegratorStats& b = impl_->base;
+  s.steps += b.steps;
+  s.rhs_evals += b.rhs_evals;
+  s.jac_evals += b.jac_evals;
+  s.error_test_failures += b.error_test_failures;
+  s.nonlinear_iterations += b.nonlinear_iterations;
+  s.nonlinear_convergence_failures += b.nonlinear_convergence_failures;
+  s.linear_solver_setups += b.linear_solver_setups;
+  s.rhs_evals_for_jacobian += b.rhs_evals_for_jacobian;
+  return s;
+}
+
+}  // namespace simmodheli

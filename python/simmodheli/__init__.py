@@ -1,0 +1,40 @@
+"""SimModHeli: first-principles flight dynamics of model-scale helicopters.
+
+The compiled core (``simmodheli._core``) holds the models and the CVODE integrator; the
+Python package holds the analyses.
+"""
+from importlib import metadata as _metadata
+
+from . import _core
+from ._core import (
+    RIGID_BODY_STATE_NAMES,
+    STANDARD_GRAVITY,
+    CvodeIntegrator,
+    IntegratorOptions,
+    RigidBody,
+    SolverError,
+    euler_rate_matrix,
+    rotation_body_to_earth,
+)
+from .integrate import integrate, simulate_rigid_body
+from .results import SimulationResult
+
+try:
+    __version__ = _metadata.version("simmodheli")
+except _metadata.PackageNotFoundError:  # running from a build tree
+    __version__ = _core.__version__
+
+__all__ = [
+    "__version__",
+    "RIGID_BODY_STATE_NAMES",
+    "STANDARD_GRAVITY",
+    "CvodeIntegrator",
+    "IntegratorOptions",
+    "RigidBody",
+    "SimulationResult",
+    "SolverError",
+    "euler_rate_matrix",
+    "integrate",
+    "rotation_body_to_earth",
+    "simulate_rigid_body",
+]
