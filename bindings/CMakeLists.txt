@@ -5,7 +5,9 @@ pybind11_add_module(_core
   module.cpp
   errors.cpp
   integrator.cpp
+  parameters.cpp
   rigid_body.cpp
+  closed_form.cpp
 )
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)
 target_compile_definitions(_core PRIVATE SIMMODHELI_VERSION_INFO="${PROJECT_VERSION}")

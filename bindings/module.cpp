@@ -7,6 +7,8 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "SimModHeli compiled core: rigid body, CVODE integrator (SUNDIALS), helicopter model.";
   m.attr("__version__") = simmodheli::kVersion;
   simmodheli::bindings::bind_errors(m);
+  simmodheli::bindings::bind_parameters(m);
   simmodheli::bindings::bind_integrator(m);
   simmodheli::bindings::bind_rigid_body(m);
+  simmodheli::bindings::bind_closed_form(m);
 }

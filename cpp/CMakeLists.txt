@@ -6,7 +6,9 @@ configure_file(include/simmodheli/version.hpp.in
 
 add_library(simmodheli
   src/errors.cpp
+  src/inflow.cpp
   src/integrator.cpp
+  src/parameters.cpp
   src/rigid_body.cpp
 )
 add_library(simmodheli::simmodheli ALIAS simmodheli)

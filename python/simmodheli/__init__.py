@@ -17,6 +17,7 @@ from ._core import (
     rotation_body_to_earth,
 )
 from .integrate import integrate, simulate_rigid_body
+from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
 
 try:
@@ -30,11 +31,14 @@ __all__ = [
     "STANDARD_GRAVITY",
     "CvodeIntegrator",
     "IntegratorOptions",
+    "Parameters",
     "RigidBody",
     "SimulationResult",
     "SolverError",
+    "available_presets",
     "euler_rate_matrix",
     "integrate",
+    "load_preset",
     "rotation_body_to_earth",
     "simulate_rigid_body",
 ]

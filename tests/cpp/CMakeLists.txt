@@ -2,7 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(simmodheli_cpp_tests
+  test_inflow.cpp
   test_integrator.cpp
+  test_parameters.cpp
   test_rigid_body.cpp
 )
 target_link_libraries(simmodheli_cpp_tests PRIVATE simmodheli::simmodheli GTest::gtest GTest::gtest_main)

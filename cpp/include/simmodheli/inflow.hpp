@@ -1,0 +1,160 @@
+#pragma once
+// Uniform induced inflow from momentum theory combined with blade-element theory.
+//
+// Momentum theory (Glauert): C_T = 2 lambda0 sqrt(mu^2 + (lambda0 - mu_z)^2), with
+// lambda0 the induced inflow (positive down through the disc) and mu_z the normal
+// velocity ratio (positive down along the shaft, i.e. descent is mu_z > 0). Its
+// normal-working branch covers climb, hover and forward flight; in axial descent the
+// windmill-brake branch applies below V_d = -2 v_h, and between the two (vortex ring and
+// turbulent wake states) an empirical curve (Leishman, Principles of Helicopter
+// Aerodynamics, 2nd ed. 2006, sec. 2.14, fit to the data of Castles & Gray and others)
+// is used, shifted linearly so that it meets both momentum branches (continuous at
+// V_c = 0 and V_c = -2 v_h). In forward flight the axial correction fades out with
+// exp(-(mu/(0.7 lambda_h))^2): the vortex ring region closes near mu ~ 0.7..1 lambda_h
+// (Johnson, NASA TP-2005-213477). The combined fixed point with the blade-element
+// thrust C_T(lambda0) is solved to convergence by a safeguarded Newton iteration; for
+// automatic-differentiation scalars the converged value is refined by one Newton step
+// in the AD type, which gives the exact derivatives (implicit function theorem).
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+#include <utility>
+
+#include "simmodheli/autodiff.hpp"
+
+namespace simmodheli {
+
+namespace inflow_detail {
+// Leishman's empirical vortex-ring curve v_i/v_h = kappa + k1 x + k2 x^2 + k3 x^3 + k4 x^4,
+// x = V_c / v_h in [-2, 0].
+inline constexpr double kK0 = 1.15, kK1 = -1.125, kK2 = -1.372, kK3 = -1.718, kK4 = -0.655;
+inline double leishman(double x) { return kK0 + x * (kK1 + x * (kK2 + x * (kK3 + x * kK4))); }
+}  // namespace inflow_detail
+
+/// Axial-flight induced velocity ratio x = v_i / v_h as a function of the climb ratio
+/// Xc = V_c / v_h (climb positive), continuous over all states. Template on the scalar.
+template <class S>
+S axial_inflow_ratio(const S& Xc) {
+  using std::sqrt;
+  const double xc = value_of(Xc);
+  if (xc >= 0.0) return -Xc / S(2.0) + sqrt(Xc * Xc / S(4.0) + S(1.0));  // normal working state
+  if (xc <= -2.0) {
+    // Windmill-brake state. At Xc = -2 exactly the square root has an infinite slope.
+    const S disc = Xc * Xc / S(4.0) - S(1.0);
+    if (value_of(disc) <= 0.0) return S(1.0) + S(0.0) * Xc;
+    return -Xc / S(2.0) - sqrt(disc);
+  }
+  using namespace inflow_detail;
+  const double d0 = leishman(0.0) - 1.0, d2 = leishman(-2.0) - 1.0;
+  const S poly = S(kK0) + Xc * (S(kK1) + Xc * (S(kK2) + Xc * (S(kK3) + Xc * S(kK4))));
+  return poly - (S(d0) * (S(1.0) + Xc / S(2.0)) - S(d2) * Xc / S(2.0));
+}
+
+/// Glauert's equation 2 lambda sqrt(mu^2 + (lambda - mu_z)^2) = CT, CT > 0: its largest
+/// root (the normal-working branch), by Newton's method safeguarded by bisection on
+/// [0, max(mu_z, 0) + sqrt(CT/2)]. Returns the root and d(lhs)/d(lambda) there. The root
+/// is unique unless mu < mu_z / (2 sqrt 2) (steep descent), where the axial model takes over.
+std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z);
+
+/// Weight of the axial (vortex-ring / windmill-brake) model in descent: 1 for
+/// mu <= 0.4 mu_z, 0 for mu >= mu_z, a C1 smoothstep in (mu/mu_z)^2 between.
+template <class S>
+S descent_weight(const S& mu2, const S& mu_z) {
+  const double e = value_of(mu2) / (value_of(mu_z) * value_of(mu_z));
+  if (e <= 0.16) return S(1.0);
+  if (e >= 1.0) return S(0.0);
+  const S t = (mu2 / (mu_z * mu_z) - S(0.16)) / S(0.84);
+  return S(1.0) - t * t * (S(3.0) - S(2.0) * t);
+}
+
+/// The inflow model lambda0(CT, mu^2, mu_z): Glauert's normal-working branch in climb,
+/// hover and forward flight; in descent blended (descent_weight) with the axial model
+/// lambda_h * axial_inflow_ratio(-mu_z / lambda_h), lambda_h = sqrt(CT/2). Odd in
+/// (CT, mu_z, lambda0). For AD scalars the Glauert root is refined by one Newton step in
+/// the AD type (exact first derivatives by the implicit function theorem).
+template <class S>
+S momentum_inflow(const S& CT, const S& mu2, const S& mu_z) {
+  using std::sqrt;
+  const double ct = value_of(CT);
+  if (ct == 0.0) return S(0.0) * CT;
+  const double sg = ct > 0.0 ? 1.0 : -1.0;
+  const S ctp = S(sg) * CT, mzp = S(sg) * mu_z;
+  const auto [lg, dG] = glauert_inflow(sg * ct, value_of(mu2), sg * value_of(mu_z));
+  S lgs;
+  if constexpr (std::is_same_v<S, double>) {
+    (void)dG;
+    lgs = lg;
+  } else {
+    // dG vanishes only at zero thrust in exact hover, where momentum theory's inflow
+    // sqrt(CT/2) has an infinite slope; the floor keeps the derivative finite there.
+    const double dGs = std::max(dG, 1e-9);
+    const S l0(lg);
+    const S d = l0 - mzp;
+    lgs = l0 - (S(2.0) * l0 * sqrt(mu2 + d * d) - ctp) / S(dGs);
+  }
+  if (!(value_of(mzp) > 0.0)) return S(sg) * lgs;
+  const S w = descent_weight<S>(mu2, mzp);
+  if (value_of(w) == 0.0) return S(sg) * lgs;
+  const S lh = sqrt(ctp / S(2.0));
+  const S lax = lh * axial_inflow_ratio<S>(S(-mzp / lh));
+  return S(sg) * (w * lax + (S(1.0) - w) * lgs);
+}
+
+namespace inflow_detail {
+[[noreturn]] void fail(const char* who, double CT, double residual, int iterations);
+}  // namespace inflow_detail
+
+/// The coupled momentum / blade-element problem: find CT with CT = CT_bem(lambda0(CT)).
+/// thrust(lambda0) gives the blade-element thrust coefficient; it must be a generic
+/// callable accepting AutoDiff<1> (on the plain values of its other inputs) and S (on
+/// the S inputs): pass two callables, thrust_values and thrust_s. Returns (CT, lambda0).
+/// Solved to convergence by Newton's method with bracketing; SolverError on failure.
+template <class S, class ThrustValues, class ThrustS>
+std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& thrust_s,
+                             const S& mu2, const S& mu_z, double CT_guess, const char* who) {
+  using A = AutoDiff<1>;
+  // Returning Eigen expression types from the callables would dangle: demand plain scalars.
+  static_assert(std::is_same_v<std::decay_t<decltype(thrust_values(std::declval<A>()))>, A>,
+                "thrust_values must return AutoDiff<1> for an AutoDiff<1> argument (declare the return type)");
+  static_assert(std::is_same_v<std::decay_t<decltype(thrust_s(std::declval<S>()))>, S>,
+                "thrust_s must return S (declare the return type)");
+  const double m2 = value_of(mu2), mz = value_of(mu_z);
+  auto h = [&](double ct, double& dh) {
+    const A c(ct, Eigen::Matrix<double, 1, 1>::Ones());
+    const A r = c - thrust_values(momentum_inflow<A>(c, A(m2), A(mz)));
+    dh = r.derivatives()(0);
+    return r.value();
+  };
+  double ct = CT_guess, dh = 0.0, lo = -HUGE_VAL, hi = HUGE_VAL, r = 0.0;
+  bool converged = false;
+  int it = 0;
+  for (; it < 100; ++it) {
+    r = h(ct, dh);
+    if (!std::isfinite(r)) inflow_detail::fail(who, ct, r, it);
+    if (r < 0.0) lo = std::max(lo, ct); else hi = std::min(hi, ct);
+    const double scale = std::max(std::abs(ct), 1e-4);
+    if (std::abs(r) <= 1e-15 * scale) { converged = true; break; }
+    const bool bracketed = std::isfinite(lo) && std::isfinite(hi);
+    double next = (dh > 0.0 && std::isfinite(dh)) ? ct - r / dh : HUGE_VAL;
+    if (!std::isfinite(next) || (bracketed && !(next > lo && next < hi))) {
+      if (bracketed) next = 0.5 * (lo + hi);
+      else next = r < 0.0 ? ct + 2.0 * scale : ct - 2.0 * scale;  // expand the search
+    }
+    if (std::abs(next - ct) <= 1e-15 * scale) { ct = next; r = h(ct, dh); converged = true; break; }
+    ct = next;
+  }
+  if (!converged) inflow_detail::fail(who, ct, r, it);
+  if constexpr (std::is_same_v<S, double>) {
+    (void)thrust_s;
+    return {ct, momentum_inflow<double>(ct, m2, mz)};
+  } else {
+    // One Newton step in the AD type from the converged CT: exact first derivatives.
+    const S c0(ct);
+    const S res = c0 - thrust_s(momentum_inflow<S>(c0, mu2, mu_z));
+    const S cts = c0 - res / S(dh);
+    return {cts, momentum_inflow<S>(cts, mu2, mu_z)};
+  }
+}
+
+}  // namespace simmodheli

@@ -1,0 +1,100 @@
+#pragma once
+// The physical parameters of a helicopter, SI units and radians. A plain struct:
+// the model (Helicopter) is built from it once and is then stateless.
+// validate() refuses every bad value with std::invalid_argument naming the key and value.
+// Names are the keys of the TOML preset files (python/simmodheli/presets/*.toml).
+#include <string>
+#include <vector>
+
+namespace simmodheli {
+
+struct HelicopterParameters {
+  // --- rigid body (eq. 1) ---
+  double mass = 8.2;           ///< [kg]
+  double Ixx = 0.18;           ///< [kg m^2] about the centre of mass, body axes
+  double Iyy = 0.34;           ///< [kg m^2]
+  double Izz = 0.28;           ///< [kg m^2]
+  double Ixz = 0.0;            ///< [kg m^2] product of inertia, I = [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]]
+  double gravity = 9.80665;    ///< [m/s^2]
+
+  // --- atmosphere (ISA troposphere) ---
+  double sea_level_density = 1.225;      ///< [kg/m^3]
+  double sea_level_temperature = 288.15; ///< [K]
+
+  // --- main rotor ---
+  int mr_blades = 2;             ///< number of blades n >= 2
+  int mr_rotation = 1;           ///< +1 anticlockwise seen from above, -1 clockwise
+  double mr_radius = 0.775;      ///< R [m]
+  double mr_chord = 0.058;       ///< c [m]
+  double mr_lift_slope = 5.5;    ///< a [1/rad]
+  double mr_profile_drag = 0.024;///< C_D0
+  double mr_twist = 0.0;         ///< linear twist, tip minus root [rad]
+  double mr_omega = 167.0;       ///< Omega [rad/s]
+  double mr_flap_inertia = 0.038;///< I_beta [kg m^2], one blade about the hinge
+  double mr_hinge_stiffness = 54.0; ///< k_beta [N m/rad], 0 = articulated
+  double mr_hub_x = 0.0;         ///< hub position from the centre of mass, body axes [m]
+  double mr_hub_y = 0.0;
+  double mr_hub_z = -0.235;      ///< negative: hub above the centre of mass
+  double mr_induced_power_factor = 1.15; ///< kappa, induced-power correction of momentum theory
+
+  // --- stabilizing bar (flybar) and Bell-Hiller mixer (Fig. 5) ---
+  double flybar_R1 = 0.23;          ///< inner radius of the paddles [m]
+  double flybar_R2 = 0.37;          ///< outer radius of the paddles [m]
+  double flybar_paddle_chord = 0.06;///< c_f [m]
+  double flybar_lift_slope = 3.0;   ///< a_0f [1/rad]
+  double flybar_paddle_mass = 0.03; ///< m_f [kg], one paddle
+  double flybar_rod_inertia = 0.0;  ///< inertia of the bar rod and hub about the teeter axis [kg m^2]
+  double mixer_l1 = 0.02;           ///< mixer lever arm on the swashplate side [m]
+  double mixer_l2 = 0.02;           ///< mixer lever arm on the flybar side [m]
+  double mixer_flybar_arm = 0.02;   ///< l_beta_f: flybar control arm, teeter axis to the mixer link [m]
+  double mixer_pitch_horn = 0.02;   ///< l_theta: blade pitch horn, feathering axis to the pitch link [m]
+  double flybar_paddle_gain = 1.0;  ///< paddle cyclic pitch per unit swashplate cyclic command
+
+  // --- tail rotor ---
+  int tr_blades = 2;
+  double tr_radius = 0.13;        ///< [m]
+  double tr_chord = 0.029;        ///< [m]
+  double tr_lift_slope = 5.0;     ///< [1/rad]
+  double tr_profile_drag = 0.024;
+  double tr_twist = 0.0;          ///< [rad]
+  double tr_gear_ratio = 4.66;    ///< tail / main rotor speed
+  double tr_x = -0.91;            ///< hub position from the centre of mass [m]
+  double tr_y = 0.0;
+  double tr_z = -0.08;
+  double tr_induced_power_factor = 1.15;
+
+  // --- fuselage ---
+  double fus_area_x = 0.1;   ///< frontal drag area S_x [m^2] (drag coefficient included)
+  double fus_area_y = 0.22;  ///< side drag area S_y [m^2]
+  double fus_area_z = 0.15;  ///< vertical drag area S_z [m^2]
+  double fus_x = 0.0;        ///< centre of pressure from the centre of mass [m]
+  double fus_y = 0.0;
+  double fus_z = 0.0;
+
+  // --- horizontal tailplane ---
+  double tp_area = 0.01;         ///< [m^2]
+  double tp_lift_slope = 3.0;    ///< [1/rad]
+  double tp_stall_angle = 0.35;  ///< [rad]
+  double tp_incidence = 0.0;     ///< [rad]
+  double tp_x = -0.71;           ///< [m]
+  double tp_y = 0.0;
+  double tp_z = 0.0;
+  double tp_wash_fraction = 0.0; ///< fraction of the main rotor downwash at the tailplane
+
+  // --- vertical fin ---
+  double fin_area = 0.012;       ///< [m^2]
+  double fin_lift_slope = 2.0;   ///< [1/rad]
+  double fin_stall_angle = 0.35; ///< [rad]
+  double fin_incidence = 0.0;    ///< [rad]
+  double fin_x = -0.91;          ///< [m]
+  double fin_y = 0.0;
+  double fin_z = -0.05;
+  double fin_tr_wash_fraction = 0.2; ///< epsilon_vf: fraction of the fin in the tail rotor wash
+
+  /// Throws std::invalid_argument "<key> = <value> is invalid: <rule>".
+  void validate() const;
+  /// The keys, in declaration order.
+  static const std::vector<std::string>& keys();
+};
+
+}  // namespace simmodheli

@@ -1,0 +1,39 @@
+#include "simmodheli/inflow.hpp"
+
+#include "simmodheli/errors.hpp"
+
+namespace simmodheli {
+
+namespace inflow_detail {
+void fail(const char* who, double CT, double residual, int iterations) {
+  std::ostringstream os;
+  os << "the momentum/blade-element inflow iteration did not converge after " << iterations
+     << " iterations (CT = " << CT << ", residual = " << residual << ")";
+  throw SolverError("inflow", who, -1, "INFLOW_NOT_CONVERGED", 0.0, os.str());
+}
+}  // namespace inflow_detail
+
+std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z) {
+  auto f = [&](double l, double& fp) {
+    const double d = l - mu_z, s = std::sqrt(mu2 + d * d);
+    fp = 2.0 * s + (s > 0.0 ? 2.0 * l * d / s : 0.0);
+    return 2.0 * l * s - CT;
+  };
+  double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(CT / 2.0), l = hi, fp = 0.0;
+  for (int it = 0; it < 200; ++it) {
+    const double r = f(l, fp);
+    if (r == 0.0) break;
+    if (r < 0.0) lo = l; else hi = l;
+    double next = fp > 0.0 ? l - r / fp : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - l) <= 1e-16 * std::max(1e-3, l) || hi - lo <= 1e-16 * std::max(1e-3, hi)) {
+      l = next;
+      break;
+    }
+    l = next;
+  }
+  f(l, fp);
+  return {l, fp};
+}
+
+}  // namespace simmodheli

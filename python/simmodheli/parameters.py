@@ -1,0 +1,309 @@
+"""Helicopter parameter sets: immutable, validated, documented.
+
+A :class:`Parameters` holds one complete set of the keys of the C++ struct
+``simmodheli::HelicopterParameters`` (SI units, radians), validated by the C++
+``HelicopterParameters::validate()`` so that C++ and Python refuse exactly the same sets.
+Sets come from the presets shipped with the package (:func:`load_preset`), from TOML files
+(:meth:`Parameters.from_toml`) or from a complete set of keyword arguments; a partial
+change is made with :meth:`Parameters.replace`::
+
+    p = load_preset("xtreme").replace(mass=9.0)
+    p.mass, p["mass"], p.notes["mass"]
+
+TOML format: each key either plain, ``mass = 8.2``, or as an inline table
+``mass = { value = 8.2, unit = "kg", source = "published", note = "..." }`` where source is
+one of :data:`SOURCES`.
+
+Mixer semantics: the blade cyclic pitch is theta1 = c1*sigma + c2*(flybar flapping rotated
+90 deg), c1 = mixer_l1/(mixer_l1+mixer_l2), c2 = mixer_l2/(mixer_l1+mixer_l2) *
+mixer_flybar_arm/mixer_pitch_horn; mixer_l1 = 0 is a pure Hiller system. The flybar
+inertia is I_beta_f = 2*m_f*(R1^2 + R1*R2 + R2^2)/3 + flybar_rod_inertia and its Lock
+number gamma_f = rho*c_f*a_0f*(R2^4 - R1^4)/I_beta_f (eq. 23).
+"""
+from __future__ import annotations
+
+import difflib
+import math
+import os
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple
+
+try:
+    import tomllib as _toml
+except ModuleNotFoundError:  # Python < 3.11
+    try:
+        import tomli as _toml  # type: ignore[no-redef]
+    except ModuleNotFoundError:  # pragma: no cover
+        _toml = None  # type: ignore[assignment]
+
+from . import _core
+
+__all__ = ["Parameters", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS"]
+
+#: The allowed values of ``source`` in a TOML file.
+SOURCES = ("published", "public-spec", "implied-by-paper", "estimated", "calibrated")
+#: The keys, in the declaration order of the C++ struct.
+KEYS: Tuple[str, ...] = tuple(_core.HelicopterParameters.keys())
+#: key -> unit ("" for dimensionless).
+UNITS: Dict[str, str] = dict(_core.HelicopterParameters.units())
+_INT_KEYS = frozenset(_core.HelicopterParameters.int_keys())
+_DIMENSIONLESS = ("", "-", "1")
+_PRESET_DIR = Path(__file__).resolve().parent / "presets"
+
+
+def _unknown_key_message(key: str, where: str) -> str:
+    close = difflib.get_close_matches(str(key), KEYS, n=3, cutoff=0.6)
+    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+    return f"unknown parameter key {key!r}{where}{hint}"
+
+
+def _check_keys(keys, where: str = "") -> None:
+    for k in keys:
+        if k not in UNITS:
+            raise ValueError(_unknown_key_message(k, where))
+
+
+def _coerce(key: str, value: Any) -> Any:
+    """The value as the field's Python type (int or float); ValueError naming key and value."""
+    if isinstance(value, bool) or isinstance(value, (str, bytes)):
+        raise ValueError(f"HelicopterParameters: {key} = {value!r} is invalid: "
+                         f"must be {'an integer' if key in _INT_KEYS else 'a real number'}")
+    if key in _INT_KEYS:
+        if isinstance(value, int):
+            return int(value)
+        try:
+            f = float(value)
+        except (TypeError, ValueError):
+            f = math.nan
+        if math.isfinite(f) and f == int(f):
+            return int(f)
+        raise ValueError(f"HelicopterParameters: {key} = {value!r} is invalid: must be an integer")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"HelicopterParameters: {key} = {value!r} is invalid: "
+                         "must be a real number") from None
+
+
+class Parameters(Mapping[str, Any]):
+    """An immutable, validated, complete set of helicopter parameters (SI units, radians).
+
+    ``Parameters(**values)`` needs every key (:data:`KEYS`); for a partial set start from a
+    preset: ``load_preset("xtreme").replace(mass=9.0)``. Values are read as attributes
+    (``p.mass``) or items (``p["mass"]``); ``notes``, ``sources`` and ``units`` say where
+    each value comes from. Equality compares the values only.
+    """
+
+    __slots__ = ("_values", "_notes", "_sources")
+
+    def __init__(self, *, _notes: Optional[Mapping[str, str]] = None,
+                 _sources: Optional[Mapping[str, str]] = None, **values: Any) -> None:
+        _check_keys(values)
+        missing = [k for k in KEYS if k not in values]
+        if missing:
+            raise ValueError(
+                f"incomplete parameter set: missing {', '.join(missing)} (build a partial set "
+                "with load_preset(...).replace(...))")
+        vals = {k: _coerce(k, values[k]) for k in KEYS}
+        core = _core.HelicopterParameters.from_dict(vals, validate=False)
+        core.validate()  # ValueError "HelicopterParameters: <key> = <value> is invalid: <rule>"
+        object.__setattr__(self, "_values", vals)
+        object.__setattr__(self, "_notes", {k: str(v) for k, v in (_notes or {}).items() if k in vals})
+        object.__setattr__(self, "_sources", {k: str(v) for k, v in (_sources or {}).items() if k in vals})
+
+    # --- construction -------------------------------------------------------------------
+    @classmethod
+    def from_toml(cls, path) -> "Parameters":
+        """Read a complete set from a TOML file (plain ``key = value`` or inline tables
+        ``key = { value = ..., unit = "...", source = "...", note = "..." }``)."""
+        if _toml is None:  # pragma: no cover
+            raise RuntimeError("reading TOML needs Python >= 3.11 (tomllib) or the tomli package")
+        path = Path(path)
+        with open(path, "rb") as fh:
+            try:
+                data = _toml.load(fh)
+            except _toml.TOMLDecodeError as exc:
+                raise ValueError(f"{path}: not valid TOML: {exc}") from None
+        return cls._from_mapping(data, where=f" in {path}")
+
+    @classmethod
+    def _from_mapping(cls, data: Mapping[str, Any], where: str = "") -> "Parameters":
+        values: Dict[str, Any] = {}
+        notes: Dict[str, str] = {}
+        sources: Dict[str, str] = {}
+        _check_keys(data, where)
+        for key, entry in data.items():
+            if isinstance(entry, Mapping):
+                extra = set(entry) - {"value", "unit", "source", "note"}
+                if extra:
+                    raise ValueError(f"parameter {key!r}{where}: unknown field(s) {sorted(extra)} "
+                                     "(allowed: value, unit, source, note)")
+                if "value" not in entry:
+                    raise ValueError(f"parameter {key!r}{where}: the table has no 'value'")
+                unit = entry.get("unit")
+                if unit is not None:
+                    expected = UNITS[key]
+                    ok = (unit in _DIMENSIONLESS) if expected == "" else (unit == expected)
+                    if not ok:
+                        raise ValueError(f"parameter {key!r}{where}: unit {unit!r} is not the "
+                                         f"expected {expected or '-'!r} (values are SI, radians)")
+                source = entry.get("source")
+                if source is not None:
+                    if source not in SOURCES:
+                        raise ValueError(f"parameter {key!r}{where}: source {source!r} is not one "
+                                         f"of {', '.join(SOURCES)}")
+                    sources[key] = source
+                if "note" in entry:
+                    notes[key] = str(entry["note"])
+                values[key] = entry["value"]
+            else:
+                values[key] = entry
+        try:
+            return cls(_notes=notes, _sources=sources, **values)
+        except ValueError as exc:
+            if where:
+                raise ValueError(f"{exc}{where}") from None
+            raise
+
+    def replace(self, **changes: Any) -> "Parameters":
+        """A new validated set with some values changed; the changed keys lose their notes."""
+        _check_keys(changes, " in replace()")
+        values = dict(self._values)
+        values.update(changes)
+        notes = {k: v for k, v in self._notes.items() if k not in changes}
+        sources = {k: v for k, v in self._sources.items() if k not in changes}
+        return Parameters(_notes=notes, _sources=sources, **values)
+
+    # --- output -------------------------------------------------------------------------
+    def to_toml(self, path) -> None:
+        """Write the set as TOML (inline tables with value, unit, source, note)."""
+        lines = ["# SimModHeli helicopter parameters: SI units, radians.",
+                 "# key = { value, unit, source, note }; source is one of "
+                 + ", ".join(SOURCES) + "."]
+        for key in KEYS:
+            fields = [f"value = {_toml_value(self._values[key])}",
+                      f"unit = {_toml_string(UNITS[key] or '-')}"]
+            if key in self._sources:
+                fields.append(f"source = {_toml_string(self._sources[key])}")
+            if key in self._notes:
+                fields.append(f"note = {_toml_string(self._notes[key])}")
+            lines.append(f"{key} = {{ {', '.join(fields)} }}")
+        Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    def to_core(self) -> "_core.HelicopterParameters":
+        """A fresh, validated C++ struct (``simmodheli._core.HelicopterParameters``)."""
+        return _core.HelicopterParameters.from_dict(self._values, validate=True)
+
+    def as_dict(self) -> Dict[str, Any]:
+        """A copy of the values, key -> value, in key order."""
+        return dict(self._values)
+
+    def keys(self):  # type: ignore[override]
+        """The keys, in the declaration order of the C++ struct."""
+        return list(KEYS)
+
+    @property
+    def notes(self) -> Dict[str, str]:
+        """key -> note saying where the value comes from (where known)."""
+        return dict(self._notes)
+
+    @property
+    def sources(self) -> Dict[str, str]:
+        """key -> source category (one of :data:`SOURCES`, where known)."""
+        return dict(self._sources)
+
+    @property
+    def units(self) -> Dict[str, str]:
+        """key -> unit ("" for dimensionless)."""
+        return dict(UNITS)
+
+    # --- mapping and attribute access ---------------------------------------------------
+    def __getitem__(self, key: str) -> Any:
+        try:
+            return self._values[key]
+        except KeyError:
+            raise KeyError(_unknown_key_message(key, "")) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(KEYS)
+
+    def __len__(self) -> int:
+        return len(KEYS)
+
+    def __getattr__(self, name: str) -> Any:
+        values = object.__getattribute__(self, "_values")
+        if name in values:
+            return values[name]
+        raise AttributeError(_unknown_key_message(name, ""))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"Parameters are immutable; use replace({name}=...)")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError("Parameters are immutable")
+
+    def __dir__(self) -> List[str]:
+        return sorted(set(super().__dir__()) | set(KEYS))
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Parameters):
+            return self._values == other._values
+        return NotImplemented
+
+    def __ne__(self, other: object) -> bool:
+        eq = self.__eq__(other)
+        return eq if eq is NotImplemented else not eq
+
+    def __hash__(self) -> int:
+        return hash(tuple(self._values[k] for k in KEYS))
+
+    def __repr__(self) -> str:
+        return "Parameters(" + ", ".join(f"{k}={self._values[k]!r}" for k in KEYS) + ")"
+
+    def __reduce__(self):
+        return (_rebuild, (self._values, self._notes, self._sources))
+
+
+def _rebuild(values, notes, sources) -> Parameters:
+    return Parameters(_notes=notes, _sources=sources, **values)
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, int):
+        return str(v)
+    return repr(float(v))  # shortest round-trip form, valid TOML (finite values only)
+
+
+def _toml_string(s: str) -> str:
+    out = ['"']
+    for ch in s:
+        if ch == '"':
+            out.append('\\"')
+        elif ch == "\\":
+            out.append("\\\\")
+        elif ch == "\n":
+            out.append("\\n")
+        elif ch == "\t":
+            out.append("\\t")
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    out.append('"')
+    return "".join(out)
+
+
+def available_presets() -> List[str]:
+    """The names of the presets shipped with the package."""
+    return sorted(p.stem for p in _PRESET_DIR.glob("*.toml"))
+
+
+def load_preset(name: str) -> Parameters:
+    """A preset airframe by name (case-insensitive): "xtreme" (the default airframe, the
+    Vario X-Treme as Cunha & Silvestre 2003 model it, estimated) or "xcell60" (MIT X-Cell
+    60 SE, Gavrilets 2015 Table 15.1)."""
+    available = available_presets()
+    key = str(name).strip().lower()
+    if key not in available:
+        raise ValueError(f"unknown preset {name!r}; available presets: {', '.join(available)}")
+    return Parameters.from_toml(_PRESET_DIR / f"{key}.toml")
