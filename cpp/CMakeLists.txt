@@ -6,6 +6,7 @@ configure_file(include/simmodheli/version.hpp.in
 
 add_library(simmodheli
   src/errors.cpp
+  src/helicopter.cpp
   src/inflow.cpp
   src/integrator.cpp
   src/parameters.cpp

@@ -12,6 +12,10 @@ Conventions (docs/main_rotor.md): rigid centre-spring blade, linear aerodynamics
 twist, no hinge offset, no root cut-out or tip loss, no reverse flow; rotor anticlockwise
 seen from above, azimuth psi from the tail in the direction of rotation; hub-wind axes
 x forward (mu >= 0 along x), y starboard, z down; normalised radius r in [0, 1].
+
+Also generated: the same rotor in HUB axes (flap_matrices_hub, hub_loads_hub; polynomial in
+mu_x, mu_y, docs/main_rotor.md section 8) and the teetering flybar's cyclic flapping
+matrices in hub axes (flybar_matrices_hub, docs/flybar.md).
 """
 from __future__ import annotations
 
@@ -142,6 +146,123 @@ def derive_hub_loads(U_T=U_T, U_P=U_P):
     return out
 
 
+# ----------------------------------------------------------------------------- hub axes
+# Hub (shaft) axes: x forward, y starboard, z down; mu_x = u_hub/(Omega R), mu_y = v_hub/(Omega R).
+# Blade element velocity relative to the air, derived from the hub velocity (mu_x, mu_y, mu_z),
+# the body rates, the flapping and the induced inflow lambda_i (positive down):
+#   air velocity relative to the element  w = lambda_i e_z - V_hub - omega x (r e_r) - r beta' (-e_z)
+#   U_T = -w . e_t = r + mu_x sin psi + mu_y cos psi
+#   U_P =  w . n,  n = -e_z - beta e_r (normal of the flapped blade, up)
+#       = mu_z - lambda_i + r (pbar sin psi + qbar cos psi) - r beta' + beta V_hub . e_r,
+#   V_hub . e_r = -(mu_x cos psi - mu_y sin psi).
+mu_x, mu_y = sp.symbols("mu_x mu_y", real=True)
+
+
+def hub_velocities(beta_rot_, dbeta_rot_):
+    U_T_ = r + mu_x * s + mu_y * c
+    U_P_ = (mu_z - lambda0 - r * (lambda1c * c + lambda1s * s) + r * (pbar * s + qbar * c)
+            - r * dbeta_rot_ - beta_rot_ * (mu_x * c - mu_y * s))
+    return U_T_, U_P_
+
+
+U_T_HUB, U_P_HUB = hub_velocities(beta_rot, dbeta_rot)
+
+
+def _check_hub_velocity_derivation():
+    """U_T, U_P of the hub axes from the vector algebra (small flapping, first order in beta)."""
+    e_r = sp.Matrix([-c, s, 0])
+    e_t = sp.Matrix([s, c, 0])
+    e_z = sp.Matrix([0, 0, 1])
+    V = sp.Matrix([mu_x, mu_y, mu_z])
+    om = sp.Matrix([pbar, qbar, 0])
+    lam_i = lambda0 + r * (lambda1c * c + lambda1s * s)
+    b, db = sp.symbols("b db", real=True)
+    pos = r * (e_r - b * e_z)  # flapped blade element (up = -z)
+    v_el = V + om.cross(pos) + r * db * (-e_z)  # earth velocity of the element (in-plane rotation
+    v_el = v_el + e_t * r                       # Omega x r e_r = r e_t, normalised)
+    w = lam_i * e_z - v_el
+    n = -e_z - b * e_r
+    UT = sp.expand(-(w.T * e_t)[0])
+    UP = sp.expand((w.T * n)[0])
+    # keep first order in the flapping (b, db) and drop b*(rates) products (second order)
+    UP1 = sp.expand(UP.subs({b: sp.Symbol("eps") * b, db: sp.Symbol("eps") * db}))
+    UP1 = sp.expand(UP1.coeff(sp.Symbol("eps"), 0) + sp.Symbol("eps") * UP1.coeff(sp.Symbol("eps"), 1))
+    UP1 = UP1.subs(sp.Symbol("eps"), 1)
+    # drop b*omega (product of two small perturbations of the in-plane kinematics)
+    UP1 = sp.expand(UP1 - sp.expand(UP1).coeff(pbar).coeff(b) * pbar * b
+                    - sp.expand(UP1).coeff(qbar).coeff(b) * qbar * b)
+    UT0 = sp.expand(UT.subs({b: 0}))
+    ref_T, ref_P = hub_velocities(b, db)
+    unit = {c**2: 1 - s**2}
+    ok_T = sp.expand(sp.expand(UT0 - ref_T).subs(unit)) == 0
+    ok_P = sp.expand(sp.expand(UP1 - ref_P).subs(unit)) == 0
+    return ok_T and ok_P, (UT0, UP1)
+
+
+def derive_flapping_hub():
+    return derive_flapping(U_T_HUB, U_P_HUB)
+
+
+def derive_hub_loads_hub():
+    return derive_hub_loads(U_T_HUB, U_P_HUB)
+
+
+# ----------------------------------------------------------------------------- flybar
+# Teetering two-paddle bar turning at Omega, paddles from r1 to r2 (units of the main rotor R),
+# pitch theta_f = sc cos psi_f + ss sin psi_f, no spring, no coning, no hinge offset.
+# Bar flapping b(psi_f) = b1c cos psi_f + b1s sin psi_f (paddle at psi_f; the opposite paddle
+# at psi_f + pi has -b = b(psi_f + pi), so both paddles obey the same single-blade function and
+# the teetering equation's first harmonics are those of one paddle's flap equation):
+#   b'' + b = (gamma_f/8) int_{r1}^{r2} r (theta_f U_T^2 + U_P U_T) dr / ((r2^4 - r1^4)/4)
+#             + 2 (pbar cos psi_f - qbar sin psi_f)
+# gamma_f = rho c_f a_f (R2^4 - R1^4) / I_beta_f (paper eq. (23)).
+sc, ss = sp.symbols("sc ss", real=True)
+gamma_f = sp.Symbol("gamma_f", positive=True)
+r1, r2 = sp.symbols("r1 r2", positive=True)
+b1c, b1s, db1c, db1s, ddb1c, ddb1s = sp.symbols("b1c b1s db1c db1s ddb1c ddb1s", real=True)
+FB = [b1c, b1s]
+FDB = [db1c, db1s]
+FDDB = [ddb1c, ddb1s]
+THETA_F = [sc, ss]
+kappa2 = (r2**2 - r1**2) / (r2**4 - r1**4)  # paper eq. (22), R = 1
+
+
+def radial_integral_span(expr, a, b_):
+    poly = sp.Poly(sp.expand(expr), r)
+    return sp.expand(sum(coeff * (b_**(k[0] + 1) - a**(k[0] + 1)) / (k[0] + 1)
+                         for k, coeff in poly.terms()))
+
+
+def derive_flybar():
+    bar = b1c * c + b1s * s
+    dbar = (db1c + b1s) * c + (db1s - b1c) * s
+    ddbar = (ddb1c + 2 * db1s - b1c) * c + (ddb1s - 2 * db1c - b1s) * s
+    UT, UP = hub_velocities(bar, dbar)
+    th = sc * c + ss * s
+    aero = radial_integral_span(r * (th * UT**2 + UP * UT), r1, r2)
+    norm = (r2**4 - r1**4) / 4
+    gyro = 2 * (pbar * c - qbar * s)
+    # residual times norm (keeps the projection polynomial); divided out below
+    res_n = (ddbar + bar - gyro) * norm - gamma_f / 8 * aero
+    P = [sp.expand(x) for x in project(res_n)[1:]]
+
+    def jac(vars_):
+        return sp.Matrix([[sp.cancel(sp.diff(Pi, v) / norm) for v in vars_] for Pi in P])
+
+    M = jac(FDDB)
+    assert M == sp.eye(2), M
+    k8 = -8 / gamma_f
+    out = dict(C=jac(FDB), K=jac(FB), B_theta=(k8 * jac(THETA_F)).applyfunc(sp.cancel),
+               B_omega=(k8 * jac(OMEGA)).applyfunc(sp.cancel),
+               B_lambda=(k8 * jac(LAMBDA)).applyfunc(sp.cancel))
+    rebuilt = (norm * (M * sp.Matrix(FDDB) + out["C"] * sp.Matrix(FDB) + out["K"] * sp.Matrix(FB)
+               - gamma_f / 8 * (out["B_theta"] * sp.Matrix(THETA_F)
+                                + out["B_omega"] * sp.Matrix(OMEGA)
+                                + out["B_lambda"] * sp.Matrix(LAMBDA))))
+    assert all(sp.expand(sp.cancel(rebuilt[i]) - P[i]) == 0 for i in range(2)), "not linear"
+    return out
+
+
 # ----------------------------------------------------------------------------- checks
 def model_md_matrices():
     """The matrices printed in /work/shared/MODEL.md section 2 (twist-free)."""
@@ -218,6 +339,140 @@ def run_checks(flap, hub, verbose=True):
     return ok
 
 
+KAPPA2 = sp.Symbol("kappa2", positive=True)
+
+
+def flybar_in_kappa2(fb):
+    """Entries of the flybar matrices in terms of kappa2 = 1/(r1^2 + r2^2) (= eq. (22))."""
+    out = {}
+    sub_r2 = sp.sqrt(1 / KAPPA2 - r1**2)
+    for k, M in fb.items():
+        Mk = M.applyfunc(lambda e: sp.expand(sp.simplify(e.subs(r2, sub_r2))))
+        assert all(r1 not in e.free_symbols for e in Mk), Mk
+        out[k] = Mk
+    return out
+
+
+def rotation_pairs():
+    """Exact rational points (cos psi_w, sin psi_w) on the unit circle."""
+    return [(sp.Rational(3, 5), sp.Rational(4, 5)), (sp.Rational(-5, 13), sp.Rational(12, 13)),
+            (sp.Rational(-8, 17), sp.Rational(-15, 17)), (sp.Integer(0), sp.Integer(1))]
+
+
+def harmonic_rotation(cw, sw):
+    """(c, s)_hub = Rh (c, s)_wind for psi_wind = psi + psi_w, mu_x = mu cos psi_w, mu_y = mu sin psi_w."""
+    return sp.Matrix([[cw, sw], [-sw, cw]])
+
+
+def vector_rotation(cw, sw):
+    """(x, y)_hub = Rv (x, y)_wind (vectors: body rates, in-plane force)."""
+    return sp.Matrix([[cw, -sw], [sw, cw]])
+
+
+def _blockdiag(*blocks):
+    return sp.diag(*blocks)
+
+
+def run_checks_hub(flap, hub, flap_h, hub_h, fb, fbk, verbose=True):
+    ok = True
+
+    def report(name, cond, detail=""):
+        nonlocal ok
+        ok &= bool(cond)
+        if verbose:
+            print(f"[{'ok' if cond else 'FAIL'}] {name}{(': ' + detail) if detail else ''}")
+
+    okv, _ = _check_hub_velocity_derivation()
+    report("hub U_T, U_P == vector derivation (first order in flapping)", okv)
+
+    at_wind = {mu_x: mu, mu_y: 0}
+    same = all((flap_h[k].subs(at_wind) - flap[k]).applyfunc(sp.expand) == sp.zeros(*flap[k].shape)
+               for k in flap)
+    report("flap_matrices_hub(mu, 0) == flap_matrices(mu)", same)
+    same = all(sp.expand(hub_h[k].subs(at_wind) - hub[k]) == 0 for k in hub)
+    report("hub_loads_hub(mu_x = mu, mu_y = 0) == hub_loads(mu)", same)
+
+    # rotation covariance, psi_wind = psi + psi_w, exact for rational (cos, sin) points
+    for cw, sw in rotation_pairs():
+        Rh, Rv = harmonic_rotation(cw, sw), vector_rotation(cw, sw)
+        rot = {mu_x: mu * cw, mu_y: mu * sw}
+        H3 = _blockdiag(1, Rh)
+        H3i = H3.inv()
+        Ht = _blockdiag(1, Rh, 1)
+        Hl = _blockdiag(1, 1, Rh)
+        expect = dict(C=H3 * flap["C"] * H3i, K=H3 * flap["K"] * H3i,
+                      B_theta=H3 * flap["B_theta"] * Ht.inv(),
+                      B_omega=H3 * flap["B_omega"] * Rv.inv(),
+                      B_lambda=H3 * flap["B_lambda"] * Hl.inv())
+        good = all((flap_h[k].subs(rot) - expect[k]).applyfunc(sp.expand) == sp.zeros(*expect[k].shape)
+                   for k in expect)
+        report(f"flap_matrices_hub rotation covariance (cos, sin psi_w) = ({cw}, {sw})", good)
+        # flybar: same for the 2x2 cyclic system (evaluated against the mu_y = 0 bar)
+        fb0 = {k: v.subs(mu_y, 0).subs(mu_x, mu) for k, v in fb.items()}
+        ex = dict(C=Rh * fb0["C"] * Rh.inv(), K=Rh * fb0["K"] * Rh.inv(),
+                  B_theta=Rh * fb0["B_theta"] * Rh.inv(), B_omega=Rh * fb0["B_omega"] * Rv.inv(),
+                  B_lambda=Rh * fb0["B_lambda"] * Hl.inv())
+        good = all((fb[k].subs(rot) - ex[k]).applyfunc(sp.simplify) == sp.zeros(*ex[k].shape)
+                   for k in ex)
+        report(f"flybar_matrices_hub rotation covariance ({cw}, {sw})", good)
+        # hub loads: rotate every harmonic input, compare with the rotated wind-axes force
+        w = {}
+        for (a, b_) in ((beta1c, beta1s), (dbeta1c, dbeta1s), (theta1c, theta1s),
+                        (lambda1c, lambda1s)):
+            vh = Rh * sp.Matrix([a, b_])
+            w[a], w[b_] = vh[0], vh[1]
+        vo = Rv * sp.Matrix([pbar, qbar])
+        w[pbar], w[qbar] = vo[0], vo[1]
+        w.update(rot)
+        got = {k: sp.expand(hub_h[k].subs(w, simultaneous=True)) for k in hub_h}
+        Fw = Rv * sp.Matrix([hub["CX"], hub["CY"]])
+        good = (sp.expand(got["CX"] - Fw[0]) == 0 and sp.expand(got["CY"] - Fw[1]) == 0
+                and sp.expand(got["CT"] - hub["CT"]) == 0 and sp.expand(got["CQ"] - hub["CQ"]) == 0)
+        report(f"hub_loads_hub rotation covariance ({cw}, {sw})", good)
+
+    # flybar against the paper, mu_y = 0: eqs. (17)-(18)
+    g8 = gamma_f / 8
+    Cp = sp.Matrix([[g8, 2], [-2, g8]])
+    Kp = g8 * sp.Matrix([[0, 1 + mu**2 * KAPPA2 / 2], [-(1 - mu**2 * KAPPA2 / 2), 0]])
+    at = {mu_x: mu, mu_y: 0}
+    report("flybar C (mu_y = 0) == eq. (17)",
+           (fbk["C"].subs(at) - Cp).applyfunc(sp.expand) == sp.zeros(2, 2))
+    report("flybar K (mu_y = 0) == eq. (18) with kappa2 = (r2^2 - r1^2)/(r2^4 - r1^4)",
+           (fbk["K"].subs(at) - Kp).applyfunc(sp.expand) == sp.zeros(2, 2))
+    report("kappa2 == 1/(r1^2 + r2^2)", sp.simplify(kappa2 - 1 / (r1**2 + r2**2)) == 0)
+    # flybar at r1 = 0, r2 = 1 == main rotor cyclic rows at S_beta = 0 (no coning)
+    full = {r1: 0, r2: 1}
+    fl0 = {k: v.subs(lambda_beta2, 1).subs(gamma, gamma_f) for k, v in flap_h.items()}
+    good = ((fb["C"].subs(full) - fl0["C"][1:, 1:]).applyfunc(sp.expand) == sp.zeros(2, 2)
+            and (fb["K"].subs(full) - fl0["K"][1:, 1:]).applyfunc(sp.expand) == sp.zeros(2, 2)
+            and (fb["B_theta"].subs(full) - fl0["B_theta"][1:, 1:3]).applyfunc(sp.expand)
+            == sp.zeros(2, 2)
+            and (fb["B_omega"].subs(full) - fl0["B_omega"][1:, :]).applyfunc(sp.expand)
+            == sp.zeros(2, 2)
+            and (fb["B_lambda"].subs(full) - fl0["B_lambda"][1:, :]).applyfunc(sp.expand)
+            == sp.zeros(2, 4))
+    report("flybar at r1 = 0, r2 = 1 == main rotor cyclic rows/columns (hub, S_beta = 0)", good)
+    # eq. (24): mu = 0 eigenvalues of the first-order system, rotating-frame reasoning:
+    lam = sp.Symbol("lam")
+    A = sp.zeros(4, 4)
+    A[:2, 2:] = sp.eye(2)
+    C0, K0 = fb["C"].subs({mu_x: 0, mu_y: 0}), fb["K"].subs({mu_x: 0, mu_y: 0})
+    A[2:, :2] = -K0
+    A[2:, 2:] = -C0
+    cp = sp.expand((lam * sp.eye(4) - A).det())
+    # expected: rotating-frame teetering blade b'' + (gamma_f/8) b' + b = 0, roots
+    # -gamma_f/16 +- i w, w = sqrt(1 - (gamma_f/16)^2), seen in the hub frame shifted by +-i:
+    # -gamma_f/16 +- i (1 - w) (slow) and -gamma_f/16 +- i (1 + w) (fast, near 2 Omega)
+    wsym = sp.Symbol("w", positive=True)
+    sh = (lam + gamma_f / 16) ** 2
+    expected = sp.expand((sh + (1 - wsym) ** 2) * (sh + (1 + wsym) ** 2))
+    expected = sp.expand(expected.subs(wsym, sp.sqrt(1 - gamma_f**2 / 256)))
+    report("eq. (24): mu = 0 flybar eigenvalues -gamma_f/16 +- i(1 -+ sqrt(1 - gamma_f^2/256))",
+           sp.expand(cp - expected) == 0 and wsym not in expected.free_symbols,
+           "char. poly " + str(sp.factor(cp)))
+    return ok
+
+
 # ----------------------------------------------------------------------------- C++ output
 class ScalarPrinter(CXX17CodePrinter):
     """Prints for a generic scalar S: only + - * /, integer powers as products, double literals."""
@@ -260,7 +515,7 @@ def emit_block(assignments, indent="  "):
     return lines
 
 
-def generate_header(flap, hub) -> str:
+def generate_header(flap, hub, flap_h=None, hub_h=None, fbk=None) -> str:
     # flap matrices: inputs mu, gamma, lambda_beta2 only
     fl = []
     for name in ("C", "K", "B_theta", "B_omega", "B_lambda"):
@@ -345,7 +600,114 @@ HubLoadCoefficients<S> hub_loads(const HubLoadInput<S>& in) {
     body1 = "\n".join(emit_block(fl)) + "\n"
     body2 = ("\n".join(unpack) + "\n  HubLoadCoefficients<S> out;\n"
              + "\n".join(emit_block(hl)) + "\n")
-    return head + body1 + mid + body2 + tail
+    text = head + body1 + mid + body2 + tail
+    if flap_h is not None:
+        text = text.replace(tail, "  return out;\n}\n" + generate_hub_axes(flap_h, hub_h, fbk)
+                            + "\n}  // namespace simmodheli::closed_form\n")
+    return text
+
+
+def _matrix_assignments(mats, names):
+    out = []
+    for name in names:
+        M = mats[name]
+        for i in range(M.rows):
+            for j in range(M.cols):
+                out.append((f"out.{name}({i}, {j})", sp.factor_terms(M[i, j])))
+    return out
+
+
+def _unpack(fields, exprs):
+    used = {x.name for _, e in exprs for x in e.free_symbols}
+    return [(f"  const S& {f} = in.{f};" if f in used
+             else f"  [[maybe_unused]] const S& {f} = in.{f};  // unused") for f in fields]
+
+
+def generate_hub_axes(flap_h, hub_h, fbk) -> str:
+    fl = _matrix_assignments(flap_h, ("C", "K", "B_theta", "B_omega", "B_lambda"))
+    hl = [(f"out.{n}", sp.collect(hub_h[n], [sigma, lift_slope, cd0]))
+          for n in ("CX", "CY", "CT", "CQ")]
+    fields = ["mu_x", "mu_y", "mu_z", "lambda0", "lambda1c", "lambda1s", "pbar", "qbar",
+              "theta0", "theta1c", "theta1s", "theta_tw", "beta0", "beta1c", "beta1s",
+              "dbeta0", "dbeta1c", "dbeta1s", "sigma", "lift_slope", "cd0"]
+    fb = _matrix_assignments(fbk, ("C", "K", "B_theta", "B_omega", "B_lambda"))
+    return f"""
+// ============================================================================ hub axes
+// The same rotor in HUB (shaft) axes: x forward, y starboard, z down, with the in-plane
+// advance ratio (mu_x, mu_y) = (u_hub, v_hub)/(Omega R); psi is the hub azimuth (from the tail
+// in the direction of rotation). Polynomial in mu_x, mu_y (no wind angle, no sqrt), so
+// automatic differentiation is exact at mu = 0. Blade element:
+//   U_T = r + mu_x sin psi + mu_y cos psi
+//   U_P = mu_z - lambda_i + r (pbar sin psi + qbar cos psi) - r beta' - beta (mu_x cos psi - mu_y sin psi)
+// with lambda_i = lambda0 + r (lambda1c cos psi + lambda1s sin psi), pbar, qbar the hub-axes
+// body rates over Omega, and every harmonic (beta1c/1s, theta1c/1s, lambda1c/1s) about the hub
+// azimuth. With mu_x = mu cos psi_w, mu_y = mu sin psi_w (psi_w: direction of the in-plane
+// air-relative hub velocity, from x towards y) the wind azimuth is psi_wind = psi + psi_w, so
+//   (c, s)_hub = [[cos psi_w, sin psi_w], [-sin psi_w, cos psi_w]] (c, s)_wind   (harmonics)
+//   (x, y)_hub = [[cos psi_w, -sin psi_w], [sin psi_w, cos psi_w]] (x, y)_wind  (vectors: p,q; CX,CY)
+// and at mu_y = 0 these functions equal the wind-axes ones above.
+
+/// Flapping matrices in hub axes (same struct and column meaning as flap_matrices;
+/// B_omega columns pbar, qbar in hub axes; B_lambda columns mu_z, lambda0, lambda1c, lambda1s).
+template <class S>
+FlapMatrices<S> flap_matrices_hub(const S& mu_x, const S& mu_y, const S& gamma,
+                                  const S& lambda_beta2) {{
+  FlapMatrices<S> out;
+{chr(10).join(emit_block(fl))}
+  return out;
+}}
+
+template <class S>
+struct HubLoadInputHub {{
+  S mu_x, mu_y, mu_z, lambda0, lambda1c, lambda1s, pbar, qbar;
+  S theta0, theta1c, theta1s, theta_tw;
+  S beta0, beta1c, beta1s;     // flapping (multiblade coordinates, hub azimuth)
+  S dbeta0, dbeta1c, dbeta1s;  // d beta / d psi of the multiblade coordinates (= beta_dot / Omega)
+  S sigma, lift_slope, cd0;
+}};
+
+/// Hub-load coefficients in hub axes: force = rho pi R^2 (Omega R)^2 (CX, CY, -CT) with CX,
+/// CY along hub x and y; torque as hub_loads.
+template <class S>
+HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {{
+{chr(10).join(_unpack(fields, hl))}
+  HubLoadCoefficients<S> out;
+{chr(10).join(emit_block(hl))}
+  return out;
+}}
+
+// ============================================================================ flybar
+// Teetering two-paddle stabilizing bar (no coning, no spring, no hinge offset) turning at
+// Omega, paddles from r1 = R1/R to r2 = R2/R, paddle pitch sc cos psi_f + ss sin psi_f (psi_f
+// the paddle azimuth, measured like the main rotor's), same mu_x, mu_y, mu_z and inflow as the
+// main rotor, hub axes. Bar flapping b = b1c cos psi_f + b1s sin psi_f (rows cos, sin):
+//   b'' + C b' + K b = (gamma_f/8) [B_theta (sc, ss) + B_omega (pbar, qbar)
+//                                   + B_lambda (mu_z, lambda0, lambda1c, lambda1s)]
+// gamma_f = rho c_f a_f (R2^4 - R1^4) / I_beta_f (paper eq. (23)); the aerodynamic moment
+// int_r1^r2 r (...) dr is normalised by (r2^4 - r1^4)/4. Every mu term carries
+// kappa2 = (r2^2 - r1^2)/(r2^4 - r1^4) = 1/(r1^2 + r2^2) (paper eq. (22)); at mu_y = 0,
+// C = [[g, 2], [-2, g]], K = g [[0, 1 + mu^2 kappa2/2], [-(1 - mu^2 kappa2/2), 0]], g = gamma_f/8
+// (paper eqs. (17)-(18)).
+
+template <class S>
+struct FlybarMatrices {{
+  Eigen::Matrix<S, 2, 2> C, K;
+  Eigen::Matrix<S, 2, 2> B_theta;   // columns sc, ss (paddle cyclic pitch)
+  Eigen::Matrix<S, 2, 2> B_omega;   // columns pbar, qbar
+  Eigen::Matrix<S, 2, 4> B_lambda;  // columns mu_z, lambda0, lambda1c, lambda1s
+}};
+
+/// Flybar cyclic flapping matrices in hub axes; r1 < r2 (paddle span in units of the main
+/// rotor radius; r1 = 0, r2 = 1 gives the main rotor's cyclic rows with S_beta = 0).
+template <class S>
+FlybarMatrices<S> flybar_matrices_hub(const S& mu_x, const S& mu_y, const S& gamma_f,
+                                      const S& r1, const S& r2) {{
+  FlybarMatrices<S> out;
+  const S kappa2 = 1.0 / (r1 * r1 + r2 * r2);  // = (r2^2 - r1^2)/(r2^4 - r1^4), eq. (22)
+{chr(10).join(emit_block(fb))}
+  return out;
+}}
+"""
 
 
 def main(argv=None):
@@ -357,6 +719,10 @@ def main(argv=None):
 
     flap = derive_flapping()
     hub = derive_hub_loads()
+    flap_h = derive_flapping_hub()
+    hub_h = derive_hub_loads_hub()
+    fb = derive_flybar()
+    fbk = flybar_in_kappa2(fb)
     if args.print:
         for k, v in flap.items():
             print(k, "=")
@@ -364,12 +730,17 @@ def main(argv=None):
         for k, v in hub.items():
             print(k, "has", len(sp.Add.make_args(v)), "terms")
     ok = run_checks(flap, hub)
+    ok &= run_checks_hub(flap, hub, flap_h, hub_h, fb, fbk)
+    if args.print:
+        for k, v in list(flap_h.items()) + [("flybar " + k, v) for k, v in fbk.items()]:
+            print(k, "=")
+            sp.pprint(v.applyfunc(sp.factor))
     if not ok:
         print("checks FAILED", file=sys.stderr)
         return 1
     if not args.check:
         args.output.parent.mkdir(parents=True, exist_ok=True)
-        args.output.write_text(generate_header(flap, hub))
+        args.output.write_text(generate_header(flap, hub, flap_h, hub_h, fbk))
         print("wrote", args.output)
     return 0
 

@@ -284,7 +284,225 @@ def test_rejects_positional_and_requires_geometry():
         cf.hub_loads(theta0=0.1)
 
 
+# ============================================================================ hub axes
+# The same blade element in HUB axes (x forward, y starboard, z down), written from the
+# vector kinematics: in-plane hub velocity (mu_x, mu_y), blade radial e_r = (-cos, sin, 0),
+# direction of rotation e_t = (sin, cos, 0):
+#   U_T = r + mu_x sin psi + mu_y cos psi,   U_P = ... + beta V_hub . e_r,
+#   V_hub . e_r = -mu_x cos psi + mu_y sin psi.
+HUB_MUS = [(0.0, 0.0), (0.1, 0.0), (0.0, 0.12), (-0.08, 0.15), (0.2, -0.1), (-0.25, -0.15),
+           (0.3, 0.05)]
+
+
+def section_hub(st, beta, dbeta):
+    P = PSI[:, None]
+    r = R_NODES[None, :]
+    c, s = np.cos(P), np.sin(P)
+    theta = st["theta0"] + st["theta_tw"] * r + st["theta1c"] * c + st["theta1s"] * s
+    UT = r + st["mu_x"] * s + st["mu_y"] * c
+    v_er = -st["mu_x"] * c + st["mu_y"] * s
+    UP = (st["mu_z"] - st["lambda0"] - r * (st["lambda1c"] * c + st["lambda1s"] * s)
+          + r * (st["pbar"] * s + st["qbar"] * c) - r * dbeta[:, None] + beta[:, None] * v_er)
+    return theta, UT, UP
+
+
+def flap_residual_numeric_hub(st, gamma, lb2, b, db, ddb):
+    beta, dbeta, ddbeta = blade_kinematics(b, db, ddb)
+    theta, UT, UP = section_hub(st, beta, dbeta)
+    aero = radial(R_NODES[None, :] * (theta * UT**2 + UP * UT))
+    gyro = 2.0 * (st["pbar"] * np.cos(PSI) - st["qbar"] * np.sin(PSI))
+    return project(ddbeta + lb2 * beta - 0.5 * gamma * aero - gyro)
+
+
+def flap_residual_closed_hub(st, gamma, lb2, b, db, ddb):
+    M = cf.flap_matrices_hub(st["mu_x"], st["mu_y"], gamma, lb2)
+    th = np.array([st["theta0"], st["theta1c"], st["theta1s"], st["theta_tw"]])
+    om = np.array([st["pbar"], st["qbar"]])
+    la = np.array([st["mu_z"], st["lambda0"], st["lambda1c"], st["lambda1s"]])
+    terms = [ddb, M["C"] @ db, M["K"] @ b, -gamma / 8 * (M["B_theta"] @ th),
+             -gamma / 8 * (M["B_omega"] @ om), -gamma / 8 * (M["B_lambda"] @ la)]
+    return sum(terms), sum(np.abs(t) for t in terms)
+
+
+def hub_loads_numeric_hub(st):
+    b = np.array([st["beta0"], st["beta1c"], st["beta1s"]])
+    db = np.array([st["dbeta0"], st["dbeta1c"], st["dbeta1s"]])
+    beta, dbeta, _ = blade_kinematics(b, db, np.zeros(3))
+    theta, UT, UP = section_hub(st, beta, dbeta)
+    a, cd0 = st["lift_slope"], st["cd0"]
+    F_up = a * (theta * UT**2 + UP * UT)
+    F_fwd = a * (theta * UT * UP + UP**2) - cd0 * UT**2
+    c, s = np.cos(PSI)[:, None], np.sin(PSI)[:, None]
+    B = beta[:, None]
+    comps = {"CX": F_up * (B * c) + F_fwd * s, "CY": F_up * (-B * s) + F_fwd * c,
+             "CT": F_up, "CQ": R_NODES[None, :] * (-F_fwd)}
+    hs = 0.5 * st["sigma"]
+    return ({k: hs * radial(f).mean() for k, f in comps.items()},
+            {k: hs * radial(np.abs(f)).mean() for k, f in comps.items()})
+
+
+def random_state_hub(rng, mux, muy, twist):
+    st = random_state(rng, 0.0, twist)
+    del st["mu"]
+    st["mu_x"], st["mu_y"] = mux, muy
+    return st
+
+
+def Rh(w):
+    """(c, s)_hub = Rh (c, s)_wind, from psi_wind = psi + psi_w."""
+    return np.array([[np.cos(w), np.sin(w)], [-np.sin(w), np.cos(w)]])
+
+
+def Rv(w):
+    """(x, y)_hub = Rv (x, y)_wind for vectors (body rates, in-plane force)."""
+    return np.array([[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]])
+
+
+def blockdiag(*blocks):
+    n = sum(np.atleast_2d(b).shape[0] for b in blocks)
+    out = np.zeros((n, n))
+    i = 0
+    for b in blocks:
+        b = np.atleast_2d(b)
+        out[i:i + b.shape[0], i:i + b.shape[0]] = b
+        i += b.shape[0]
+    return out
+
+
+WORST.update({"flap_hub": 0.0, "hub_hub": 0.0, "rot": 0.0})
+
+
+@pytest.mark.parametrize("mux,muy", HUB_MUS)
+@pytest.mark.parametrize("gamma", GAMMAS)
+@pytest.mark.parametrize("S_beta", [0.0, 0.4])
+@pytest.mark.parametrize("twist", [0.0, -0.1])
+def test_hub_flap_residual_matches_blade_element(mux, muy, gamma, S_beta, twist):
+    rng = np.random.default_rng(abs(hash((mux, muy, gamma, S_beta, twist))) % 2**32)
+    lb2 = 1.0 + gamma * S_beta / 8.0
+    for _ in range(5):
+        st = random_state_hub(rng, mux, muy, twist)
+        b, db, ddb = (rng.normal(scale=0.05, size=3) for _ in range(3))
+        num = flap_residual_numeric_hub(st, gamma, lb2, b, db, ddb)
+        clo, scale = flap_residual_closed_hub(st, gamma, lb2, b, db, ddb)
+        err = np.max(np.abs(num - clo) / np.maximum(scale, 1e-300))
+        WORST["flap_hub"] = max(WORST["flap_hub"], err)
+        assert err < RTOL, (num, clo)
+
+
+@pytest.mark.parametrize("mux,muy", HUB_MUS)
+def test_hub_flap_matrices_column_by_column(mux, muy):
+    gamma = 6.0
+    lb2 = 1.0 + gamma * 0.3 / 8.0
+    zero = {k: 0.0 for k in STATE_KEYS}
+    zero.update(mu_x=mux, mu_y=muy)
+    z3 = np.zeros(3)
+    M = cf.flap_matrices_hub(mux, muy, gamma, lb2)
+
+    def resid(st=zero, b=z3, db=z3, ddb=z3):
+        return flap_residual_numeric_hub(st, gamma, lb2, b, db, ddb)
+
+    e = np.eye(3)
+    np.testing.assert_allclose(np.column_stack([resid(ddb=e[i]) for i in range(3)]), np.eye(3),
+                               rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(np.column_stack([resid(db=e[i]) for i in range(3)]), M["C"],
+                               rtol=RTOL, atol=RTOL * gamma)
+    np.testing.assert_allclose(np.column_stack([resid(b=e[i]) for i in range(3)]), M["K"],
+                               rtol=RTOL, atol=RTOL * gamma)
+    for name, keys in (("B_theta", ["theta0", "theta1c", "theta1s", "theta_tw"]),
+                       ("B_omega", ["pbar", "qbar"]),
+                       ("B_lambda", ["mu_z", "lambda0", "lambda1c", "lambda1s"])):
+        cols = [-8.0 / gamma * resid(st={**zero, k: 1.0}) for k in keys]
+        np.testing.assert_allclose(np.column_stack(cols), M[name], rtol=RTOL, atol=RTOL * 16 / gamma)
+
+
+@pytest.mark.parametrize("mu", MUS)
+@pytest.mark.parametrize("gamma", GAMMAS)
+def test_hub_equals_wind_at_zero_mu_y(mu, gamma):
+    lb2 = 1.0 + gamma * 0.2 / 8.0
+    Mh = cf.flap_matrices_hub(mu, 0.0, gamma, lb2)
+    Mw = cf.flap_matrices(mu, gamma, lb2)
+    for k in Mw:
+        np.testing.assert_allclose(Mh[k], Mw[k], rtol=1e-15, atol=1e-16)  # same polynomial
+    rng = np.random.default_rng(int(mu * 100) + int(gamma))
+    for _ in range(5):
+        st = random_state(rng, mu, -0.05)
+        hw = cf.hub_loads(**st)
+        sth = {k: v for k, v in st.items() if k != "mu"}
+        hh = cf.hub_loads_hub(mu_x=mu, mu_y=0.0, **sth)
+        for k in hw:
+            assert hh[k] == pytest.approx(hw[k], rel=1e-14, abs=1e-17)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.07, 0.18, 0.3])
+@pytest.mark.parametrize("psi_w", [0.3, 1.7, -2.4, np.pi / 2, np.pi])
+def test_hub_rotation_covariance(mu, psi_w):
+    """mu_x = mu cos psi_w, mu_y = mu sin psi_w => psi_wind = psi + psi_w:
+    harmonics (c, s)_hub = Rh (c, s)_wind, vectors (p, q), (CX, CY): hub = Rv wind."""
+    gamma, lb2 = 5.5, 1.0 + 5.5 * 0.25 / 8.0
+    Mw = cf.flap_matrices(mu, gamma, lb2)
+    Mh = cf.flap_matrices_hub(mu * np.cos(psi_w), mu * np.sin(psi_w), gamma, lb2)
+    H = blockdiag(1.0, Rh(psi_w))
+    Hi = np.linalg.inv(H)
+    expect = {"C": H @ Mw["C"] @ Hi, "K": H @ Mw["K"] @ Hi,
+              "B_theta": H @ Mw["B_theta"] @ np.linalg.inv(blockdiag(1.0, Rh(psi_w), 1.0)),
+              "B_omega": H @ Mw["B_omega"] @ np.linalg.inv(Rv(psi_w)),
+              "B_lambda": H @ Mw["B_lambda"] @ np.linalg.inv(blockdiag(1.0, 1.0, Rh(psi_w)))}
+    for k, ref in expect.items():
+        err = np.max(np.abs(Mh[k] - ref))
+        WORST["rot"] = max(WORST["rot"], err / max(1.0, np.max(np.abs(ref))))
+        np.testing.assert_allclose(Mh[k], ref, rtol=1e-13, atol=1e-13)
+    rng = np.random.default_rng(int(1000 * mu) + int(100 * psi_w) % 1000)
+    for _ in range(10):
+        st = random_state(rng, mu, -0.06)
+        hw = cf.hub_loads(**st)
+        sth = {k: v for k, v in st.items() if k != "mu"}
+        for a, b in (("beta1c", "beta1s"), ("dbeta1c", "dbeta1s"), ("theta1c", "theta1s"),
+                     ("lambda1c", "lambda1s")):
+            sth[a], sth[b] = Rh(psi_w) @ [st[a], st[b]]
+        sth["pbar"], sth["qbar"] = Rv(psi_w) @ [st["pbar"], st["qbar"]]
+        hh = cf.hub_loads_hub(mu_x=mu * np.cos(psi_w), mu_y=mu * np.sin(psi_w), **sth)
+        F = Rv(psi_w) @ [hw["CX"], hw["CY"]]
+        scale = abs(hw["CT"]) + 1e-6
+        for got, ref in ((hh["CX"], F[0]), (hh["CY"], F[1]), (hh["CT"], hw["CT"]),
+                         (hh["CQ"], hw["CQ"])):
+            WORST["rot"] = max(WORST["rot"], abs(got - ref) / scale)
+            assert abs(got - ref) < 1e-12 * scale
+
+
+@pytest.mark.parametrize("mux,muy", HUB_MUS)
+@pytest.mark.parametrize("twist", [0.0, -0.08])
+def test_hub_loads_hub_match_blade_element(mux, muy, twist):
+    rng = np.random.default_rng(abs(hash((mux, muy, twist))) % 2**32)
+    for _ in range(15):
+        st = random_state_hub(rng, mux, muy, twist)
+        got = cf.hub_loads_hub(**st)
+        ref, scale = hub_loads_numeric_hub(st)
+        for k in ("CX", "CY", "CT", "CQ"):
+            err = abs(got[k] - ref[k]) / scale[k]
+            WORST["hub_hub"] = max(WORST["hub_hub"], err)
+            assert err < RTOL, (k, got[k], ref[k])
+
+
+def test_hub_axes_polynomial_smooth_at_hover():
+    """Central differences through mu = 0 in any direction agree (no |mu| kinks)."""
+    g, lb2, h = 5.0, 1.1, 1e-4
+    for w in np.linspace(0.0, 2 * np.pi, 7, endpoint=False):
+        dx, dy = h * np.cos(w), h * np.sin(w)
+        Mp = cf.flap_matrices_hub(dx, dy, g, lb2)
+        Mm = cf.flap_matrices_hub(-dx, -dy, g, lb2)
+        M0 = cf.flap_matrices_hub(0.0, 0.0, g, lb2)
+        Mx = cf.flap_matrices_hub(h, 0.0, g, lb2)
+        My = cf.flap_matrices_hub(0.0, h, g, lb2)
+        for k in M0:
+            dd = (Mp[k] - Mm[k]) / (2 * h)
+            lin = np.cos(w) * (Mx[k] - M0[k]) / h + np.sin(w) * (My[k] - M0[k]) / h
+            np.testing.assert_allclose(dd, lin, atol=1e-3)
+
+
 def test_worst_relative_errors_reported():
     """Runs last in file order: documents the worst relative errors seen above (-s to print)."""
-    print(f"\nworst relative error: flap residual {WORST['flap']:.2e}, hub loads {WORST['hub']:.2e}")
+    print(f"\nworst relative error: flap residual {WORST['flap']:.2e}, hub loads {WORST['hub']:.2e}; "
+          f"hub axes: flap {WORST['flap_hub']:.2e}, loads {WORST['hub_hub']:.2e}, "
+          f"rotation covariance {WORST['rot']:.2e}")
     assert WORST["flap"] < RTOL and WORST["hub"] < RTOL
+    assert WORST["flap_hub"] < RTOL and WORST["hub_hub"] < RTOL

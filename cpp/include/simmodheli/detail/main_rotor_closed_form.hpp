@@ -218,4 +218,332 @@ HubLoadCoefficients<S> hub_loads(const HubLoadInput<S>& in) {
   return out;
 }
 
+// ============================================================================ hub axes
+// The same rotor in HUB (shaft) axes: x forward, y starboard, z down, with the in-plane
+// advance ratio (mu_x, mu_y) = (u_hub, v_hub)/(Omega R); psi is the hub azimuth (from the tail
+// in the direction of rotation). Polynomial in mu_x, mu_y (no wind angle, no sqrt), so
+// automatic differentiation is exact at mu = 0. Blade element:
+//   U_T = r + mu_x sin psi + mu_y cos psi
+//   U_P = mu_z - lambda_i + r (pbar sin psi + qbar cos psi) - r beta' - beta (mu_x cos psi - mu_y sin psi)
+// with lambda_i = lambda0 + r (lambda1c cos psi + lambda1s sin psi), pbar, qbar the hub-axes
+// body rates over Omega, and every harmonic (beta1c/1s, theta1c/1s, lambda1c/1s) about the hub
+// azimuth. With mu_x = mu cos psi_w, mu_y = mu sin psi_w (psi_w: direction of the in-plane
+// air-relative hub velocity, from x towards y) the wind azimuth is psi_wind = psi + psi_w, so
+//   (c, s)_hub = [[cos psi_w, sin psi_w], [-sin psi_w, cos psi_w]] (c, s)_wind   (harmonics)
+//   (x, y)_hub = [[cos psi_w, -sin psi_w], [sin psi_w, cos psi_w]] (x, y)_wind  (vectors: p,q; CX,CY)
+// and at mu_y = 0 these functions equal the wind-axes ones above.
+
+/// Flapping matrices in hub axes (same struct and column meaning as flap_matrices;
+/// B_omega columns pbar, qbar in hub axes; B_lambda columns mu_z, lambda0, lambda1c, lambda1s).
+template <class S>
+FlapMatrices<S> flap_matrices_hub(const S& mu_x, const S& mu_y, const S& gamma,
+                                  const S& lambda_beta2) {
+  FlapMatrices<S> out;
+  const S x0 = ((1.0/8.0))*gamma;
+  const S x1 = ((1.0/12.0))*gamma;
+  const S x2 = ((1.0/6.0))*gamma;
+  const S x3 = mu_y*x2;
+  const S x4 = mu_x*x2;
+  const S x5 = mu_x*mu_y;
+  const S x6 = x0*x5;
+  const S x7 = (mu_x*mu_x);
+  const S x8 = (mu_y*mu_y);
+  const S x9 = ((1.0/16.0))*gamma;
+  const S x10 = 2.0*mu_y;
+  const S x11 = 2.0*mu_x;
+  const S x12 = ((2.0/3.0))*mu_x;
+  const S x13 = ((2.0/3.0))*mu_y;
+  const S x14 = 16.0/gamma;
+  out.C(0, 0) = x0;
+  out.C(0, 1) = mu_y*x1;
+  out.C(0, 2) = mu_x*x1;
+  out.C(1, 0) = x3;
+  out.C(1, 1) = x0;
+  out.C(1, 2) = 2.0;
+  out.C(2, 0) = x4;
+  out.C(2, 1) = -2.0;
+  out.C(2, 2) = x0;
+  out.K(0, 0) = lambda_beta2;
+  out.K(0, 1) = 0.0;
+  out.K(0, 2) = 0.0;
+  out.K(1, 0) = x4;
+  out.K(1, 1) = lambda_beta2 + x6 - 1.0;
+  out.K(1, 2) = x9*(x7 - x8 + 2.0);
+  out.K(2, 0) = -x3;
+  out.K(2, 1) = -x9*(-x7 + x8 + 2.0);
+  out.K(2, 2) = lambda_beta2 - x6 - 1.0;
+  out.B_theta(0, 0) = x7 + x8 + 1.0;
+  out.B_theta(0, 1) = ((4.0/3.0))*mu_y;
+  out.B_theta(0, 2) = ((4.0/3.0))*mu_x;
+  out.B_theta(0, 3) = ((2.0/3.0))*x7 + ((2.0/3.0))*x8 + (4.0/5.0);
+  out.B_theta(1, 0) = ((8.0/3.0))*mu_y;
+  out.B_theta(1, 1) = ((1.0/2.0))*x7 + ((3.0/2.0))*x8 + 1.0;
+  out.B_theta(1, 2) = x5;
+  out.B_theta(1, 3) = x10;
+  out.B_theta(2, 0) = ((8.0/3.0))*mu_x;
+  out.B_theta(2, 1) = x5;
+  out.B_theta(2, 2) = ((3.0/2.0))*x7 + ((1.0/2.0))*x8 + 1.0;
+  out.B_theta(2, 3) = x11;
+  out.B_omega(0, 0) = x12;
+  out.B_omega(0, 1) = x13;
+  out.B_omega(1, 0) = x14;
+  out.B_omega(1, 1) = 1.0;
+  out.B_omega(2, 0) = 1.0;
+  out.B_omega(2, 1) = -x14;
+  out.B_lambda(0, 0) = (4.0/3.0);
+  out.B_lambda(0, 1) = (-4.0/3.0);
+  out.B_lambda(0, 2) = -x13;
+  out.B_lambda(0, 3) = -x12;
+  out.B_lambda(1, 0) = x10;
+  out.B_lambda(1, 1) = -x10;
+  out.B_lambda(1, 2) = -1.0;
+  out.B_lambda(1, 3) = 0.0;
+  out.B_lambda(2, 0) = x11;
+  out.B_lambda(2, 1) = -x11;
+  out.B_lambda(2, 2) = 0.0;
+  out.B_lambda(2, 3) = -1.0;
+  return out;
+}
+
+template <class S>
+struct HubLoadInputHub {
+  S mu_x, mu_y, mu_z, lambda0, lambda1c, lambda1s, pbar, qbar;
+  S theta0, theta1c, theta1s, theta_tw;
+  S beta0, beta1c, beta1s;     // flapping (multiblade coordinates, hub azimuth)
+  S dbeta0, dbeta1c, dbeta1s;  // d beta / d psi of the multiblade coordinates (= beta_dot / Omega)
+  S sigma, lift_slope, cd0;
+};
+
+/// Hub-load coefficients in hub axes: force = rho pi R^2 (Omega R)^2 (CX, CY, -CT) with CX,
+/// CY along hub x and y; torque as hub_loads.
+template <class S>
+HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {
+  const S& mu_x = in.mu_x;
+  const S& mu_y = in.mu_y;
+  const S& mu_z = in.mu_z;
+  const S& lambda0 = in.lambda0;
+  const S& lambda1c = in.lambda1c;
+  const S& lambda1s = in.lambda1s;
+  const S& pbar = in.pbar;
+  const S& qbar = in.qbar;
+  const S& theta0 = in.theta0;
+  const S& theta1c = in.theta1c;
+  const S& theta1s = in.theta1s;
+  const S& theta_tw = in.theta_tw;
+  const S& beta0 = in.beta0;
+  const S& beta1c = in.beta1c;
+  const S& beta1s = in.beta1s;
+  const S& dbeta0 = in.dbeta0;
+  const S& dbeta1c = in.dbeta1c;
+  const S& dbeta1s = in.dbeta1s;
+  const S& sigma = in.sigma;
+  const S& lift_slope = in.lift_slope;
+  const S& cd0 = in.cd0;
+  HubLoadCoefficients<S> out;
+  const S x0 = 24.0*cd0;
+  const S x1 = 8.0*lift_slope;
+  const S x2 = beta0*x1;
+  const S x3 = beta1c*lift_slope;
+  const S x4 = 24.0*dbeta0;
+  const S x5 = 36.0*beta1c;
+  const S x6 = lambda0*lift_slope;
+  const S x7 = lift_slope*mu_z;
+  const S x8 = 16.0*theta0;
+  const S x9 = 12.0*theta_tw;
+  const S x10 = x3*x9;
+  const S x11 = dbeta1s*lift_slope;
+  const S x12 = 16.0*dbeta0;
+  const S x13 = lambda1s*lift_slope;
+  const S x14 = lift_slope*pbar;
+  const S x15 = dbeta0*x1;
+  const S x16 = 24.0*lambda0;
+  const S x17 = 24.0*x7;
+  const S x18 = 8.0*theta0;
+  const S x19 = 6.0*theta_tw;
+  const S x20 = 12.0*theta1s;
+  const S x21 = theta0*x1;
+  const S x22 = beta0*mu_y;
+  const S x23 = 36.0*lift_slope;
+  const S x24 = x22*x23;
+  const S x25 = 72.0*x22;
+  const S x26 = lift_slope*theta_tw;
+  const S x27 = 24.0*x26;
+  const S x28 = beta1s*mu_y;
+  const S x29 = 12.0*x3;
+  const S x30 = 15.0*mu_y;
+  const S x31 = x3*x30;
+  const S x32 = 3.0*mu_x;
+  const S x33 = dbeta1s*x32;
+  const S x34 = lambda1s*x32;
+  const S x35 = pbar*x32;
+  const S x36 = mu_x*theta1s;
+  const S x37 = qbar*x3;
+  const S x38 = mu_y*theta1c;
+  const S x39 = 24.0*x3;
+  const S x40 = beta1s*lift_slope;
+  const S x41 = x32*x40;
+  const S x42 = 21.0*x28;
+  const S x43 = mu_y*x40;
+  const S x44 = 12.0*lift_slope;
+  const S x45 = mu_x*x44;
+  const S x46 = dbeta0*theta0;
+  const S x47 = theta_tw*x15;
+  const S x48 = lift_slope*theta1c;
+  const S x49 = x32*x48;
+  const S x50 = 3.0*mu_y;
+  const S x51 = dbeta1c*x50;
+  const S x52 = lift_slope*theta1s;
+  const S x53 = 9.0*x36;
+  const S x54 = theta1c*x50;
+  const S x55 = lift_slope*x16;
+  const S x56 = mu_x*theta0;
+  const S x57 = mu_x*x9;
+  const S x58 = lambda1c*x50;
+  const S x59 = qbar*x50;
+  const S x60 = (beta0*beta0);
+  const S x61 = (beta1c*beta1c);
+  const S x62 = 48.0*x3;
+  const S x63 = mu_x*x22;
+  const S x64 = 24.0*lift_slope;
+  const S x65 = x40*x9;
+  const S x66 = mu_x*mu_y;
+  const S x67 = (mu_y*mu_y);
+  const S x68 = beta0*x67;
+  const S x69 = 48.0*x40;
+  const S x70 = theta0*x39;
+  const S x71 = ((1.0/96.0))*sigma;
+  const S x72 = 8.0*beta0;
+  const S x73 = 36.0*beta1s;
+  const S x74 = lift_slope*x12;
+  const S x75 = lift_slope*x19;
+  const S x76 = 12.0*theta1c;
+  const S x77 = beta0*mu_x;
+  const S x78 = 72.0*x77;
+  const S x79 = beta1s*mu_x;
+  const S x80 = mu_x*x3;
+  const S x81 = 21.0*x80;
+  const S x82 = beta1c*x50;
+  const S x83 = 15.0*x79;
+  const S x84 = 24.0*x40;
+  const S x85 = mu_y*x44;
+  const S x86 = x32*x52;
+  const S x87 = 9.0*x38;
+  const S x88 = lift_slope*x87;
+  const S x89 = theta1s*x50;
+  const S x90 = mu_y*theta0;
+  const S x91 = mu_y*x9;
+  const S x92 = lift_slope*qbar;
+  const S x93 = (beta1s*beta1s);
+  const S x94 = (mu_x*mu_x);
+  const S x95 = beta0*x94;
+  const S x96 = 3.0*theta_tw;
+  const S x97 = 6.0*theta0;
+  const S x98 = 60.0*cd0;
+  const S x99 = 60.0*lift_slope;
+  const S x100 = beta1c*x99;
+  const S x101 = 30.0*lift_slope;
+  const S x102 = theta1s*x101;
+  const S x103 = beta1s*x99;
+  const S x104 = qbar*x99;
+  const S x105 = theta1c*x101;
+  const S x106 = 160.0*dbeta0;
+  const S x107 = pbar*x99;
+  const S x108 = 80.0*theta0;
+  const S x109 = theta_tw*x99;
+  const S x110 = 120.0*lift_slope;
+  const S x111 = 80.0*x22;
+  const S x112 = 80.0*x77;
+  const S x113 = lift_slope*x112;
+  const S x114 = 80.0*dbeta0;
+  const S x115 = beta1c*mu_x;
+  const S x116 = lambda0*x110;
+  const S x117 = mu_z*x110;
+  const S x118 = 40.0*lift_slope;
+  const S x119 = dbeta0*x118;
+  const S x120 = x118*x90;
+  const S x121 = theta_tw*x101;
+  const S x122 = mu_y*x121;
+  const S x123 = 40.0*x56;
+  const S x124 = mu_x*x121;
+  const S x125 = lambda0*x99;
+  const S x126 = mu_z*x99;
+  const S x127 = 15.0*x94;
+  const S x128 = theta1s*x3;
+  const S x129 = 15.0*x67;
+  const S x130 = theta1c*x40;
+  const S x131 = x60*x99;
+  const S x132 = 45.0*lift_slope;
+  const S x133 = 15.0*lift_slope;
+  out.CX = -x71*(beta1s*x2 + dbeta0*x24 + dbeta1c*x2 + dbeta1c*x31 - dbeta1c*x41 + dbeta1c*x49 + dbeta1s*x17 + lambda1c*x2 + lambda1c*x31 - lambda1c*x41 + lambda1c*x49 + lambda1s*x17 + mu_x*x0 + mu_x*x47 - pbar*x17 - pbar*x21 - qbar*x2 + qbar*x41 - qbar*x49 - theta0*x24 - theta1c*x2 + theta1s*x15 - x10*x67 - x10 - x11*x12 - x11*x16 + x11*x18 + x11*x19 + x11*x42 + x11*x53 + x11*x54 - x12*x13 + x12*x14 - x13*x16 + x13*x18 + x13*x19 + x13*x42 + x13*x53 + x13*x54 + x14*x16 - x14*x19 - x14*x42 - x14*x53 - x14*x54 - x17*x56 - x20*x43 + x20*x6 - x20*x7 - x22*x27 - x22*x36*x64 + x25*x6 - x25*x7 - x28*x29 - x29*x36 - x3*x33 - x3*x34 + x3*x35 + x3*x4 - x3*x8 - x30*x37 - x38*x39 - 24.0*x43*x56 + x45*x46 + x45*x60 + x45*x61 - 24.0*x48*x68 + x5*x6 - x5*x7 + x51*x52 + x52*x58 - x52*x59 + x55*x56 + x57*x6 - x57*x7 + x62*x63 - x65*x66 - x67*x70 - x68*x69);
+  out.CY = -x71*(beta0*x23*x56 + beta1s*x38*x44 - dbeta0*x23*x77 + dbeta1c*x17 + dbeta1c*x21 - dbeta1c*x55 - dbeta1c*x74 + dbeta1c*x75 - dbeta1c*x81 + dbeta1c*x86 + dbeta1c*x88 + lambda1c*x17 + lambda1c*x21 - lambda1c*x55 - lambda1c*x74 + lambda1c*x75 - lambda1c*x81 + lambda1c*x86 + lambda1c*x88 + 21.0*mu_x*x37 + mu_y*x0 + mu_y*x47 + pbar*x2 - pbar*x3*x50 - qbar*x17 - qbar*x21 + qbar*x55 + qbar*x74 - qbar*x75 - qbar*x86 + theta0*x84*x94 + theta1c*x15 + theta1s*x2 + x10*x66 - x11*x72 + x11*x82 - x11*x83 + x11*x89 - x13*x72 + x13*x82 - x13*x83 + x13*x89 + x14*x83 - x14*x89 - x17*x90 + x27*x77 - x29*x79 + x3*x72 + x33*x48 + x34*x48 - x35*x48 + x36*x84 + x38*x64*x77 - x4*x40 + x40*x51 + x40*x58 - x40*x59 + x40*x8 + x46*x85 + 24.0*x52*x95 + x55*x90 - x6*x73 + x6*x76 - x6*x78 + x6*x91 + x60*x85 - x62*x95 + x63*x69 + x65*x94 + x65 + x66*x70 + x7*x73 - x7*x76 + x7*x78 - x7*x91 + x76*x80 + x85*x93 - x87*x92);
+  out.CT = ((1.0/24.0))*lift_slope*sigma*(-4.0*dbeta0 - 6.0*lambda0 + 6.0*mu_z + 4.0*theta0 - x33 - x34 + x35 + 6.0*x36 + 6.0*x38 - x51 - x58 + x59 + x67*x96 + x67*x97 + x94*x96 + x94*x97 + x96);
+  out.CQ = -(1.0/480.0)*sigma*(beta1c*x102 - beta1s*x104 - beta1s*x105 + (dbeta0*dbeta0)*x99 - 48.0*dbeta0*x26 + (dbeta1c*dbeta1c)*x101 + dbeta1c*lambda1c*x99 + dbeta1c*x103 - dbeta1c*x104 - dbeta1c*x105 + dbeta1c*x113 - dbeta1c*x120 - dbeta1c*x122 + (dbeta1s*dbeta1s)*x101 + dbeta1s*lambda1s*x99 - dbeta1s*x100 - dbeta1s*x102 - dbeta1s*x107 - dbeta1s*x124 + (lambda0*lambda0)*x110 - lambda0*x109 - 240.0*lambda0*x7 + (lambda1c*lambda1c)*x101 + lambda1c*x103 - lambda1c*x104 - lambda1c*x105 + lambda1c*x113 - lambda1c*x120 - lambda1c*x122 + (lambda1s*lambda1s)*x101 - lambda1s*x100 - lambda1s*x102 - lambda1s*x107 - lambda1s*x124 - mu_x*x100*x28 + (mu_z*mu_z)*x110 + mu_z*x109 + (pbar*pbar)*x101 + pbar*x100 + pbar*x102 + pbar*x124 + (qbar*qbar)*x101 + qbar*x105 + qbar*x122 - x101*x115*x38 + x101*x28*x36 + x101*x61 + x101*x93 + x106*x6 - x106*x7 - x108*x6 + x108*x7 - x11*x111 - x11*x123 - x111*x13 + x111*x14 + x111*x3 + x112*x40 - x112*x92 - x114*x43 + x114*x80 + x115*x116 - x115*x117 - x116*x28 + x117*x28 - x119*x36 - x119*x38 - x123*x13 + x123*x14 - x125*x36 - x125*x38 + x126*x36 + x126*x38 - x127*x128 - x127*x130 + x128*x129 + x129*x130 + x131*x67 + x131*x94 + x132*x61*x94 + x132*x67*x93 + x133*x61*x67 + x133*x93*x94 + 40.0*x22*x52 - x46*x99 - 40.0*x48*x77 - x67*x98 + 40.0*x90*x92 - x94*x98 - x98);
+  return out;
+}
+
+// ============================================================================ flybar
+// Teetering two-paddle stabilizing bar (no coning, no spring, no hinge offset) turning at
+// Omega, paddles from r1 = R1/R to r2 = R2/R, paddle pitch sc cos psi_f + ss sin psi_f (psi_f
+// the paddle azimuth, measured like the main rotor's), same mu_x, mu_y, mu_z and inflow as the
+// main rotor, hub axes. Bar flapping b = b1c cos psi_f + b1s sin psi_f (rows cos, sin):
+//   b'' + C b' + K b = (gamma_f/8) [B_theta (sc, ss) + B_omega (pbar, qbar)
+//                                   + B_lambda (mu_z, lambda0, lambda1c, lambda1s)]
+// gamma_f = rho c_f a_f (R2^4 - R1^4) / I_beta_f (paper eq. (23)); the aerodynamic moment
+// int_r1^r2 r (...) dr is normalised by (r2^4 - r1^4)/4. Every mu term carries
+// kappa2 = (r2^2 - r1^2)/(r2^4 - r1^4) = 1/(r1^2 + r2^2) (paper eq. (22)); at mu_y = 0,
+// C = [[g, 2], [-2, g]], K = g [[0, 1 + mu^2 kappa2/2], [-(1 - mu^2 kappa2/2), 0]], g = gamma_f/8
+// (paper eqs. (17)-(18)).
+
+template <class S>
+struct FlybarMatrices {
+  Eigen::Matrix<S, 2, 2> C, K;
+  Eigen::Matrix<S, 2, 2> B_theta;   // columns sc, ss (paddle cyclic pitch)
+  Eigen::Matrix<S, 2, 2> B_omega;   // columns pbar, qbar
+  Eigen::Matrix<S, 2, 4> B_lambda;  // columns mu_z, lambda0, lambda1c, lambda1s
+};
+
+/// Flybar cyclic flapping matrices in hub axes; r1 < r2 (paddle span in units of the main
+/// rotor radius; r1 = 0, r2 = 1 gives the main rotor's cyclic rows with S_beta = 0).
+template <class S>
+FlybarMatrices<S> flybar_matrices_hub(const S& mu_x, const S& mu_y, const S& gamma_f,
+                                      const S& r1, const S& r2) {
+  FlybarMatrices<S> out;
+  const S kappa2 = 1.0 / (r1 * r1 + r2 * r2);  // = (r2^2 - r1^2)/(r2^4 - r1^4), eq. (22)
+  const S x0 = ((1.0/8.0))*gamma_f;
+  const S x1 = kappa2*mu_y;
+  const S x2 = mu_x*x1;
+  const S x3 = x0*x2;
+  const S x4 = kappa2*(mu_x*mu_x);
+  const S x5 = kappa2*(mu_y*mu_y);
+  const S x6 = ((1.0/16.0))*gamma_f;
+  const S x7 = 16.0/gamma_f;
+  const S x8 = 2.0*x1;
+  const S x9 = 2.0*kappa2*mu_x;
+  out.C(0, 0) = x0;
+  out.C(0, 1) = 2.0;
+  out.C(1, 0) = -2.0;
+  out.C(1, 1) = x0;
+  out.K(0, 0) = x3;
+  out.K(0, 1) = x6*(x4 - x5 + 2.0);
+  out.K(1, 0) = -x6*(-x4 + x5 + 2.0);
+  out.K(1, 1) = -x3;
+  out.B_theta(0, 0) = ((1.0/2.0))*x4 + ((3.0/2.0))*x5 + 1.0;
+  out.B_theta(0, 1) = x2;
+  out.B_theta(1, 0) = x2;
+  out.B_theta(1, 1) = ((3.0/2.0))*x4 + ((1.0/2.0))*x5 + 1.0;
+  out.B_omega(0, 0) = x7;
+  out.B_omega(0, 1) = 1.0;
+  out.B_omega(1, 0) = 1.0;
+  out.B_omega(1, 1) = -x7;
+  out.B_lambda(0, 0) = x8;
+  out.B_lambda(0, 1) = -x8;
+  out.B_lambda(0, 2) = -1.0;
+  out.B_lambda(0, 3) = 0.0;
+  out.B_lambda(1, 0) = x9;
+  out.B_lambda(1, 1) = -x9;
+  out.B_lambda(1, 2) = 0.0;
+  out.B_lambda(1, 3) = -1.0;
+  return out;
+}
+
 }  // namespace simmodheli::closed_form

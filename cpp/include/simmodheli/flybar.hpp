@@ -1,0 +1,91 @@
+#pragma once
+// Bell-Hiller stabilizing bar (flybar) and mixer (eqs. 13-24), blade-pitching dynamics
+// second order (eq. 16, four states: blade theta1c, theta1s and their rates) or first
+// order (inertial terms dropped, two states).
+//
+// Mixer (eq. 13): blade cyclic theta1 = c1 sigma + c2 M b, sigma = (theta1c, theta1s) the
+// swashplate cyclic commands, b = (b1c, b1s) the bar's flapping harmonics in its own
+// azimuth (the bar leads the blades by 90 deg: beta_f(psi + pi/2) = -b1c sin psi + b1s cos psi,
+// hence M = [[0, 1], [-1, 0]]), c1 = l1/(l1 + l2) and c2 = l2/(l1 + l2) * l_betaf / l_theta.
+// The paddles take the swashplate cyclic at their own azimuth with gain g (flybar_paddle_gain).
+// The bar's flapping (hub axes, matrices from the same harmonic balance as the main rotor,
+// paddles between R1 and R2, no coning, no spring): b'' + C_f b' + K_f b = (gamma_f/8) F,
+// F = B_theta_f g sigma + B_omega_f (pbar, qbar) + B_lambda_f (mu_z, lambda0, lambda1c, lambda1s).
+// Substituting b = M^T (theta1 - c1 sigma) / c2 (sigma held constant between input changes):
+//   theta1'' + (M C_f M^T) theta1' + (M K_f M^T)(theta1 - c1 sigma) = c2 (gamma_f/8) M F.
+// Steady hover gain theta1/sigma = c1 + c2 g. See docs/flybar.md.
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "simmodheli/autodiff.hpp"
+#include "simmodheli/detail/main_rotor_closed_form.hpp"
+#include "simmodheli/parameters.hpp"
+
+namespace simmodheli {
+
+enum class FlybarModel { SecondOrder, FirstOrder, None };
+
+class Flybar {
+ public:
+  explicit Flybar(const HelicopterParameters& p) : p_(p) {
+    const double sum = p.mixer_l1 + p.mixer_l2;
+    c1_ = p.mixer_l1 / sum;
+    c2_ = p.mixer_l2 / sum * p.mixer_flybar_arm / p.mixer_pitch_horn;
+    const double R1 = p.flybar_R1, R2 = p.flybar_R2;
+    inertia_ = 2.0 * p.flybar_paddle_mass * (R1 * R1 + R1 * R2 + R2 * R2) / 3.0 + p.flybar_rod_inertia;
+    r1_ = R1 / p.mr_radius;
+    r2_ = R2 / p.mr_radius;
+  }
+  double c1() const { return c1_; }
+  double c2() const { return c2_; }
+  /// Bar moment of inertia about the teeter axis: two paddles of mass m_f as uniform
+  /// bars between R1 and R2, plus the rod.
+  double inertia() const { return inertia_; }
+  /// Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f.
+  double lock_number(double rho) const {
+    return rho * p_.flybar_paddle_chord * p_.flybar_lift_slope *
+           (std::pow(p_.flybar_R2, 4) - std::pow(p_.flybar_R1, 4)) / inertia_;
+  }
+  /// Eq. (22): kappa2 = R^2 (R2^2 - R1^2) / (R2^4 - R1^4).
+  double kappa2() const {
+    const double R = p_.mr_radius, R1 = p_.flybar_R1, R2 = p_.flybar_R2;
+    return R * R * (R2 * R2 - R1 * R1) / (std::pow(R2, 4) - std::pow(R1, 4));
+  }
+
+  /// Blade-pitching dynamics in hub axes (anticlockwise-mirrored inputs, like the main
+  /// rotor's). theta1, dtheta1: blade cyclic pitch and its time rate; sigma: commands.
+  /// Writes d(theta1)/dt (first order) or d2(theta1)/dt2 (second order).
+  template <class S>
+  Eigen::Matrix<S, 2, 1> dynamics(FlybarModel model, const Eigen::Matrix<S, 2, 1>& theta1,
+                                  const Eigen::Matrix<S, 2, 1>& dtheta1, const Eigen::Matrix<S, 2, 1>& sigma,
+                                  const S& mu_x, const S& mu_y, const S& mu_z, const S& pbar, const S& qbar,
+                                  const S& lambda0, const S& lambda1c, const S& lambda1s, const S& rho) const {
+    // The harmonic balance (docs/flybar.md) normalises the aerodynamic moment of ONE paddle
+    // by its share of the bar inertia, I_beta_f / 2: the Lock number of eqs. (16)-(24) is
+    // twice eq. (23)'s when I_beta_f is the whole bar's inertia (which lock_number uses).
+    const S gf = rho * S(2.0 * lock_number(1.0));
+    const closed_form::FlybarMatrices<S> fm =
+        closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
+    Eigen::Matrix<S, 2, 2> M;
+    M << S(0.0), S(1.0), S(-1.0), S(0.0);
+    const Eigen::Matrix<S, 2, 2> Ct = M * fm.C * M.transpose();
+    const Eigen::Matrix<S, 2, 2> Kt = M * fm.K * M.transpose();
+    Eigen::Matrix<S, 2, 1> om(pbar, qbar);
+    Eigen::Matrix<S, 4, 1> la(mu_z, lambda0, lambda1c, lambda1s);
+    const Eigen::Matrix<S, 2, 1> F =
+        fm.B_theta * (S(p_.flybar_paddle_gain) * sigma) + fm.B_omega * om + fm.B_lambda * la;
+    const Eigen::Matrix<S, 2, 1> rhs = S(c2_) * (gf / S(8.0)) * (M * F) - Kt * (theta1 - S(c1_) * sigma);
+    const double Om = p_.mr_omega;
+    if (model == FlybarModel::FirstOrder) {
+      // Inertial terms dropped: (M C_f M^T) theta1' = rhs, ' = d/dpsi.
+      return (Ct.inverse() * rhs) * S(Om);
+    }
+    return (rhs - Ct * (dtheta1 / S(Om))) * S(Om * Om);
+  }
+
+ private:
+  HelicopterParameters p_;
+  double c1_, c2_, inertia_, r1_, r2_;
+};
+
+}  // namespace simmodheli

@@ -1,0 +1,35 @@
+#pragma once
+// Fuselage: quadratic drag of three equivalent flat-plate areas S_x, S_y, S_z (drag
+// coefficient included), in the main rotor downwash along body z (Padfield 2007,
+// sec. 3.2.4; Gavrilets, Handbook of UAVs 2015, sec. 15.3): F_i = 1/2 rho S_i a_i |a_i|,
+// a the air velocity relative to the fuselage's centre of pressure.
+#include <Eigen/Core>
+
+#include "simmodheli/loads.hpp"
+#include "simmodheli/parameters.hpp"
+
+namespace simmodheli {
+
+class Fuselage {
+ public:
+  explicit Fuselage(const HelicopterParameters& p)
+      : area_(p.fus_area_x, p.fus_area_y, p.fus_area_z), pos_(p.fus_x, p.fus_y, p.fus_z) {}
+
+  template <class S>
+  Loads<S> evaluate(const Eigen::Matrix<S, 3, 1>& v, const Eigen::Matrix<S, 3, 1>& w, const S& downwash,
+                    const S& rho) const {
+    using std::abs;
+    Eigen::Matrix<S, 3, 1> a = -point_velocity<S>(v, w, pos_);
+    a.z() += downwash;
+    Eigen::Matrix<S, 3, 1> f;
+    for (int i = 0; i < 3; ++i) f[i] = S(0.5 * area_[i]) * rho * a[i] * abs(a[i]);
+    Loads<S> out;
+    out.add_force_at(f, pos_);
+    return out;
+  }
+
+ private:
+  Eigen::Vector3d area_, pos_;
+};
+
+}  // namespace simmodheli

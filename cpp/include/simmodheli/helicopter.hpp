@@ -1,0 +1,213 @@
+#pragma once
+// The assembled helicopter: eq. (2) sums the loads of the main rotor, tail rotor,
+// fuselage, tailplane and fin; eq. (1) moves the rigid body. The model is stateless:
+// build it once from the parameters and the model options, then call derivatives(x, u).
+//
+// State vector: u v w p q r phi theta psi x y z (rigid body), then with dynamic flapping
+// beta0 beta1c beta1s beta0_dot beta1c_dot beta1s_dot, then with a second-order bar
+// theta1c_blade theta1s_blade theta1c_blade_dot theta1s_blade_dot (first-order bar: the
+// first two only). Inputs: theta0 theta1c theta1s theta0t [rad].
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "simmodheli/atmosphere.hpp"
+#include "simmodheli/autodiff.hpp"
+#include "simmodheli/fin.hpp"
+#include "simmodheli/flybar.hpp"
+#include "simmodheli/fuselage.hpp"
+#include "simmodheli/integrator.hpp"
+#include "simmodheli/main_rotor.hpp"
+#include "simmodheli/parameters.hpp"
+#include "simmodheli/rigid_body.hpp"
+#include "simmodheli/tail_rotor.hpp"
+#include "simmodheli/tailplane.hpp"
+
+namespace simmodheli {
+
+struct ModelOptions {
+  FlappingModel flapping = FlappingModel::Dynamic;
+  FlybarModel flybar = FlybarModel::SecondOrder;
+};
+
+inline constexpr int kMaxStates = 22;
+inline constexpr int kInputs = 4;
+template <class S>
+using StateVector = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
+
+/// Loads of each component and rotor quantities, for analysis.
+template <class S>
+struct ComponentLoads {
+  Loads<S> main_rotor, tail_rotor, fuselage, tailplane, fin, total;
+  S mr_thrust_coefficient = S(0.0), mr_lambda0 = S(0.0), mr_lambda1c = S(0.0), mr_lambda1s = S(0.0);
+  S mr_torque = S(0.0), tr_thrust = S(0.0), tr_lambda0 = S(0.0), tr_torque = S(0.0), density = S(0.0);
+  Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();
+  Eigen::Matrix<S, 2, 1> blade_cyclic = Eigen::Matrix<S, 2, 1>::Zero();
+};
+
+class Helicopter {
+ public:
+  Helicopter(const HelicopterParameters& params, const ModelOptions& options = {});
+
+  const HelicopterParameters& parameters() const { return p_; }
+  const ModelOptions& options() const { return opt_; }
+  int n_states() const { return n_states_; }
+  int n_inputs() const { return kInputs; }
+  int flapping_offset() const { return 12; }
+  int flybar_offset() const { return 12 + n_flap_; }
+  const std::vector<std::string>& state_names() const { return state_names_; }
+  const std::vector<std::string>& input_names() const { return input_names_; }
+  const RigidBody& body() const { return body_; }
+  const MainRotor& main_rotor() const { return mr_; }
+  const Flybar& flybar() const { return bar_; }
+  const TailRotor& tail_rotor() const { return tr_; }
+
+  /// dx/dt = f(x, u). Throws std::invalid_argument for a state outside the model's
+  /// domain (Euler singularity, altitude outside the atmosphere model), SolverError if
+  /// an inflow iteration fails. No heap allocation for S = double.
+  template <class S, class DX, class DU, class DO>
+  void derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u, Eigen::MatrixBase<DO>& xdot,
+                   ComponentLoads<S>* loads = nullptr) const;
+
+  /// Checked double entry points (sizes and finiteness, naming the bad entry).
+  void derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                   Eigen::Ref<Eigen::VectorXd> xdot) const;
+  ComponentLoads<double> component_loads(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                         const Eigen::Ref<const Eigen::VectorXd>& u) const;
+  /// Exact Jacobians (forward-mode automatic differentiation): A = df/dx, B = df/du.
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B) const;
+  void check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  void check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const;
+
+ private:
+  HelicopterParameters p_;
+  ModelOptions opt_;
+  RigidBody body_;
+  Atmosphere atm_;
+  MainRotor mr_;
+  Flybar bar_;
+  TailRotor tr_;
+  Fuselage fus_;
+  Tailplane tp_;
+  Fin fin_;
+  int n_flap_ = 0, n_bar_ = 0, n_states_ = 12;
+  std::vector<std::string> state_names_, input_names_;
+};
+
+template <class S, class DX, class DU, class DO>
+void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u,
+                             Eigen::MatrixBase<DO>& xdot, ComponentLoads<S>* out) const {
+  const Eigen::Matrix<S, 3, 1> v(x[rb::U], x[rb::V], x[rb::W]);
+  const Eigen::Matrix<S, 3, 1> w(x[rb::P], x[rb::Q], x[rb::R]);
+  const S rho = atm_.density<S>(-x[rb::Z], p_.gravity);
+
+  // Main rotor, with the blade cyclic from the inputs (no bar) or the bar states.
+  MainRotorInput<S> in;
+  mr_.kinematics<S>(v, w, in);
+  in.rho = rho;
+  in.theta0 = S(u[0]);
+  const int fb = flybar_offset();
+  if (opt_.flybar == FlybarModel::None) {
+    in.theta1c = u[1];
+    in.theta1s = u[2];
+  } else {
+    in.theta1c = x[fb];
+    in.theta1s = x[fb + 1];
+  }
+  const int fo = flapping_offset();
+  if (opt_.flapping == FlappingModel::Dynamic) {
+    const S inv_om = S(1.0 / p_.mr_omega);
+    in.beta0 = x[fo];
+    in.beta1c = x[fo + 1];
+    in.beta1s = x[fo + 2];
+    in.dbeta0 = x[fo + 3] * inv_om;
+    in.dbeta1c = x[fo + 4] * inv_om;
+    in.dbeta1s = x[fo + 5] * inv_om;
+  } else {
+    in.beta0 = in.beta1c = in.beta1s = in.dbeta0 = in.dbeta1c = in.dbeta1s = S(0.0);
+  }
+  const MainRotorOutput<S> mr = mr_.evaluate<S>(in);
+  const S theta0t = u[3];
+  const TailRotorOutput<S> tr = tr_.evaluate<S>(v, w, theta0t, rho);
+  const Loads<S> fus = fus_.evaluate<S>(v, w, mr.induced_velocity, rho);
+  const Loads<S> tp = tp_.evaluate<S>(v, w, mr.induced_velocity, rho);
+  const Loads<S> fin = fin_.evaluate<S>(v, w, tr.induced_velocity, tr_.thrust_axis(), rho);
+
+  // Eq. (2): the sum of the forces and moments at the centre of mass.
+  const Eigen::Matrix<S, 3, 1> f = mr.loads.force + tr.loads.force + fus.force + tp.force + fin.force;
+  const Eigen::Matrix<S, 3, 1> n = mr.loads.moment + tr.loads.moment + fus.moment + tp.moment + fin.moment;
+  Eigen::Matrix<S, rb::kSize, 1> rbdot;
+  body_.derivatives<S>(x.template head<rb::kSize>(), f, n, rbdot);
+  xdot.template head<rb::kSize>() = rbdot;
+
+  if (opt_.flapping == FlappingModel::Dynamic) {
+    for (int i = 0; i < 3; ++i) {
+      xdot[fo + i] = x[fo + 3 + i];
+      xdot[fo + 3 + i] = mr.beta_accel[i];
+    }
+  }
+  if (opt_.flybar != FlybarModel::None) {
+    const Eigen::Matrix<S, 2, 1> th(x[fb], x[fb + 1]);
+    const Eigen::Matrix<S, 2, 1> dth = opt_.flybar == FlybarModel::SecondOrder
+                                           ? Eigen::Matrix<S, 2, 1>(x[fb + 2], x[fb + 3])
+                                           : Eigen::Matrix<S, 2, 1>::Zero();
+    Eigen::Matrix<S, 2, 1> sigma;
+    sigma << S(u[1]), S(u[2]);
+    const Eigen::Matrix<S, 2, 1> d = bar_.dynamics<S>(opt_.flybar, th, dth, sigma, in.mu_x, in.mu_y, in.mu_z,
+                                                      in.pbar, in.qbar, mr.lambda0, mr.lambda1c,
+                                                      mr.lambda1s, rho);
+    if (opt_.flybar == FlybarModel::SecondOrder) {
+      xdot[fb] = x[fb + 2];
+      xdot[fb + 1] = x[fb + 3];
+      xdot[fb + 2] = d[0];
+      xdot[fb + 3] = d[1];
+    } else {
+      xdot[fb] = d[0];
+      xdot[fb + 1] = d[1];
+    }
+  }
+
+  if (out) {
+    out->main_rotor = mr.loads;
+    out->tail_rotor = tr.loads;
+    out->fuselage = fus;
+    out->tailplane = tp;
+    out->fin = fin;
+    out->total.force = f;
+    out->total.moment = n;
+    out->mr_thrust_coefficient = mr.CT;
+    out->mr_lambda0 = mr.lambda0;
+    out->mr_lambda1c = mr.lambda1c;
+    out->mr_lambda1s = mr.lambda1s;
+    out->mr_torque = mr.torque;
+    out->tr_thrust = tr.thrust;
+    out->tr_lambda0 = tr.lambda0;
+    out->tr_torque = tr.torque;
+    out->density = rho;
+    out->beta = mr.beta;
+    out->blade_cyclic << in.theta1c, in.theta1s;
+  }
+}
+
+/// The helicopter under an input held constant (zero-order hold), as an ODE for the
+/// integrator, with the exact Jacobian.
+class HelicopterOde final : public OdeSystem {
+ public:
+  HelicopterOde(std::shared_ptr<const Helicopter> model, const Eigen::Vector4d& u) : model_(std::move(model)), u_(u) {}
+  int size() const override { return model_->n_states(); }
+  void rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
+    model_->derivatives<double>(x, u_, xdot);
+  }
+  bool has_jacobian() const override { return true; }
+  void jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
+  void set_input(const Eigen::Vector4d& u) { u_ = u; }
+  const Eigen::Vector4d& input() const { return u_; }
+
+ private:
+  std::shared_ptr<const Helicopter> model_;
+  Eigen::Vector4d u_;
+  Eigen::MatrixXd B_;  // scratch
+};
+
+}  // namespace simmodheli

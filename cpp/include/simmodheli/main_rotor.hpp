@@ -1,0 +1,220 @@
+#pragma once
+// Main rotor: blade pitch (eq. 3), momentum/blade-element inflow with a Pitt-Peters wake
+// skew first harmonic, flapping dynamic (eq. 4, six states) or quasi-steady (eq. 5), hub
+// loads (eqs. 11-12) from the closed forms of detail/main_rotor_closed_form.hpp, and their
+// transfer to the centre of mass. Everything is computed in hub (shaft) axes, never in
+// wind axes, so the model and its exact Jacobian are smooth through hover.
+//
+// Sense of rotation: the closed forms are for a rotor turning anticlockwise seen from
+// above. A clockwise rotor is its mirror image in the body x-z plane: its inputs are
+// mirrored (y components of velocities, roll and yaw rates), computed as an anticlockwise
+// rotor, and the loads mirrored back (Y force, roll and yaw moments). Flapping states and
+// cyclic inputs are defined relative to the sense of rotation (azimuth from the tail in
+// the direction of rotation), so they need no mirroring.
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "simmodheli/autodiff.hpp"
+#include "simmodheli/detail/main_rotor_closed_form.hpp"
+#include "simmodheli/inflow.hpp"
+#include "simmodheli/loads.hpp"
+#include "simmodheli/parameters.hpp"
+
+namespace simmodheli {
+
+/// Pitt & Peters (1981) first-harmonic wake-skew factor 15 pi / 32: in wind axes
+/// lambda1c = (15 pi / 32) tan(chi / 2) lambda0, chi the wake skew angle.
+inline constexpr double kPittPetersFactor = 15.0 * M_PI / 32.0;
+
+enum class FlappingModel { Dynamic, QuasiSteady };
+
+template <class S>
+struct MainRotorInput {
+  // Normalised hub velocity (mirrored to an anticlockwise rotor), hub axes.
+  S mu_x, mu_y, mu_z, pbar, qbar;
+  S theta0, theta1c, theta1s;   // blade pitch (eq. 3)
+  S beta0, beta1c, beta1s;      // flapping (dynamic model only)
+  S dbeta0, dbeta1c, dbeta1s;   // flapping rates / Omega (dynamic model only)
+  S rho;
+};
+
+template <class S>
+struct MainRotorOutput {
+  S CT = S(0.0), CQ = S(0.0), CX = S(0.0), CY = S(0.0);
+  S lambda0 = S(0.0), lambda1c = S(0.0), lambda1s = S(0.0);
+  Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();  ///< the flapping used
+  Eigen::Matrix<S, 3, 1> beta_accel = Eigen::Matrix<S, 3, 1>::Zero();  ///< d2beta/dt2 (dynamic)
+  Loads<S> loads;                 ///< at the centre of mass, body axes
+  S torque = S(0.0);              ///< shaft torque required [N m]
+  S induced_velocity = S(0.0);    ///< lambda0 Omega R [m/s], positive down
+};
+
+class MainRotor {
+ public:
+  MainRotor(const HelicopterParameters& p, FlappingModel flapping)
+      : p_(p), flapping_(flapping) {
+    sense_ = p.mr_rotation >= 0 ? 1.0 : -1.0;
+    area_ = M_PI * p.mr_radius * p.mr_radius;
+    tip_speed_ = p.mr_omega * p.mr_radius;
+    sigma_ = p.mr_blades * p.mr_chord / (M_PI * p.mr_radius);
+    lambda_beta2_ = 1.0 + p.mr_hinge_stiffness / (p.mr_flap_inertia * p.mr_omega * p.mr_omega);
+    hub_ = Eigen::Vector3d(p.mr_hub_x, p.mr_hub_y, p.mr_hub_z);
+  }
+
+  double sense() const { return sense_; }
+  double tip_speed() const { return tip_speed_; }
+  const Eigen::Vector3d& hub() const { return hub_; }
+  FlappingModel flapping() const { return flapping_; }
+  /// Lock number gamma = rho c a R^4 / I_beta at density rho.
+  double lock_number(double rho) const {
+    return rho * p_.mr_chord * p_.mr_lift_slope * std::pow(p_.mr_radius, 4) / p_.mr_flap_inertia;
+  }
+
+  /// Normalised, mirrored hub kinematics from the body velocity v and rates w (air-relative).
+  template <class S>
+  void kinematics(const Eigen::Matrix<S, 3, 1>& v, const Eigen::Matrix<S, 3, 1>& w, MainRotorInput<S>& in) const {
+    const Eigen::Matrix<S, 3, 1> vh = point_velocity<S>(v, w, hub_);
+    const S inv_vt = S(1.0 / tip_speed_), inv_om = S(1.0 / p_.mr_omega);
+    in.mu_x = vh.x() * inv_vt;
+    in.mu_y = S(sense_) * vh.y() * inv_vt;
+    in.mu_z = vh.z() * inv_vt;
+    in.pbar = S(sense_) * w.x() * inv_om;
+    in.qbar = w.y() * inv_om;
+  }
+
+  /// Pitt-Peters first harmonic in hub axes: the inflow grows towards the downstream edge
+  /// of the disc, lambda(r, psi) = lambda0 (1 + k r e_r . d), d the in-plane direction of
+  /// the flow; k = (15 pi/32) tan(chi/2), tan(chi/2) = mu / (V + |lambda|), V the speed
+  /// through the disc: no division by mu, smooth in hover.
+  template <class T>
+  static void wake_skew(const T& lambda0, const T& mu_x, const T& mu_y, const T& mu_z, T& l1c, T& l1s) {
+    using std::abs;
+    using std::sqrt;
+    const T lam = lambda0 - mu_z;
+    const T V = sqrt(mu_x * mu_x + mu_y * mu_y + lam * lam);
+    const T den = V + abs(lam);
+    if (value_of(den) == 0.0) {
+      l1c = T(0.0);
+      l1s = T(0.0);
+      return;
+    }
+    const T k = T(kPittPetersFactor) * lambda0 / den;
+    l1c = k * mu_x;
+    l1s = -k * mu_y;
+  }
+
+  /// Blade-element thrust coefficient (and the rest) for a given uniform inflow lambda0.
+  template <class T>
+  MainRotorOutput<T> at_inflow(const MainRotorInput<T>& in, const T& lambda0) const {
+    MainRotorOutput<T> out;
+    out.lambda0 = lambda0;
+    wake_skew<T>(lambda0, in.mu_x, in.mu_y, in.mu_z, out.lambda1c, out.lambda1s);
+    const T gamma = in.rho * T(p_.mr_chord * p_.mr_lift_slope * std::pow(p_.mr_radius, 4) / p_.mr_flap_inertia);
+    const closed_form::FlapMatrices<T> fm =
+        closed_form::flap_matrices_hub<T>(in.mu_x, in.mu_y, gamma, T(lambda_beta2_));
+    Eigen::Matrix<T, 4, 1> th(in.theta0, in.theta1c, in.theta1s, T(p_.mr_twist));
+    Eigen::Matrix<T, 2, 1> om(in.pbar, in.qbar);
+    Eigen::Matrix<T, 4, 1> la(in.mu_z, lambda0, out.lambda1c, out.lambda1s);
+    const Eigen::Matrix<T, 3, 1> forcing =
+        (gamma / T(8.0)) * (fm.B_theta * th + fm.B_omega * om + fm.B_lambda * la);
+    Eigen::Matrix<T, 3, 1> beta, dbeta;
+    if (flapping_ == FlappingModel::QuasiSteady) {
+      beta = fm.K.inverse() * forcing;  // eq. (5); 3x3 cofactor inverse, AD-friendly
+      dbeta.setZero();
+    } else {
+      beta << in.beta0, in.beta1c, in.beta1s;
+      dbeta << in.dbeta0, in.dbeta1c, in.dbeta1s;
+      // eq. (4): beta'' = forcing - C beta' - K beta, with ' = d/dpsi.
+      out.beta_accel = (forcing - fm.C * dbeta - fm.K * beta) * T(p_.mr_omega * p_.mr_omega);
+    }
+    out.beta = beta;
+    closed_form::HubLoadInputHub<T> h;
+    h.mu_x = in.mu_x;
+    h.mu_y = in.mu_y;
+    h.mu_z = in.mu_z;
+    h.lambda0 = lambda0;
+    h.lambda1c = out.lambda1c;
+    h.lambda1s = out.lambda1s;
+    h.pbar = in.pbar;
+    h.qbar = in.qbar;
+    h.theta0 = in.theta0;
+    h.theta1c = in.theta1c;
+    h.theta1s = in.theta1s;
+    h.theta_tw = T(p_.mr_twist);
+    h.beta0 = beta[0];
+    h.beta1c = beta[1];
+    h.beta1s = beta[2];
+    h.dbeta0 = dbeta[0];
+    h.dbeta1c = dbeta[1];
+    h.dbeta1s = dbeta[2];
+    h.sigma = T(sigma_);
+    h.lift_slope = T(p_.mr_lift_slope);
+    h.cd0 = T(p_.mr_profile_drag);
+    const closed_form::HubLoadCoefficients<T> c = closed_form::hub_loads_hub<T>(h);
+    out.CT = c.CT;
+    out.CQ = c.CQ;
+    out.CX = c.CX;
+    out.CY = c.CY;
+    return out;
+  }
+
+  /// Full evaluation: inflow solved to convergence, flapping, loads at the centre of mass.
+  template <class S>
+  MainRotorOutput<S> evaluate(const MainRotorInput<S>& in) const {
+    using A = AutoDiff<1>;
+    MainRotorInput<A> iv;  // the plain values, for the Newton iteration
+    cast_values(in, iv);
+    auto thrust_values = [&](const A& l) -> A { return at_inflow<A>(iv, l).CT; };
+    auto thrust_s = [&](const S& l) -> S { return at_inflow<S>(in, l).CT; };
+    const double guess = std::sqrt(std::max(1e-6, sigma_ * p_.mr_lift_slope * 0.05));
+    const auto [CT, lambda0] =
+        solve_inflow<S>(thrust_values, thrust_s, in.mu_x * in.mu_x + in.mu_y * in.mu_y, in.mu_z,
+                        guess * guess, "main rotor inflow");
+    (void)CT;
+    MainRotorOutput<S> out = at_inflow<S>(in, lambda0);
+    const S q = in.rho * S(area_ * tip_speed_ * tip_speed_);
+    // Hub loads, mirrored frame: thrust along -z, in-plane forces; spring moments (eq. 12)
+    // roll -(n/2) k_beta beta1s and pitch -(n/2) k_beta beta1c; the reaction of the shaft
+    // torque on the fuselage +Q about z for an anticlockwise rotor.
+    Eigen::Matrix<S, 3, 1> f(q * out.CX, q * out.CY, -q * out.CT);
+    out.torque = q * S(p_.mr_radius) * out.CQ;
+    const double half_n_k = 0.5 * p_.mr_blades * p_.mr_hinge_stiffness;
+    Eigen::Matrix<S, 3, 1> m(-S(half_n_k) * out.beta[2], -S(half_n_k) * out.beta[1], out.torque);
+    // Mirror back to the body frame.
+    f.y() *= S(sense_);
+    m.x() *= S(sense_);
+    m.z() *= S(sense_);
+    out.loads.force = f;
+    out.loads.moment = m + hub_.cast<S>().cross(f);
+    out.induced_velocity = lambda0 * S(tip_speed_);
+    return out;
+  }
+
+ private:
+  template <class S>
+  static void cast_values(const MainRotorInput<S>& in, MainRotorInput<AutoDiff<1>>& out) {
+    using A = AutoDiff<1>;
+    out.mu_x = A(value_of(in.mu_x));
+    out.mu_y = A(value_of(in.mu_y));
+    out.mu_z = A(value_of(in.mu_z));
+    out.pbar = A(value_of(in.pbar));
+    out.qbar = A(value_of(in.qbar));
+    out.theta0 = A(value_of(in.theta0));
+    out.theta1c = A(value_of(in.theta1c));
+    out.theta1s = A(value_of(in.theta1s));
+    out.beta0 = A(value_of(in.beta0));
+    out.beta1c = A(value_of(in.beta1c));
+    out.beta1s = A(value_of(in.beta1s));
+    out.dbeta0 = A(value_of(in.dbeta0));
+    out.dbeta1c = A(value_of(in.dbeta1c));
+    out.dbeta1s = A(value_of(in.dbeta1s));
+    out.rho = A(value_of(in.rho));
+  }
+
+  HelicopterParameters p_;
+  FlappingModel flapping_;
+  double sense_, area_, tip_speed_, sigma_, lambda_beta2_;
+  Eigen::Vector3d hub_;
+};
+
+}  // namespace simmodheli

@@ -1,0 +1,108 @@
+#include "simmodheli/helicopter.hpp"
+
+#include <sstream>
+
+#include "simmodheli/errors.hpp"
+
+namespace simmodheli {
+
+namespace {
+// Forward-mode AD scalar with a fixed n_states_max + n_inputs directions (unused ones
+// stay zero). Fixed size matters: constants then carry zero derivative vectors of the
+// same size, where a dynamic size would mix empty and full vectors. No heap allocation.
+using JacScalar = AutoDiff<kMaxStates + kInputs>;
+}  // namespace
+
+Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& options)
+    : p_((params.validate(), params)),
+      opt_(options),
+      body_(RigidBody::from_moments(params.mass, params.Ixx, params.Iyy, params.Izz, params.Ixz, params.gravity)),
+      atm_{params.sea_level_density, params.sea_level_temperature},
+      mr_(params, options.flapping),
+      bar_(params),
+      tr_(params),
+      fus_(params),
+      tp_(params),
+      fin_(params) {
+  n_flap_ = opt_.flapping == FlappingModel::Dynamic ? 6 : 0;
+  n_bar_ = opt_.flybar == FlybarModel::SecondOrder ? 4 : (opt_.flybar == FlybarModel::FirstOrder ? 2 : 0);
+  n_states_ = 12 + n_flap_ + n_bar_;
+  for (const char* s : rb::state_names()) state_names_.emplace_back(s);
+  if (n_flap_)
+    for (const char* s : {"beta0", "beta1c", "beta1s", "beta0_dot", "beta1c_dot", "beta1s_dot"})
+      state_names_.emplace_back(s);
+  if (n_bar_ >= 2)
+    for (const char* s : {"theta1c_blade", "theta1s_blade"}) state_names_.emplace_back(s);
+  if (n_bar_ == 4)
+    for (const char* s : {"theta1c_blade_dot", "theta1s_blade_dot"}) state_names_.emplace_back(s);
+  input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
+}
+
+void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size("Helicopter: state size", n_states_, x.size());
+  for (int i = 0; i < n_states_; ++i)
+    if (!std::isfinite(x[i])) {
+      std::ostringstream os;
+      os << "Helicopter: state " << state_names_[i] << " = " << x[i] << " is not finite";
+      throw std::invalid_argument(os.str());
+    }
+}
+
+void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  check_size("Helicopter: input size", kInputs, u.size());
+  for (int i = 0; i < kInputs; ++i)
+    if (!std::isfinite(u[i])) {
+      std::ostringstream os;
+      os << "Helicopter: input " << input_names_[i] << " = " << u[i] << " is not finite";
+      throw std::invalid_argument(os.str());
+    }
+}
+
+void Helicopter::derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                             Eigen::Ref<Eigen::VectorXd> xdot) const {
+  check_state(x);
+  check_input(u);
+  check_size("Helicopter: derivative output size", n_states_, xdot.size());
+  derivatives<double>(x, u, xdot);
+}
+
+ComponentLoads<double> Helicopter::component_loads(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  check_state(x);
+  check_input(u);
+  ComponentLoads<double> loads;
+  StateVector<double> xdot(n_states_);
+  derivatives<double>(x, u, xdot, &loads);
+  return loads;
+}
+
+void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                          Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B) const {
+  check_state(x);
+  check_input(u);
+  const int n = n_states_, m = kInputs;
+  StateVector<JacScalar> xa(n), da(n);
+  Eigen::Matrix<JacScalar, kInputs, 1> ua;
+  for (int i = 0; i < n; ++i) {
+    xa[i].value() = x[i];
+    xa[i].derivatives().setZero();
+    xa[i].derivatives()[i] = 1.0;
+  }
+  for (int j = 0; j < m; ++j) {
+    ua[j].value() = u[j];
+    ua[j].derivatives().setZero();
+    ua[j].derivatives()[n + j] = 1.0;
+  }
+  derivatives<JacScalar>(xa, ua, da);
+  for (int i = 0; i < n; ++i) {
+    A.row(i) = da[i].derivatives().head(n).transpose();
+    B.row(i) = da[i].derivatives().segment(n, m).transpose();
+  }
+}
+
+void HelicopterOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
+  B_.resize(model_->n_states(), kInputs);
+  model_->jacobian(x, u_, J, B_);
+}
+
+}  // namespace simmodheli
