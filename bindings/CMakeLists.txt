@@ -7,6 +7,7 @@ pybind11_add_module(_core
   integrator.cpp
   parameters.cpp
   rigid_body.cpp
+  helicopter.cpp
   closed_form.cpp
 )
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)
