@@ -38,24 +38,26 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
 }
 
-void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  check_size("Helicopter: state size", n_states_, x.size());
-  for (int i = 0; i < n_states_; ++i)
-    if (!std::isfinite(x[i])) {
+namespace {
+void check_finite(const char* what, const std::vector<std::string>& names,
+                  const Eigen::Ref<const Eigen::VectorXd>& values) {
+  check_size((std::string("Helicopter: ") + what + " size").c_str(), static_cast<long>(names.size()),
+             values.size());
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i])) {
       std::ostringstream os;
-      os << "Helicopter: state " << state_names_[i] << " = " << x[i] << " is not finite";
+      os << "Helicopter: " << what << " " << names[i] << " = " << values[i] << " is not finite";
       throw std::invalid_argument(os.str());
     }
 }
+}  // namespace
+
+void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_finite("state", state_names_, x);
+}
 
 void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
-  check_size("Helicopter: input size", kInputs, u.size());
-  for (int i = 0; i < kInputs; ++i)
-    if (!std::isfinite(u[i])) {
-      std::ostringstream os;
-      os << "Helicopter: input " << input_names_[i] << " = " << u[i] << " is not finite";
-      throw std::invalid_argument(os.str());
-    }
+  check_finite("input", input_names_, u);
 }
 
 void Helicopter::derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,

@@ -35,6 +35,7 @@ class Flybar {
     inertia_ = 2.0 * p.flybar_paddle_mass * (R1 * R1 + R1 * R2 + R2 * R2) / 3.0 + p.flybar_rod_inertia;
     r1_ = R1 / p.mr_radius;
     r2_ = R2 / p.mr_radius;
+    lock_per_density_ = p.flybar_paddle_chord * p.flybar_lift_slope * (std::pow(R2, 4) - std::pow(R1, 4)) / inertia_;
   }
   double c1() const { return c1_; }
   double c2() const { return c2_; }
@@ -42,10 +43,7 @@ class Flybar {
   /// bars between R1 and R2, plus the rod.
   double inertia() const { return inertia_; }
   /// Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f.
-  double lock_number(double rho) const {
-    return rho * p_.flybar_paddle_chord * p_.flybar_lift_slope *
-           (std::pow(p_.flybar_R2, 4) - std::pow(p_.flybar_R1, 4)) / inertia_;
-  }
+  double lock_number(double rho) const { return rho * lock_per_density_; }
   /// Eq. (22): kappa2 = R^2 (R2^2 - R1^2) / (R2^4 - R1^4).
   double kappa2() const {
     const double R = p_.mr_radius, R1 = p_.flybar_R1, R2 = p_.flybar_R2;
@@ -63,7 +61,7 @@ class Flybar {
     // The harmonic balance (docs/flybar.md) normalises the aerodynamic moment of ONE paddle
     // by its share of the bar inertia, I_beta_f / 2: the Lock number of eqs. (16)-(24) is
     // twice eq. (23)'s when I_beta_f is the whole bar's inertia (which lock_number uses).
-    const S gf = rho * S(2.0 * lock_number(1.0));
+    const S gf = rho * S(2.0 * lock_per_density_);
     const closed_form::FlybarMatrices<S> fm =
         closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
     Eigen::Matrix<S, 2, 2> M;
@@ -85,7 +83,7 @@ class Flybar {
 
  private:
   HelicopterParameters p_;
-  double c1_, c2_, inertia_, r1_, r2_;
+  double c1_, c2_, inertia_, r1_, r2_, lock_per_density_;
 };
 
 }  // namespace simmodheli

@@ -59,6 +59,7 @@ class MainRotor {
     sigma_ = p.mr_blades * p.mr_chord / (M_PI * p.mr_radius);
     lambda_beta2_ = 1.0 + p.mr_hinge_stiffness / (p.mr_flap_inertia * p.mr_omega * p.mr_omega);
     hub_ = Eigen::Vector3d(p.mr_hub_x, p.mr_hub_y, p.mr_hub_z);
+    lock_per_density_ = p.mr_chord * p.mr_lift_slope * std::pow(p.mr_radius, 4) / p.mr_flap_inertia;
   }
 
   double sense() const { return sense_; }
@@ -66,9 +67,7 @@ class MainRotor {
   const Eigen::Vector3d& hub() const { return hub_; }
   FlappingModel flapping() const { return flapping_; }
   /// Lock number gamma = rho c a R^4 / I_beta at density rho.
-  double lock_number(double rho) const {
-    return rho * p_.mr_chord * p_.mr_lift_slope * std::pow(p_.mr_radius, 4) / p_.mr_flap_inertia;
-  }
+  double lock_number(double rho) const { return rho * lock_per_density_; }
 
   /// Normalised, mirrored hub kinematics from the body velocity v and rates w (air-relative).
   template <class S>
@@ -109,7 +108,7 @@ class MainRotor {
     MainRotorOutput<T> out;
     out.lambda0 = lambda0;
     wake_skew<T>(lambda0, in.mu_x, in.mu_y, in.mu_z, out.lambda1c, out.lambda1s);
-    const T gamma = in.rho * T(p_.mr_chord * p_.mr_lift_slope * std::pow(p_.mr_radius, 4) / p_.mr_flap_inertia);
+    const T gamma = in.rho * T(lock_per_density_);
     const closed_form::FlapMatrices<T> fm =
         closed_form::flap_matrices_hub<T>(in.mu_x, in.mu_y, gamma, T(lambda_beta2_));
     Eigen::Matrix<T, 4, 1> th(in.theta0, in.theta1c, in.theta1s, T(p_.mr_twist));
@@ -166,10 +165,12 @@ class MainRotor {
     cast_values(in, iv);
     auto thrust_values = [&](const A& l) -> A { return at_inflow<A>(iv, l).CT; };
     auto thrust_s = [&](const S& l) -> S { return at_inflow<S>(in, l).CT; };
-    const double guess = std::sqrt(std::max(1e-6, sigma_ * p_.mr_lift_slope * 0.05));
+    // Start from the thrust of a typical hover (sigma a / 2 * 0.02); the bracketed Newton
+    // iteration does not depend on it for convergence.
+    const double ct_guess = 0.01 * sigma_ * p_.mr_lift_slope;
     const auto [CT, lambda0] =
         solve_inflow<S>(thrust_values, thrust_s, in.mu_x * in.mu_x + in.mu_y * in.mu_y, in.mu_z,
-                        guess * guess, "main rotor inflow");
+                        ct_guess, "main rotor inflow");
     (void)CT;
     MainRotorOutput<S> out = at_inflow<S>(in, lambda0);
     const S q = in.rho * S(area_ * tip_speed_ * tip_speed_);
@@ -213,7 +214,7 @@ class MainRotor {
 
   HelicopterParameters p_;
   FlappingModel flapping_;
-  double sense_, area_, tip_speed_, sigma_, lambda_beta2_;
+  double sense_, area_, tip_speed_, sigma_, lambda_beta2_, lock_per_density_;
   Eigen::Vector3d hub_;
 };
 
