@@ -8,6 +8,7 @@ pybind11_add_module(_core
   parameters.cpp
   rigid_body.cpp
   helicopter.cpp
+  simulation.cpp
   closed_form.cpp
 )
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)

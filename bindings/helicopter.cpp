@@ -11,6 +11,10 @@ using namespace py::literals;
 
 namespace simmodheli::bindings {
 
+namespace {
+py::dict loads_dict(const Loads<double>& l) { return py::dict("force"_a = l.force, "moment"_a = l.moment); }
+}  // namespace
+
 void bind_helicopter(py::module_& m) {
   py::enum_<FlappingModel>(m, "FlappingModel")
       .value("dynamic", FlappingModel::Dynamic)
@@ -45,7 +49,43 @@ void bind_helicopter(py::module_& m) {
             h.jacobian(x, u, A, B);
             return py::make_tuple(A, B);
           },
-          "x"_a, "u"_a, "Exact Jacobians (automatic differentiation): (A = df/dx, B = df/du).");
+          "x"_a, "u"_a, "Exact Jacobians (automatic differentiation): (A = df/dx, B = df/du).")
+      .def(
+          "component_loads",
+          [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+            const ComponentLoads<double> c = h.component_loads(x, u);
+            py::dict out;
+            out["main_rotor"] = loads_dict(c.main_rotor);
+            out["tail_rotor"] = loads_dict(c.tail_rotor);
+            out["fuselage"] = loads_dict(c.fuselage);
+            out["tailplane"] = loads_dict(c.tailplane);
+            out["fin"] = loads_dict(c.fin);
+            out["total"] = loads_dict(c.total);
+            out["main_rotor_thrust_coefficient"] = c.mr_thrust_coefficient;
+            out["main_rotor_lambda0"] = c.mr_lambda0;
+            out["main_rotor_lambda1c"] = c.mr_lambda1c;
+            out["main_rotor_lambda1s"] = c.mr_lambda1s;
+            out["main_rotor_torque"] = c.mr_torque;
+            out["tail_rotor_thrust"] = c.tr_thrust;
+            out["tail_rotor_lambda0"] = c.tr_lambda0;
+            out["tail_rotor_torque"] = c.tr_torque;
+            out["density"] = c.density;
+            out["beta"] = Eigen::Vector3d(c.beta);
+            out["blade_cyclic"] = Eigen::Vector2d(c.blade_cyclic);
+            return out;
+          },
+          "x"_a, "u"_a,
+          "Force [N] and moment [N m] of each component at the centre of mass in body axes "
+          "(main_rotor, tail_rotor, fuselage, tailplane, fin, total), and rotor quantities.")
+      .def_property_readonly("main_rotor_tip_speed", [](const Helicopter& h) { return h.main_rotor().tip_speed(); })
+      .def("main_rotor_lock_number", [](const Helicopter& h, double rho) { return h.main_rotor().lock_number(rho); },
+           "rho"_a, "gamma = rho c a R^4 / I_beta.")
+      .def("flybar_lock_number", [](const Helicopter& h, double rho) { return h.flybar().lock_number(rho); },
+           "rho"_a, "Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f, I_beta_f the whole bar's inertia.")
+      .def_property_readonly("flybar_inertia", [](const Helicopter& h) { return h.flybar().inertia(); })
+      .def_property_readonly("mixer_c1", [](const Helicopter& h) { return h.flybar().c1(); })
+      .def_property_readonly("mixer_c2", [](const Helicopter& h) { return h.flybar().c2(); })
+      .def_property_readonly("flybar_kappa2", [](const Helicopter& h) { return h.flybar().kappa2(); });
 }
 
 }  // namespace simmodheli::bindings

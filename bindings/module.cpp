@@ -11,5 +11,6 @@ PYBIND11_MODULE(_core, m) {
   simmodheli::bindings::bind_integrator(m);
   simmodheli::bindings::bind_rigid_body(m);
   simmodheli::bindings::bind_helicopter(m);
+  simmodheli::bindings::bind_simulation(m);
   simmodheli::bindings::bind_closed_form(m);
 }

@@ -11,6 +11,7 @@ add_library(simmodheli
   src/integrator.cpp
   src/parameters.cpp
   src/rigid_body.cpp
+  src/simulation.cpp
 )
 add_library(simmodheli::simmodheli ALIAS simmodheli)
 set_target_properties(simmodheli PROPERTIES

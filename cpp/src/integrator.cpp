@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 #include <sstream>
 
 #include "simmodheli/errors.hpp"
@@ -358,6 +359,52 @@ Solution CvodeIntegrator::solve(const Eigen::Ref<const Eigen::VectorXd>& t_eval,
       break;
     }
   }
+  sol.stats = stats();
+  return sol;
+}
+
+Solution CvodeIntegrator::solve_steps(double t_final, bool raise_on_failure) {
+  Impl& d = *impl_;
+  if (!std::isfinite(t_final) || t_final < d.t) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "CvodeIntegrator::solve_steps: t_final = " << t_final << " must be finite and not before the current time "
+       << d.t;
+    throw std::invalid_argument(os.str());
+  }
+  std::vector<double> ts{d.t};
+  std::vector<Eigen::VectorXd> xs{d.x};
+  Solution sol;
+  sol.message = "The solver successfully reached the end of the integration interval.";
+  if (t_final > d.t) {
+    d.check("CVodeSetStopTime", CVodeSetStopTime(d.mem.get(), t_final));
+    while (d.t < t_final) {
+      realtype tret = d.t;
+      d.callback_exception = nullptr;
+      d.callback_message.clear();
+      d.last_error.clear();
+      const int flag = CVode(d.mem.get(), t_final, d.y.get(), &tret, CV_ONE_STEP);
+      d.t = tret;
+      d.x = Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), d.n);
+      if (flag < 0) {
+        try {
+          d.fail("CVode", flag);
+        } catch (const SolverError& e) {
+          if (raise_on_failure) throw;
+          sol.success = false;
+          sol.message = e.what();
+          break;
+        }
+      }
+      ts.push_back(d.t);
+      xs.push_back(d.x);
+    }
+    // SUNDIALS 6.4 has no CVodeClearStopTime: move the stop time out of the way.
+    CVodeSetStopTime(d.mem.get(), std::numeric_limits<double>::max());
+  }
+  sol.t = Eigen::Map<const Eigen::VectorXd>(ts.data(), static_cast<Eigen::Index>(ts.size()));
+  sol.x.resize(d.n, static_cast<Eigen::Index>(xs.size()));
+  for (size_t k = 0; k < xs.size(); ++k) sol.x.col(static_cast<Eigen::Index>(k)) = xs[k];
   sol.stats = stats();
   return sol;
 }

@@ -16,6 +16,7 @@ from ._core import (
     euler_rate_matrix,
     rotation_body_to_earth,
 )
+from .helicopter import Helicopter, Simulator, simulate
 from .integrate import integrate, simulate_rigid_body
 from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
@@ -27,6 +28,9 @@ except _metadata.PackageNotFoundError:  # running from a build tree
 
 __all__ = [
     "__version__",
+    "Helicopter",
+    "Simulator",
+    "simulate",
     "RIGID_BODY_STATE_NAMES",
     "STANDARD_GRAVITY",
     "CvodeIntegrator",

@@ -17,8 +17,9 @@ one of :data:`SOURCES`.
 Mixer semantics: the blade cyclic pitch is theta1 = c1*sigma + c2*(flybar flapping rotated
 90 deg), c1 = mixer_l1/(mixer_l1+mixer_l2), c2 = mixer_l2/(mixer_l1+mixer_l2) *
 mixer_flybar_arm/mixer_pitch_horn; mixer_l1 = 0 is a pure Hiller system. The flybar
-inertia is I_beta_f = 2*m_f*(R1^2 + R1*R2 + R2^2)/3 + flybar_rod_inertia and its Lock
-number gamma_f = rho*c_f*a_0f*(R2^4 - R1^4)/I_beta_f (eq. 23).
+flapping inertia per paddle (as the main rotor's I_beta is per blade) is
+I_beta_f = m_f*(R1^2 + R1*R2 + R2^2)/3 + flybar_rod_inertia/2 and its Lock number
+gamma_f = rho*c_f*a_0f*(R2^4 - R1^4)/I_beta_f (eq. 23).
 """
 from __future__ import annotations
 

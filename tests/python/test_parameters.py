@@ -99,7 +99,7 @@ def test_xcell60_equals_the_published_numbers(xcell, key):
 
 def flybar_lock_number(p):
     R1, R2 = p.flybar_R1, p.flybar_R2
-    I_bf = 2 * p.flybar_paddle_mass * (R1**2 + R1 * R2 + R2**2) / 3 + p.flybar_rod_inertia
+    I_bf = p.flybar_paddle_mass * (R1**2 + R1 * R2 + R2**2) / 3 + p.flybar_rod_inertia / 2  # per paddle
     return p.sea_level_density * p.flybar_paddle_chord * p.flybar_lift_slope * (R2**4 - R1**4) / I_bf
 
 

@@ -32,15 +32,19 @@ class Flybar {
     c1_ = p.mixer_l1 / sum;
     c2_ = p.mixer_l2 / sum * p.mixer_flybar_arm / p.mixer_pitch_horn;
     const double R1 = p.flybar_R1, R2 = p.flybar_R2;
-    inertia_ = 2.0 * p.flybar_paddle_mass * (R1 * R1 + R1 * R2 + R2 * R2) / 3.0 + p.flybar_rod_inertia;
+    // Per-paddle flapping inertia, like the main rotor's per-blade I_beta: the two paddles
+    // of the teetering bar each contribute the same first-harmonic aerodynamic moment, so
+    // the bar's equation divided by its total inertia is one paddle's divided by half of it.
+    inertia_ = p.flybar_paddle_mass * (R1 * R1 + R1 * R2 + R2 * R2) / 3.0 + 0.5 * p.flybar_rod_inertia;
     r1_ = R1 / p.mr_radius;
     r2_ = R2 / p.mr_radius;
     lock_per_density_ = p.flybar_paddle_chord * p.flybar_lift_slope * (std::pow(R2, 4) - std::pow(R1, 4)) / inertia_;
   }
   double c1() const { return c1_; }
   double c2() const { return c2_; }
-  /// Bar moment of inertia about the teeter axis: two paddles of mass m_f as uniform
-  /// bars between R1 and R2, plus the rod.
+  /// I_beta_f of eq. (23): the flapping inertia per paddle about the teeter axis, a paddle
+  /// of mass m_f as a uniform bar between R1 and R2, plus half the rod's inertia (the whole
+  /// bar's inertia is twice this).
   double inertia() const { return inertia_; }
   /// Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f.
   double lock_number(double rho) const { return rho * lock_per_density_; }
@@ -58,10 +62,7 @@ class Flybar {
                                   const Eigen::Matrix<S, 2, 1>& dtheta1, const Eigen::Matrix<S, 2, 1>& sigma,
                                   const S& mu_x, const S& mu_y, const S& mu_z, const S& pbar, const S& qbar,
                                   const S& lambda0, const S& lambda1c, const S& lambda1s, const S& rho) const {
-    // The harmonic balance (docs/flybar.md) normalises the aerodynamic moment of ONE paddle
-    // by its share of the bar inertia, I_beta_f / 2: the Lock number of eqs. (16)-(24) is
-    // twice eq. (23)'s when I_beta_f is the whole bar's inertia (which lock_number uses).
-    const S gf = rho * S(2.0 * lock_per_density_);
+    const S gf = rho * S(lock_per_density_);  // eq. (23)
     const closed_form::FlybarMatrices<S> fm =
         closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
     Eigen::Matrix<S, 2, 2> M;

@@ -113,6 +113,10 @@ class CvodeIntegrator {
   /// success = false and the solver's message instead of throwing.
   Solution solve(const Eigen::Ref<const Eigen::VectorXd>& t_eval, bool raise_on_failure = true);
 
+  /// Integrate to t_final and return the solution at every internal step CVODE takes
+  /// (CV_ONE_STEP with a stop time at t_final), starting with the current point.
+  Solution solve_steps(double t_final, bool raise_on_failure = true);
+
   double time() const;
   const Eigen::VectorXd& state() const;
   int size() const;

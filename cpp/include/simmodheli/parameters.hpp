@@ -43,7 +43,7 @@ struct HelicopterParameters {
   double flybar_paddle_chord = 0.06;///< c_f [m]
   double flybar_lift_slope = 3.0;   ///< a_0f [1/rad]
   double flybar_paddle_mass = 0.03; ///< m_f [kg], one paddle
-  double flybar_rod_inertia = 0.0;  ///< inertia of the bar rod and hub about the teeter axis [kg m^2]
+  double flybar_rod_inertia = 0.0;  ///< inertia of the whole bar rod and hub about the teeter axis [kg m^2]
   double mixer_l1 = 0.02;           ///< mixer lever arm on the swashplate side [m]
   double mixer_l2 = 0.02;           ///< mixer lever arm on the flybar side [m]
   double mixer_flybar_arm = 0.02;   ///< l_beta_f: flybar control arm, teeter axis to the mixer link [m]

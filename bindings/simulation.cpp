@@ -1,0 +1,49 @@
+// Bindings of the simulation functions and the fixed-rate Simulator.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <simmodheli/simulation.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+using namespace py::literals;
+
+namespace simmodheli::bindings {
+
+void bind_simulation(py::module_& m) {
+  m.def(
+      "simulate_constant",
+      [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, const Eigen::Vector4d& u,
+         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure) {
+        return simulate(model, x0, t_final, u, t_eval, options, raise_on_failure);
+      },
+      "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "raise_on_failure"_a = true,
+      "Integrate from (0, x0) to t_final under the constant input u, entirely in C++; output at t_eval "
+      "(empty: every CVODE step).");
+  m.def(
+      "simulate_function",
+      [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, InputFunction u,
+         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure) {
+        return simulate(model, x0, t_final, std::move(u), t_eval, options, raise_on_failure);
+      },
+      "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "raise_on_failure"_a = true,
+      "As simulate_constant, with the input law u(t, x) -> 4 inputs, called in every right-hand side.");
+  py::class_<Simulator>(m, "Simulator", "Fixed-rate stepping of the helicopter with a zero-order hold.")
+      .def(py::init([](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t0,
+                       const IntegratorOptions& options) {
+             return std::make_unique<Simulator>(model, x0, t0, options);
+           }),
+           "model"_a, "x0"_a, "t0"_a = 0.0, "options"_a = IntegratorOptions(),
+           "model: HelicopterModel; x0: initial state; t0: initial time; options: IntegratorOptions.")
+      .def("step", &Simulator::step, "u"_a, "dt"_a,
+           "Hold the input u over [t, t + dt], integrate, and return the state at t + dt.")
+      .def("reset", &Simulator::reset, "t"_a, "x"_a, "Restart at (t, x).")
+      .def_property_readonly("t", &Simulator::time, "Current time [s].")
+      .def_property_readonly("x", &Simulator::state, "Current state.")
+      .def_property_readonly("u", &Simulator::input, "The input held now.")
+      .def_property_readonly("stats", &Simulator::stats, "CVODE's counters.");
+}
+
+}  // namespace simmodheli::bindings

@@ -1,0 +1,64 @@
+#pragma once
+// Simulation of the nonlinear helicopter with CVODE (BDF, exact Jacobian): a whole run
+// with a constant input or an input law u(t, x), and a Simulator that advances in
+// fixed-rate steps with the input held (zero-order hold), for sampled-data loops.
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+
+#include "simmodheli/helicopter.hpp"
+#include "simmodheli/integrator.hpp"
+
+namespace simmodheli {
+
+using InputFunction = std::function<Eigen::Vector4d(double, const Eigen::VectorXd&)>;
+
+/// The helicopter under an input law u(t, x). The Jacobian given to CVODE is the plant's
+/// df/dx at u(t, x) (the law's own du/dx is not known); it only steers Newton's method,
+/// the solution's accuracy is set by the tolerances.
+class HelicopterInputOde final : public OdeSystem {
+ public:
+  HelicopterInputOde(std::shared_ptr<const Helicopter> model, InputFunction u);
+  int size() const override { return model_->n_states(); }
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override;
+  bool has_jacobian() const override { return true; }
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
+  Eigen::Vector4d input(double t, const Eigen::VectorXd& x) const;
+
+ private:
+  std::shared_ptr<const Helicopter> model_;
+  InputFunction u_;
+  Eigen::MatrixXd B_;
+};
+
+/// Integrate from (t0 = 0, x0) to t_final. Output at t_eval if it is not empty (from 0,
+/// non-decreasing, within [0, t_final]), else at every internal step of CVODE.
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                  double t_final, const Eigen::Vector4d& u, const Eigen::VectorXd& t_eval = {},
+                  const IntegratorOptions& options = {}, bool raise_on_failure = true);
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                  double t_final, InputFunction u, const Eigen::VectorXd& t_eval = {},
+                  const IntegratorOptions& options = {}, bool raise_on_failure = true);
+
+/// Fixed-rate stepping with a zero-order hold: step(u, dt) holds u over [t, t + dt].
+/// A changed input restarts CVODE at the current point (the input is discontinuous).
+class Simulator {
+ public:
+  Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t0 = 0.0,
+            const IntegratorOptions& options = {});
+  const Eigen::VectorXd& step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt);
+  double time() const { return integ_.time(); }
+  const Eigen::VectorXd& state() const { return integ_.state(); }
+  const Eigen::Vector4d& input() const { return ode_->input(); }
+  IntegratorStats stats() const { return integ_.stats(); }
+  /// Restart at (t, x), e.g. after a disturbance.
+  void reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
+
+ private:
+  std::shared_ptr<const Helicopter> model_;
+  std::shared_ptr<HelicopterOde> ode_;
+  CvodeIntegrator integ_;
+  bool held_ = false;
+};
+
+}  // namespace simmodheli

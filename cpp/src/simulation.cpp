@@ -1,0 +1,96 @@
+#include "simmodheli/simulation.hpp"
+
+#include <sstream>
+
+#include "simmodheli/errors.hpp"
+
+namespace simmodheli {
+
+HelicopterInputOde::HelicopterInputOde(std::shared_ptr<const Helicopter> model, InputFunction u)
+    : model_(std::move(model)), u_(std::move(u)) {
+  if (!u_) throw std::invalid_argument("simulate: the input function is empty");
+}
+
+Eigen::Vector4d HelicopterInputOde::input(double t, const Eigen::VectorXd& x) const {
+  const Eigen::Vector4d u = u_(t, x);
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(u[i])) {
+      std::ostringstream os;
+      os << "the input function returned " << model_->input_names()[i] << " = " << u[i] << " at t = " << t;
+      throw std::invalid_argument(os.str());
+    }
+  return u;
+}
+
+void HelicopterInputOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) {
+  model_->derivatives<double>(x, input(t, x), xdot);
+}
+
+void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  Eigen::Ref<Eigen::MatrixXd> J) {
+  B_.resize(model_->n_states(), kInputs);
+  model_->jacobian(x, input(t, x), J, B_);
+}
+
+namespace {
+Solution run(const std::shared_ptr<OdeSystem>& ode, const Eigen::Ref<const Eigen::VectorXd>& x0, double t_final,
+             const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure) {
+  if (!std::isfinite(t_final) || !(t_final >= 0.0)) {
+    std::ostringstream os;
+    os << "simulate: t_final = " << t_final << " must be finite and >= 0";
+    throw std::invalid_argument(os.str());
+  }
+  CvodeIntegrator integ(ode, 0.0, x0, options);
+  if (t_eval.size() == 0) return integ.solve_steps(t_final, raise_on_failure);
+  if (t_eval[t_eval.size() - 1] > t_final) {
+    std::ostringstream os;
+    os << "simulate: t_eval ends at " << t_eval[t_eval.size() - 1] << ", after t_final = " << t_final;
+    throw std::invalid_argument(os.str());
+  }
+  return integ.solve(t_eval, raise_on_failure);
+}
+}  // namespace
+
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                  double t_final, const Eigen::Vector4d& u, const Eigen::VectorXd& t_eval,
+                  const IntegratorOptions& options, bool raise_on_failure) {
+  model->check_state(x0);
+  model->check_input(u);
+  return run(std::make_shared<HelicopterOde>(model, u), x0, t_final, t_eval, options, raise_on_failure);
+}
+
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                  double t_final, InputFunction u, const Eigen::VectorXd& t_eval,
+                  const IntegratorOptions& options, bool raise_on_failure) {
+  model->check_state(x0);
+  return run(std::make_shared<HelicopterInputOde>(model, std::move(u)), x0, t_final, t_eval, options,
+             raise_on_failure);
+}
+
+Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                     double t0, const IntegratorOptions& options)
+    : model_((model->check_state(x0), model)),
+      ode_(std::make_shared<HelicopterOde>(model_, Eigen::Vector4d::Zero())),
+      integ_(ode_, t0, x0, options) {}
+
+const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt) {
+  model_->check_input(u);
+  if (!std::isfinite(dt) || !(dt > 0.0)) {
+    std::ostringstream os;
+    os << "Simulator::step: dt = " << dt << " must be positive and finite";
+    throw std::invalid_argument(os.str());
+  }
+  if (!held_ || u != ode_->input()) {
+    ode_->set_input(u);
+    integ_.reinit(integ_.time(), integ_.state());  // the input jumps: restart CVODE here
+    held_ = true;
+  }
+  return integ_.advance_to(integ_.time() + dt);
+}
+
+void Simulator::reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  model_->check_state(x);
+  integ_.reinit(t, x);
+}
+
+}  // namespace simmodheli

@@ -1,0 +1,217 @@
+"""The helicopter model, its simulation and fixed-rate stepping.
+
+``Helicopter`` is a stateless model (Drake's style): it holds the parameters and the
+model options; states, inputs and the integrator live elsewhere. State vector (SI,
+radians): ``u v w p q r phi theta psi x y z`` (body velocities and rates, Z-Y-X Euler
+angles, north-east-down position), then ``beta0 beta1c beta1s`` and their rates
+(dynamic flapping), then ``theta1c_blade theta1s_blade`` (and their rates for the
+second-order bar). Inputs ``theta0 theta1c theta1s theta0t`` [rad].
+"""
+from __future__ import annotations
+
+from typing import Callable, Dict, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from .integrate import _options, _times, _vector
+from .parameters import Parameters, load_preset
+from .results import SimulationResult
+
+FLAPPING_MODELS = {"dynamic": _core.FlappingModel.dynamic, "quasi_steady": _core.FlappingModel.quasi_steady}
+FLYBAR_MODELS = {
+    "second_order": _core.FlybarModel.second_order,
+    "first_order": _core.FlybarModel.first_order,
+    "none": _core.FlybarModel.none,
+}
+INPUT_NAMES = ("theta0", "theta1c", "theta1s", "theta0t")
+
+
+def _choice(name: str, value: str, options: Dict[str, object]):
+    if value not in options:
+        raise ValueError(f"{name} = {value!r} is not one of {sorted(options)}")
+    return options[value]
+
+
+class Helicopter:
+    """The nonlinear helicopter model of Cunha & Silvestre (2003), eqs. (1)-(24).
+
+    Parameters
+    ----------
+    params : Parameters, optional
+        The physical parameters; default ``load_preset("xtreme")``.
+    flapping : "dynamic" (eq. 4, six states) or "quasi_steady" (eq. 5, no states).
+    flybar : "second_order" (eq. 16, four states), "first_order" (two states) or "none"
+        (flybarless: the cyclic inputs are the blade cyclic pitch).
+    """
+
+    def __init__(self, params: Optional[Parameters] = None, flapping: str = "dynamic",
+                 flybar: str = "second_order"):
+        if params is None:
+            params = load_preset("xtreme")
+        if not isinstance(params, Parameters):
+            raise ValueError(f"params must be a simmodheli.Parameters, got {type(params).__name__}")
+        self._params = params
+        self._flapping = flapping
+        self._flybar = flybar
+        self._model = _core.HelicopterModel(params.to_core(), _choice("flapping", flapping, FLAPPING_MODELS),
+                                            _choice("flybar", flybar, FLYBAR_MODELS))
+        self._state_names = tuple(self._model.state_names)
+
+    # --- description -------------------------------------------------------------------
+    @property
+    def params(self) -> Parameters:
+        return self._params
+
+    @property
+    def flapping(self) -> str:
+        return self._flapping
+
+    @property
+    def flybar(self) -> str:
+        return self._flybar
+
+    @property
+    def state_names(self) -> tuple:
+        return self._state_names
+
+    @property
+    def input_names(self) -> tuple:
+        return INPUT_NAMES
+
+    @property
+    def n_states(self) -> int:
+        return len(self._state_names)
+
+    @property
+    def core(self) -> "_core.HelicopterModel":
+        """The bound C++ model."""
+        return self._model
+
+    def state_index(self, name: str) -> int:
+        try:
+            return self._state_names.index(name)
+        except ValueError:
+            raise ValueError(f"no state named {name!r}; states are {list(self._state_names)}") from None
+
+    def state(self, **values: float) -> np.ndarray:
+        """A state vector, zero but for the named values, e.g. ``heli.state(z=-10.0, u=3.0)``."""
+        x = np.zeros(self.n_states)
+        for k, v in values.items():
+            x[self.state_index(k)] = v
+        return x
+
+    def replace(self, **changes) -> "Helicopter":
+        """The same model with some parameters changed."""
+        return Helicopter(self._params.replace(**changes), self._flapping, self._flybar)
+
+    def with_options(self, flapping: Optional[str] = None, flybar: Optional[str] = None) -> "Helicopter":
+        """The same airframe with other model options (a reduced or a fuller model)."""
+        return Helicopter(self._params, flapping or self._flapping, flybar or self._flybar)
+
+    def __repr__(self) -> str:
+        return f"Helicopter(flapping={self._flapping!r}, flybar={self._flybar!r}, {self.n_states} states)"
+
+    # --- evaluation --------------------------------------------------------------------
+    def _x(self, x) -> np.ndarray:
+        return _vector("x", x, self.n_states)
+
+    def derivatives(self, x, u) -> np.ndarray:
+        """dx/dt at the state x and the inputs u."""
+        return self._model.derivatives(self._x(x), _vector("u", u, 4))
+
+    def jacobian(self, x, u):
+        """Exact Jacobians (A, B) = (df/dx, df/du), by automatic differentiation in C++."""
+        return self._model.jacobian(self._x(x), _vector("u", u, 4))
+
+    def component_loads(self, x, u) -> dict:
+        """Force and moment of each component (main_rotor, tail_rotor, fuselage, tailplane,
+        fin, total) at the centre of mass in body axes, and the rotor quantities."""
+        return self._model.component_loads(self._x(x), _vector("u", u, 4))
+
+    @property
+    def mixer(self) -> dict:
+        """Mixer ratios c1, c2 (eq. 13), flybar inertia, kappa2 (eq. 22)."""
+        m = self._model
+        return {"c1": m.mixer_c1, "c2": m.mixer_c2, "flybar_inertia": m.flybar_inertia, "kappa2": m.flybar_kappa2}
+
+    def lock_numbers(self, rho: Optional[float] = None) -> dict:
+        """Main rotor and flybar (eq. 23) Lock numbers at density rho (sea level by default)."""
+        rho = self._params.sea_level_density if rho is None else rho
+        return {"main_rotor": self._model.main_rotor_lock_number(rho), "flybar": self._model.flybar_lock_number(rho)}
+
+
+InputLaw = Union[Sequence[float], np.ndarray, Callable[[float, np.ndarray], Sequence[float]]]
+
+
+def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rtol: float = 1e-6,
+             atol=1e-8, max_steps: int = 100000, max_step: float = 0.0,
+             raise_on_failure: bool = True) -> SimulationResult:
+    """Simulate the helicopter from (t = 0, x0) to t_final with CVODE (BDF, exact Jacobian).
+
+    ``u`` is a constant input vector (the run is then entirely in C++) or a callable
+    ``u(t, x)`` returning the 4 inputs, called at every right-hand-side evaluation. Output
+    at ``t_eval`` or, if None, at every internal step of the solver. The result has ``t``,
+    ``x`` (n_states, n_times), ``res["theta"]`` by name, ``u`` (4, n_times) the inputs at
+    the output times, ``success``, ``message`` and the solver counters. A solver failure
+    raises :class:`simmodheli.SolverError` unless ``raise_on_failure=False``.
+    """
+    if not isinstance(heli, Helicopter):
+        raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+    x0 = heli._x(x0)
+    t_final = float(t_final)
+    if not np.isfinite(t_final) or t_final < 0:
+        raise ValueError(f"t_final = {t_final} must be finite and >= 0")
+    te = np.zeros(0) if t_eval is None else _times(t_eval)
+    opts = _options(rtol, atol, max_steps, max_step)
+    if callable(u):
+        law = u
+
+        def u_fn(t, x):
+            return np.asarray(law(t, x), dtype=float).reshape(4)
+
+        sol = _core.simulate_function(heli.core, x0, t_final, u_fn, te, opts, raise_on_failure)
+        inputs = np.column_stack([u_fn(t, sol.x[:, k]) for k, t in enumerate(sol.t)]) if sol.t.size else np.zeros((4, 0))
+    else:
+        uv = _vector("u", u, 4)
+        sol = _core.simulate_constant(heli.core, x0, t_final, uv, te, opts, raise_on_failure)
+        inputs = np.repeat(uv[:, None], sol.t.size, axis=1)
+    res = SimulationResult.from_solution(sol, heli.state_names)
+    res.extras.update({name: inputs[i] for i, name in enumerate(INPUT_NAMES)})
+    res.extras["u"] = inputs
+    return res
+
+
+class Simulator:
+    """Fixed-rate stepping with a zero-order hold, for sampled-data loops::
+
+        sim = Simulator(heli, x0)
+        for k in range(500):
+            x = sim.step(controller(x), 0.02)
+    """
+
+    def __init__(self, heli: Helicopter, x0, t0: float = 0.0, rtol: float = 1e-6, atol=1e-8,
+                 max_steps: int = 100000):
+        if not isinstance(heli, Helicopter):
+            raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+        self.heli = heli
+        self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), _options(rtol, atol, max_steps, 0.0))
+
+    def step(self, u, dt: float) -> np.ndarray:
+        """Hold u over [t, t + dt]; return the state at t + dt."""
+        return np.array(self._sim.step(_vector("u", u, 4), float(dt)))
+
+    def reset(self, t: float, x) -> None:
+        self._sim.reset(float(t), self.heli._x(x))
+
+    @property
+    def t(self) -> float:
+        return self._sim.t
+
+    @property
+    def x(self) -> np.ndarray:
+        return np.array(self._sim.x)
+
+    @property
+    def stats(self) -> dict:
+        return self._sim.stats.as_dict()
