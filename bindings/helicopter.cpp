@@ -81,7 +81,7 @@ void bind_helicopter(py::module_& m) {
       .def("main_rotor_lock_number", [](const Helicopter& h, double rho) { return h.main_rotor().lock_number(rho); },
            "rho"_a, "gamma = rho c a R^4 / I_beta.")
       .def("flybar_lock_number", [](const Helicopter& h, double rho) { return h.flybar().lock_number(rho); },
-           "rho"_a, "Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f, I_beta_f the whole bar's inertia.")
+           "rho"_a, "Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f, I_beta_f the flapping inertia per paddle.")
       .def_property_readonly("flybar_inertia", [](const Helicopter& h) { return h.flybar().inertia(); })
       .def_property_readonly("mixer_c1", [](const Helicopter& h) { return h.flybar().c1(); })
       .def_property_readonly("mixer_c2", [](const Helicopter& h) { return h.flybar().c2(); })

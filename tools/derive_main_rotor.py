@@ -20,6 +20,7 @@ matrices in hub axes (flybar_matrices_hub, docs/flybar.md).
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 from pathlib import Path
 
@@ -506,12 +507,37 @@ def cxx(expr) -> str:
 
 
 def emit_block(assignments, indent="  "):
-    """assignments: list of (lhs C++ string, sympy expr); returns C++ lines using one CSE pass."""
+    """assignments: list of (lhs C++ string, sympy expr); returns C++ lines using one CSE pass.
+
+    Long sums are accumulated term by term into named temporaries (``S acc = a; acc += b;``):
+    for an expression-template scalar such as Eigen's AutoDiffScalar one statement of n terms
+    builds a nested derivative expression whose evaluation copies sub-trees, O(n^2); the
+    accumulation is linear. For double it makes no difference.
+    """
     exprs = [e for _, e in assignments]
     syms = sp.numbered_symbols("x")
     repl, reduced = sp.cse(exprs, symbols=syms, optimizations="basic")
-    lines = [f"{indent}const S {cxx(sym)} = {cxx(e)};" for sym, e in repl]
-    lines += [f"{indent}{lhs} = {cxx(e)};" for (lhs, _), e in zip(assignments, reduced)]
+    lines = []
+    counter = itertools.count()
+
+    def lower(e):
+        if not e.args or e.is_Atom:
+            return e
+        new = e.func(*[lower(a) for a in e.args], evaluate=False)
+        if new.is_Add and len(new.args) > 3:
+            name = sp.Symbol(f"acc{next(counter)}")
+            terms = new.args
+            lines.append(f"{indent}S {name} = {cxx(terms[0])};")
+            lines.extend(f"{indent}{name} += {cxx(t)};" for t in terms[1:])
+            return name
+        return new
+
+    for sym, e in repl:
+        low = lower(e)
+        lines.append(f"{indent}const S {cxx(sym)} = {cxx(low)};")
+    for (lhs, _), e in zip(assignments, reduced):
+        low = lower(e)
+        lines.append(f"{indent}{lhs} = {cxx(low)};")
     return lines
 
 
@@ -630,6 +656,7 @@ def generate_hub_axes(flap_h, hub_h, fbk) -> str:
     fields = ["mu_x", "mu_y", "mu_z", "lambda0", "lambda1c", "lambda1s", "pbar", "qbar",
               "theta0", "theta1c", "theta1s", "theta_tw", "beta0", "beta1c", "beta1s",
               "dbeta0", "dbeta1c", "dbeta1s", "sigma", "lift_slope", "cd0"]
+    ct = [("const S CT", hl[2][1])]
     fb = _matrix_assignments(fbk, ("C", "K", "B_theta", "B_omega", "B_lambda"))
     return f"""
 // ============================================================================ hub axes
@@ -674,6 +701,14 @@ HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {{
   HubLoadCoefficients<S> out;
 {chr(10).join(emit_block(hl))}
   return out;
+}}
+
+/// The thrust coefficient CT of hub_loads_hub alone: the inflow iteration needs only it.
+template <class S>
+S thrust_coefficient_hub(const HubLoadInputHub<S>& in) {{
+{chr(10).join(_unpack(fields, ct))}
+{chr(10).join(emit_block(ct))}
+  return CT;
 }}
 
 // ============================================================================ flybar

@@ -32,9 +32,9 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
     for (const char* s : {"beta0", "beta1c", "beta1s", "beta0_dot", "beta1c_dot", "beta1s_dot"})
       state_names_.emplace_back(s);
   if (n_bar_ >= 2)
-    for (const char* s : {"theta1c_blade", "theta1s_blade"}) state_names_.emplace_back(s);
+    for (const char* s : {"beta1c_flybar", "beta1s_flybar"}) state_names_.emplace_back(s);
   if (n_bar_ == 4)
-    for (const char* s : {"theta1c_blade_dot", "theta1s_blade_dot"}) state_names_.emplace_back(s);
+    for (const char* s : {"beta1c_flybar_dot", "beta1s_flybar_dot"}) state_names_.emplace_back(s);
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
 }
 

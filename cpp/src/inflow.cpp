@@ -2,6 +2,8 @@
 
 #include "simmodheli/errors.hpp"
 
+#include <limits>
+
 namespace simmodheli {
 
 namespace inflow_detail {
@@ -20,17 +22,18 @@ std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z) {
     return 2.0 * l * s - CT;
   };
   double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(CT / 2.0), l = hi, fp = 0.0;
+  // Converged when the residual is at rounding level of CT, or the step at rounding level
+  // of lambda (Newton converges quadratically; bisection steps in only off the bracket).
+  const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   for (int it = 0; it < 200; ++it) {
     const double r = f(l, fp);
-    if (r == 0.0) break;
+    if (std::abs(r) <= eps * CT) break;
     if (r < 0.0) lo = l; else hi = l;
     double next = fp > 0.0 ? l - r / fp : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - l) <= 1e-16 * std::max(1e-3, l) || hi - lo <= 1e-16 * std::max(1e-3, hi)) {
-      l = next;
-      break;
-    }
+    const bool done = std::abs(next - l) <= eps * std::abs(l) || hi - lo <= eps * hi;
     l = next;
+    if (done) break;
   }
   f(l, fp);
   return {l, fp};

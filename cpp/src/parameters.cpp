@@ -91,12 +91,12 @@ const std::vector<std::string>& HelicopterParameters::keys() {
       "sea_level_density", "sea_level_temperature",
       "mr_blades", "mr_rotation", "mr_radius", "mr_chord", "mr_lift_slope", "mr_profile_drag",
       "mr_twist", "mr_omega", "mr_flap_inertia", "mr_hinge_stiffness", "mr_hub_x", "mr_hub_y",
-      "mr_hub_z", "mr_induced_power_factor",
+      "mr_hub_z",
       "flybar_R1", "flybar_R2", "flybar_paddle_chord", "flybar_lift_slope", "flybar_paddle_mass",
       "flybar_rod_inertia", "mixer_l1", "mixer_l2", "mixer_flybar_arm", "mixer_pitch_horn",
       "flybar_paddle_gain",
       "tr_blades", "tr_radius", "tr_chord", "tr_lift_slope", "tr_profile_drag", "tr_twist",
-      "tr_gear_ratio", "tr_x", "tr_y", "tr_z", "tr_induced_power_factor",
+      "tr_gear_ratio", "tr_x", "tr_y", "tr_z",
       "fus_area_x", "fus_area_y", "fus_area_z", "fus_x", "fus_y", "fus_z",
       "tp_area", "tp_lift_slope", "tp_stall_angle", "tp_incidence", "tp_x", "tp_y", "tp_z",
       "tp_wash_fraction",
@@ -115,7 +115,6 @@ void HelicopterParameters::validate() const {
       {"mr_profile_drag", mr_profile_drag}, {"mr_twist", mr_twist}, {"mr_omega", mr_omega},
       {"mr_flap_inertia", mr_flap_inertia}, {"mr_hinge_stiffness", mr_hinge_stiffness},
       {"mr_hub_x", mr_hub_x}, {"mr_hub_y", mr_hub_y}, {"mr_hub_z", mr_hub_z},
-      {"mr_induced_power_factor", mr_induced_power_factor},
       {"flybar_R1", flybar_R1}, {"flybar_R2", flybar_R2}, {"flybar_paddle_chord", flybar_paddle_chord},
       {"flybar_lift_slope", flybar_lift_slope}, {"flybar_paddle_mass", flybar_paddle_mass},
       {"flybar_rod_inertia", flybar_rod_inertia}, {"mixer_l1", mixer_l1}, {"mixer_l2", mixer_l2},
@@ -124,7 +123,6 @@ void HelicopterParameters::validate() const {
       {"tr_radius", tr_radius}, {"tr_chord", tr_chord}, {"tr_lift_slope", tr_lift_slope},
       {"tr_profile_drag", tr_profile_drag}, {"tr_twist", tr_twist}, {"tr_gear_ratio", tr_gear_ratio},
       {"tr_x", tr_x}, {"tr_y", tr_y}, {"tr_z", tr_z},
-      {"tr_induced_power_factor", tr_induced_power_factor},
       {"fus_area_x", fus_area_x}, {"fus_area_y", fus_area_y}, {"fus_area_z", fus_area_z},
       {"fus_x", fus_x}, {"fus_y", fus_y}, {"fus_z", fus_z},
       {"tp_area", tp_area}, {"tp_lift_slope", tp_lift_slope}, {"tp_stall_angle", tp_stall_angle},
@@ -179,7 +177,6 @@ void HelicopterParameters::validate() const {
   positive("mr_omega", mr_omega);
   positive("mr_flap_inertia", mr_flap_inertia);
   non_negative("mr_hinge_stiffness", mr_hinge_stiffness);
-  positive("mr_induced_power_factor", mr_induced_power_factor);
 
   // 5. Flybar and mixer.
   non_negative("flybar_R1", flybar_R1);
@@ -206,7 +203,6 @@ void HelicopterParameters::validate() const {
   non_negative("tr_profile_drag", tr_profile_drag);
   twist("tr_twist", tr_twist);
   positive("tr_gear_ratio", tr_gear_ratio);
-  positive("tr_induced_power_factor", tr_induced_power_factor);
 
   // 7. Fuselage, tailplane, fin.
   non_negative("fus_area_x", fus_area_x);

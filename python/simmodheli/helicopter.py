@@ -4,7 +4,7 @@
 model options; states, inputs and the integrator live elsewhere. State vector (SI,
 radians): ``u v w p q r phi theta psi x y z`` (body velocities and rates, Z-Y-X Euler
 angles, north-east-down position), then ``beta0 beta1c beta1s`` and their rates
-(dynamic flapping), then ``theta1c_blade theta1s_blade`` (and their rates for the
+(dynamic flapping), then ``beta1c_flybar beta1s_flybar`` (the bar's flapping; and their rates for the
 second-order bar). Inputs ``theta0 theta1c theta1s theta0t`` [rad].
 """
 from __future__ import annotations
@@ -152,8 +152,8 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     ``u`` is a constant input vector (the run is then entirely in C++) or a callable
     ``u(t, x)`` returning the 4 inputs, called at every right-hand-side evaluation. Output
     at ``t_eval`` or, if None, at every internal step of the solver. The result has ``t``,
-    ``x`` (n_states, n_times), ``res["theta"]`` by name, ``u`` (4, n_times) the inputs at
-    the output times, ``success``, ``message`` and the solver counters. A solver failure
+    ``x`` (n_states, n_times), ``res["theta"]`` by name, ``res["inputs"]`` (4, n_times) the
+    inputs at the output times (and ``res["theta0"]`` etc. by name), ``success``, ``message`` and the solver counters. A solver failure
     raises :class:`simmodheli.SolverError` unless ``raise_on_failure=False``.
     """
     if not isinstance(heli, Helicopter):
@@ -178,7 +178,7 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
         inputs = np.repeat(uv[:, None], sol.t.size, axis=1)
     res = SimulationResult.from_solution(sol, heli.state_names)
     res.extras.update({name: inputs[i] for i, name in enumerate(INPUT_NAMES)})
-    res.extras["u"] = inputs
+    res.extras["inputs"] = inputs
     return res
 
 

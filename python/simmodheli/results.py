@@ -49,9 +49,13 @@ class SimulationResult:
             raise KeyError(f"no state named {name!r}; states are {list(self.state_names)}") from None
 
     def __getitem__(self, name: str) -> np.ndarray:
+        # States first: an extra never shadows a state of the same name.
+        if name in self.state_names:
+            return self.x[self.index(name)]
         if name in self.extras:
             return self.extras[name]
-        return self.x[self.index(name)]
+        raise KeyError(f"no state or output named {name!r}; states are {list(self.state_names)}, "
+                       f"outputs {sorted(self.extras)}")
 
     @classmethod
     def from_solution(cls, sol, state_names: Optional[Sequence[str]] = None) -> "SimulationResult":

@@ -7,9 +7,16 @@ add_executable(simmodheli_cpp_tests
   test_integrator.cpp
   test_parameters.cpp
   test_rigid_body.cpp
+  test_simulation.cpp
 )
 target_link_libraries(simmodheli_cpp_tests PRIVATE simmodheli::simmodheli GTest::gtest GTest::gtest_main)
 gtest_discover_tests(simmodheli_cpp_tests DISCOVERY_TIMEOUT 60)
+
+# Its own executable: it replaces the global operator new/delete and the malloc family
+# to count allocations, which must not leak into the other tests.
+add_executable(simmodheli_no_allocation_tests test_no_allocation.cpp)
+target_link_libraries(simmodheli_no_allocation_tests PRIVATE simmodheli::simmodheli GTest::gtest GTest::gtest_main)
+gtest_discover_tests(simmodheli_no_allocation_tests DISCOVERY_TIMEOUT 60)
 
 # A separate CMake project links the installed library through find_package.
 add_test(NAME installed_package_consumer

@@ -55,7 +55,7 @@ TEST(Helicopter, StateNamesAndSizes) {
   Helicopter full(HelicopterParameters{});
   EXPECT_EQ(full.n_states(), 22);
   EXPECT_EQ(full.state_names()[12], "beta0");
-  EXPECT_EQ(full.state_names()[21], "theta1s_blade_dot");
+  EXPECT_EQ(full.state_names()[21], "beta1s_flybar_dot");
   Helicopter small(HelicopterParameters{}, {FlappingModel::QuasiSteady, FlybarModel::None});
   EXPECT_EQ(small.n_states(), 12);
   Eigen::VectorXd bad = Eigen::VectorXd::Zero(13), out(22);

@@ -1,18 +1,18 @@
 #pragma once
-// Bell-Hiller stabilizing bar (flybar) and mixer (eqs. 13-24), blade-pitching dynamics
-// second order (eq. 16, four states: blade theta1c, theta1s and their rates) or first
+// Bell-Hiller stabilizing bar (flybar) and mixer (eqs. 13-24): the bar's cyclic flapping
+// b = (b1c, b1s) (its own azimuth), second order (four states: b and its rate) or first
 // order (inertial terms dropped, two states).
 //
 // Mixer (eq. 13): blade cyclic theta1 = c1 sigma + c2 M b, sigma = (theta1c, theta1s) the
-// swashplate cyclic commands, b = (b1c, b1s) the bar's flapping harmonics in its own
-// azimuth (the bar leads the blades by 90 deg: beta_f(psi + pi/2) = -b1c sin psi + b1s cos psi,
-// hence M = [[0, 1], [-1, 0]]), c1 = l1/(l1 + l2) and c2 = l2/(l1 + l2) * l_betaf / l_theta.
-// The paddles take the swashplate cyclic at their own azimuth with gain g (flybar_paddle_gain).
-// The bar's flapping (hub axes, matrices from the same harmonic balance as the main rotor,
-// paddles between R1 and R2, no coning, no spring): b'' + C_f b' + K_f b = (gamma_f/8) F,
-// F = B_theta_f g sigma + B_omega_f (pbar, qbar) + B_lambda_f (mu_z, lambda0, lambda1c, lambda1s).
-// Substituting b = M^T (theta1 - c1 sigma) / c2 (sigma held constant between input changes):
-//   theta1'' + (M C_f M^T) theta1' + (M K_f M^T)(theta1 - c1 sigma) = c2 (gamma_f/8) M F.
+// swashplate cyclic commands; the bar leads the blades by 90 deg, beta_f(psi + pi/2) =
+// -b1c sin psi + b1s cos psi, hence M = [[0, 1], [-1, 0]]; c1 = l1/(l1 + l2) and
+// c2 = l2/(l1 + l2) * l_betaf / l_theta. The paddles take the swashplate cyclic at their own
+// azimuth with gain g (flybar_paddle_gain). The bar's flapping (hub axes, matrices from the
+// same harmonic balance as the main rotor, paddles between R1 and R2, no coning, no spring):
+//   b'' + C_f b' + K_f b = (gamma_f/8) [B_theta_f g sigma + B_omega_f (pbar, qbar) + B_lambda_f lambda].
+// Written in the blade pitch theta1 this is the paper's eq. (16); the model keeps the bar's
+// flapping as its state because it is the continuous one: a step of the commands moves the
+// blade pitch at once by c1 (the direct, "Bell" path) while the bar flaps continuously.
 // Steady hover gain theta1/sigma = c1 + c2 g. See docs/flybar.md.
 #include <Eigen/Dense>
 #include <cmath>
@@ -54,32 +54,34 @@ class Flybar {
     return R * R * (R2 * R2 - R1 * R1) / (std::pow(R2, 4) - std::pow(R1, 4));
   }
 
-  /// Blade-pitching dynamics in hub axes (anticlockwise-mirrored inputs, like the main
-  /// rotor's). theta1, dtheta1: blade cyclic pitch and its time rate; sigma: commands.
-  /// Writes d(theta1)/dt (first order) or d2(theta1)/dt2 (second order).
+  /// Blade cyclic pitch of eq. (13) from the commands sigma and the bar's flapping b.
   template <class S>
-  Eigen::Matrix<S, 2, 1> dynamics(FlybarModel model, const Eigen::Matrix<S, 2, 1>& theta1,
-                                  const Eigen::Matrix<S, 2, 1>& dtheta1, const Eigen::Matrix<S, 2, 1>& sigma,
+  Eigen::Matrix<S, 2, 1> blade_cyclic(const Eigen::Matrix<S, 2, 1>& sigma, const Eigen::Matrix<S, 2, 1>& b) const {
+    return S(c1_) * sigma + S(c2_) * Eigen::Matrix<S, 2, 1>(b[1], -b[0]);
+  }
+
+  /// The bar's flapping dynamics in hub axes (anticlockwise-mirrored inputs, like the main
+  /// rotor's). b, db: flapping and its time rate; sigma: the swashplate commands.
+  /// Returns db/dt (first order) or d2b/dt2 (second order).
+  template <class S>
+  Eigen::Matrix<S, 2, 1> dynamics(FlybarModel model, const Eigen::Matrix<S, 2, 1>& b,
+                                  const Eigen::Matrix<S, 2, 1>& db, const Eigen::Matrix<S, 2, 1>& sigma,
                                   const S& mu_x, const S& mu_y, const S& mu_z, const S& pbar, const S& qbar,
                                   const S& lambda0, const S& lambda1c, const S& lambda1s, const S& rho) const {
     const S gf = rho * S(lock_per_density_);  // eq. (23)
     const closed_form::FlybarMatrices<S> fm =
         closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
-    Eigen::Matrix<S, 2, 2> M;
-    M << S(0.0), S(1.0), S(-1.0), S(0.0);
-    const Eigen::Matrix<S, 2, 2> Ct = M * fm.C * M.transpose();
-    const Eigen::Matrix<S, 2, 2> Kt = M * fm.K * M.transpose();
-    Eigen::Matrix<S, 2, 1> om(pbar, qbar);
-    Eigen::Matrix<S, 4, 1> la(mu_z, lambda0, lambda1c, lambda1s);
-    const Eigen::Matrix<S, 2, 1> F =
-        fm.B_theta * (S(p_.flybar_paddle_gain) * sigma) + fm.B_omega * om + fm.B_lambda * la;
-    const Eigen::Matrix<S, 2, 1> rhs = S(c2_) * (gf / S(8.0)) * (M * F) - Kt * (theta1 - S(c1_) * sigma);
+    const Eigen::Matrix<S, 2, 1> om(pbar, qbar);
+    const Eigen::Matrix<S, 4, 1> la(mu_z, lambda0, lambda1c, lambda1s);
+    const Eigen::Matrix<S, 2, 1> rhs =
+        (gf / S(8.0)) * (fm.B_theta * (S(p_.flybar_paddle_gain) * sigma) + fm.B_omega * om + fm.B_lambda * la) -
+        fm.K * b;
     const double Om = p_.mr_omega;
     if (model == FlybarModel::FirstOrder) {
-      // Inertial terms dropped: (M C_f M^T) theta1' = rhs, ' = d/dpsi.
-      return (Ct.inverse() * rhs) * S(Om);
+      // Inertial terms dropped: C_f b' = rhs, ' = d/dpsi.
+      return (fm.C.inverse() * rhs) * S(Om);
     }
-    return (rhs - Ct * (dtheta1 / S(Om))) * S(Om * Om);
+    return (rhs - fm.C * (db / S(Om))) * S(Om * Om);
   }
 
  private:

@@ -4,9 +4,9 @@
 // build it once from the parameters and the model options, then call derivatives(x, u).
 //
 // State vector: u v w p q r phi theta psi x y z (rigid body), then with dynamic flapping
-// beta0 beta1c beta1s beta0_dot beta1c_dot beta1s_dot, then with a second-order bar
-// theta1c_blade theta1s_blade theta1c_blade_dot theta1s_blade_dot (first-order bar: the
-// first two only). Inputs: theta0 theta1c theta1s theta0t [rad].
+// beta0 beta1c beta1s beta0_dot beta1c_dot beta1s_dot, then with a second-order bar the
+// bar's flapping beta1c_flybar beta1s_flybar beta1c_flybar_dot beta1s_flybar_dot
+// (first-order bar: the first two only). Inputs: theta0 theta1c theta1s theta0t [rad].
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -100,7 +100,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
                              Eigen::MatrixBase<DO>& xdot, ComponentLoads<S>* out) const {
   const Eigen::Matrix<S, 3, 1> v(x[rb::U], x[rb::V], x[rb::W]);
   const Eigen::Matrix<S, 3, 1> w(x[rb::P], x[rb::Q], x[rb::R]);
-  const S rho = atm_.density<S>(-x[rb::Z], p_.gravity);
+  const S rho = atm_.density<S>(-x[rb::Z]);
 
   // Main rotor, with the blade cyclic from the inputs (no bar) or the bar states.
   MainRotorInput<S> in;
@@ -108,12 +108,16 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   in.rho = rho;
   in.theta0 = S(u[0]);
   const int fb = flybar_offset();
+  Eigen::Matrix<S, 2, 1> sigma;
+  sigma << S(u[1]), S(u[2]);
   if (opt_.flybar == FlybarModel::None) {
-    in.theta1c = u[1];
-    in.theta1s = u[2];
+    in.theta1c = sigma[0];
+    in.theta1s = sigma[1];
   } else {
-    in.theta1c = x[fb];
-    in.theta1s = x[fb + 1];
+    const Eigen::Matrix<S, 2, 1> b(x[fb], x[fb + 1]);
+    const Eigen::Matrix<S, 2, 1> th = bar_.blade_cyclic<S>(sigma, b);  // eq. (13)
+    in.theta1c = th[0];
+    in.theta1s = th[1];
   }
   const int fo = flapping_offset();
   if (opt_.flapping == FlappingModel::Dynamic) {
@@ -148,13 +152,11 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     }
   }
   if (opt_.flybar != FlybarModel::None) {
-    const Eigen::Matrix<S, 2, 1> th(x[fb], x[fb + 1]);
-    const Eigen::Matrix<S, 2, 1> dth = opt_.flybar == FlybarModel::SecondOrder
-                                           ? Eigen::Matrix<S, 2, 1>(x[fb + 2], x[fb + 3])
-                                           : Eigen::Matrix<S, 2, 1>::Zero();
-    Eigen::Matrix<S, 2, 1> sigma;
-    sigma << S(u[1]), S(u[2]);
-    const Eigen::Matrix<S, 2, 1> d = bar_.dynamics<S>(opt_.flybar, th, dth, sigma, in.mu_x, in.mu_y, in.mu_z,
+    const Eigen::Matrix<S, 2, 1> b(x[fb], x[fb + 1]);
+    const Eigen::Matrix<S, 2, 1> db = opt_.flybar == FlybarModel::SecondOrder
+                                          ? Eigen::Matrix<S, 2, 1>(x[fb + 2], x[fb + 3])
+                                          : Eigen::Matrix<S, 2, 1>::Zero();
+    const Eigen::Matrix<S, 2, 1> d = bar_.dynamics<S>(opt_.flybar, b, db, sigma, in.mu_x, in.mu_y, in.mu_z,
                                                       in.pbar, in.qbar, mr.lambda0, mr.lambda1c,
                                                       mr.lambda1s, rho);
     if (opt_.flybar == FlybarModel::SecondOrder) {

@@ -9,9 +9,10 @@
 // turbulent wake states) an empirical curve (Leishman, Principles of Helicopter
 // Aerodynamics, 2nd ed. 2006, sec. 2.14, fit to the data of Castles & Gray and others)
 // is used, shifted linearly so that it meets both momentum branches (continuous at
-// V_c = 0 and V_c = -2 v_h). In forward flight the axial correction fades out with
-// exp(-(mu/(0.7 lambda_h))^2): the vortex ring region closes near mu ~ 0.7..1 lambda_h
-// (Johnson, NASA TP-2005-213477). The combined fixed point with the blade-element
+// V_c = 0 and V_c = -2 v_h). With forward speed the axial model is blended out
+// (descent_weight: fully axial for mu <= 0.4 mu_z, fully Glauert for mu >= mu_z), a simple
+// stand-in for the closing of the vortex-ring region with forward speed (Johnson, NASA
+// TP-2005-213477); Glauert's root is unique wherever the blend uses it. The combined fixed point with the blade-element
 // thrust C_T(lambda0) is solved to convergence by a safeguarded Newton iteration; for
 // automatic-differentiation scalars the converged value is refined by one Newton step
 // in the AD type, which gives the exact derivatives (implicit function theorem).
@@ -134,14 +135,19 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
     if (!std::isfinite(r)) inflow_detail::fail(who, ct, r, it);
     if (r < 0.0) lo = std::max(lo, ct); else hi = std::min(hi, ct);
     const double scale = std::max(std::abs(ct), 1e-4);
-    if (std::abs(r) <= 1e-15 * scale) { converged = true; break; }
+    if (std::abs(r) <= 4e-16 * scale) { converged = true; break; }
     const bool bracketed = std::isfinite(lo) && std::isfinite(hi);
     double next = (dh > 0.0 && std::isfinite(dh)) ? ct - r / dh : HUGE_VAL;
     if (!std::isfinite(next) || (bracketed && !(next > lo && next < hi))) {
       if (bracketed) next = 0.5 * (lo + hi);
       else next = r < 0.0 ? ct + 2.0 * scale : ct - 2.0 * scale;  // expand the search
     }
-    if (std::abs(next - ct) <= 1e-15 * scale) { ct = next; r = h(ct, dh); converged = true; break; }
+    if (std::abs(next - ct) <= 4e-16 * scale || (bracketed && hi - lo <= 4e-16 * scale)) {
+      ct = next;
+      r = h(ct, dh);
+      converged = true;
+      break;
+    }
     ct = next;
   }
   if (!converged) inflow_detail::fail(who, ct, r, it);

@@ -102,59 +102,50 @@ class MainRotor {
     l1s = -k * mu_y;
   }
 
-  /// Blade-element thrust coefficient (and the rest) for a given uniform inflow lambda0.
+  /// Everything at a given uniform inflow lambda0: wake skew, flapping (eq. 5 when
+  /// quasi-steady, the states' eq. (4) accelerations when dynamic) and hub loads.
   template <class T>
   MainRotorOutput<T> at_inflow(const MainRotorInput<T>& in, const T& lambda0) const {
     MainRotorOutput<T> out;
     out.lambda0 = lambda0;
     wake_skew<T>(lambda0, in.mu_x, in.mu_y, in.mu_z, out.lambda1c, out.lambda1s);
-    const T gamma = in.rho * T(lock_per_density_);
-    const closed_form::FlapMatrices<T> fm =
-        closed_form::flap_matrices_hub<T>(in.mu_x, in.mu_y, gamma, T(lambda_beta2_));
-    Eigen::Matrix<T, 4, 1> th(in.theta0, in.theta1c, in.theta1s, T(p_.mr_twist));
-    Eigen::Matrix<T, 2, 1> om(in.pbar, in.qbar);
-    Eigen::Matrix<T, 4, 1> la(in.mu_z, lambda0, out.lambda1c, out.lambda1s);
-    const Eigen::Matrix<T, 3, 1> forcing =
-        (gamma / T(8.0)) * (fm.B_theta * th + fm.B_omega * om + fm.B_lambda * la);
-    Eigen::Matrix<T, 3, 1> beta, dbeta;
+    const closed_form::FlapMatrices<T> fm = flap_matrices<T>(in);
+    const Eigen::Matrix<T, 3, 1> f = forcing<T>(in, fm, lambda0, out.lambda1c, out.lambda1s);
+    Eigen::Matrix<T, 3, 1> dbeta;
     if (flapping_ == FlappingModel::QuasiSteady) {
-      beta = fm.K.inverse() * forcing;  // eq. (5); 3x3 cofactor inverse, AD-friendly
+      out.beta = fm.K.inverse() * f;  // eq. (5); 3x3 cofactor inverse, AD-friendly
       dbeta.setZero();
     } else {
-      beta << in.beta0, in.beta1c, in.beta1s;
+      out.beta << in.beta0, in.beta1c, in.beta1s;
       dbeta << in.dbeta0, in.dbeta1c, in.dbeta1s;
       // eq. (4): beta'' = forcing - C beta' - K beta, with ' = d/dpsi.
-      out.beta_accel = (forcing - fm.C * dbeta - fm.K * beta) * T(p_.mr_omega * p_.mr_omega);
+      out.beta_accel = (f - fm.C * dbeta - fm.K * out.beta) * T(p_.mr_omega * p_.mr_omega);
     }
-    out.beta = beta;
-    closed_form::HubLoadInputHub<T> h;
-    h.mu_x = in.mu_x;
-    h.mu_y = in.mu_y;
-    h.mu_z = in.mu_z;
-    h.lambda0 = lambda0;
-    h.lambda1c = out.lambda1c;
-    h.lambda1s = out.lambda1s;
-    h.pbar = in.pbar;
-    h.qbar = in.qbar;
-    h.theta0 = in.theta0;
-    h.theta1c = in.theta1c;
-    h.theta1s = in.theta1s;
-    h.theta_tw = T(p_.mr_twist);
-    h.beta0 = beta[0];
-    h.beta1c = beta[1];
-    h.beta1s = beta[2];
-    h.dbeta0 = dbeta[0];
-    h.dbeta1c = dbeta[1];
-    h.dbeta1s = dbeta[2];
-    h.sigma = T(sigma_);
-    h.lift_slope = T(p_.mr_lift_slope);
-    h.cd0 = T(p_.mr_profile_drag);
-    const closed_form::HubLoadCoefficients<T> c = closed_form::hub_loads_hub<T>(h);
+    const closed_form::HubLoadCoefficients<T> c =
+        closed_form::hub_loads_hub<T>(hub_input<T>(in, lambda0, out.lambda1c, out.lambda1s, out.beta, dbeta));
     out.CT = c.CT;
     out.CQ = c.CQ;
     out.CX = c.CX;
     out.CY = c.CY;
     return out;
+  }
+
+  /// The blade-element thrust coefficient alone at the inflow lambda0 (the inflow
+  /// iteration's function): no flapping matrices unless the flapping is quasi-steady.
+  template <class T>
+  T thrust_coefficient(const MainRotorInput<T>& in, const T& lambda0) const {
+    T l1c, l1s;
+    wake_skew<T>(lambda0, in.mu_x, in.mu_y, in.mu_z, l1c, l1s);
+    Eigen::Matrix<T, 3, 1> beta, dbeta;
+    if (flapping_ == FlappingModel::QuasiSteady) {
+      const closed_form::FlapMatrices<T> fm = flap_matrices<T>(in);
+      beta = fm.K.inverse() * forcing<T>(in, fm, lambda0, l1c, l1s);
+      dbeta.setZero();
+    } else {
+      beta << in.beta0, in.beta1c, in.beta1s;
+      dbeta << in.dbeta0, in.dbeta1c, in.dbeta1s;
+    }
+    return closed_form::thrust_coefficient_hub<T>(hub_input<T>(in, lambda0, l1c, l1s, beta, dbeta));
   }
 
   /// Full evaluation: inflow solved to convergence, flapping, loads at the centre of mass.
@@ -163,8 +154,8 @@ class MainRotor {
     using A = AutoDiff<1>;
     MainRotorInput<A> iv;  // the plain values, for the Newton iteration
     cast_values(in, iv);
-    auto thrust_values = [&](const A& l) -> A { return at_inflow<A>(iv, l).CT; };
-    auto thrust_s = [&](const S& l) -> S { return at_inflow<S>(in, l).CT; };
+    auto thrust_values = [&](const A& l) -> A { return thrust_coefficient<A>(iv, l); };
+    auto thrust_s = [&](const S& l) -> S { return thrust_coefficient<S>(in, l); };
     // Start from the thrust of a typical hover (sigma a / 2 * 0.02); the bracketed Newton
     // iteration does not depend on it for convergence.
     const double ct_guess = 0.01 * sigma_ * p_.mr_lift_slope;
@@ -192,6 +183,51 @@ class MainRotor {
   }
 
  private:
+  template <class T>
+  closed_form::FlapMatrices<T> flap_matrices(const MainRotorInput<T>& in) const {
+    return closed_form::flap_matrices_hub<T>(in.mu_x, in.mu_y, in.rho * T(lock_per_density_), T(lambda_beta2_));
+  }
+
+  /// (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], eq. (4)'s right side.
+  template <class T>
+  Eigen::Matrix<T, 3, 1> forcing(const MainRotorInput<T>& in, const closed_form::FlapMatrices<T>& fm,
+                                 const T& lambda0, const T& l1c, const T& l1s) const {
+    const Eigen::Matrix<T, 4, 1> th(in.theta0, in.theta1c, in.theta1s, T(p_.mr_twist));
+    const Eigen::Matrix<T, 2, 1> om(in.pbar, in.qbar);
+    const Eigen::Matrix<T, 4, 1> la(in.mu_z, lambda0, l1c, l1s);
+    const T gamma = in.rho * T(lock_per_density_);
+    return (gamma / T(8.0)) * (fm.B_theta * th + fm.B_omega * om + fm.B_lambda * la);
+  }
+
+  template <class T>
+  closed_form::HubLoadInputHub<T> hub_input(const MainRotorInput<T>& in, const T& lambda0, const T& l1c,
+                                            const T& l1s, const Eigen::Matrix<T, 3, 1>& beta,
+                                            const Eigen::Matrix<T, 3, 1>& dbeta) const {
+    closed_form::HubLoadInputHub<T> h;
+    h.mu_x = in.mu_x;
+    h.mu_y = in.mu_y;
+    h.mu_z = in.mu_z;
+    h.lambda0 = lambda0;
+    h.lambda1c = l1c;
+    h.lambda1s = l1s;
+    h.pbar = in.pbar;
+    h.qbar = in.qbar;
+    h.theta0 = in.theta0;
+    h.theta1c = in.theta1c;
+    h.theta1s = in.theta1s;
+    h.theta_tw = T(p_.mr_twist);
+    h.beta0 = beta[0];
+    h.beta1c = beta[1];
+    h.beta1s = beta[2];
+    h.dbeta0 = dbeta[0];
+    h.dbeta1c = dbeta[1];
+    h.dbeta1s = dbeta[2];
+    h.sigma = T(sigma_);
+    h.lift_slope = T(p_.mr_lift_slope);
+    h.cd0 = T(p_.mr_profile_drag);
+    return h;
+  }
+
   template <class S>
   static void cast_values(const MainRotorInput<S>& in, MainRotorInput<AutoDiff<1>>& out) {
     using A = AutoDiff<1>;

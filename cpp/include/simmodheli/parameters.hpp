@@ -35,7 +35,6 @@ struct HelicopterParameters {
   double mr_hub_x = 0.0;         ///< hub position from the centre of mass, body axes [m]
   double mr_hub_y = 0.0;
   double mr_hub_z = -0.235;      ///< negative: hub above the centre of mass
-  double mr_induced_power_factor = 1.15; ///< kappa, induced-power correction of momentum theory
 
   // --- stabilizing bar (flybar) and Bell-Hiller mixer (Fig. 5) ---
   double flybar_R1 = 0.23;          ///< inner radius of the paddles [m]
@@ -44,8 +43,8 @@ struct HelicopterParameters {
   double flybar_lift_slope = 3.0;   ///< a_0f [1/rad]
   double flybar_paddle_mass = 0.03; ///< m_f [kg], one paddle
   double flybar_rod_inertia = 0.0;  ///< inertia of the whole bar rod and hub about the teeter axis [kg m^2]
-  double mixer_l1 = 0.02;           ///< mixer lever arm on the swashplate side [m]
-  double mixer_l2 = 0.02;           ///< mixer lever arm on the flybar side [m]
+  double mixer_l1 = 0.02;           ///< mixer lever arm l1 [m]: c1 = l1/(l1+l2), the swashplate's share
+  double mixer_l2 = 0.02;           ///< mixer lever arm l2 [m]: l2/(l1+l2), the flybar's share
   double mixer_flybar_arm = 0.02;   ///< l_beta_f: flybar control arm, teeter axis to the mixer link [m]
   double mixer_pitch_horn = 0.02;   ///< l_theta: blade pitch horn, feathering axis to the pitch link [m]
   double flybar_paddle_gain = 1.0;  ///< paddle cyclic pitch per unit swashplate cyclic command
@@ -61,7 +60,6 @@ struct HelicopterParameters {
   double tr_x = -0.91;            ///< hub position from the centre of mass [m]
   double tr_y = 0.0;
   double tr_z = -0.08;
-  double tr_induced_power_factor = 1.15;
 
   // --- fuselage ---
   double fus_area_x = 0.1;   ///< frontal drag area S_x [m^2] (drag coefficient included)

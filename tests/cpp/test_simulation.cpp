@@ -1,0 +1,82 @@
+// simulate (constant input, input law, t_eval or every step) and the zero-order-hold Simulator.
+#include <gtest/gtest.h>
+
+#include <simmodheli/errors.hpp>
+#include <simmodheli/simulation.hpp>
+
+#include <memory>
+
+using namespace simmodheli;
+
+namespace {
+std::shared_ptr<const Helicopter> model() {
+  static auto h = std::make_shared<const Helicopter>(HelicopterParameters{});
+  return h;
+}
+Eigen::VectorXd start() {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(model()->n_states());
+  x[rb::Z] = -30.0;
+  x[rb::U] = 2.0;
+  return x;
+}
+const Eigen::Vector4d kU(0.08, 0.01, -0.01, 0.06);
+IntegratorOptions tight() {
+  IntegratorOptions o;
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  return o;
+}
+}  // namespace
+
+TEST(Simulation, ConstantInputMatchesInputLawAndStepOutput) {
+  Eigen::VectorXd t_eval = Eigen::VectorXd::LinSpaced(11, 0.0, 0.5);
+  const Solution a = simulate(model(), start(), 0.5, kU, t_eval, tight());
+  const Solution b = simulate(model(), start(), 0.5, [](double, const Eigen::VectorXd&) { return kU; }, t_eval, tight());
+  ASSERT_TRUE(a.success);
+  ASSERT_EQ(a.x.cols(), 11);
+  EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-5);
+  // Without t_eval: every internal step, from t = 0 to t_final exactly.
+  const Solution c = simulate(model(), start(), 0.5, kU, {}, tight());
+  EXPECT_EQ(c.t[0], 0.0);
+  EXPECT_DOUBLE_EQ(c.t[c.t.size() - 1], 0.5);
+  EXPECT_EQ(c.t.size(), c.stats.steps + 1);
+  EXPECT_LT((c.x.col(c.x.cols() - 1) - a.x.col(10)).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+TEST(Simulation, SimulatorHoldsTheInputBetweenSamples) {
+  Simulator sim(model(), start(), 0.0, tight());
+  for (int k = 0; k < 25; ++k) sim.step(kU, 0.02);
+  EXPECT_NEAR(sim.time(), 0.5, 1e-12);
+  const Solution a = simulate(model(), start(), 0.5, kU, Eigen::VectorXd::LinSpaced(2, 0.0, 0.5), tight());
+  EXPECT_LT((sim.state() - a.x.col(1)).cwiseAbs().maxCoeff(), 1e-5);
+  // A held input is piecewise constant: two half-rate samples of different inputs equal a
+  // simulation with a step input law.
+  Simulator s2(model(), start(), 0.0, tight());
+  const Eigen::Vector4d u2 = kU + Eigen::Vector4d(0.01, 0.0, 0.0, 0.0);
+  s2.step(kU, 0.1);
+  s2.step(u2, 0.1);
+  auto law = [&](double t, const Eigen::VectorXd&) { return t < 0.1 ? kU : u2; };
+  IntegratorOptions o = tight();
+  o.max_step = 1e-3;  // the law's jump at t = 0.1 must be resolved
+  const Solution b = simulate(model(), start(), 0.2, law, Eigen::VectorXd::LinSpaced(2, 0.0, 0.2), o);
+  EXPECT_LT((s2.state() - b.x.col(1)).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+TEST(Simulation, BadArgumentsAndFailures) {
+  EXPECT_THROW(simulate(model(), Eigen::VectorXd::Zero(3), 1.0, kU), std::invalid_argument);
+  EXPECT_THROW(simulate(model(), start(), -1.0, kU), std::invalid_argument);
+  Simulator sim(model(), start());
+  EXPECT_THROW(sim.step(kU, 0.0), std::invalid_argument);
+  EXPECT_THROW(sim.step(Eigen::Vector3d::Zero(), 0.02), std::invalid_argument);
+  // An input law that throws surfaces as SolverError naming the cause.
+  auto bad = [](double t, const Eigen::VectorXd&) -> Eigen::Vector4d {
+    if (t > 0.05) throw std::runtime_error("servo jammed");
+    return kU;
+  };
+  try {
+    simulate(model(), start(), 0.2, bad);
+    FAIL();
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("servo jammed"), std::string::npos) << e.what();
+  }
+}
