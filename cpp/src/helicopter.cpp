@@ -41,8 +41,9 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
 namespace {
 void check_finite(const char* what, const std::vector<std::string>& names,
                   const Eigen::Ref<const Eigen::VectorXd>& values) {
-  check_size((std::string("Helicopter: ") + what + " size").c_str(), static_cast<long>(names.size()),
-             values.size());
+  if (values.size() != static_cast<Eigen::Index>(names.size()))  // build the message only on failure
+    check_size((std::string("Helicopter: ") + what + " size").c_str(), static_cast<long>(names.size()),
+               values.size());
   for (Eigen::Index i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i])) {
       std::ostringstream os;

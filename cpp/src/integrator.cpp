@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -41,6 +42,63 @@ std::string flag_name(int flag) {
   std::string out = name ? name : "UNKNOWN";
   std::free(name);
   return out;
+}
+
+// A SUNLinearSolver (direct type) on Eigen's partial-pivoting LU: for CVODE's small dense
+// Newton matrices it is several times faster than SUNDIALS' reference dense LU. The LU
+// storage is allocated once; setup and solve allocate nothing.
+struct EigenLuContent {
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  sunindextype last_flag = 0;
+};
+
+int eigen_lu_setup(SUNLinearSolver S, SUNMatrix A) {
+  auto* c = static_cast<EigenLuContent*>(S->content);
+  const sunindextype n = SM_COLUMNS_D(A);
+  c->lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(A), n, n));
+  const Eigen::VectorXd d = c->lu.matrixLU().diagonal().cwiseAbs();
+  for (Eigen::Index i = 0; i < d.size(); ++i)
+    if (!(d[i] > 0.0)) {
+      c->last_flag = i + 1;
+      return SUNLS_LUFACT_FAIL;  // recoverable: CVODE retries with a smaller step
+    }
+  c->last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+
+int eigen_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype) {
+  auto* c = static_cast<EigenLuContent*>(S->content);
+  const sunindextype n = SM_COLUMNS_D(A);
+  Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), n);
+  xv = c->lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n));  // in place, no temporaries
+  return SUNLS_SUCCESS;
+}
+
+SUNLinearSolver eigen_lu_solver(int n, SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  S->ops->initialize = [](SUNLinearSolver) { return SUNLS_SUCCESS; };
+  S->ops->setup = &eigen_lu_setup;
+  S->ops->solve = &eigen_lu_solve;
+  S->ops->lastflag = [](SUNLinearSolver s) { return static_cast<EigenLuContent*>(s->content)->last_flag; };
+  S->ops->free = [](SUNLinearSolver s) {
+    if (!s) return SUNLS_SUCCESS;
+    delete static_cast<EigenLuContent*>(s->content);
+    s->content = nullptr;
+    SUNLinSolFreeEmpty(s);
+    return SUNLS_SUCCESS;
+  };
+  try {
+    auto* c = new EigenLuContent();
+    c->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+    S->content = c;
+  } catch (...) {
+    SUNLinSolFreeEmpty(S);
+    return nullptr;
+  }
+  return S;
 }
 
 }  // namespace
@@ -95,6 +153,7 @@ struct CvodeIntegrator::Impl {
   std::string last_error;
   std::vector<std::string> warnings;
   IntegratorStats base;  // counters accumulated before the last reinit
+  long max_steps = 0;    // per output interval (CVODE's mxstep); enforced by hand in one-step mode
 
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept;
   static int jac(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector,
@@ -234,6 +293,7 @@ CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
   options.validate(n);
 
   Impl& d = *impl_;
+  d.max_steps = options.max_steps;
   d.system = std::move(system);
   d.n = n;
   d.t = t0;
@@ -248,7 +308,8 @@ CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), n) = x0;
   d.A.reset(SUNDenseMatrix(n, n, ctx));
   if (!d.A) throw std::bad_alloc();
-  d.LS.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
+  d.LS.reset(options.linear_solver == LinearSolver::EigenDense ? eigen_lu_solver(n, ctx)
+                                                               : SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
   if (!d.LS) throw std::bad_alloc();
   d.mem.reset(CVodeCreate(CV_BDF, ctx));
   if (!d.mem) throw std::bad_alloc();
@@ -378,7 +439,22 @@ Solution CvodeIntegrator::solve_steps(double t_final, bool raise_on_failure) {
   sol.message = "The solver successfully reached the end of the integration interval.";
   if (t_final > d.t) {
     d.check("CVodeSetStopTime", CVodeSetStopTime(d.mem.get(), t_final));
+    long taken = 0;
     while (d.t < t_final) {
+      if (++taken > d.max_steps) {
+        // CVODE counts mxstep per call, and a one-step call takes one step: count here.
+        std::ostringstream os;
+        os << "At t = " << d.t << ", mxstep steps taken before reaching t_final = " << t_final
+           << " (max_steps = " << d.max_steps << ")";
+        SolverError e("CVODE", "CVode", CV_TOO_MUCH_WORK, flag_name(CV_TOO_MUCH_WORK), d.t, os.str());
+        if (raise_on_failure) {
+          CVodeSetStopTime(d.mem.get(), std::numeric_limits<double>::max());
+          throw e;
+        }
+        sol.success = false;
+        sol.message = e.what();
+        break;
+      }
       realtype tret = d.t;
       d.callback_exception = nullptr;
       d.callback_message.clear();

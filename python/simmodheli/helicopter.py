@@ -27,6 +27,19 @@ FLYBAR_MODELS = {
 INPUT_NAMES = ("theta0", "theta1c", "theta1s", "theta0t")
 
 
+def _named_vector(what: str, values, names) -> np.ndarray:
+    """A 1-D float vector of len(names) entries; errors name the offending entry."""
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim != 1:
+        raise ValueError(f"{what} vector must be one-dimensional, got shape {arr.shape}")
+    if arr.size != len(names):
+        raise ValueError(f"{what} size: expected {len(names)}, got {arr.size}")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise ValueError(f"{what} {names[bad[0]]} = {arr[bad[0]]} is not finite")
+    return arr
+
+
 def _choice(name: str, value: str, options: Dict[str, object]):
     if value not in options:
         raise ValueError(f"{name} = {value!r} is not one of {sorted(options)}")
@@ -114,20 +127,24 @@ class Helicopter:
 
     # --- evaluation --------------------------------------------------------------------
     def _x(self, x) -> np.ndarray:
-        return _vector("x", x, self.n_states)
+        return _named_vector("state", x, self._state_names)
+
+    @staticmethod
+    def _u(u) -> np.ndarray:
+        return _named_vector("input", u, INPUT_NAMES)
 
     def derivatives(self, x, u) -> np.ndarray:
         """dx/dt at the state x and the inputs u."""
-        return self._model.derivatives(self._x(x), _vector("u", u, 4))
+        return self._model.derivatives(self._x(x), self._u(u))
 
     def jacobian(self, x, u):
         """Exact Jacobians (A, B) = (df/dx, df/du), by automatic differentiation in C++."""
-        return self._model.jacobian(self._x(x), _vector("u", u, 4))
+        return self._model.jacobian(self._x(x), self._u(u))
 
     def component_loads(self, x, u) -> dict:
         """Force and moment of each component (main_rotor, tail_rotor, fuselage, tailplane,
         fin, total) at the centre of mass in body axes, and the rotor quantities."""
-        return self._model.component_loads(self._x(x), _vector("u", u, 4))
+        return self._model.component_loads(self._x(x), self._u(u))
 
     @property
     def mixer(self) -> dict:
@@ -173,7 +190,7 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
         sol = _core.simulate_function(heli.core, x0, t_final, u_fn, te, opts, raise_on_failure)
         inputs = np.column_stack([u_fn(t, sol.x[:, k]) for k, t in enumerate(sol.t)]) if sol.t.size else np.zeros((4, 0))
     else:
-        uv = _vector("u", u, 4)
+        uv = heli._u(u)
         sol = _core.simulate_constant(heli.core, x0, t_final, uv, te, opts, raise_on_failure)
         inputs = np.repeat(uv[:, None], sol.t.size, axis=1)
     res = SimulationResult.from_solution(sol, heli.state_names)
@@ -199,7 +216,7 @@ class Simulator:
 
     def step(self, u, dt: float) -> np.ndarray:
         """Hold u over [t, t + dt]; return the state at t + dt."""
-        return np.array(self._sim.step(_vector("u", u, 4), float(dt)))
+        return np.array(self._sim.step(self.heli._u(u), float(dt)))
 
     def reset(self, t: float, x) -> None:
         self._sim.reset(float(t), self.heli._x(x))

@@ -14,7 +14,7 @@ def _vector(name: str, value, size: Optional[int] = None) -> np.ndarray:
     if arr.ndim != 1:
         raise ValueError(f"{name} must be one-dimensional, got shape {arr.shape}")
     if size is not None and arr.size != size:
-        raise ValueError(f"{name}: expected {size} values, got {arr.size}")
+        raise ValueError(f"{name} size: expected {size}, got {arr.size}")
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         raise ValueError(f"{name}[{bad[0]}] = {arr[bad[0]]} is not finite")

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <execinfo.h>
 #include <new>
+#include <string>
 #include <tuple>
 #include <unistd.h>
 
@@ -138,9 +139,20 @@ TEST(AllocationCounter, SeesOperatorNewAndMalloc) {
     v.setZero();
   });
   EXPECT_EQ(n, 300);
+  // Allocations made inside libsimmodheli are seen too (the constructor, compiled in the
+  // library, fills the vectors of state and input names).
+  const long in_library = allocations([] { const Helicopter h(HelicopterParameters{}); }, 1);
+  EXPECT_GT(in_library, 0);
 }
 
 class NoAllocation : public ::testing::TestWithParam<std::tuple<FlappingModel, FlybarModel>> {};
+
+std::string option_name(const ::testing::TestParamInfo<NoAllocation::ParamType>& info) {
+  static const char* const flap[] = {"DynamicFlapping", "QuasiSteadyFlapping"};
+  static const char* const bar[] = {"SecondOrderBar", "FirstOrderBar", "NoBar"};
+  return std::string(flap[static_cast<int>(std::get<0>(info.param))]) + "_" +
+         bar[static_cast<int>(std::get<1>(info.param))];
+}
 
 TEST_P(NoAllocation, DerivativesDoNotAllocate) {
   g_backtrace = std::getenv("SIMMODHELI_ALLOC_BACKTRACE") != nullptr;
@@ -180,4 +192,5 @@ TEST_P(NoAllocation, DerivativesDoNotAllocate) {
 INSTANTIATE_TEST_SUITE_P(AllOptions, NoAllocation,
                          ::testing::Combine(::testing::Values(FlappingModel::Dynamic, FlappingModel::QuasiSteady),
                                             ::testing::Values(FlybarModel::SecondOrder, FlybarModel::FirstOrder,
-                                                              FlybarModel::None)));
+                                                              FlybarModel::None)),
+                         option_name);

@@ -154,7 +154,7 @@ def test_bad_rigid_body_input():
     x[7] = np.pi / 2
     with pytest.raises(ValueError, match="Euler angle singularity"):
         body().derivatives(x)
-    with pytest.raises(ValueError, match="expected 12 values, got 3"):
+    with pytest.raises(ValueError, match="expected 12, got 3"):
         smh.simulate_rigid_body(body(), np.zeros(3), [0.0, 1.0])
 
 

@@ -2,6 +2,7 @@
 // Scalar-type helpers so the model's templated algorithms run on double and on
 // Eigen's forward-mode AutoDiffScalar (exact Jacobians, no finite differences).
 #include <Eigen/Core>
+#include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
 namespace simmodheli {
@@ -15,6 +16,17 @@ inline double value_of(double x) { return x; }
 template <class D>
 double value_of(const Eigen::AutoDiffScalar<D>& x) {
   return value_of(x.value());
+}
+
+/// atan2 for double and AD scalars. Eigen 3.4's AutoDiffScalar atan2 returns a dynamic-size
+/// derivative (a heap allocation); this keeps the derivative type of the arguments.
+inline double atan2_ad(double y, double x) { return std::atan2(y, x); }
+template <class D>
+Eigen::AutoDiffScalar<D> atan2_ad(const Eigen::AutoDiffScalar<D>& y, const Eigen::AutoDiffScalar<D>& x) {
+  const double yv = value_of(y), xv = value_of(x), r2 = xv * xv + yv * yv;
+  Eigen::AutoDiffScalar<D> out(std::atan2(yv, xv));
+  out.derivatives() = (y.derivatives() * xv - x.derivatives() * yv) / r2;
+  return out;
 }
 
 /// Seeds x (size N) as the independent variables of an AutoDiff vector.

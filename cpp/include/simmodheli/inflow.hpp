@@ -8,8 +8,9 @@
 // windmill-brake branch applies below V_d = -2 v_h, and between the two (vortex ring and
 // turbulent wake states) an empirical curve (Leishman, Principles of Helicopter
 // Aerodynamics, 2nd ed. 2006, sec. 2.14, fit to the data of Castles & Gray and others)
-// is used, shifted linearly so that it meets both momentum branches (continuous at
-// V_c = 0 and V_c = -2 v_h). With forward speed the axial model is blended out
+// is used, shifted by a quadratic so that it meets both momentum branches: with the
+// value and slope of the normal-working branch at V_c = 0 (so the model is smooth, C1,
+// through hover) and the value of the windmill-brake branch at V_c = -2 v_h. With forward speed the axial model is blended out
 // (descent_weight: fully axial for mu <= 0.4 mu_z, fully Glauert for mu >= mu_z), a simple
 // stand-in for the closing of the vortex-ring region with forward speed (Johnson, NASA
 // TP-2005-213477); Glauert's root is unique wherever the blend uses it. The combined fixed point with the blade-element
@@ -17,6 +18,7 @@
 // automatic-differentiation scalars the converged value is refined by one Newton step
 // in the AD type, which gives the exact derivatives (implicit function theorem).
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -47,9 +49,11 @@ S axial_inflow_ratio(const S& Xc) {
     return -Xc / S(2.0) - sqrt(disc);
   }
   using namespace inflow_detail;
-  const double d0 = leishman(0.0) - 1.0, d2 = leishman(-2.0) - 1.0;
+  // Shift q(x) = a + b x + c x^2: P(0) - q(0) = 1, P'(0) - q'(0) = -1/2 (the slope of the
+  // normal-working branch at hover), P(-2) - q(-2) = 1 (the windmill-brake value).
+  const double a = leishman(0.0) - 1.0, b = kK1 + 0.5, c = (leishman(-2.0) - 1.0 - a + 2.0 * b) / 4.0;
   const S poly = S(kK0) + Xc * (S(kK1) + Xc * (S(kK2) + Xc * (S(kK3) + Xc * S(kK4))));
-  return poly - (S(d0) * (S(1.0) + Xc / S(2.0)) - S(d2) * Xc / S(2.0));
+  return poly - (S(a) + Xc * (S(b) + Xc * S(c)));
 }
 
 /// Glauert's equation 2 lambda sqrt(mu^2 + (lambda - mu_z)^2) = CT, CT > 0: its largest
@@ -121,44 +125,53 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   static_assert(std::is_same_v<std::decay_t<decltype(thrust_s(std::declval<S>()))>, S>,
                 "thrust_s must return S (declare the return type)");
   const double m2 = value_of(mu2), mz = value_of(mu_z);
-  auto h = [&](double ct, double& dh) {
-    const A c(ct, Eigen::Matrix<double, 1, 1>::Ones());
+  // Iterate on s with CT = s |s|: momentum theory's lambda0 ~ sqrt(CT/2) has an infinite
+  // slope at CT = 0 (flat pitch at rest), but is smooth in s.
+  auto h = [&](double sv, double& dh) {
+    const A sa(sv, Eigen::Matrix<double, 1, 1>::Ones());
+    const A c = sa * abs(sa);
     const A r = c - thrust_values(momentum_inflow<A>(c, A(m2), A(mz)));
     dh = r.derivatives()(0);
     return r.value();
   };
-  double ct = CT_guess, dh = 0.0, lo = -HUGE_VAL, hi = HUGE_VAL, r = 0.0;
+  double sv = std::copysign(std::sqrt(std::abs(CT_guess)), CT_guess), dh = 0.0, r = 0.0;
+  double lo = -HUGE_VAL, hi = HUGE_VAL;  // bracket in s: h(lo) < 0 < h(hi)
+  const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   bool converged = false;
   int it = 0;
   for (; it < 100; ++it) {
-    r = h(ct, dh);
-    if (!std::isfinite(r)) inflow_detail::fail(who, ct, r, it);
-    if (r < 0.0) lo = std::max(lo, ct); else hi = std::min(hi, ct);
-    const double scale = std::max(std::abs(ct), 1e-4);
-    if (std::abs(r) <= 4e-16 * scale) { converged = true; break; }
+    r = h(sv, dh);
+    if (!std::isfinite(r)) inflow_detail::fail(who, sv * std::abs(sv), r, it);
+    if (r < 0.0) lo = std::max(lo, sv); else hi = std::min(hi, sv);
+    if (std::abs(r) <= eps * std::max(sv * sv, 1e-14)) { converged = true; break; }
     const bool bracketed = std::isfinite(lo) && std::isfinite(hi);
-    double next = (dh > 0.0 && std::isfinite(dh)) ? ct - r / dh : HUGE_VAL;
+    const double scale = std::max(std::abs(sv), 1e-2);
+    double next = (dh > 0.0 && std::isfinite(dh)) ? sv - r / dh : HUGE_VAL;
     if (!std::isfinite(next) || (bracketed && !(next > lo && next < hi))) {
       if (bracketed) next = 0.5 * (lo + hi);
-      else next = r < 0.0 ? ct + 2.0 * scale : ct - 2.0 * scale;  // expand the search
+      else next = r < 0.0 ? sv + scale : sv - scale;  // expand the search
     }
-    if (std::abs(next - ct) <= 4e-16 * scale || (bracketed && hi - lo <= 4e-16 * scale)) {
-      ct = next;
-      r = h(ct, dh);
+    if (std::abs(next - sv) <= eps * std::max(std::abs(sv), 1e-7) ||
+        (bracketed && hi - lo <= eps * std::max(std::abs(sv), 1e-7))) {
+      sv = next;
+      r = h(sv, dh);
       converged = true;
       break;
     }
-    ct = next;
+    sv = next;
   }
-  if (!converged) inflow_detail::fail(who, ct, r, it);
+  if (!converged) inflow_detail::fail(who, sv * std::abs(sv), r, it);
+  const double ct = sv * std::abs(sv);
   if constexpr (std::is_same_v<S, double>) {
     (void)thrust_s;
     return {ct, momentum_inflow<double>(ct, m2, mz)};
   } else {
-    // One Newton step in the AD type from the converged CT: exact first derivatives.
+    // One Newton step in the AD type from the converged s: exact first derivatives.
     const S c0(ct);
     const S res = c0 - thrust_s(momentum_inflow<S>(c0, mu2, mu_z));
-    const S cts = c0 - res / S(dh);
+    const S ss = S(sv) - res / S(dh);
+    using std::abs;
+    const S cts = ss * abs(ss);
     return {cts, momentum_inflow<S>(cts, mu2, mu_z)};
   }
 }

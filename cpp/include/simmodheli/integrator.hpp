@@ -52,6 +52,12 @@ class FunctionOdeSystem final : public OdeSystem {
   Jacobian jac_;
 };
 
+/// The dense direct linear solver behind CVODE's Newton iteration.
+enum class LinearSolver {
+  EigenDense,     ///< Eigen's partial-pivoting LU (default; faster for these small systems)
+  SundialsDense,  ///< SUNDIALS' SUNLinSol_Dense
+};
+
 struct IntegratorOptions {
   double rtol = 1e-8;
   /// Scalar absolute tolerance, used when atol_vector is empty.
@@ -62,6 +68,7 @@ struct IntegratorOptions {
   double max_step = 0.0;      ///< 0: unbounded
   double initial_step = 0.0;  ///< 0: CVODE's estimate
   int max_order = 5;          ///< BDF order, 1..5
+  LinearSolver linear_solver = LinearSolver::EigenDense;
   /// Throws std::invalid_argument naming the bad option.
   void validate(int n) const;
 };

@@ -32,6 +32,7 @@ class TailRotor {
     sigma_ = p.tr_blades * p.tr_chord / (M_PI * p.tr_radius);
     axis_ = Eigen::Vector3d(0.0, p.mr_rotation >= 0 ? 1.0 : -1.0, 0.0);
     pos_ = Eigen::Vector3d(p.tr_x, p.tr_y, p.tr_z);
+    spin_axis_ = Eigen::Vector3d(0.0, 1.0, 0.0);
   }
   const Eigen::Vector3d& thrust_axis() const { return axis_; }
   double omega() const { return omega_; }
@@ -69,15 +70,18 @@ class TailRotor {
     out.induced_velocity = lambda0 * S(tip_speed_);
     const Eigen::Matrix<S, 3, 1> f = axis_.cast<S>() * out.thrust;
     out.loads.add_force_at(f, pos_);
-    // Shaft torque reaction, taking the tail rotor's rotation vector along its thrust axis.
-    out.loads.moment -= axis_.cast<S>() * out.torque;
+    // Shaft torque reaction about the rotation vector. Taken along +y (for the
+    // anticlockwise main rotor: along the thrust). A rotation vector is a pseudo-vector, so
+    // the mirror image of the helicopter (clockwise main rotor) keeps it along +y while the
+    // thrust turns to port.
+    out.loads.moment -= spin_axis_.cast<S>() * out.torque;
     return out;
   }
 
  private:
   HelicopterParameters p_;
   double omega_, tip_speed_, area_, sigma_;
-  Eigen::Vector3d axis_, pos_;
+  Eigen::Vector3d axis_, pos_, spin_axis_;
 };
 
 }  // namespace simmodheli
