@@ -169,52 +169,9 @@ double median_ns(F&& f, int reps = 15) {
 }
 
 // ---------------------------------------------------------------------------------------
-// The xtreme preset: a minimal reader of the `key = { value = number, ... }` lines.
-// Every key is set through a setter that compiles to "no such field" when the struct has
-// no member of that name, so the list below may hold keys the struct no longer has; a
-// key of HelicopterParameters::keys() missing here, or a preset key that is not one of
-// keys(), makes the reader refuse the preset (and the benchmark falls back to the
-// struct defaults and says why).
-#define SMH_KEYS(X)                                                                                          \
-  X(mass) X(Ixx) X(Iyy) X(Izz) X(Ixz) X(gravity) X(sea_level_density) X(sea_level_temperature) X(mr_blades) \
-  X(mr_rotation) X(mr_radius) X(mr_chord) X(mr_lift_slope) X(mr_profile_drag) X(mr_twist) X(mr_omega)       \
-  X(mr_flap_inertia) X(mr_hinge_stiffness) X(mr_hub_x) X(mr_hub_y) X(mr_hub_z)                             \
-  X(flybar_R1) X(flybar_R2) X(flybar_paddle_chord) X(flybar_lift_slope) X(flybar_paddle_mass)               \
-  X(flybar_rod_inertia) X(mixer_l1) X(mixer_l2) X(mixer_flybar_arm) X(mixer_pitch_horn)                     \
-  X(flybar_paddle_gain) X(tr_blades) X(tr_radius) X(tr_chord) X(tr_lift_slope) X(tr_profile_drag)           \
-  X(tr_twist) X(tr_gear_ratio) X(tr_x) X(tr_y) X(tr_z) X(fus_area_x)                                        \
-  X(fus_area_y) X(fus_area_z) X(fus_x) X(fus_y) X(fus_z) X(tp_area) X(tp_lift_slope) X(tp_stall_angle)      \
-  X(tp_incidence) X(tp_x) X(tp_y) X(tp_z) X(tp_wash_fraction) X(fin_area) X(fin_lift_slope)                 \
-  X(fin_stall_angle) X(fin_incidence) X(fin_x) X(fin_y) X(fin_z) X(fin_tr_wash_fraction)
-
+// The xtreme preset: a minimal reader of the `key = { value = number, ... }` lines, setting
+// each value by key (HelicopterParameters::set).
 using simmodheli::HelicopterParameters;
-
-#define SMH_SETTER(k)                                                                        \
-  template <class P, class = void>                                                          \
-  struct has_##k : std::false_type {};                                                      \
-  template <class P>                                                                        \
-  struct has_##k<P, std::void_t<decltype(std::declval<P&>().k)>> : std::true_type {};       \
-  template <class P>                                                                        \
-  bool set_##k(P& p, double v) {                                                            \
-    if constexpr (has_##k<P>::value) {                                                      \
-      p.k = static_cast<std::remove_reference_t<decltype(p.k)>>(v);                         \
-      return true;                                                                          \
-    } else {                                                                                \
-      (void)p;                                                                              \
-      (void)v;                                                                              \
-      return false;                                                                         \
-    }                                                                                       \
-  }
-SMH_KEYS(SMH_SETTER)
-#undef SMH_SETTER
-
-using Setter = bool (*)(HelicopterParameters&, double);
-const std::map<std::string, Setter>& setters() {
-#define SMH_ENTRY(k) {#k, &set_##k<HelicopterParameters>},
-  static const std::map<std::string, Setter> m = {SMH_KEYS(SMH_ENTRY)};
-#undef SMH_ENTRY
-  return m;
-}
 
 /// Reads the preset; returns false (and says why in `why`) if it cannot be used.
 bool read_preset(const std::string& path, HelicopterParameters& p, std::string& why) {
@@ -252,11 +209,7 @@ bool read_preset(const std::string& path, HelicopterParameters& p, std::string& 
       why = "no key " + key + " in " + path;
       return false;
     }
-    const auto s = setters().find(key);
-    if (s == setters().end() || !s->second(q, it->second)) {
-      why = "bench_rhs does not know the parameter " + key + " (add it to SMH_KEYS)";
-      return false;
-    }
+    q.set(key, it->second);
   }
   if (values.size() != HelicopterParameters::keys().size()) {
     why = path + " has keys that are not in HelicopterParameters::keys()";

@@ -85,54 +85,117 @@ void blades(const char* key, int n) {
 
 }  // namespace
 
-const std::vector<std::string>& HelicopterParameters::keys() {
-  static const std::vector<std::string> k = {
-      "mass", "Ixx", "Iyy", "Izz", "Ixz", "gravity",
-      "sea_level_density", "sea_level_temperature",
-      "mr_blades", "mr_rotation", "mr_radius", "mr_chord", "mr_lift_slope", "mr_profile_drag",
-      "mr_twist", "mr_omega", "mr_flap_inertia", "mr_hinge_stiffness", "mr_hub_x", "mr_hub_y",
-      "mr_hub_z",
-      "flybar_R1", "flybar_R2", "flybar_paddle_chord", "flybar_lift_slope", "flybar_paddle_mass",
-      "flybar_rod_inertia", "mixer_l1", "mixer_l2", "mixer_flybar_arm", "mixer_pitch_horn",
-      "flybar_paddle_gain",
-      "tr_blades", "tr_radius", "tr_chord", "tr_lift_slope", "tr_profile_drag", "tr_twist",
-      "tr_gear_ratio", "tr_x", "tr_y", "tr_z",
-      "fus_area_x", "fus_area_y", "fus_area_z", "fus_x", "fus_y", "fus_z",
-      "tp_area", "tp_lift_slope", "tp_stall_angle", "tp_incidence", "tp_x", "tp_y", "tp_z",
-      "tp_wash_fraction",
-      "fin_area", "fin_lift_slope", "fin_stall_angle", "fin_incidence", "fin_x", "fin_y", "fin_z",
-      "fin_tr_wash_fraction",
+const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
+  // Declaration order of parameters.hpp.
+  static const std::vector<Field> f = {
+      {"mass", &HelicopterParameters::mass, "kg", "total mass"},
+      {"Ixx", &HelicopterParameters::Ixx, "kg m^2", "roll moment of inertia about the centre of mass, body axes"},
+      {"Iyy", &HelicopterParameters::Iyy, "kg m^2", "pitch moment of inertia"},
+      {"Izz", &HelicopterParameters::Izz, "kg m^2", "yaw moment of inertia"},
+      {"Ixz", &HelicopterParameters::Ixz, "kg m^2", "product of inertia, I = [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]]"},
+      {"gravity", &HelicopterParameters::gravity, "m/s^2", "gravitational acceleration"},
+      {"sea_level_density", &HelicopterParameters::sea_level_density, "kg/m^3", "ISA sea-level air density"},
+      {"sea_level_temperature", &HelicopterParameters::sea_level_temperature, "K", "ISA sea-level temperature"},
+      {"mr_blades", &HelicopterParameters::mr_blades, "", "main rotor: number of blades (>= 2)"},
+      {"mr_rotation", &HelicopterParameters::mr_rotation, "", "main rotor sense: +1 anticlockwise seen from above, -1 clockwise"},
+      {"mr_radius", &HelicopterParameters::mr_radius, "m", "main rotor radius R"},
+      {"mr_chord", &HelicopterParameters::mr_chord, "m", "main rotor blade chord c"},
+      {"mr_lift_slope", &HelicopterParameters::mr_lift_slope, "1/rad", "main rotor blade lift-curve slope a"},
+      {"mr_profile_drag", &HelicopterParameters::mr_profile_drag, "", "main rotor blade profile drag coefficient C_D0"},
+      {"mr_twist", &HelicopterParameters::mr_twist, "rad", "main rotor linear blade twist, tip minus root"},
+      {"mr_omega", &HelicopterParameters::mr_omega, "rad/s", "main rotor speed Omega"},
+      {"mr_flap_inertia", &HelicopterParameters::mr_flap_inertia, "kg m^2", "flapping inertia I_beta of one blade about the hinge"},
+      {"mr_hinge_stiffness", &HelicopterParameters::mr_hinge_stiffness, "N m/rad", "flap spring k_beta (0 = articulated)"},
+      {"mr_hub_x", &HelicopterParameters::mr_hub_x, "m", "main rotor hub position from the centre of mass, body x"},
+      {"mr_hub_y", &HelicopterParameters::mr_hub_y, "m", "main rotor hub position, body y"},
+      {"mr_hub_z", &HelicopterParameters::mr_hub_z, "m", "main rotor hub position, body z (negative: above the c.m.)"},
+      {"flybar_R1", &HelicopterParameters::flybar_R1, "m", "flybar paddles' inner radius R1"},
+      {"flybar_R2", &HelicopterParameters::flybar_R2, "m", "flybar paddles' outer radius R2"},
+      {"flybar_paddle_chord", &HelicopterParameters::flybar_paddle_chord, "m", "flybar paddle chord c_f"},
+      {"flybar_lift_slope", &HelicopterParameters::flybar_lift_slope, "1/rad", "flybar paddle lift-curve slope a_0f"},
+      {"flybar_paddle_mass", &HelicopterParameters::flybar_paddle_mass, "kg",
+       "mass m_f of one paddle; I_beta_f = m_f (R1^2 + R1 R2 + R2^2)/3 + flybar_rod_inertia/2 per paddle"},
+      {"flybar_rod_inertia", &HelicopterParameters::flybar_rod_inertia, "kg m^2", "bar rod and hub inertia about the teeter axis"},
+      {"mixer_l1", &HelicopterParameters::mixer_l1, "m",
+       "mixer lever arm l1; c1 = l1/(l1+l2), the swashplate share; 0 = pure Hiller"},
+      {"mixer_l2", &HelicopterParameters::mixer_l2, "m",
+       "mixer lever arm l2; c2 = l2/(l1+l2) * mixer_flybar_arm/mixer_pitch_horn, the flybar share"},
+      {"mixer_flybar_arm", &HelicopterParameters::mixer_flybar_arm, "m", "flybar control arm l_beta_f, teeter axis to mixer link"},
+      {"mixer_pitch_horn", &HelicopterParameters::mixer_pitch_horn, "m", "blade pitch horn l_theta, feathering axis to pitch link"},
+      {"flybar_paddle_gain", &HelicopterParameters::flybar_paddle_gain, "", "paddle cyclic pitch per unit swashplate cyclic command"},
+      {"tr_blades", &HelicopterParameters::tr_blades, "", "tail rotor: number of blades (>= 2)"},
+      {"tr_radius", &HelicopterParameters::tr_radius, "m", "tail rotor radius"},
+      {"tr_chord", &HelicopterParameters::tr_chord, "m", "tail rotor blade chord"},
+      {"tr_lift_slope", &HelicopterParameters::tr_lift_slope, "1/rad", "tail rotor blade lift-curve slope"},
+      {"tr_profile_drag", &HelicopterParameters::tr_profile_drag, "", "tail rotor blade profile drag coefficient"},
+      {"tr_twist", &HelicopterParameters::tr_twist, "rad", "tail rotor linear blade twist, tip minus root"},
+      {"tr_gear_ratio", &HelicopterParameters::tr_gear_ratio, "", "tail rotor speed / main rotor speed"},
+      {"tr_x", &HelicopterParameters::tr_x, "m", "tail rotor hub position from the centre of mass, body x"},
+      {"tr_y", &HelicopterParameters::tr_y, "m", "tail rotor hub position, body y"},
+      {"tr_z", &HelicopterParameters::tr_z, "m", "tail rotor hub position, body z"},
+      {"fus_area_x", &HelicopterParameters::fus_area_x, "m^2", "fuselage frontal drag area S_x (drag coefficient included)"},
+      {"fus_area_y", &HelicopterParameters::fus_area_y, "m^2", "fuselage side drag area S_y"},
+      {"fus_area_z", &HelicopterParameters::fus_area_z, "m^2", "fuselage vertical drag area S_z"},
+      {"fus_x", &HelicopterParameters::fus_x, "m", "fuselage centre of pressure from the centre of mass, body x"},
+      {"fus_y", &HelicopterParameters::fus_y, "m", "fuselage centre of pressure, body y"},
+      {"fus_z", &HelicopterParameters::fus_z, "m", "fuselage centre of pressure, body z"},
+      {"tp_area", &HelicopterParameters::tp_area, "m^2", "horizontal tailplane area"},
+      {"tp_lift_slope", &HelicopterParameters::tp_lift_slope, "1/rad", "tailplane lift-curve slope"},
+      {"tp_stall_angle", &HelicopterParameters::tp_stall_angle, "rad", "tailplane stall angle of attack"},
+      {"tp_incidence", &HelicopterParameters::tp_incidence, "rad", "tailplane incidence"},
+      {"tp_x", &HelicopterParameters::tp_x, "m", "tailplane position from the centre of mass, body x"},
+      {"tp_y", &HelicopterParameters::tp_y, "m", "tailplane position, body y"},
+      {"tp_z", &HelicopterParameters::tp_z, "m", "tailplane position, body z"},
+      {"tp_wash_fraction", &HelicopterParameters::tp_wash_fraction, "", "fraction of the main rotor downwash at the tailplane"},
+      {"fin_area", &HelicopterParameters::fin_area, "m^2", "vertical fin area"},
+      {"fin_lift_slope", &HelicopterParameters::fin_lift_slope, "1/rad", "fin lift-curve slope"},
+      {"fin_stall_angle", &HelicopterParameters::fin_stall_angle, "rad", "fin stall angle of attack"},
+      {"fin_incidence", &HelicopterParameters::fin_incidence, "rad", "fin incidence"},
+      {"fin_x", &HelicopterParameters::fin_x, "m", "fin position from the centre of mass, body x"},
+      {"fin_y", &HelicopterParameters::fin_y, "m", "fin position, body y"},
+      {"fin_z", &HelicopterParameters::fin_z, "m", "fin position, body z"},
+      {"fin_tr_wash_fraction", &HelicopterParameters::fin_tr_wash_fraction, "", "epsilon_vf: fraction of the fin in the tail rotor wash"},
   };
+  return f;
+}
+
+const std::vector<std::string>& HelicopterParameters::keys() {
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> out;
+    for (const Field& f : fields()) out.emplace_back(f.key);
+    return out;
+  }();
   return k;
+}
+
+const HelicopterParameters::Field* HelicopterParameters::find(const std::string& key) {
+  for (const Field& f : fields())
+    if (key == f.key) return &f;
+  return nullptr;
+}
+
+double HelicopterParameters::get(const std::string& key) const {
+  const Field* f = find(key);
+  if (!f) throw std::invalid_argument("HelicopterParameters: unknown key '" + key + "'");
+  return f->real ? this->*(f->real) : static_cast<double>(this->*(f->integer));
+}
+
+void HelicopterParameters::set(const std::string& key, double value) {
+  const Field* f = find(key);
+  if (!f) throw std::invalid_argument("HelicopterParameters: unknown key '" + key + "'");
+  if (f->real) {
+    this->*(f->real) = value;
+    return;
+  }
+  if (!(std::isfinite(value) && value == std::floor(value) && std::abs(value) < 2147483647.0))
+    fail(key, value, "must be an integer");
+  this->*(f->integer) = static_cast<int>(value);
 }
 
 void HelicopterParameters::validate() const {
   // 1. Every floating-point value finite (in key order, so the first bad key is named).
-  const std::pair<const char*, double> reals[] = {
-      {"mass", mass}, {"Ixx", Ixx}, {"Iyy", Iyy}, {"Izz", Izz}, {"Ixz", Ixz}, {"gravity", gravity},
-      {"sea_level_density", sea_level_density}, {"sea_level_temperature", sea_level_temperature},
-      {"mr_radius", mr_radius}, {"mr_chord", mr_chord}, {"mr_lift_slope", mr_lift_slope},
-      {"mr_profile_drag", mr_profile_drag}, {"mr_twist", mr_twist}, {"mr_omega", mr_omega},
-      {"mr_flap_inertia", mr_flap_inertia}, {"mr_hinge_stiffness", mr_hinge_stiffness},
-      {"mr_hub_x", mr_hub_x}, {"mr_hub_y", mr_hub_y}, {"mr_hub_z", mr_hub_z},
-      {"flybar_R1", flybar_R1}, {"flybar_R2", flybar_R2}, {"flybar_paddle_chord", flybar_paddle_chord},
-      {"flybar_lift_slope", flybar_lift_slope}, {"flybar_paddle_mass", flybar_paddle_mass},
-      {"flybar_rod_inertia", flybar_rod_inertia}, {"mixer_l1", mixer_l1}, {"mixer_l2", mixer_l2},
-      {"mixer_flybar_arm", mixer_flybar_arm}, {"mixer_pitch_horn", mixer_pitch_horn},
-      {"flybar_paddle_gain", flybar_paddle_gain},
-      {"tr_radius", tr_radius}, {"tr_chord", tr_chord}, {"tr_lift_slope", tr_lift_slope},
-      {"tr_profile_drag", tr_profile_drag}, {"tr_twist", tr_twist}, {"tr_gear_ratio", tr_gear_ratio},
-      {"tr_x", tr_x}, {"tr_y", tr_y}, {"tr_z", tr_z},
-      {"fus_area_x", fus_area_x}, {"fus_area_y", fus_area_y}, {"fus_area_z", fus_area_z},
-      {"fus_x", fus_x}, {"fus_y", fus_y}, {"fus_z", fus_z},
-      {"tp_area", tp_area}, {"tp_lift_slope", tp_lift_slope}, {"tp_stall_angle", tp_stall_angle},
-      {"tp_incidence", tp_incidence}, {"tp_x", tp_x}, {"tp_y", tp_y}, {"tp_z", tp_z},
-      {"tp_wash_fraction", tp_wash_fraction},
-      {"fin_area", fin_area}, {"fin_lift_slope", fin_lift_slope},
-      {"fin_stall_angle", fin_stall_angle}, {"fin_incidence", fin_incidence}, {"fin_x", fin_x},
-      {"fin_y", fin_y}, {"fin_z", fin_z}, {"fin_tr_wash_fraction", fin_tr_wash_fraction},
-  };
-  for (const auto& [key, v] : reals) finite(key, v);
+  for (const Field& f : fields())
+    if (f.real) finite(f.key, this->*(f.real));
 
   // 2. Rigid body: mass and a physically realisable inertia tensor.
   positive("mass", mass);

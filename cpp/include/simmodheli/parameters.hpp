@@ -93,6 +93,28 @@ struct HelicopterParameters {
   void validate() const;
   /// The keys, in declaration order.
   static const std::vector<std::string>& keys();
+
+  /// One field: its key, its member (real or integer; the other pointer is null), unit and
+  /// meaning. The single table behind keys(), validate(), get/set and the Python bindings.
+  struct Field {
+    const char* key;
+    double HelicopterParameters::*real;
+    int HelicopterParameters::*integer;
+    const char* unit;  ///< "" for dimensionless
+    const char* doc;
+    Field(const char* k, double HelicopterParameters::*m, const char* u, const char* d)
+        : key(k), real(m), integer(nullptr), unit(u), doc(d) {}
+    Field(const char* k, int HelicopterParameters::*m, const char* u, const char* d)
+        : key(k), real(nullptr), integer(m), unit(u), doc(d) {}
+  };
+  static const std::vector<Field>& fields();
+  /// The field of that key, or nullptr.
+  static const Field* find(const std::string& key);
+  /// Value by key (integers as doubles); std::invalid_argument for an unknown key.
+  double get(const std::string& key) const;
+  /// Set by key; std::invalid_argument for an unknown key or a non-integral value of an
+  /// integer field. Does not validate: call validate() when the set is complete.
+  void set(const std::string& key, double value);
 };
 
 }  // namespace simmodheli
