@@ -21,7 +21,12 @@ std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z) {
     fp = 2.0 * s + (s > 0.0 ? 2.0 * l * d / s : 0.0);
     return 2.0 * l * s - CT;
   };
-  double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(CT / 2.0), l = hi, fp = 0.0;
+  double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(CT / 2.0), fp = 0.0;
+  // Start close to the root: exact for mu_z = 0 (lambda^4 + mu^2 lambda^2 = (CT/2)^2),
+  // shifted by the axial-flight slope -mu_z/2; kept inside the bracket.
+  const double lh2 = CT / 2.0;
+  double l = std::sqrt(0.5 * (std::sqrt(mu2 * mu2 + 4.0 * lh2 * lh2) - mu2)) - 0.5 * mu_z;
+  if (!(l > lo && l < hi)) l = hi;
   // Converged when the residual is at rounding level of CT, or the step at rounding level
   // of lambda (Newton converges quadratically; bisection steps in only off the bracket).
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
