@@ -1,6 +1,7 @@
 # Benchmarks (not tests): built with -DSIMMODHELI_BUILD_BENCH=ON, run by bench/run.sh.
 add_executable(bench_rhs bench_rhs.cpp)
 target_link_libraries(bench_rhs PRIVATE simmodheli::simmodheli)
+target_include_directories(bench_rhs PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)  # support/allocation_counter.hpp
 target_compile_definitions(bench_rhs PRIVATE
   SIMMODHELI_PRESETS_DIR="${PROJECT_SOURCE_DIR}/python/simmodheli/presets")
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -32,91 +32,8 @@
 #include <utility>
 #include <vector>
 
-// ---------------------------------------------------------------------------------------
-// Allocation counting. operator new and the malloc family are replaced in this
-// executable; the executable's definitions interpose those of libstdc++/libc for the
-// whole process, libsimmodheli.so included. Counting is on only while g_armed is set.
-// operator new goes straight to __libc_malloc, so a new is counted once, as a new.
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_news{0}, g_mallocs{0};
-inline void count_new() {
-  if (g_armed.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
-}
-inline void count_malloc() {
-  if (g_armed.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
-}
-void* new_impl(std::size_t n) {
-  count_new();
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* new_aligned_impl(std::size_t n, std::align_val_t a) {
-  count_new();
-  if (void* p = __libc_memalign(static_cast<std::size_t>(a), n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-extern "C" {
-void* malloc(size_t n) __THROW {
-  count_malloc();
-  return __libc_malloc(n);
-}
-void* calloc(size_t k, size_t n) __THROW {
-  count_malloc();
-  return __libc_calloc(k, n);
-}
-void* realloc(void* p, size_t n) __THROW {
-  count_malloc();
-  return __libc_realloc(p, n);
-}
-void* memalign(size_t a, size_t n) __THROW {
-  count_malloc();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(size_t a, size_t n) __THROW {
-  count_malloc();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, size_t a, size_t n) __THROW {
-  count_malloc();
-  void* p = __libc_memalign(a, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-void free(void* p) __THROW { __libc_free(p); }
-}
-
-void* operator new(std::size_t n) { return new_impl(n); }
-void* operator new[](std::size_t n) { return new_impl(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  count_new();
-  return __libc_malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  count_new();
-  return __libc_malloc(n ? n : 1);
-}
-void* operator new(std::size_t n, std::align_val_t a) { return new_aligned_impl(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return new_aligned_impl(n, a); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+// Allocation counting: the shared counter of the no-allocation test.
+#include "support/allocation_counter.hpp"
 
 namespace {
 
@@ -129,12 +46,10 @@ struct AllocCounts {
 template <class F>
 AllocCounts allocations_per_call(F&& f, int calls = 100) {
   f();
-  g_news = 0;
-  g_mallocs = 0;
-  g_armed = true;
-  for (int i = 0; i < calls; ++i) f();
-  g_armed = false;
-  return {double(g_news.load()) / calls, double(g_mallocs.load()) / calls};
+  const auto [news, mallocs] = alloc_counter::count([&] {
+    for (int i = 0; i < calls; ++i) f();
+  });
+  return {double(news) / calls, double(mallocs) / calls};
 }
 
 // ---------------------------------------------------------------------------------------

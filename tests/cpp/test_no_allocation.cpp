@@ -11,105 +11,11 @@
 
 #include <simmodheli/helicopter.hpp>
 
-#include <atomic>
-#include <cerrno>
 #include <cstdlib>
-#include <execinfo.h>
-#include <new>
 #include <string>
 #include <tuple>
-#include <unistd.h>
 
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_count{0};
-bool g_backtrace = false;
-thread_local bool t_in_hook = false;
-
-void on_allocation(const char* kind, std::size_t n) {
-  if (!g_armed.load(std::memory_order_relaxed) || t_in_hook) return;
-  g_count.fetch_add(1, std::memory_order_relaxed);
-  if (!g_backtrace) return;
-  t_in_hook = true;
-  char buf[96];
-  const int len = snprintf(buf, sizeof buf, "\n--- counted allocation: %s(%zu)\n", kind, n);
-  if (len > 0) (void)!write(2, buf, static_cast<size_t>(len));
-  void* frames[32];
-  const int k = backtrace(frames, 32);
-  backtrace_symbols_fd(frames, k, 2);  // does not allocate
-  t_in_hook = false;
-}
-void* new_impl(std::size_t n) {
-  on_allocation("operator new", n);
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* new_aligned_impl(std::size_t n, std::align_val_t a) {
-  on_allocation("operator new(align)", n);
-  if (void* p = __libc_memalign(static_cast<std::size_t>(a), n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-extern "C" {
-void* malloc(size_t n) __THROW {
-  on_allocation("malloc", n);
-  return __libc_malloc(n);
-}
-void* calloc(size_t k, size_t n) __THROW {
-  on_allocation("calloc", k * n);
-  return __libc_calloc(k, n);
-}
-void* realloc(void* p, size_t n) __THROW {
-  on_allocation("realloc", n);
-  return __libc_realloc(p, n);
-}
-void* memalign(size_t a, size_t n) __THROW {
-  on_allocation("memalign", n);
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(size_t a, size_t n) __THROW {
-  on_allocation("aligned_alloc", n);
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, size_t a, size_t n) __THROW {
-  on_allocation("posix_memalign", n);
-  void* p = __libc_memalign(a, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-void free(void* p) __THROW { __libc_free(p); }
-}
-
-void* operator new(std::size_t n) { return new_impl(n); }
-void* operator new[](std::size_t n) { return new_impl(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  on_allocation("operator new(nothrow)", n);
-  return __libc_malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  on_allocation("operator new[](nothrow)", n);
-  return __libc_malloc(n ? n : 1);
-}
-void* operator new(std::size_t n, std::align_val_t a) { return new_aligned_impl(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return new_aligned_impl(n, a); }
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#include "support/allocation_counter.hpp"
 
 using namespace simmodheli;
 
@@ -119,11 +25,10 @@ namespace {
 template <class F>
 long allocations(F&& f, int calls = 100) {
   f();
-  g_count = 0;
-  g_armed = true;
-  for (int i = 0; i < calls; ++i) f();
-  g_armed = false;
-  return g_count.load();
+  const auto [news, mallocs] = alloc_counter::count([&] {
+    for (int i = 0; i < calls; ++i) f();
+  });
+  return news + mallocs;
 }
 
 }  // namespace
@@ -155,7 +60,6 @@ std::string option_name(const ::testing::TestParamInfo<NoAllocation::ParamType>&
 }
 
 TEST_P(NoAllocation, DerivativesDoNotAllocate) {
-  g_backtrace = std::getenv("SIMMODHELI_ALLOC_BACKTRACE") != nullptr;
   const ModelOptions opt{std::get<0>(GetParam()), std::get<1>(GetParam())};
   const Helicopter h(HelicopterParameters{}, opt);
   const int n = h.n_states();
