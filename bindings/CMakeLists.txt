@@ -9,6 +9,7 @@ pybind11_add_module(_core
   rigid_body.cpp
   helicopter.cpp
   simulation.cpp
+  trim.cpp
   closed_form.cpp
 )
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)

@@ -9,5 +9,6 @@ void bind_integrator(pybind11::module_& m);
 void bind_rigid_body(pybind11::module_& m);
 void bind_helicopter(pybind11::module_& m);
 void bind_simulation(pybind11::module_& m);
+void bind_trim(pybind11::module_& m);
 void bind_closed_form(pybind11::module_& m);
 }  // namespace simmodheli::bindings

@@ -12,5 +12,6 @@ PYBIND11_MODULE(_core, m) {
   simmodheli::bindings::bind_rigid_body(m);
   simmodheli::bindings::bind_helicopter(m);
   simmodheli::bindings::bind_simulation(m);
+  simmodheli::bindings::bind_trim(m);
   simmodheli::bindings::bind_closed_form(m);
 }

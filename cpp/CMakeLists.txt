@@ -12,6 +12,7 @@ add_library(simmodheli
   src/parameters.cpp
   src/rigid_body.cpp
   src/simulation.cpp
+  src/trim.cpp
 )
 add_library(simmodheli::simmodheli ALIAS simmodheli)
 set_target_properties(simmodheli PROPERTIES

@@ -20,6 +20,7 @@ from .helicopter import Helicopter, Simulator, simulate
 from .integrate import integrate, simulate_rigid_body
 from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
+from .trim import TrimError, TrimPoint
 
 try:
     __version__ = _metadata.version("simmodheli")
@@ -30,6 +31,8 @@ __all__ = [
     "__version__",
     "Helicopter",
     "Simulator",
+    "TrimError",
+    "TrimPoint",
     "simulate",
     "RIGID_BODY_STATE_NAMES",
     "STANDARD_GRAVITY",

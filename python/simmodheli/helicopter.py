@@ -152,6 +152,21 @@ class Helicopter:
         m = self._model
         return {"c1": m.mixer_c1, "c2": m.mixer_c2, "flybar_inertia": m.flybar_inertia, "kappa2": m.flybar_kappa2}
 
+    def trim(self, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: float = 0.0,
+             sideslip: float = 0.0, altitude: float = 0.0, guess=None, tolerance: float = 1e-10,
+             max_evaluations: int = 2000):
+        """Trim on a helix, eqs. (25)-(28): speed [m/s], flight_path_angle [rad, climb
+        positive], turn_rate [rad/s], sideslip [rad], altitude [m]. Returns a TrimPoint;
+        raises simmodheli.TrimError with the last iterate and the residuals on failure."""
+        from .trim import trim
+        return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
+                    max_evaluations)
+
+    def trim_sweep(self, speeds, progress=None, **condition):
+        """Trims at each speed with continuation; see simmodheli.trim.trim_sweep."""
+        from .trim import trim_sweep
+        return trim_sweep(self, speeds, progress=progress, **condition)
+
     def lock_numbers(self, rho: Optional[float] = None) -> dict:
         """Main rotor and flybar (eq. 23) Lock numbers at density rho (sea level by default)."""
         rho = self._params.sea_level_density if rho is None else rho
