@@ -162,6 +162,13 @@ class Helicopter:
         return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
                     max_evaluations)
 
+    def linearize(self, trim_point, drop=("psi", "x", "y", "z")):
+        """The exact linear model (A, B from the AD Jacobian) at a trim point, every rotor
+        state kept; the heading and the position are left out by default. See
+        simmodheli.linear.LinearModel (.to_statespace(), .modes(), .select())."""
+        from .linear import linearize
+        return linearize(self, trim_point, drop)
+
     def trim_sweep(self, speeds, progress=None, **condition):
         """Trims at each speed with continuation; see simmodheli.trim.trim_sweep."""
         from .trim import trim_sweep

@@ -1,0 +1,115 @@
+"""Exact linearization at trim points, state-space models and mode naming."""
+import numpy as np
+import pytest
+
+import simmodheli as smh
+from simmodheli.linear import modes_of, name_mode
+
+OMEGA = 161.0
+
+
+@pytest.fixture(scope="module")
+def heli():
+    return smh.Helicopter()
+
+
+@pytest.mark.parametrize("speed", [0.0, 6.0])
+def test_A_B_are_the_exact_jacobians(heli, speed):
+    tp = heli.trim(speed=speed, altitude=10.0)
+    lm = heli.linearize(tp)
+    assert lm.state_names == [n for n in heli.state_names if n not in ("psi", "x", "y", "z")]
+    idx = [heli.state_index(n) for n in lm.state_names]
+    h = 1e-6
+    n = heli.n_states
+    Afd = np.column_stack([(heli.derivatives(tp.x + h * e, tp.u) - heli.derivatives(tp.x - h * e, tp.u)) / (2 * h)
+                           for e in np.eye(n)])
+    Bfd = np.column_stack([(heli.derivatives(tp.x, tp.u + h * e) - heli.derivatives(tp.x, tp.u - h * e)) / (2 * h)
+                           for e in np.eye(4)])
+    scale = np.abs(lm.A).max()
+    np.testing.assert_allclose(lm.A, Afd[np.ix_(idx, idx)], atol=1e-6 * scale)
+    np.testing.assert_allclose(lm.B, Bfd[idx], atol=1e-6 * np.abs(lm.B).max())
+
+
+def test_statespace_has_the_names(heli):
+    lm = heli.linearize(heli.trim())
+    sys = lm.to_statespace()
+    assert list(sys.state_labels) == lm.state_names
+    assert list(sys.input_labels) == ["theta0", "theta1c", "theta1s", "theta0t"]
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(sys.A)), np.sort_complex(lm.eigenvalues()))
+
+
+def test_mode_quantities(heli):
+    for m in heli.linearize(heli.trim()).modes():
+        lam = m.eigenvalue
+        assert m.natural_frequency == pytest.approx(abs(lam))
+        assert m.damping_ratio == pytest.approx(-lam.real / abs(lam))
+        if lam.real < 0:
+            assert m.time_to_half == pytest.approx(np.log(2) / -lam.real) and m.time_to_double is None
+        assert abs(sum(m.participation.values()) - 1.0) < 1e-12
+        assert len(m.dominant_states) == 3
+
+
+def test_hover_modes_of_the_model(heli):
+    """The hover phugoid is unstable (paper: flybarless -0.50 / 1.30 rad/s, with bar -0.61 /
+    0.89 rad/s; the xtreme preset is not calibrated yet, so only the character is checked),
+    the bar's fast mode sits near 2 Omega, first- and second-order bars give the same phugoid."""
+    def phugoid(h):
+        ms = [m for m in h.linearize(h.trim()).modes() if m.name == "phugoid" and m.eigenvalue.real > 0]
+        assert len(ms) == 1
+        return ms[0]
+    free = phugoid(heli.with_options(flybar="none"))
+    bar2 = phugoid(heli)
+    bar1 = phugoid(heli.with_options(flybar="first_order"))
+    assert free.damping_ratio < 0 and bar2.damping_ratio < 0
+    assert 0.5 < free.natural_frequency < 2.5
+    assert bar2.eigenvalue == pytest.approx(bar1.eigenvalue, rel=1e-3)
+    fast = [m for m in heli.linearize(heli.trim()).modes() if m.name == "bar fast"]
+    assert len(fast) == 1 and abs(fast[0].eigenvalue.imag - 2 * heli.params.mr_omega) < 5.0
+
+
+NAMES = ["u", "v", "w", "p", "q", "r", "phi", "theta", "beta0", "beta1c", "beta1s", "beta0_dot",
+         "beta1c_dot", "beta1s_dot", "beta1c_flybar", "beta1s_flybar", "beta1c_flybar_dot", "beta1s_flybar_dot"]
+
+
+def block(A, states, M):
+    idx = [NAMES.index(s) for s in states]
+    A[np.ix_(idx, idx)] = M
+
+
+def osc(sigma, omega):
+    return np.array([[sigma, omega], [-omega, sigma]])
+
+
+def test_naming_on_a_system_built_to_have_each_mode():
+    """A block-diagonal A with one mode per block, each on the states that characterise it."""
+    A = np.zeros((18, 18))
+    block(A, ["w"], [[-1.0]])                              # heave subsidence
+    block(A, ["r"], [[-0.7]])                              # yaw subsidence
+    block(A, ["p", "phi"], [[-12.0, 0.0], [1.0, -1e-3]])   # roll subsidence (p) and a slow phi pole
+    block(A, ["q", "theta"], [[-6.0, 0.0], [1.0, -2e-3]])  # pitch subsidence
+    block(A, ["u", "v"], osc(0.5, 1.2))                    # phugoid (unstable)
+    A[NAMES.index("u"), NAMES.index("theta")] = -9.8       # (couplings that do not move the poles)
+    block(A, ["beta0", "beta0_dot"], osc(-20.0, 160.0))    # coning
+    block(A, ["beta1c", "beta1s"], osc(-30.0, 10.0))       # regressing flap
+    block(A, ["beta1c_dot", "beta1s_dot"], osc(-35.0, 320.0))  # advancing flap
+    block(A, ["beta1c_flybar", "beta1s_flybar"], osc(-8.0, 2.0))  # bar slow
+    block(A, ["beta1c_flybar_dot", "beta1s_flybar_dot"], osc(-8.0, 322.0))  # bar fast
+    names = {m.name for m in modes_of(A, NAMES, OMEGA)}
+    expected = {"heave subsidence", "yaw subsidence", "roll subsidence", "pitch subsidence", "phugoid",
+                "coning", "regressing flap", "advancing flap", "bar slow", "bar fast"}
+    assert expected <= names, expected - names
+
+
+def test_dutch_roll_naming():
+    part = {"v": 0.3, "r": 0.45, "p": 0.1, "phi": 0.15}
+    assert name_mode(complex(-0.5, 2.0), part, OMEGA) == "Dutch roll"
+    part = {"u": 0.4, "theta": 0.4, "q": 0.2}
+    assert name_mode(complex(0.3, 1.0), part, OMEGA) == "phugoid"
+
+
+def test_partitions(heli):
+    lm = heli.linearize(heli.trim(speed=5.0))
+    lon = lm.select(["u", "w", "q", "theta"])
+    assert lon.A.shape == (4, 4) and lon.B.shape == (4, 4)
+    i = lm.state_names.index("q")
+    assert lon.A[2, 2] == lm.A[i, i]
