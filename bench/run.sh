@@ -27,3 +27,6 @@ echo "=== bench_simulate.py ==="
 # The scipy baseline runs with OpenBLAS's own defaults (OPENBLAS_CORETYPE and
 # OPENBLAS_L2_SIZE, which may be set for the tests, are unset for this command only).
 env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$python" bench/bench_simulate.py "$@"
+echo
+echo "=== bench_trim.py ==="
+env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$python" bench/bench_trim.py

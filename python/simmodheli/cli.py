@@ -1,4 +1,4 @@
-"""Command line: ``simmodheli demo --out DIR``."""
+"""Command line: ``simmodheli reproduce --out DIR`` (the paper's results) and ``simmodheli demo``."""
 from __future__ import annotations
 
 import argparse
@@ -41,6 +41,17 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import run
+
+    out = Path(args.out)
+    run(out)
+    text = (out / "summary.md").read_text()
+    print(text)
+    print(f"wrote the figures, their CSV files and summary.md to {out}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="simmodheli", description=__doc__)
     parser.add_argument("--version", action="version", version=f"simmodheli {__version__}")
@@ -49,6 +60,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--t-final", type=float, default=20.0, help="simulated time [s]")
     p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("reproduce", help="the paper's Figs. 6-12 and summary.md for the default airframe")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.set_defaults(func=cmd_reproduce)
     args = parser.parse_args(argv)
     return args.func(args)
 

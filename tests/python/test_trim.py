@@ -104,3 +104,21 @@ def test_failure_raises_trim_error_with_the_residuals(heli):
 def test_bad_conditions(heli, cond, needle):
     with pytest.raises(ValueError, match=needle):
         heli.trim(**cond)
+
+
+def test_reproduce_command(tmp_path):
+    """The main job writes every figure, its CSV and the summary table."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "res"
+    proc = subprocess.run([sys.executable, "-m", "simmodheli", "reproduce", "--out", str(out)],
+                          capture_output=True, text=True, check=True)
+    assert "hover phugoid, flybarless" in proc.stdout
+    for n in ("fig06_trim_collectives", "fig07_trim_cyclics", "fig08_trim_attitude", "fig09_eigenvalue_loci",
+              "fig10_flybar_models", "fig11_partitions", "fig12_bar_parameters"):
+        assert (out / f"{n}.png").stat().st_size > 1000
+    trim = np.loadtxt(out / "fig06_08_trim.csv", delimiter=",", skiprows=1)
+    assert trim.shape == (15, 7)
+    text = (out / "summary.md").read_text()
+    assert text.count("\n|") >= 15 and "Fig. 12" in text

@@ -1,0 +1,243 @@
+"""``simmodheli reproduce --out DIR``: the paper's trim curves and stability results
+(Figs. 6-12 of Cunha & Silvestre 2003) for the default airframe, as PNG figures, the
+numbers behind each as CSV, and ``summary.md`` with every published number of MODEL.md
+section 6 beside the model's."""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Dict, List, Sequence
+
+import numpy as np
+
+from .helicopter import Helicopter
+from .parameters import Parameters, load_preset
+
+DEG = 180.0 / math.pi
+SPEEDS = np.arange(0.0, 15.0)  # Figs. 6-8: 0..14 m/s
+LOCUS_SPEEDS = np.arange(0.0, 9.0)  # Fig. 9: hover to 8 m/s
+LON = ["u", "w", "q", "theta"]
+LAT = ["v", "p", "r", "phi"]
+# Fig. 12 sweeps (MODEL.md section 6)
+SWEEPS = {"mixer_l1": (0.018, 0.030), "flybar_R2": (0.365, 0.620), "flybar_paddle_mass": (0.029, 0.045)}
+PAPER = {
+    "phugoid_flybarless": (-0.50, 1.30),
+    "phugoid_flybar": (-0.61, 0.89),
+    "bar_fast": 322.0,
+    "pitch_14": -2.5,
+}
+
+
+def _write_csv(path: Path, header: Sequence[str], rows) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in r])
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def hover_phugoid(heli: Helicopter):
+    """The unstable oscillatory body mode at hover (the paper's hover phugoid)."""
+    modes = heli.linearize(heli.trim()).modes()
+    ph = [m for m in modes if m.name == "phugoid"]
+    if not ph:
+        return None
+    return max(ph, key=lambda m: m.eigenvalue.real)
+
+
+def body_eigenvalues(lm, max_abs: float = 100.0) -> np.ndarray:
+    lam = lm.eigenvalues()
+    return lam[np.abs(lam) < max_abs]
+
+
+def run(out: Path, params: Parameters = None) -> Dict[str, object]:
+    out.mkdir(parents=True, exist_ok=True)
+    plt = _plt()
+    params = params or load_preset("xtreme")
+    heli = Helicopter(params)
+    report: Dict[str, object] = {}
+
+    # --- Figs. 6-8: trim curves -------------------------------------------------------
+    pts = heli.trim_sweep(SPEEDS, progress=False)
+    rows = [[float(v), p["theta0"] * DEG, p["theta0t"] * DEG, p["theta1c"] * DEG, p["theta1s"] * DEG,
+             p["phi"] * DEG, p["theta"] * DEG] for v, p in zip(SPEEDS, pts)]
+    _write_csv(out / "fig06_08_trim.csv", ["V_mps", "theta0_deg", "theta0t_deg", "theta1c_deg", "theta1s_deg",
+                                           "phi_deg", "theta_deg"], rows)
+    t = np.array(rows)
+    for fig_no, cols, labels, name in [(6, (1, 2), ("θ0", "θ0t"), "collectives"),
+                                       (7, (3, 4), ("θ1c", "θ1s"), "cyclics"),
+                                       (8, (5, 6), ("φ", "θ"), "attitude")]:
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        for c, lab in zip(cols, labels):
+            ax.plot(t[:, 0], t[:, c], marker="o", label=lab)
+        ax.set_xlabel("V [m/s]")
+        ax.set_ylabel("[deg]")
+        ax.set_title(f"Fig. {fig_no}: trim {name}, level flight")
+        ax.grid(True)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / f"fig{fig_no:02d}_trim_{name}.png", dpi=120)
+        plt.close(fig)
+    report["trim"] = t
+
+    # --- Fig. 9: eigenvalue loci, hover to 8 m/s -----------------------------------------
+    rows = []
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for v, p in zip(SPEEDS, pts):
+        if v > LOCUS_SPEEDS[-1]:
+            break
+        lam = body_eigenvalues(heli.linearize(p))
+        rows += [[float(v), float(l.real), float(l.imag)] for l in lam]
+        ax.scatter(lam.real, lam.imag, s=10, color=plt.cm.viridis(v / LOCUS_SPEEDS[-1]))
+    _write_csv(out / "fig09_eigenvalue_loci.csv", ["V_mps", "real", "imag"], rows)
+    ax.set_xlim(-80, 5)
+    ax.set_ylim(-40, 40)
+    ax.set_xlabel("Re [1/s]")
+    ax.set_ylabel("Im [rad/s]")
+    ax.set_title("Fig. 9: eigenvalues, hover to 8 m/s (|λ| < 100)")
+    ax.grid(True)
+    fig.tight_layout()
+    fig.savefig(out / "fig09_eigenvalue_loci.png", dpi=120)
+    plt.close(fig)
+
+    # --- Fig. 10: flybarless, first-order and second-order bar at hover ------------------
+    rows = []
+    fig, ax = plt.subplots(figsize=(5, 4))
+    variants = {"none": heli.with_options(flybar="none"), "first_order": heli.with_options(flybar="first_order"),
+                "second_order": heli}
+    for (label, h), mk in zip(variants.items(), ("x", "o", "+")):
+        lm = h.linearize(h.trim())
+        lam = lm.eigenvalues()
+        rows += [[label, float(l.real), float(l.imag)] for l in lam]
+        ax.scatter(lam.real, lam.imag, marker=mk, label=label)
+        if label == "second_order":
+            fast = [m for m in lm.modes() if m.name == "bar fast"]
+            report["bar_fast"] = fast[0].eigenvalue if fast else None
+    _write_csv(out / "fig10_flybar_models.csv", ["flybar", "real", "imag"], rows)
+    ax.set_xlabel("Re [1/s]")
+    ax.set_ylabel("Im [rad/s]")
+    ax.set_title("Fig. 10: flybar models at hover")
+    ax.grid(True)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "fig10_flybar_models.png", dpi=120)
+    plt.close(fig)
+    report["phugoid_flybarless"] = hover_phugoid(variants["none"])
+    report["phugoid_flybar"] = hover_phugoid(heli)
+    report["phugoid_flybar_first_order"] = hover_phugoid(variants["first_order"])
+
+    # --- Fig. 11: 6-DoF against its longitudinal and lateral partitions -------------------
+    rows = []
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+    fig11 = {}
+    for ax, (label, h, lon, lat) in zip(axes, [
+            ("without bar", heli.with_options(flapping="quasi_steady", flybar="none"), LON, LAT),
+            ("with bar", heli.with_options(flapping="quasi_steady", flybar="first_order"),
+             LON + ["beta1c_flybar"], LAT + ["beta1s_flybar"])]):
+        lm = h.linearize(h.trim(speed=2.0))
+        full, l_lon, l_lat = lm.eigenvalues(), lm.select(lon).eigenvalues(), lm.select(lat).eigenvalues()
+        for part, lam in (("6-DoF", full), ("longitudinal", l_lon), ("lateral", l_lat)):
+            rows += [[label, part, float(l.real), float(l.imag)] for l in lam]
+        ax.scatter(full.real, full.imag, marker="o", label="6-DoF")
+        ax.scatter(l_lon.real, l_lon.imag, marker="x", label="longitudinal")
+        ax.scatter(l_lat.real, l_lat.imag, marker="+", label="lateral")
+        ax.set_title(f"Fig. 11: {label} (V = 2 m/s)")
+        ax.set_xlabel("Re [1/s]")
+        ax.grid(True)
+        ax.legend()
+        fig11[label] = (full.real.max(), l_lon.real.max(), l_lat.real.max())
+    axes[0].set_ylabel("Im [rad/s]")
+    _write_csv(out / "fig11_partitions.csv", ["model", "partition", "real", "imag"], rows)
+    fig.tight_layout()
+    fig.savefig(out / "fig11_partitions.png", dpi=120)
+    plt.close(fig)
+    report["fig11"] = fig11
+
+    # --- Fig. 12: hover phugoid against the bar's parameters ------------------------------
+    rows = []
+    fig, ax = plt.subplots(figsize=(5, 4))
+    fig12 = {}
+    for key, (lo, hi) in SWEEPS.items():
+        locus = []
+        for value in np.linspace(lo, hi, 7):
+            ph = hover_phugoid(Helicopter(params.replace(**{key: float(value)})))
+            if ph is not None:
+                locus.append((float(value), ph.eigenvalue))
+                rows.append([key, float(value), ph.eigenvalue.real, ph.eigenvalue.imag])
+        lam = np.array([l for _, l in locus])
+        ax.plot(lam.real, lam.imag, marker="o", label=key)
+        fig12[key] = (locus[0][1], locus[-1][1]) if locus else None
+    _write_csv(out / "fig12_bar_parameters.csv", ["parameter", "value", "real", "imag"], rows)
+    ax.set_xlabel("Re [1/s]")
+    ax.set_ylabel("Im [rad/s]")
+    ax.set_title("Fig. 12: hover phugoid vs bar parameters")
+    ax.grid(True)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "fig12_bar_parameters.png", dpi=120)
+    plt.close(fig)
+    report["fig12"] = fig12
+
+    (out / "summary.md").write_text(summary(report))
+    return report
+
+
+def _zeta_wn(mode):
+    if mode is None:
+        return float("nan"), float("nan")
+    return mode.damping_ratio, mode.natural_frequency
+
+
+def summary(r: Dict[str, object]) -> str:
+    t = r["trim"]
+    lines = ["# SimModHeli reproduction of Cunha & Silvestre (2003), default airframe (xtreme preset)", "",
+             "The xtreme preset is an estimate (its table is not public) and is not calibrated yet;",
+             "differences below are the model's as it stands.", "",
+             "| what | paper | model | difference |", "|---|---|---|---|"]
+    for key, label in (("phugoid_flybarless", "hover phugoid, flybarless"), ("phugoid_flybar", "hover phugoid, with flybar")):
+        z, w = _zeta_wn(r[key])
+        pz, pw = PAPER[key]
+        lines.append(f"| {label}: damping ratio | {pz:.2f} | {z:.3f} | {z - pz:+.3f} |")
+        lines.append(f"| {label}: natural frequency [rad/s] | {pw:.2f} | {w:.3f} | {100 * (w / pw - 1):+.1f} % |")
+    z1, w1 = _zeta_wn(r["phugoid_flybar_first_order"])
+    z2, w2 = _zeta_wn(r["phugoid_flybar"])
+    lines.append(f"| phugoid identical with first- and second-order bar | yes | {z1:.3f}/{w1:.3f} vs {z2:.3f}/{w2:.3f} | "
+                 f"{abs(w1 - w2):.1e} rad/s |")
+    bf = r.get("bar_fast")
+    if bf is not None:
+        lines.append(f"| bar fast mode [rad/s] | {PAPER['bar_fast']:.0f} | {abs(bf):.1f} | {abs(bf) - PAPER['bar_fast']:+.1f} |")
+    th0, th0t = t[:, 1], t[:, 2]
+    lines.append(f"| Fig. 6: theta0, theta0t within 0..5 deg | yes | theta0 {th0.min():.2f}..{th0.max():.2f}, "
+                 f"theta0t {th0t.min():.2f}..{th0t.max():.2f} | {'inside' if 0 <= min(th0.min(), th0t.min()) and max(th0.max(), th0t.max()) <= 5 else 'outside'} |")
+    k = int(np.argmin(th0))
+    lines.append(f"| Fig. 6: collective falls then rises | yes | minimum at {t[k, 0]:.0f} m/s | "
+                 f"{'same shape' if 0 < k < len(th0) - 1 else 'different'} |")
+    cyc = t[:, 3:5]
+    lines.append(f"| Fig. 7: cyclics within -1..1.5 deg | yes | {cyc.min():.2f}..{cyc.max():.2f} | "
+                 f"{'inside' if cyc.min() >= -1 and cyc.max() <= 1.5 else 'outside'} |")
+    lines.append(f"| Fig. 8: roll slightly negative | yes | {t[:, 5].min():.2f}..{t[:, 5].max():.2f} deg | |")
+    lines.append(f"| Fig. 8: pitch at 14 m/s [deg] | {PAPER['pitch_14']:.1f} | {t[-1, 6]:.2f} | {t[-1, 6] - PAPER['pitch_14']:+.2f} |")
+    for label, (full, lon, lat) in r["fig11"].items():
+        lines.append(f"| Fig. 11 ({label}): partitions more stable than the 6-DoF model | yes | max Re: 6-DoF {full:.3f}, "
+                     f"longitudinal {lon:.3f}, lateral {lat:.3f} | |")
+    directions = {"mixer_l1": "right", "flybar_R2": "right", "flybar_paddle_mass": "left"}
+    for key, ends in r["fig12"].items():
+        if ends is None:
+            continue
+        a, b = ends
+        moved = "right" if b.real > a.real else "left"
+        lines.append(f"| Fig. 12: increasing {key} moves the phugoid | {directions[key]} | {moved} "
+                     f"({a.real:.3f}{a.imag:+.3f}j -> {b.real:.3f}{b.imag:+.3f}j) | "
+                     f"{'same' if moved == directions[key] else 'opposite'} |")
+    lines += ["", "Figures: fig06..fig12 PNG files; the numbers behind them in the CSV files beside them."]
+    return "\n".join(lines) + "\n"
