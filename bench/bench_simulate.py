@@ -26,18 +26,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import simmodheli
+from benchutil import best_time  # bench/ is the script's folder, on sys.path
 
 TARGET_RATIO = 20.0
-
-
-def best_time(fn, repeat: int):
-    """(best wall time, last result) over `repeat` calls of fn()."""
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main(argv=None) -> int:

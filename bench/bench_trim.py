@@ -34,22 +34,13 @@ import numpy as np
 from scipy.optimize import root
 
 import simmodheli
+from benchutil import best_time  # bench/ is the script's folder, on sys.path
 
 TARGET_TRIM = 5e-3        # [s], one trim
 TARGET_SWEEP = 50e-3      # [s], the 15-point sweep
 TARGET_LINEARIZE = 0.2e-3  # [s], one linearization
 START_COLLECTIVE = 0.08   # theta0 = theta0t at the default start, as in cpp/src/trim.cpp
 XTOL = 1e-10              # relative step tolerance, the default of heli.trim
-
-
-def best_time(fn, repeat: int):
-    """(best wall time, last result) over `repeat` calls of fn()."""
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def interleaved(runs: dict, rounds: int) -> tuple:
