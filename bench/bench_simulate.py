@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
