@@ -113,3 +113,22 @@ def test_partitions(heli):
     assert lon.A.shape == (4, 4) and lon.B.shape == (4, 4)
     i = lm.state_names.index("q")
     assert lon.A[2, 2] == lm.A[i, i]
+
+
+def test_calibrated_xtreme_reproduces_the_paper(heli):
+    """MODEL.md section 6 within issue 4's tolerances: hover phugoid damping within 0.05 and
+    frequency within 10 %, flybarless and with bar; the bar's fast mode within 5 rad/s of
+    322 rad/s; the trim collectives inside 0..5 deg; the pitch near -2.5 deg at 14 m/s."""
+    def phugoid(h):
+        return max((m for m in h.linearize(h.trim()).modes() if m.name == "phugoid"), key=lambda m: m.eigenvalue.real)
+    for h, (zeta, wn) in ((heli.with_options(flybar="none"), (-0.50, 1.30)), (heli, (-0.61, 0.89))):
+        m = phugoid(h)
+        assert abs(m.damping_ratio - zeta) <= 0.05, m
+        assert abs(m.natural_frequency / wn - 1.0) <= 0.10, m
+    fast = [m for m in heli.linearize(heli.trim()).modes() if m.name == "bar fast"][0]
+    assert abs(abs(fast.eigenvalue) - 322.0) <= 5.0
+    pts = heli.trim_sweep(np.arange(0.0, 15.0), progress=False)
+    for key in ("theta0", "theta0t"):
+        v = np.degrees([p[key] for p in pts])
+        assert v.min() >= 0.0 and v.max() <= 5.0, (key, v)
+    assert abs(np.degrees(pts[-1]["theta"]) + 2.5) <= 0.5
