@@ -10,6 +10,7 @@ pybind11_add_module(_core
   helicopter.cpp
   simulation.cpp
   trim.cpp
+  control.cpp
   closed_form.cpp
 )
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)

@@ -11,4 +11,5 @@ void bind_helicopter(pybind11::module_& m);
 void bind_simulation(pybind11::module_& m);
 void bind_trim(pybind11::module_& m);
 void bind_closed_form(pybind11::module_& m);
+void bind_control(pybind11::module_& m);
 }  // namespace simmodheli::bindings

@@ -115,13 +115,15 @@ void bind_integrator(py::module_& m) {
            "fun(t, x) -> dx/dt of shape (n,); x0: initial state (n,); t0: initial time; "
            "jac(t, x) -> (n, n) Jacobian d(dx/dt)/dx, or None for CVODE's difference "
            "quotients; options: IntegratorOptions.")
-      .def("advance_to", &CvodeIntegrator::advance_to, "t_out"_a,
-           "Integrate to t_out and return the state there. Raises SolverError on failure.")
+      .def("advance_to", &CvodeIntegrator::advance_to, "t_out"_a, "stop"_a = false,
+           "Integrate to t_out and return the state there. stop=True: never evaluate the "
+           "right-hand side beyond t_out (CVODE's stop time). Raises SolverError on failure.")
       .def("solve", &CvodeIntegrator::solve, "t_eval"_a, "raise_on_failure"_a = true,
            "Output at each time of t_eval (non-decreasing). With raise_on_failure=False a "
            "failure returns the partial solution with success=False.")
-      .def("reinit", &CvodeIntegrator::reinit, "t0"_a, "x0"_a,
-           "Restart at (t0, x0), e.g. after an input change; counters continue.")
+      .def("reinit", &CvodeIntegrator::reinit, "t0"_a, "x0"_a, "initial_step"_a = 0.0,
+           "Restart at (t0, x0), e.g. after an input change; counters continue. "
+           "initial_step > 0: the first step (0: the option given at construction).")
       .def_property_readonly("t", &CvodeIntegrator::time, "Current time.")
       .def_property_readonly("x", &CvodeIntegrator::state, "Current state.")
       .def_property_readonly("stats", &CvodeIntegrator::stats, "Solver counters.")

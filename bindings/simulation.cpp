@@ -30,13 +30,23 @@ void bind_simulation(py::module_& m) {
       },
       "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "raise_on_failure"_a = true,
       "As simulate_constant, with the input law u(t, x) -> 4 inputs, called in every right-hand side.");
+  py::enum_<InputChange>(m, "InputChange", "What the Simulator does with CVODE when the held input changes.")
+      .value("restart", InputChange::Restart, "CVodeReInit at the sample, CVODE's first-step estimate.")
+      .value("restart_keep_step", InputChange::RestartKeepStep, "CVodeReInit with the last step as the first.")
+      .value("continue_", InputChange::Continue,
+             "No restart: stop exactly at each sample and go on with CVODE's history.");
   py::class_<Simulator>(m, "Simulator", "Fixed-rate stepping of the helicopter with a zero-order hold.")
       .def(py::init([](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t0,
-                       const IntegratorOptions& options) {
-             return std::make_unique<Simulator>(model, x0, t0, options);
+                       const IntegratorOptions& options, InputChange on_input_change) {
+             return std::make_unique<Simulator>(model, x0, t0, options, on_input_change);
            }),
            "model"_a, "x0"_a, "t0"_a = 0.0, "options"_a = IntegratorOptions(),
-           "model: HelicopterModel; x0: initial state; t0: initial time; options: IntegratorOptions.")
+           "on_input_change"_a = InputChange::Restart,
+           "model: HelicopterModel; x0: initial state; t0: initial time; options: IntegratorOptions; "
+           "on_input_change: InputChange policy at a changed input.")
+      .def("set_wind", &Simulator::set_wind, "wind_ned"_a,
+           "Hold the uniform wind (north, east, down) [m/s] from the next step on.")
+      .def_property_readonly("wind", &Simulator::wind, "The wind held now (NED) [m/s].")
       .def("step", &Simulator::step, "u"_a, "dt"_a,
            "Hold the input u over [t, t + dt], integrate, and return the state at t + dt.")
       .def("reset", &Simulator::reset, "t"_a, "x"_a, "Restart at (t, x).")

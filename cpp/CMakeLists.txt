@@ -5,6 +5,8 @@ configure_file(include/simmodheli/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/simmodheli/version.hpp @ONLY)
 
 add_library(simmodheli
+  src/closed_loop.cpp
+  src/controller.cpp
   src/errors.cpp
   src/helicopter.cpp
   src/inflow.cpp

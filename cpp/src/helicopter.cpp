@@ -80,7 +80,8 @@ ComponentLoads<double> Helicopter::component_loads(const Eigen::Ref<const Eigen:
 }
 
 void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                          Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B) const {
+                          Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
+                          const Eigen::Vector3d* wind_ned) const {
   check_state(x);
   check_input(u);
   const int n = n_states_, m = kInputs;
@@ -96,7 +97,7 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
     ua[j].derivatives().setZero();
     ua[j].derivatives()[n + j] = 1.0;
   }
-  derivatives<JacScalar>(xa, ua, da);
+  derivatives<JacScalar>(xa, ua, da, nullptr, wind_ned);
   for (int i = 0; i < n; ++i) {
     A.row(i) = da[i].derivatives().head(n).transpose();
     B.row(i) = da[i].derivatives().segment(n, m).transpose();
@@ -105,7 +106,7 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
 
 void HelicopterOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
   B_.resize(model_->n_states(), kInputs);
-  model_->jacobian(x, u_, J, B_);
+  model_->jacobian(x, u_, J, B_, calm_ ? nullptr : &wind_);
 }
 
 }  // namespace simmodheli

@@ -153,6 +153,7 @@ struct CvodeIntegrator::Impl {
   std::string last_error;
   std::vector<std::string> warnings;
   IntegratorStats base;  // counters accumulated before the last reinit
+  double initial_step = 0.0;  // the option, restored at reinit
   long max_steps = 0;    // per output interval (CVODE's mxstep); enforced by hand in one-step mode
 
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept;
@@ -294,6 +295,7 @@ CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
 
   Impl& d = *impl_;
   d.max_steps = options.max_steps;
+  d.initial_step = options.initial_step;
   d.system = std::move(system);
   d.n = n;
   d.t = t0;
@@ -340,7 +342,7 @@ CvodeIntegrator::~CvodeIntegrator() = default;
 CvodeIntegrator::CvodeIntegrator(CvodeIntegrator&&) noexcept = default;
 CvodeIntegrator& CvodeIntegrator::operator=(CvodeIntegrator&&) noexcept = default;
 
-void CvodeIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0) {
+void CvodeIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step) {
   Impl& d = *impl_;
   check_size("CvodeIntegrator::reinit: state size", d.n, x0.size());
   if (!std::isfinite(t0)) throw std::invalid_argument("CvodeIntegrator::reinit: t0 is not finite");
@@ -359,12 +361,20 @@ void CvodeIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>&
   d.base.linear_solver_setups += now.linear_solver_setups;
   d.base.rhs_evals_for_jacobian += now.rhs_evals_for_jacobian;
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), d.n) = x0;
+  if (!std::isfinite(initial_step) || initial_step < 0.0) {
+    std::ostringstream os;
+    os << "CvodeIntegrator::reinit: initial_step = " << initial_step << " must be finite and >= 0";
+    throw std::invalid_argument(os.str());
+  }
   d.check("CVodeReInit", CVodeReInit(d.mem.get(), t0, d.y.get()));
+  // CVodeReInit keeps the optional inputs, so an initial step set here stays until reset.
+  const double h0 = initial_step > 0.0 ? initial_step : d.initial_step;
+  d.check("CVodeSetInitStep", CVodeSetInitStep(d.mem.get(), h0));
   d.t = t0;
   d.x = x0;
 }
 
-const Eigen::VectorXd& CvodeIntegrator::advance_to(double t_out) {
+const Eigen::VectorXd& CvodeIntegrator::advance_to(double t_out, bool stop) {
   Impl& d = *impl_;
   if (!std::isfinite(t_out)) throw std::invalid_argument("CvodeIntegrator::advance_to: t_out is not finite");
   if (t_out < d.t) {
@@ -378,7 +388,10 @@ const Eigen::VectorXd& CvodeIntegrator::advance_to(double t_out) {
   d.callback_exception = nullptr;
   d.callback_message.clear();
   d.last_error.clear();
+  if (stop) d.check("CVodeSetStopTime", CVodeSetStopTime(d.mem.get(), t_out));
   const int flag = CVode(d.mem.get(), t_out, d.y.get(), &tret, CV_NORMAL);
+  // SUNDIALS 6.4 has no CVodeClearStopTime; a stop time at infinity disables it.
+  if (stop) CVodeSetStopTime(d.mem.get(), std::numeric_limits<double>::max());
   if (flag < 0) {
     d.t = tret;
     d.x = Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(d.y.get()), d.n);

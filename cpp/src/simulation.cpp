@@ -68,10 +68,24 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
 }
 
 Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                     double t0, const IntegratorOptions& options)
+                     double t0, const IntegratorOptions& options, InputChange on_input_change)
     : model_((model->check_state(x0), model)),
       ode_(std::make_shared<HelicopterOde>(model_, Eigen::Vector4d::Zero())),
-      integ_(ode_, t0, x0, options) {}
+      integ_(ode_, t0, x0, options),
+      policy_(on_input_change) {}
+
+void Simulator::set_wind(const Eigen::Vector3d& wind_ned) {
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(wind_ned[i])) {
+      std::ostringstream os;
+      os << "Simulator::set_wind: wind component " << i << " = " << wind_ned[i] << " is not finite";
+      throw std::invalid_argument(os.str());
+    }
+  if (wind_ned != ode_->wind()) {
+    ode_->set_wind(wind_ned);
+    changed_ = true;
+  }
+}
 
 const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt) {
   model_->check_input(u);
@@ -82,15 +96,26 @@ const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& 
   }
   if (!held_ || u != ode_->input()) {
     ode_->set_input(u);
-    integ_.reinit(integ_.time(), integ_.state());  // the input jumps: restart CVODE here
-    held_ = true;
+    changed_ = true;
   }
-  return integ_.advance_to(integ_.time() + dt);
+  if (changed_) {
+    if (!held_ || policy_ == InputChange::Restart) {
+      integ_.reinit(integ_.time(), integ_.state());  // the input jumps: restart CVODE here
+    } else if (policy_ == InputChange::RestartKeepStep) {
+      const double h = integ_.stats().last_step;
+      integ_.reinit(integ_.time(), integ_.state(), h > 0.0 ? h : 0.0);
+    }
+    held_ = true;
+    changed_ = false;
+  }
+  // Stop exactly at the sample: the next input (or wind) may differ.
+  return integ_.advance_to(integ_.time() + dt, /*stop=*/true);
 }
 
 void Simulator::reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
   model_->check_state(x);
   integ_.reinit(t, x);
+  held_ = false;
 }
 
 }  // namespace simmodheli

@@ -65,9 +65,12 @@ class Helicopter {
   /// dx/dt = f(x, u). Throws std::invalid_argument for a state outside the model's
   /// domain (Euler singularity, altitude outside the atmosphere model), SolverError if
   /// an inflow iteration fails. No heap allocation for S = double.
+  /// wind_ned: a uniform wind in earth axes [m/s] (null: still air). The aerodynamic
+  /// loads see the air-relative velocity v - R(lambda)^T wind (Etkin, "Dynamics of
+  /// Atmospheric Flight", ch. 9: gust gradients neglected); the rigid body moves with v.
   template <class S, class DX, class DU, class DO>
   void derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u, Eigen::MatrixBase<DO>& xdot,
-                   ComponentLoads<S>* loads = nullptr) const;
+                   ComponentLoads<S>* loads = nullptr, const Eigen::Vector3d* wind_ned = nullptr) const;
 
   /// Checked double entry points (sizes and finiteness, naming the bad entry).
   void derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -76,7 +79,8 @@ class Helicopter {
                                          const Eigen::Ref<const Eigen::VectorXd>& u) const;
   /// Exact Jacobians (forward-mode automatic differentiation): A = df/dx, B = df/du.
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B) const;
+                Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
+                const Eigen::Vector3d* wind_ned = nullptr) const;
   void check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   void check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const;
 
@@ -97,8 +101,13 @@ class Helicopter {
 
 template <class S, class DX, class DU, class DO>
 void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u,
-                             Eigen::MatrixBase<DO>& xdot, ComponentLoads<S>* out) const {
-  const Eigen::Matrix<S, 3, 1> v(x[rb::U], x[rb::V], x[rb::W]);
+                             Eigen::MatrixBase<DO>& xdot, ComponentLoads<S>* out,
+                             const Eigen::Vector3d* wind_ned) const {
+  Eigen::Matrix<S, 3, 1> v(x[rb::U], x[rb::V], x[rb::W]);  // air-relative below
+  if (wind_ned) {
+    const Matrix3<S> R = rotation_body_to_earth<S>(x[rb::PHI], x[rb::THETA], x[rb::PSI]);
+    v -= R.transpose() * wind_ned->template cast<S>();
+  }
   const Eigen::Matrix<S, 3, 1> w(x[rb::P], x[rb::Q], x[rb::R]);
   const S rho = atm_.density<S>(-x[rb::Z]);
 
@@ -142,7 +151,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const Eigen::Matrix<S, 3, 1> f = mr.loads.force + tr.loads.force + fus.force + tp.force + fin.force;
   const Eigen::Matrix<S, 3, 1> n = mr.loads.moment + tr.loads.moment + fus.moment + tp.moment + fin.moment;
   Eigen::Matrix<S, rb::kSize, 1> rbdot;
-  body_.derivatives<S>(x.template head<rb::kSize>(), f, n, rbdot);
+  body_.derivatives<S>(x.template head<rb::kSize>(), f, n, rbdot);  // inertial v, eq. (1)
   xdot.template head<rb::kSize>() = rbdot;
 
   if (opt_.flapping == FlappingModel::Dynamic) {
@@ -199,16 +208,24 @@ class HelicopterOde final : public OdeSystem {
   HelicopterOde(std::shared_ptr<const Helicopter> model, const Eigen::Vector4d& u) : model_(std::move(model)), u_(u) {}
   int size() const override { return model_->n_states(); }
   void rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
-    model_->derivatives<double>(x, u_, xdot);
+    model_->derivatives<double>(x, u_, xdot, nullptr, calm_ ? nullptr : &wind_);
   }
   bool has_jacobian() const override { return true; }
   void jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
   void set_input(const Eigen::Vector4d& u) { u_ = u; }
   const Eigen::Vector4d& input() const { return u_; }
+  /// A uniform wind in earth axes (NED) [m/s], held constant.
+  void set_wind(const Eigen::Vector3d& wind_ned) {
+    wind_ = wind_ned;
+    calm_ = wind_ned.isZero(0.0);
+  }
+  const Eigen::Vector3d& wind() const { return wind_; }
 
  private:
   std::shared_ptr<const Helicopter> model_;
   Eigen::Vector4d u_;
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
+  bool calm_ = true;
   Eigen::MatrixXd B_;  // scratch
 };
 

@@ -109,11 +109,17 @@ class CvodeIntegrator {
   CvodeIntegrator& operator=(CvodeIntegrator&&) noexcept;
 
   /// Restart at (t0, x0), e.g. after a discontinuous input change; the counters go on.
-  void reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0);
+  /// initial_step > 0 sets the first step (e.g. the last one taken, so that a restart
+  /// after a small input change does not creep up from CVODE's tiny estimate); 0 keeps
+  /// the option given at construction.
+  void reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step = 0.0);
 
-  /// Integrate to t_out (> current time; CV_NORMAL with interpolation to t_out) and
-  /// return the state there. Throws SolverError on failure.
-  const Eigen::VectorXd& advance_to(double t_out);
+  /// Integrate to t_out (> current time) and return the state there. With stop = false
+  /// CVODE may step past t_out and interpolate back (CV_NORMAL); with stop = true it
+  /// never evaluates the right-hand side beyond t_out (CVodeSetStopTime), so the system
+  /// may change discontinuously there and integration go on without a restart.
+  /// Throws SolverError on failure.
+  const Eigen::VectorXd& advance_to(double t_out, bool stop = false);
 
   /// Output at each time of t_eval (non-decreasing, starting at or after the current
   /// time). With raise_on_failure false, a failure ends the solution early with

@@ -40,12 +40,26 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
                   double t_final, InputFunction u, const Eigen::VectorXd& t_eval = {},
                   const IntegratorOptions& options = {}, bool raise_on_failure = true);
 
+/// What the Simulator does with CVODE when the held input changes at a sample.
+enum class InputChange {
+  /// CVodeReInit at the sample (order 1, CVODE's own first-step estimate): the
+  /// textbook treatment of a discontinuity, and the most expensive.
+  Restart,
+  /// CVodeReInit with the last step size as the first step (order 1 again).
+  RestartKeepStep,
+  /// No restart: CVODE stops exactly at each sample (CVodeSetStopTime), so no
+  /// right-hand side is evaluated with the new input before the sample, and goes on with
+  /// its history; the step-size controller absorbs the jump in the derivative (the state
+  /// is continuous under a zero-order hold). The cheapest; accuracy is still set by the
+  /// tolerances, since every step passes CVODE's local error test.
+  Continue,
+};
+
 /// Fixed-rate stepping with a zero-order hold: step(u, dt) holds u over [t, t + dt].
-/// A changed input restarts CVODE at the current point (the input is discontinuous).
 class Simulator {
  public:
   Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t0 = 0.0,
-            const IntegratorOptions& options = {});
+            const IntegratorOptions& options = {}, InputChange on_input_change = InputChange::Restart);
   const Eigen::VectorXd& step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt);
   double time() const { return integ_.time(); }
   const Eigen::VectorXd& state() const { return integ_.state(); }
@@ -53,12 +67,17 @@ class Simulator {
   IntegratorStats stats() const { return integ_.stats(); }
   /// Restart at (t, x), e.g. after a disturbance.
   void reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
+  /// The wind in earth axes (NED) [m/s], held like the input from the next step on.
+  void set_wind(const Eigen::Vector3d& wind_ned);
+  const Eigen::Vector3d& wind() const { return ode_->wind(); }
+  InputChange on_input_change() const { return policy_; }
 
  private:
   std::shared_ptr<const Helicopter> model_;
   std::shared_ptr<HelicopterOde> ode_;
   CvodeIntegrator integ_;
-  bool held_ = false;
+  InputChange policy_;
+  bool held_ = false, changed_ = true;
 };
 
 }  // namespace simmodheli

@@ -1,0 +1,94 @@
+// Bindings of the D-methodology controller and the sampled-data closed loop.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <simmodheli/closed_loop.hpp>
+#include <simmodheli/controller.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+using namespace py::literals;
+
+namespace simmodheli::bindings {
+
+void bind_control(py::module_& m) {
+  py::class_<LqGains>(m, "LqGains", "The gains of one LQ design at a trim speed: u = -Kx x - Ki xi.")
+      .def(py::init([](double speed, const Eigen::MatrixXd& Kx, const Eigen::Matrix4d& Ki) {
+             LqGains g;
+             g.speed = speed;
+             g.Kx = Kx;
+             g.Ki = Ki;
+             return g;
+           }),
+           "speed"_a, "Kx"_a, "Ki"_a,
+           "speed: trim speed [m/s]; Kx: (4, n_feedback) state gain; Ki: (4, 4) integrator gain.")
+      .def_readonly("speed", &LqGains::speed)
+      .def_readonly("Kx", &LqGains::Kx)
+      .def_readonly("Ki", &LqGains::Ki);
+  py::enum_<ScheduleVariable>(m, "ScheduleVariable", "The speed that interpolates scheduled gains.")
+      .value("reference", ScheduleVariable::Reference, "the commanded forward speed u_c")
+      .value("measured", ScheduleVariable::Measured, "the measured horizontal speed sqrt(u^2 + v^2)");
+  py::class_<DController>(m, "DController",
+                          "Discrete LQ controller with integral action, D-methodology implementation: "
+                          "u_k = sat(u_{k-1} - Kx (x_k - x_{k-1}) - T Ki e_k).")
+      .def(py::init<std::vector<int>, std::vector<int>, std::vector<LqGains>, double, const Eigen::Vector4d&,
+                    const Eigen::Vector4d&, ScheduleVariable>(),
+           "feedback_states"_a, "tracked_states"_a, "schedule"_a, "sample_time"_a, "u_min"_a, "u_max"_a,
+           "schedule_on"_a = ScheduleVariable::Reference,
+           "feedback_states: model state indices fed back; tracked_states: indices of z, psi, u, v; "
+           "schedule: LqGains with increasing speeds; sample_time [s]; u_min, u_max: actuator limits [rad]; "
+           "schedule_on: ScheduleVariable.")
+      .def("reset", &DController::reset, "x0"_a, "u0"_a,
+           "Start from the state x0 with the integrator holding u0 (the trim input).")
+      .def("update", &DController::update, "x"_a, "reference"_a,
+           "One sample: measured state and reference (z_c, psi_c, u_c, v_c) -> saturated command.")
+      .def(
+          "gains_at",
+          [](const DController& c, double speed) {
+            Eigen::MatrixXd Kx;
+            Eigen::Matrix4d Ki;
+            c.gains_at(speed, Kx, Ki);
+            return py::make_tuple(Kx, Ki);
+          },
+          "speed"_a, "(Kx, Ki) interpolated at speed.")
+      .def_property_readonly("output", &DController::output, "The last command (the integrator's state).")
+      .def_property_readonly("error", &DController::error, "The last tracking error e.")
+      .def_property_readonly("saturated", [](const DController& c) { return Eigen::Matrix<bool, 4, 1>(c.saturated()); },
+                             "Which actuators the last update held at a limit.")
+      .def_property_readonly("sample_time", &DController::sample_time)
+      .def_property_readonly("feedback_states", &DController::feedback_states)
+      .def_property_readonly("tracked_states", &DController::tracked_states)
+      .def_property_readonly("schedule", &DController::schedule)
+      .def_property_readonly("u_min", &DController::u_min)
+      .def_property_readonly("u_max", &DController::u_max);
+
+  py::class_<ClosedLoopSolution>(m, "ClosedLoopSolution", "Result of simulate_closed_loop (per sample).")
+      .def_readonly("t", &ClosedLoopSolution::t)
+      .def_readonly("x", &ClosedLoopSolution::x)
+      .def_readonly("u", &ClosedLoopSolution::u)
+      .def_readonly("error", &ClosedLoopSolution::error)
+      .def_property_readonly("saturated",
+                             [](const ClosedLoopSolution& s) { return Eigen::Matrix<bool, 4, Eigen::Dynamic>(s.saturated); })
+      .def_readonly("success", &ClosedLoopSolution::success)
+      .def_readonly("message", &ClosedLoopSolution::message)
+      .def_readonly("stats", &ClosedLoopSolution::stats)
+      .def_readonly("samples", &ClosedLoopSolution::samples);
+
+  m.def(
+      "simulate_closed_loop",
+      [](std::shared_ptr<Helicopter> model, const DController& controller, const Eigen::VectorXd& x0,
+         const Eigen::Vector4d& u0, const Eigen::MatrixXd& references, const Eigen::MatrixXd& noise,
+         const Eigen::MatrixXd& wind, const IntegratorOptions& options, InputChange on_input_change,
+         bool raise_on_failure) {
+        ClosedLoopInputs in{references, noise, wind};
+        py::gil_scoped_release release;  // pure C++ from here
+        return simulate_closed_loop(model, controller, x0, u0, in, options, on_input_change, raise_on_failure);
+      },
+      "model"_a, "controller"_a, "x0"_a, "u0"_a, "references"_a, "noise"_a, "wind"_a, "options"_a,
+      "on_input_change"_a = InputChange::Continue, "raise_on_failure"_a = true,
+      "Sampled-data closed loop in C++: references (4, N) per sample, noise (n, N) or empty, wind (3, N) NED or "
+      "empty; the controller is copied and reset to (x0, u0).");
+}
+
+}  // namespace simmodheli::bindings

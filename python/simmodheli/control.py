@@ -1,0 +1,578 @@
+"""Forward-flight LQ control with integral action, discretised at 50 Hz and implemented by
+the D-methodology, as in the paper's section "Control system design and simulation".
+
+Design (:func:`design_lq`), on the exact linear model at a trim point with every rotor
+state kept:
+
+* the plant state ``x`` is every model state but the north and east position (they do
+  not enter the dynamics; the paper's ``x`` includes the blade flapping and the bar);
+* four integrators on ``e = (z_c - z, psi_c - psi, u_c - u, v_c - v)`` (zero steady-state
+  error to constant commands);
+* the continuous-time LQ problem on the augmented system
+  ``d/dt [dx; xi] = [[A, 0], [-C, 0]] [dx; xi] + [[B], [0]] du`` (scipy's
+  ``solve_continuous_are``), with the weights chosen (Bryson's rule, then the control
+  weight of each actuator raised until its loop meets the bandwidth limit) so that every
+  actuator loop, broken at that actuator with the others closed, crosses over at no
+  more than ``max_bandwidth`` (30 rad/s in the paper);
+* discretisation at ``rate_hz``: the integrators by backward Euler,
+  ``xi_k = xi_{k-1} + T e_k``, and ``du_k = -Kx dx_k - Ki xi_k``.
+
+Implementation by the D-methodology (Kaminer, Pascoal, Khargonekar & Coleman, "A velocity
+algorithm for the implementation of gain-scheduled controllers", Automatica 31(8), 1995;
+the paper's ref. 8 and Fig. 13): the integrators move to the plant input and the state
+feedback acts on differences,
+
+    u_k = sat(u_{k-1} - Kx (x_k - x_{k-1}) - T Ki e_k),
+
+which is the same discrete controller (subtract two consecutive samples of the design
+law) but needs no trim values: the integrator holding ``u`` supplies them. Saturating the
+integrator's own state is the anti-windup: the integrator can never hold more than the
+actuator gives. Gains scheduled on the speed keep the linearization property, because
+the scheduled gains multiply differences that vanish at every equilibrium.
+
+The closed loop (:func:`simulate_closed_loop`) is a sampled-data simulation in C++: the
+full nonlinear model integrated by CVODE between the samples under a zero-order hold, the
+D controller at each sample, optional sensor noise and wind, reproducible from a seed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from . import _core
+
+#: The tracked outputs e = r - y: altitude (NED z, positive down), heading, body u and v.
+TRACKED = ("z", "psi", "u", "v")
+#: Model states left out of the feedback: the horizontal position does not enter the dynamics.
+UNFED_STATES = ("x", "y")
+#: The paper's actuator limit: +-8 deg on every blade pitch command.
+DEFAULT_LIMIT = math.radians(8.0)
+#: Bryson's-rule scales (the largest acceptable excursion) of the body states and of the
+#: integrators; the rotor states carry no weight (they are fast and stable).
+DEFAULT_STATE_SCALES = {
+    "u": 0.5, "v": 0.5, "w": 0.5,              # m/s
+    "p": 0.5, "q": 0.5, "r": 0.5,              # rad/s
+    "phi": 0.2, "theta": 0.2, "psi": 0.1,      # rad
+    "z": 0.5,                                  # m
+}
+DEFAULT_INTEGRATOR_SCALES = {"z": 0.5, "psi": 0.2, "u": 0.5, "v": 0.5}  # error * s
+
+
+@dataclass
+class LoopCrossover:
+    """The loop broken at one actuator with the other loops closed."""
+
+    actuator: str
+    frequency: float           # [rad/s] the highest gain crossover (|L(jw)| = 1), continuous design
+    discrete_frequency: float  # [rad/s] the same for the 50 Hz sampled-data loop (nan: none below Nyquist)
+    phase_margin: float        # [deg] at the continuous crossover
+
+    def __repr__(self) -> str:
+        return (f"LoopCrossover({self.actuator}: {self.frequency:.3g} rad/s continuous, "
+                f"{self.discrete_frequency:.3g} rad/s sampled, PM {self.phase_margin:.1f} deg)")
+
+
+@dataclass
+class LQController:
+    """A discrete LQ controller with integral action designed at one trim point.
+
+    Attributes
+    ----------
+    Kx : (4, n_feedback) state-feedback gain on the model states ``feedback_states``.
+    Ki : (4, 4) gain on the integrators of ``e`` (order ``TRACKED``).
+    sample_time : [s].
+    Q, R : the weights used (augmented state order: feedback states then integrators).
+    crossovers : one :class:`LoopCrossover` per actuator.
+    eigenvalues : closed-loop eigenvalues of the continuous design.
+    discrete_eigenvalues : of the sampled-data design (plant discretised by zero-order hold).
+    speed : the trim speed [m/s] (the scheduling variable).
+    """
+
+    Kx: np.ndarray
+    Ki: np.ndarray
+    sample_time: float
+    feedback_states: List[str]
+    feedback_index: List[int]
+    input_names: List[str]
+    Q: np.ndarray
+    R: np.ndarray
+    crossovers: List[LoopCrossover]
+    eigenvalues: np.ndarray
+    discrete_eigenvalues: np.ndarray
+    trim_point: object
+    speed: float
+    u_min: np.ndarray
+    u_max: np.ndarray
+    max_bandwidth: float
+    A: np.ndarray = field(repr=False, default=None)   # design model (feedback states)
+    B: np.ndarray = field(repr=False, default=None)
+    C: np.ndarray = field(repr=False, default=None)   # e = r - C x
+
+    @property
+    def rate_hz(self) -> float:
+        return 1.0 / self.sample_time
+
+    @property
+    def meets_bandwidth(self) -> bool:
+        return all(c.frequency <= self.max_bandwidth * (1 + 1e-6) for c in self.crossovers)
+
+    @property
+    def schedule(self) -> List["LQController"]:
+        return [self]
+
+    def discrete_closed_loop(self):
+        """(Phi, Gamma): the linear sampled-data closed loop of the design,
+        [x_{k+1}; xi_k] = Phi [x_k; xi_{k-1}] + Gamma r_k, with the plant discretised exactly
+        by zero-order hold (deviations from the trim)."""
+        return _discrete_closed_loop(self.A, self.B, self.C, self.Kx, self.Ki, self.sample_time)
+
+    def to_core(self, schedule_on: str = "reference") -> "_core.DController":
+        return _make_core([self], schedule_on)
+
+
+@dataclass
+class ScheduledController:
+    """LQ designs at several trim speeds; the D implementation interpolates the gains
+    linearly in the speed (held at the ends)."""
+
+    designs: List[LQController]
+
+    @property
+    def schedule(self) -> List[LQController]:
+        return self.designs
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return np.array([d.speed for d in self.designs])
+
+    @property
+    def sample_time(self) -> float:
+        return self.designs[0].sample_time
+
+    @property
+    def feedback_states(self) -> List[str]:
+        return self.designs[0].feedback_states
+
+    @property
+    def meets_bandwidth(self) -> bool:
+        return all(d.meets_bandwidth for d in self.designs)
+
+    def gains(self, speed: float):
+        """(Kx, Ki) interpolated at ``speed``."""
+        s = self.speeds
+        Kx = np.stack([d.Kx for d in self.designs])
+        Ki = np.stack([d.Ki for d in self.designs])
+        if speed <= s[0]:
+            return Kx[0], Ki[0]
+        if speed >= s[-1]:
+            return Kx[-1], Ki[-1]
+        j = int(np.searchsorted(s, speed)) - 1
+        a = (speed - s[j]) / (s[j + 1] - s[j])
+        return (1 - a) * Kx[j] + a * Kx[j + 1], (1 - a) * Ki[j] + a * Ki[j + 1]
+
+    def to_core(self, schedule_on: str = "reference") -> "_core.DController":
+        return _make_core(self.designs, schedule_on)
+
+
+Controller = Union[LQController, ScheduledController]
+
+
+# ------------------------------------------------------------------------------------------
+# Design.
+
+def _augmented(A, B, C):
+    n, m = B.shape
+    q = C.shape[0]
+    Aa = np.zeros((n + q, n + q))
+    Aa[:n, :n] = A
+    Aa[n:, :n] = -C  # xi' = e = r - C x
+    Ba = np.vstack([B, np.zeros((q, m))])
+    return Aa, Ba
+
+
+def _discrete_closed_loop(A, B, C, Kx, Ki, T):
+    n, m = B.shape
+    q = C.shape[0]
+    M = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
+    Ad, Bd = M[:n, :n], M[:n, n:]
+    # xi_k = xi_{k-1} + T (r_k - C x_k);  u_k = -Kx x_k - Ki xi_k
+    Kxe = Kx - T * Ki @ C
+    Phi = np.block([[Ad - Bd @ Kxe, -Bd @ Ki], [-T * C, np.eye(q)]])
+    Gamma = np.vstack([-T * Bd @ Ki, T * np.eye(q)])
+    return Phi, Gamma
+
+
+def _loop_gain_continuous(Aa, Ba, K, i, w):
+    """L_i(jw) = K_i (jw I - (Aa - B_o K_o))^-1 B_i: the loop broken at actuator i."""
+    others = [j for j in range(Ba.shape[1]) if j != i]
+    Acl = Aa - Ba[:, others] @ K[others]
+    n = Aa.shape[0]
+    return np.array([K[i] @ np.linalg.solve(1j * wk * np.eye(n) - Acl, Ba[:, i]) for wk in np.atleast_1d(w)])
+
+
+def _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w):
+    """The same for the sampled-data loop: the discrete plant (ZOH) with the controller
+    xi_k = xi_{k-1} + T e_k, u_k = -Kx x_k - Ki xi_k, broken at actuator i."""
+    n, m = B.shape
+    q = C.shape[0]
+    M = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
+    Ad, Bd = M[:n, :n], M[:n, n:]
+    # Augmented discrete plant in (x_k, xi_{k-1}) with the input u_k:
+    # x_{k+1} = Ad x_k + Bd u_k ; xi_k = xi_{k-1} - T C x_k ; u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1}
+    Fa = np.block([[Ad, np.zeros((n, q))], [-T * C, np.eye(q)]])
+    Ga = np.vstack([Bd, np.zeros((q, m))])
+    Ka = np.hstack([Kx - T * Ki @ C, Ki])
+    others = [j for j in range(m) if j != i]
+    Fcl = Fa - Ga[:, others] @ Ka[others]
+    N = Fa.shape[0]
+    return np.array([Ka[i] @ np.linalg.solve(np.exp(1j * wk * T) * np.eye(N) - Fcl, Ga[:, i])
+                     for wk in np.atleast_1d(w)])
+
+
+def _highest_crossover(fun, w_lo=1e-3, w_hi=1e4, n=600):
+    """The highest frequency in [w_lo, w_hi] where |fun(w)| crosses 1 (nan if never)."""
+    w = np.logspace(np.log10(w_lo), np.log10(w_hi), n)
+    mag = np.abs(fun(w))
+    above = mag >= 1.0
+    if not above.any():
+        return float("nan")
+    k = int(np.nonzero(above)[0][-1])
+    if k == len(w) - 1:
+        return float(w[-1])
+    g = lambda lw: abs(fun(np.array([math.exp(lw)]))[0]) - 1.0
+    return float(math.exp(scipy.optimize.brentq(g, math.log(w[k]), math.log(w[k + 1]), xtol=1e-10)))
+
+
+def _crossovers(A, B, C, K, T, names):
+    Aa, Ba = _augmented(A, B, C)
+    nx = A.shape[0]
+    Kx, Ki = K[:, :nx], K[:, nx:]
+    out = []
+    nyquist = math.pi / T
+    for i, name in enumerate(names):
+        wc = _highest_crossover(lambda w: _loop_gain_continuous(Aa, Ba, K, i, w))
+        pm = float("nan")
+        if np.isfinite(wc):
+            L = _loop_gain_continuous(Aa, Ba, K, i, wc)[0]
+            # Negative feedback u_i = -L w: the margin is the angle of L from -180 deg.
+            pm = float(np.degrees(np.angle(L)) + 180.0) % 360.0
+            pm = pm - 360.0 if pm > 180.0 else pm
+        wd = _highest_crossover(lambda w: _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w),
+                                w_hi=nyquist * (1 - 1e-9))
+        out.append(LoopCrossover(name, wc, wd, pm))
+    return out
+
+
+def _check_trim_point(heli, trim_point):
+    from .helicopter import Helicopter
+    from .trim import TrimPoint
+
+    if not isinstance(heli, Helicopter):
+        raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+    if not isinstance(trim_point, TrimPoint):
+        raise ValueError(f"trim_point must be a simmodheli.TrimPoint (from heli.trim), got "
+                         f"{type(trim_point).__name__}")
+
+
+def _weights(names, Q, R, state_scales, integrator_scales, limit):
+    n = len(names)
+    if Q is None:
+        scales = dict(DEFAULT_STATE_SCALES)
+        scales.update(state_scales or {})
+        iscales = dict(DEFAULT_INTEGRATOR_SCALES)
+        iscales.update(integrator_scales or {})
+        for key in scales:
+            if key not in names:
+                raise ValueError(f"state_scales: no feedback state named {key!r}; states are {names}")
+        for key in iscales:
+            if key not in TRACKED:
+                raise ValueError(f"integrator_scales: {key!r} is not a tracked output {TRACKED}")
+        diag = [1.0 / scales[s] ** 2 if s in scales else 0.0 for s in names]
+        diag += [1.0 / iscales[s] ** 2 for s in TRACKED]
+        for key, v in list(scales.items()) + list(iscales.items()):
+            if not (v > 0 and np.isfinite(v)):
+                raise ValueError(f"scale for {key!r} = {v} must be positive and finite")
+        Q = np.diag(diag)
+    else:
+        Q = np.asarray(Q, dtype=float)
+        if Q.shape != (n + 4, n + 4):
+            raise ValueError(f"Q: expected shape ({n + 4}, {n + 4}) (feedback states then the 4 "
+                             f"integrators), got {Q.shape}")
+        if not np.allclose(Q, Q.T) or np.linalg.eigvalsh(Q).min() < -1e-12 * max(1.0, abs(Q).max()):
+            raise ValueError("Q must be symmetric positive semi-definite")
+    if R is None:
+        R = np.eye(4) / limit ** 2
+    else:
+        R = np.asarray(R, dtype=float)
+        if R.shape != (4, 4):
+            raise ValueError(f"R: expected shape (4, 4), got {R.shape}")
+        if not np.allclose(R, R.T) or np.linalg.eigvalsh(R).min() <= 0:
+            raise ValueError("R must be symmetric positive definite")
+    return Q, R
+
+
+def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandwidth: float = 30.0,
+              tune_bandwidth: bool = True, limit: float = DEFAULT_LIMIT, state_scales: Optional[dict] = None,
+              integrator_scales: Optional[dict] = None, margin: float = 0.97) -> LQController:
+    """The LQ controller with integral action at ``trim_point`` (from ``heli.trim``).
+
+    Q, R : weights on (feedback states, integrators) and on the 4 inputs. If None, Bryson's
+        rule with ``state_scales`` / ``integrator_scales`` (the acceptable excursions,
+        defaults in ``DEFAULT_STATE_SCALES``) and R = I / limit**2.
+    max_bandwidth : [rad/s] the paper's actuator bandwidth limit. With ``tune_bandwidth``
+        the control weight of each actuator whose loop crosses over above
+        ``margin * max_bandwidth`` is raised until none does.
+    limit : [rad] the actuator saturation, +-limit on every input.
+    """
+    _check_trim_point(heli, trim_point)
+    if not (rate_hz > 0 and np.isfinite(rate_hz)):
+        raise ValueError(f"rate_hz = {rate_hz} must be positive and finite")
+    if not (max_bandwidth > 0 and np.isfinite(max_bandwidth)):
+        raise ValueError(f"max_bandwidth = {max_bandwidth} must be positive and finite")
+    if not (0 < limit < math.pi / 2):
+        raise ValueError(f"limit = {limit} rad must be in (0, pi/2)")
+    if not (0 < margin <= 1):
+        raise ValueError(f"margin = {margin} must be in (0, 1]")
+    T = 1.0 / rate_hz
+    if max_bandwidth >= math.pi / T:
+        raise ValueError(f"max_bandwidth = {max_bandwidth} rad/s is not below the Nyquist frequency "
+                         f"{math.pi / T:.4g} rad/s of rate_hz = {rate_hz}")
+    names_all = list(heli.state_names)
+    fb = [i for i, s in enumerate(names_all) if s not in UNFED_STATES]
+    names = [names_all[i] for i in fb]
+    A_full, B_full = heli.jacobian(trim_point.x, trim_point.u)
+    A = np.array(A_full)[np.ix_(fb, fb)]
+    B = np.array(B_full)[fb]
+    C = np.zeros((4, len(fb)))
+    for r, s in enumerate(TRACKED):
+        C[r, names.index(s)] = 1.0
+    Q, R = _weights(names, Q, R, state_scales, integrator_scales, limit)
+    Aa, Ba = _augmented(A, B, C)
+
+    def solve(Rw):
+        try:
+            P = scipy.linalg.solve_continuous_are(Aa, Ba, Q, Rw)
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise ValueError(f"the LQ Riccati equation has no stabilizing solution at speed "
+                             f"{trim_point.condition['speed']} m/s: {exc}") from exc
+        return np.linalg.solve(Rw, Ba.T @ P)
+
+    K = solve(R)
+    cross = _crossovers(A, B, C, K, T, heli.input_names)
+    if tune_bandwidth:
+        target = margin * max_bandwidth
+        for _ in range(60):
+            bad = [i for i, c in enumerate(cross) if not (c.frequency <= target)]
+            if not bad:
+                break
+            scale = np.ones(4)
+            for i in bad:
+                wc = cross[i].frequency
+                # Crossover scales roughly as R^-1/2 at high frequency: aim a little below.
+                scale[i] = max(1.5, (wc / (0.98 * target)) ** 2)
+            S = np.diag(np.sqrt(scale))
+            R = S @ R @ S
+            K = solve(R)
+            cross = _crossovers(A, B, C, K, T, heli.input_names)
+        else:
+            raise ValueError(f"could not meet max_bandwidth = {max_bandwidth} rad/s at speed "
+                             f"{trim_point.condition['speed']} m/s: crossovers {cross}")
+    nx = A.shape[0]
+    Kx, Ki = K[:, :nx], K[:, nx:]
+    eig = np.linalg.eigvals(Aa - Ba @ K)
+    Phi, _ = _discrete_closed_loop(A, B, C, Kx, Ki, T)
+    deig = np.linalg.eigvals(Phi)
+    if np.max(np.abs(deig)) >= 1.0:
+        raise ValueError(f"the {rate_hz} Hz sampled-data loop is unstable at speed {trim_point.condition['speed']} m/s "
+                         f"(largest |z| = {np.max(np.abs(deig)):.6g}); raise rate_hz or lower the bandwidth")
+    return LQController(Kx=Kx, Ki=Ki, sample_time=T, feedback_states=names, feedback_index=fb,
+                        input_names=list(heli.input_names), Q=Q, R=R, crossovers=cross, eigenvalues=eig,
+                        discrete_eigenvalues=deig, trim_point=trim_point, speed=float(trim_point.condition["speed"]),
+                        u_min=-limit * np.ones(4), u_max=limit * np.ones(4), max_bandwidth=max_bandwidth,
+                        A=A, B=B, C=C)
+
+
+def design_scheduled(heli, speeds: Sequence[float], progress=None, **kwargs) -> ScheduledController:
+    """LQ designs at trim points in level flight at each speed (continued from one trim to the
+    next); the gains are interpolated linearly in speed at run time. kwargs go to
+    :func:`design_lq`; ``flight_path_angle`` etc. go to the trim."""
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or speeds.size < 2:
+        raise ValueError(f"speeds: expected at least 2 speeds, got {speeds.tolist()}")
+    if not np.all(np.isfinite(speeds)) or np.any(np.diff(speeds) <= 0):
+        raise ValueError(f"speeds must be finite and strictly increasing, got {speeds.tolist()}")
+    trim_keys = ("flight_path_angle", "turn_rate", "sideslip", "altitude")
+    cond = {k: kwargs.pop(k) for k in trim_keys if k in kwargs}
+    points = heli.trim_sweep(speeds, progress=progress, **cond)
+    return ScheduledController([design_lq(heli, tp, **kwargs) for tp in points])
+
+
+def _make_core(designs: List[LQController], schedule_on: str):
+    if schedule_on not in ("reference", "measured"):
+        raise ValueError(f"schedule_on = {schedule_on!r}: expected 'reference' or 'measured'")
+    d0 = designs[0]
+    for d in designs[1:]:
+        if d.feedback_index != d0.feedback_index or d.sample_time != d0.sample_time:
+            raise ValueError("the scheduled designs differ in feedback states or sample time")
+    gains = [_core.LqGains(speed=d.speed, Kx=d.Kx, Ki=d.Ki) for d in designs]
+    tracked = [d0.feedback_index[d0.feedback_states.index(s)] for s in TRACKED]
+    return _core.DController(feedback_states=d0.feedback_index, tracked_states=tracked, schedule=gains,
+                             sample_time=d0.sample_time, u_min=d0.u_min, u_max=d0.u_max,
+                             schedule_on=getattr(_core.ScheduleVariable, schedule_on))
+
+
+# ------------------------------------------------------------------------------------------
+# Closed loop.
+
+_HOLD = {"restart": "restart", "restart_keep_step": "restart_keep_step", "continue": "continue_"}
+
+
+def _noise_matrix(heli, noise, n_samples, rng):
+    names = list(heli.state_names)
+    sd = np.zeros(len(names))
+    if isinstance(noise, dict):
+        for k, v in noise.items():
+            if k not in names:
+                raise ValueError(f"noise: no state named {k!r}; states are {names}")
+            if not (v >= 0 and np.isfinite(v)):
+                raise ValueError(f"noise[{k!r}] = {v} must be a finite standard deviation >= 0")
+            sd[names.index(k)] = float(v)
+    else:
+        sd = np.asarray(noise, dtype=float)
+        if sd.shape != (len(names),):
+            raise ValueError(f"noise: expected a dict by state name or {len(names)} standard deviations, "
+                             f"got shape {sd.shape}")
+        if not np.all(np.isfinite(sd)) or np.any(sd < 0):
+            raise ValueError("noise: the standard deviations must be finite and >= 0")
+    return sd[:, None] * rng.standard_normal((len(names), n_samples))
+
+
+def simulate_closed_loop(heli, controller: Controller, references, t_final: float, x0=None, u0=None,
+                         seed: Optional[int] = None, noise=None, wind=None, rtol: float = 1e-6,
+                         atol=None, on_input_change: str = "continue", schedule_on: str = "reference",
+                         max_steps: int = 100000, raise_on_failure: bool = True):
+    """The sampled-data closed loop: the full nonlinear model integrated by CVODE between
+    the controller's samples (zero-order hold), the D-methodology controller at each
+    sample, entirely in C++.
+
+    references : a :class:`simmodheli.maneuvers.Maneuver` (altitude and heading relative
+        to the start) or a callable ``r(t) -> (z_c, psi_c, u_c, v_c)`` (absolute), called
+        once with the array of sample times (it must accept an array and return (4, n))
+        or, failing that, once per sample.
+    x0, u0 : the initial state and command; by default the trim in level flight at the
+        initial reference speed (and its inputs).
+    seed : seeds ``numpy.random.default_rng`` for the noise and the turbulence.
+    noise : standard deviations of white sensor noise on the measured state, a dict by
+        state name or one per state.
+    wind : None, a (3,) steady wind (NED), or an object with ``sample(times, rng) -> (3, n)``
+        (e.g. :class:`simmodheli.wind.DrydenTurbulence`), held over each sample.
+    atol : absolute tolerance(s); by default 1e-8 for every state.
+
+    Returns a :class:`ClosedLoopResult` (a SimulationResult at the samples): ``t``,
+    ``x`` (n_states, n_samples + 1), extras ``inputs`` (the commands, 4 rows, also by
+    name ``theta0``...), ``references`` (and ``z_c``, ``psi_c``, ``u_c``, ``v_c``),
+    ``error`` and ``saturated``, with ``success``, ``message`` and the solver counters.
+    """
+    from .helicopter import Helicopter, _options
+    from .maneuvers import Maneuver
+    from .results import SimulationResult
+
+    if not isinstance(heli, Helicopter):
+        raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+    if not isinstance(controller, (LQController, ScheduledController)):
+        raise ValueError(f"controller must come from design_lq or design_scheduled, got {type(controller).__name__}")
+    if list(controller.feedback_states) != [s for s in heli.state_names if s not in UNFED_STATES]:
+        raise ValueError("the controller was designed for a model with other states "
+                         f"({len(controller.feedback_states)} fed back); design it for this Helicopter")
+    if not (t_final > 0 and np.isfinite(t_final)):
+        raise ValueError(f"t_final = {t_final} must be positive and finite")
+    if on_input_change not in _HOLD:
+        raise ValueError(f"on_input_change = {on_input_change!r}: expected one of {sorted(_HOLD)}")
+    T = controller.sample_time
+    n_samples = int(round(t_final / T))
+    if abs(n_samples * T - t_final) > 1e-9 * max(1.0, t_final):
+        raise ValueError(f"t_final = {t_final} is not a whole number of samples of {T} s")
+    times = np.arange(n_samples + 1) * T
+    rng = np.random.default_rng(seed)
+
+    def eval_refs(z0, psi0):
+        if isinstance(references, Maneuver):
+            return references(times, z0, psi0)
+        if not callable(references):
+            raise ValueError(f"references must be a Maneuver or a callable r(t), got {type(references).__name__}")
+        try:
+            r = np.asarray(references(times), dtype=float)
+            if r.shape == (4, times.size):
+                return r
+        except Exception:  # a scalar-only callable: call it per sample below
+            pass
+        r = np.stack([np.asarray(references(float(t)), dtype=float).reshape(4) for t in times], axis=1)
+        return r
+
+    if x0 is None:
+        r0 = eval_refs(0.0, 0.0)[:, 0]
+        tp = heli.trim(speed=float(np.hypot(r0[2], r0[3])))
+        x0 = np.array(tp.x)
+        if u0 is None:
+            u0 = np.array(tp.u)
+    x0 = heli._x(x0)
+    if u0 is None:
+        raise ValueError("u0 is needed with x0 (e.g. the trim point's u)")
+    u0 = heli._u(u0)
+    names = list(heli.state_names)
+    refs = eval_refs(float(x0[names.index("z")]), float(x0[names.index("psi")]))
+    if not np.all(np.isfinite(refs)):
+        raise ValueError("the references are not all finite")
+    nz = np.zeros((0, 0))
+    noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
+    if wind is None:
+        wind_m = nz
+    elif hasattr(wind, "sample"):
+        wind_m = np.asarray(wind.sample(times[:-1], rng), dtype=float)
+    else:
+        w = np.asarray(wind, dtype=float)
+        if w.shape != (3,):
+            raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
+        wind_m = np.repeat(w[:, None], n_samples, axis=1)
+    core = controller.to_core(schedule_on)
+    opts = _options(rtol, 1e-8 if atol is None else atol, max_steps, 0.0)
+    sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
+                                     getattr(_core.InputChange, _HOLD[on_input_change]), raise_on_failure)
+    m = np.asarray(sol.t).size
+    inputs = np.asarray(sol.u)
+    extras = {"inputs": inputs, "references": refs[:, :m], "error": np.asarray(sol.error),
+              "saturated": np.asarray(sol.saturated)}
+    for i, name in enumerate(heli.input_names):
+        extras[name] = inputs[i]
+    for i, name in enumerate(("z_c", "psi_c", "u_c", "v_c")):
+        extras[name] = refs[i, :m]
+    if wind_m.size:
+        extras["wind"] = wind_m[:, :m]
+    res = ClosedLoopResult(t=np.asarray(sol.t), x=np.asarray(sol.x), state_names=names, success=bool(sol.success),
+                           message=str(sol.message), stats=sol.stats.as_dict(), extras=extras)
+    return res
+
+
+from .results import SimulationResult as _SimulationResult  # noqa: E402
+
+
+class ClosedLoopResult(_SimulationResult):
+    """A SimulationResult at the controller's samples, with the commands and references."""
+
+    @property
+    def u(self) -> np.ndarray:
+        """The commanded inputs, (4, n_times)."""
+        return self.extras["inputs"]
+
+    @property
+    def references(self) -> np.ndarray:
+        return self.extras["references"]
+
+    @property
+    def error(self) -> np.ndarray:
+        return self.extras["error"]

@@ -1,0 +1,140 @@
+"""Wind for the closed loop: a steady wind plus Dryden turbulence, sampled at the
+controller's rate and held over each sample (the model takes a uniform wind; gust
+gradients across the airframe are neglected).
+
+Dryden turbulence (MIL-F-8785C; MIL-HDBK-1797 low-altitude model): each component is
+white noise through a forming filter, first order for the longitudinal component and
+second order for the lateral and vertical ones,
+
+    H_u(s) = 1 / (1 + (L_u / V) s),
+    H_v(s) = (1 + sqrt(3) (L_v / V) s) / (1 + (L_v / V) s)^2     (same for w with L_w),
+
+scaled so that each component's standard deviation is sigma. The filters are
+discretised exactly (zero-order-hold state transition, Van Loan's method for the
+noise covariance), so the samples have the Dryden spectrum at any rate. Low altitude:
+L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2 (h in ft), sigma_w = 0.1 W20,
+sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4, with W20 the wind speed at 20 ft.
+The turbulence is along the body-level axes of the mean flight; this module gives it in
+NED with the flight along the given track.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import scipy.linalg
+
+FT = 0.3048
+
+
+def _filter(L: float, V: float, order: int):
+    tau = L / V
+    if order == 1:
+        A = np.array([[-1.0 / tau]])
+        B = np.array([[1.0 / tau]])
+        C = np.array([[1.0]])
+    else:  # (1 + sqrt3 tau s) / (1 + tau s)^2 in controllable form
+        A = np.array([[0.0, 1.0], [-1.0 / tau ** 2, -2.0 / tau]])
+        B = np.array([[0.0], [1.0 / tau ** 2]])
+        C = np.array([[1.0, math.sqrt(3.0) * tau]])
+    return A, B, C
+
+
+def _discrete(A, B, C, T):
+    """Exact discretisation for unit-intensity white noise input: x_{k+1} = F x_k + w_k,
+    cov(w) = Qd, with C scaled so that the stationary output variance is 1."""
+    n = A.shape[0]
+    Qc = B @ B.T
+    M = np.block([[-A, Qc], [np.zeros((n, n)), A.T]]) * T
+    E = scipy.linalg.expm(M)
+    F = E[n:, n:].T
+    Qd = F @ E[:n, n:]
+    Qd = 0.5 * (Qd + Qd.T)
+    P = scipy.linalg.solve_discrete_lyapunov(F, Qd)
+    var = float(C @ P @ C.T)
+    return F, Qd, C / math.sqrt(var), P
+
+
+@dataclass
+class DrydenTurbulence:
+    """Dryden turbulence at ``airspeed`` [m/s] (Taylor's frozen-field hypothesis: needs a
+    positive airspeed) with standard deviations ``sigma`` (u, v, w) [m/s] and scale
+    lengths ``length`` (u, v, w) [m]; ``mean`` is a steady wind (NED) [m/s]; ``track``
+    [rad] the direction of flight from north. See :meth:`low_altitude`."""
+
+    airspeed: float
+    sigma: tuple = (1.0, 1.0, 0.7)
+    length: tuple = (200.0, 200.0, 50.0)
+    mean: tuple = (0.0, 0.0, 0.0)
+    track: float = 0.0
+
+    def __post_init__(self):
+        if not (self.airspeed > 0 and np.isfinite(self.airspeed)):
+            raise ValueError(f"DrydenTurbulence: airspeed = {self.airspeed} must be positive and finite "
+                             f"(the frozen-turbulence model needs motion through the air)")
+        for name, vals, pos in (("sigma", self.sigma, False), ("length", self.length, True)):
+            if len(vals) != 3:
+                raise ValueError(f"DrydenTurbulence: {name}: expected 3 values (u, v, w), got {len(vals)}")
+            for v in vals:
+                if not np.isfinite(v) or v < 0 or (pos and v == 0):
+                    raise ValueError(f"DrydenTurbulence: {name} = {tuple(vals)} must be finite and "
+                                     f"{'positive' if pos else 'non-negative'}")
+        if len(self.mean) != 3 or not np.all(np.isfinite(self.mean)):
+            raise ValueError(f"DrydenTurbulence: mean = {self.mean}: expected 3 finite values (NED)")
+
+    @classmethod
+    def low_altitude(cls, airspeed: float, altitude: float = 10.0, wind_20ft: float = 5.0,
+                     track: float = 0.0, mean=(0.0, 0.0, 0.0)) -> "DrydenTurbulence":
+        """MIL-HDBK-1797's low-altitude scales and intensities at ``altitude`` [m] (at least
+        3 m; the model is defined below 1000 ft) for the wind ``wind_20ft`` [m/s] at 20 ft
+        (light turbulence: 15 knots = 7.7 m/s)."""
+        if not (3.0 <= altitude <= 1000 * FT):
+            raise ValueError(f"low_altitude: altitude = {altitude} m must be within 3..{1000 * FT:.0f} m")
+        if not (wind_20ft >= 0 and np.isfinite(wind_20ft)):
+            raise ValueError(f"low_altitude: wind_20ft = {wind_20ft} must be finite and >= 0")
+        h = altitude / FT
+        d = 0.177 + 0.000823 * h
+        Lw = altitude
+        Lu = (h / d ** 1.2) * FT
+        sw = 0.1 * wind_20ft
+        su = sw / d ** 0.4
+        return cls(airspeed, (su, su, sw), (Lu, Lu, Lw), tuple(mean), track)
+
+    def sample(self, times: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Wind (NED) [m/s] at the uniformly spaced ``times``, shape (3, n): the mean plus the
+        turbulence, starting from the stationary distribution."""
+        times = np.asarray(times, dtype=float)
+        n = times.size
+        if n == 0:
+            return np.zeros((3, 0))
+        T = float(times[1] - times[0]) if n > 1 else 1.0
+        if n > 1 and not np.allclose(np.diff(times), T, rtol=1e-9, atol=1e-12):
+            raise ValueError("DrydenTurbulence.sample: the times must be uniformly spaced")
+        body = np.zeros((3, n))
+        for axis, order in ((0, 1), (1, 2), (2, 2)):
+            if self.sigma[axis] == 0.0:
+                continue
+            F, Qd, C, P = _discrete(*_filter(self.length[axis], self.airspeed, order), T)
+            Lq = np.linalg.cholesky(Qd + 1e-300 * np.eye(len(Qd)))
+            x = np.linalg.cholesky(P) @ rng.standard_normal(len(P))
+            for k in range(n):
+                body[axis, k] = self.sigma[axis] * float(C @ x)
+                x = F @ x + Lq @ rng.standard_normal(len(P))
+        c, s = math.cos(self.track), math.sin(self.track)
+        ned = np.vstack([c * body[0] - s * body[1], s * body[0] + c * body[1], body[2]])
+        return ned + np.asarray(self.mean, dtype=float)[:, None]
+
+
+@dataclass
+class SteadyWind:
+    """A constant wind (NED) [m/s]."""
+
+    ned: tuple = (0.0, 0.0, 0.0)
+
+    def sample(self, times: np.ndarray, rng: Optional[np.random.Generator] = None) -> np.ndarray:
+        w = np.asarray(self.ned, dtype=float)
+        if w.shape != (3,) or not np.all(np.isfinite(w)):
+            raise ValueError(f"SteadyWind: ned = {self.ned}: expected 3 finite values")
+        return np.repeat(w[:, None], np.asarray(times).size, axis=1)
