@@ -73,7 +73,8 @@ void bind_control(py::module_& m) {
       .def_readonly("success", &ClosedLoopSolution::success)
       .def_readonly("message", &ClosedLoopSolution::message)
       .def_readonly("stats", &ClosedLoopSolution::stats)
-      .def_readonly("samples", &ClosedLoopSolution::samples);
+      .def_readonly("samples", &ClosedLoopSolution::samples)
+      .def_readonly("restarts_after_failure", &ClosedLoopSolution::restarts_after_failure);
 
   m.def(
       "simulate_closed_loop",

@@ -1,4 +1,6 @@
 // Bindings of the assembled helicopter model (eqs. 1-24).
+#include <optional>
+
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -36,20 +38,33 @@ void bind_helicopter(py::module_& m) {
       .def_property_readonly("input_names", &Helicopter::input_names)
       .def(
           "derivatives",
-          [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+          [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+             std::optional<Eigen::Vector3d> wind_ned) {
             Eigen::VectorXd d(h.n_states());
-            h.derivatives(x, u, d);
+            if (!wind_ned) {
+              h.derivatives(x, u, d);
+              return d;
+            }
+            h.check_state(x);
+            h.check_input(u);
+            if (!wind_ned->allFinite()) throw std::invalid_argument("derivatives: wind_ned is not finite");
+            h.derivatives<double>(x, u, d, nullptr, &*wind_ned);
             return d;
           },
-          "x"_a, "u"_a, "dx/dt for the state x (state_names) and the inputs u (input_names) [SI, rad].")
+          "x"_a, "u"_a, "wind_ned"_a = py::none(),
+          "dx/dt for the state x (state_names) and the inputs u (input_names) [SI, rad]; wind_ned: a "
+          "uniform wind (north, east, down) [m/s] or None.")
       .def(
           "jacobian",
-          [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+          [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+             std::optional<Eigen::Vector3d> wind_ned) {
             Eigen::MatrixXd A(h.n_states(), h.n_states()), B(h.n_states(), kInputs);
-            h.jacobian(x, u, A, B);
+            if (wind_ned && !wind_ned->allFinite()) throw std::invalid_argument("jacobian: wind_ned is not finite");
+            h.jacobian(x, u, A, B, wind_ned ? &*wind_ned : nullptr);
             return py::make_tuple(A, B);
           },
-          "x"_a, "u"_a, "Exact Jacobians (automatic differentiation): (A = df/dx, B = df/du).")
+          "x"_a, "u"_a, "wind_ned"_a = py::none(),
+          "Exact Jacobians (automatic differentiation): (A = df/dx, B = df/du); wind_ned as for derivatives.")
       .def(
           "component_loads",
           [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {

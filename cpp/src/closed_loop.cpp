@@ -86,6 +86,7 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
   }
   out.samples = out.success ? N : k;
   out.stats = sim.stats();
+  out.restarts_after_failure = sim.restarts_after_failure();
   if (out.success) out.message = "the loop reached the end time";
   return out;
 }

@@ -56,9 +56,10 @@ int eigen_lu_setup(SUNLinearSolver S, SUNMatrix A) {
   auto* c = static_cast<EigenLuContent*>(S->content);
   const sunindextype n = SM_COLUMNS_D(A);
   c->lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(A), n, n));
-  const Eigen::VectorXd d = c->lu.matrixLU().diagonal().cwiseAbs();
-  for (Eigen::Index i = 0; i < d.size(); ++i)
-    if (!(d[i] > 0.0)) {
+  // Check the pivots in place (a temporary vector here would allocate at every setup).
+  const Eigen::MatrixXd& lu = c->lu.matrixLU();
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(std::abs(lu(i, i)) > 0.0)) {
       c->last_flag = i + 1;
       return SUNLS_LUFACT_FAIL;  // recoverable: CVODE retries with a smaller step
     }

@@ -109,7 +109,19 @@ const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& 
     changed_ = false;
   }
   // Stop exactly at the sample: the next input (or wind) may differ.
-  return integ_.advance_to(integ_.time() + dt, /*stop=*/true);
+  const double t0 = integ_.time(), t1 = t0 + dt;
+  if (policy_ != InputChange::Continue) return integ_.advance_to(t1, /*stop=*/true);
+  // Without a restart a large jump of the input can leave CVODE's history too far from
+  // the new solution for the error test (it then fails at the minimum step): retry the
+  // sample once from its start with a restart, the robust treatment.
+  x_start_ = integ_.state();
+  try {
+    return integ_.advance_to(t1, /*stop=*/true);
+  } catch (const SolverError&) {
+    ++restarts_after_failure_;
+    integ_.reinit(t0, x_start_);
+    return integ_.advance_to(t1, /*stop=*/true);
+  }
 }
 
 void Simulator::reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {

@@ -53,14 +53,19 @@ UNFED_STATES = ("x", "y")
 #: The paper's actuator limit: +-8 deg on every blade pitch command.
 DEFAULT_LIMIT = math.radians(8.0)
 #: Bryson's-rule scales (the largest acceptable excursion) of the body states and of the
-#: integrators; the rotor states carry no weight (they are fast and stable).
+#: integrators; the rotor states carry no weight (they are fast and stable). The vertical
+#: velocity is weighted lightly: a climb needs it. For each tracked channel the ratio of
+#: the state scale to the integrator scale sets its tracking poles: in the cheap-control
+#: limit the LQ poles go to the zeros of the weighted output sqrt(q_y) y + sqrt(q_xi) xi
+#: with xi' = -y, i.e. to s = -s_y / s_xi (equal scales would pin them at -1 rad/s and make
+#: the altitude lag a ramp by a second). Here: z 6, psi 5, u and v 3 rad/s.
 DEFAULT_STATE_SCALES = {
-    "u": 0.5, "v": 0.5, "w": 0.5,              # m/s
+    "u": 0.3, "v": 0.3, "w": 2.0,              # m/s
     "p": 0.5, "q": 0.5, "r": 0.5,              # rad/s
     "phi": 0.2, "theta": 0.2, "psi": 0.1,      # rad
-    "z": 0.5,                                  # m
+    "z": 0.3,                                  # m
 }
-DEFAULT_INTEGRATOR_SCALES = {"z": 0.5, "psi": 0.2, "u": 0.5, "v": 0.5}  # error * s
+DEFAULT_INTEGRATOR_SCALES = {"z": 0.05, "psi": 0.02, "u": 0.1, "v": 0.1}  # error * s
 
 
 @dataclass
@@ -71,6 +76,11 @@ class LoopCrossover:
     frequency: float           # [rad/s] the highest gain crossover (|L(jw)| = 1), continuous design
     discrete_frequency: float  # [rad/s] the same for the 50 Hz sampled-data loop (nan: none below Nyquist)
     phase_margin: float        # [deg] at the continuous crossover
+
+    @property
+    def highest(self) -> float:
+        """The larger of the continuous and the sampled-data crossover frequencies."""
+        return float(np.nanmax([self.frequency, self.discrete_frequency]))
 
     def __repr__(self) -> str:
         return (f"LoopCrossover({self.actuator}: {self.frequency:.3g} rad/s continuous, "
@@ -119,7 +129,7 @@ class LQController:
 
     @property
     def meets_bandwidth(self) -> bool:
-        return all(c.frequency <= self.max_bandwidth * (1 + 1e-6) for c in self.crossovers)
+        return all(c.highest <= self.max_bandwidth * (1 + 1e-6) for c in self.crossovers)
 
     @property
     def schedule(self) -> List["LQController"]:
@@ -196,10 +206,8 @@ def _augmented(A, B, C):
 
 
 def _discrete_closed_loop(A, B, C, Kx, Ki, T):
-    n, m = B.shape
     q = C.shape[0]
-    M = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
-    Ad, Bd = M[:n, :n], M[:n, n:]
+    Ad, Bd = _discrete_plant(A, B, T)
     # xi_k = xi_{k-1} + T (r_k - C x_k);  u_k = -Kx x_k - Ki xi_k
     Kxe = Kx - T * Ki @ C
     Phi = np.block([[Ad - Bd @ Kxe, -Bd @ Ki], [-T * C, np.eye(q)]])
@@ -207,21 +215,36 @@ def _discrete_closed_loop(A, B, C, Kx, Ki, T):
     return Phi, Gamma
 
 
+def _modal_response(F, b, c, points):
+    """c (p I - F)^-1 b at each complex point p, through the eigendecomposition of F
+    (vectorized; F is diagonalizable in practice, and a test checks the result against
+    direct solves)."""
+    lam, V = np.linalg.eig(F)
+    left = c @ V
+    right = np.linalg.solve(V, b)
+    w = left * right
+    return (w[None, :] / (np.asarray(points)[:, None] - lam[None, :])).sum(axis=1)
+
+
 def _loop_gain_continuous(Aa, Ba, K, i, w):
     """L_i(jw) = K_i (jw I - (Aa - B_o K_o))^-1 B_i: the loop broken at actuator i."""
     others = [j for j in range(Ba.shape[1]) if j != i]
     Acl = Aa - Ba[:, others] @ K[others]
-    n = Aa.shape[0]
-    return np.array([K[i] @ np.linalg.solve(1j * wk * np.eye(n) - Acl, Ba[:, i]) for wk in np.atleast_1d(w)])
+    return _modal_response(Acl, Ba[:, i], K[i], 1j * np.atleast_1d(w))
 
 
-def _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w):
+def _discrete_plant(A, B, T):
+    n, m = B.shape
+    M = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
+    return M[:n, :n], M[:n, n:]
+
+
+def _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w, plant=None):
     """The same for the sampled-data loop: the discrete plant (ZOH) with the controller
     xi_k = xi_{k-1} + T e_k, u_k = -Kx x_k - Ki xi_k, broken at actuator i."""
     n, m = B.shape
     q = C.shape[0]
-    M = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
-    Ad, Bd = M[:n, :n], M[:n, n:]
+    Ad, Bd = plant if plant is not None else _discrete_plant(A, B, T)
     # Augmented discrete plant in (x_k, xi_{k-1}) with the input u_k:
     # x_{k+1} = Ad x_k + Bd u_k ; xi_k = xi_{k-1} - T C x_k ; u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1}
     Fa = np.block([[Ad, np.zeros((n, q))], [-T * C, np.eye(q)]])
@@ -229,9 +252,7 @@ def _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w):
     Ka = np.hstack([Kx - T * Ki @ C, Ki])
     others = [j for j in range(m) if j != i]
     Fcl = Fa - Ga[:, others] @ Ka[others]
-    N = Fa.shape[0]
-    return np.array([Ka[i] @ np.linalg.solve(np.exp(1j * wk * T) * np.eye(N) - Fcl, Ga[:, i])
-                     for wk in np.atleast_1d(w)])
+    return _modal_response(Fcl, Ga[:, i], Ka[i], np.exp(1j * np.atleast_1d(w) * T))
 
 
 def _highest_crossover(fun, w_lo=1e-3, w_hi=1e4, n=600):
@@ -254,6 +275,7 @@ def _crossovers(A, B, C, K, T, names):
     Kx, Ki = K[:, :nx], K[:, nx:]
     out = []
     nyquist = math.pi / T
+    plant = _discrete_plant(A, B, T)
     for i, name in enumerate(names):
         wc = _highest_crossover(lambda w: _loop_gain_continuous(Aa, Ba, K, i, w))
         pm = float("nan")
@@ -262,7 +284,7 @@ def _crossovers(A, B, C, K, T, names):
             # Negative feedback u_i = -L w: the margin is the angle of L from -180 deg.
             pm = float(np.degrees(np.angle(L)) + 180.0) % 360.0
             pm = pm - 360.0 if pm > 180.0 else pm
-        wd = _highest_crossover(lambda w: _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w),
+        wd = _highest_crossover(lambda w: _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w, plant),
                                 w_hi=nyquist * (1 - 1e-9))
         out.append(LoopCrossover(name, wc, wd, pm))
     return out
@@ -367,12 +389,12 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     if tune_bandwidth:
         target = margin * max_bandwidth
         for _ in range(60):
-            bad = [i for i, c in enumerate(cross) if not (c.frequency <= target)]
+            bad = [i for i, c in enumerate(cross) if not (c.highest <= target)]
             if not bad:
                 break
             scale = np.ones(4)
             for i in bad:
-                wc = cross[i].frequency
+                wc = cross[i].highest
                 # Crossover scales roughly as R^-1/2 at high frequency: aim a little below.
                 scale[i] = max(1.5, (wc / (0.98 * target)) ** 2)
             S = np.diag(np.sqrt(scale))
@@ -452,8 +474,31 @@ def _noise_matrix(heli, noise, n_samples, rng):
     return sd[:, None] * rng.standard_normal((len(names), n_samples))
 
 
+def closed_loop_atol(state_names) -> np.ndarray:
+    """Absolute tolerances scaled to each state's physical size (for rtol 1e-4)."""
+    atol = []
+    for name in state_names:
+        if name in ("u", "v", "w"):
+            atol.append(1e-4)  # body velocities [m/s]: 0.1 mm/s, 1e-4 of a 1 m/s manoeuvre
+        elif name in ("p", "q", "r"):
+            atol.append(1e-5)  # body rates [rad/s]: 6e-4 deg/s, ~1e-3 of the commanded rates
+        elif name in ("phi", "theta", "psi"):
+            atol.append(1e-5)  # Euler angles [rad]: 6e-4 deg
+        elif name in ("x", "y", "z"):
+            atol.append(1e-4)  # position [m]: 0.1 mm; beyond metres rtol takes over
+        elif name.endswith("_dot"):
+            # Flapping and bar rates [rad/s]: the fast modes oscillate at ~160 (rotor) and
+            # ~320 (bar) rad/s, so 1e-3 rad/s is an angle ripple of ~6e-6 rad, within 1e-5.
+            atol.append(1e-3)
+        elif name.startswith("beta"):
+            atol.append(1e-5)  # rotor and bar flapping angles [rad]: 6e-4 deg
+        else:
+            raise ValueError(f"closed_loop_atol: no tolerance rule for state {name!r}")
+    return np.array(atol)
+
+
 def simulate_closed_loop(heli, controller: Controller, references, t_final: float, x0=None, u0=None,
-                         seed: Optional[int] = None, noise=None, wind=None, rtol: float = 1e-6,
+                         seed: Optional[int] = None, noise=None, wind=None, rtol: float = 1e-4,
                          atol=None, on_input_change: str = "continue", schedule_on: str = "reference",
                          max_steps: int = 100000, raise_on_failure: bool = True):
     """The sampled-data closed loop: the full nonlinear model integrated by CVODE between
@@ -471,7 +516,15 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         state name or one per state.
     wind : None, a (3,) steady wind (NED), or an object with ``sample(times, rng) -> (3, n)``
         (e.g. :class:`simmodheli.wind.DrydenTurbulence`), held over each sample.
-    atol : absolute tolerance(s); by default 1e-8 for every state.
+    rtol, atol : CVODE's tolerances; by default rtol 1e-4 and one absolute tolerance per
+        state scaled to its physical size (:func:`closed_loop_atol`). With these and
+        ``on_input_change="continue"`` CVODE takes about one step per 20 ms sample and the
+        paper's manoeuvre runs some 2500 times faster than real time; against an rtol 1e-9
+        run the commands differ by 3e-3 deg (0.6 % of their excursion) and w by 5e-4 m/s.
+        For reference-quality runs use rtol=1e-6, atol=1e-8 (about 40 times slower).
+    on_input_change : "continue" (CVODE keeps its history across samples; a sample on
+        which that fails is redone with a restart), "restart" or "restart_keep_step"
+        (see :class:`simmodheli.Simulator`).
 
     Returns a :class:`ClosedLoopResult` (a SimulationResult at the samples): ``t``,
     ``x`` (n_states, n_samples + 1), extras ``inputs`` (the commands, 4 rows, also by
@@ -540,7 +593,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
             raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
         wind_m = np.repeat(w[:, None], n_samples, axis=1)
     core = controller.to_core(schedule_on)
-    opts = _options(rtol, 1e-8 if atol is None else atol, max_steps, 0.0)
+    opts = _options(rtol, closed_loop_atol(names) if atol is None else atol, max_steps, 0.0)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
                                      getattr(_core.InputChange, _HOLD[on_input_change]), raise_on_failure)
     m = np.asarray(sol.t).size
@@ -553,8 +606,10 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         extras[name] = refs[i, :m]
     if wind_m.size:
         extras["wind"] = wind_m[:, :m]
+    stats = sol.stats.as_dict()
+    stats["restarts_after_failure"] = int(sol.restarts_after_failure)
     res = ClosedLoopResult(t=np.asarray(sol.t), x=np.asarray(sol.x), state_names=names, success=bool(sol.success),
-                           message=str(sol.message), stats=sol.stats.as_dict(), extras=extras)
+                           message=str(sol.message), stats=stats, extras=extras)
     return res
 
 

@@ -133,13 +133,26 @@ class Helicopter:
     def _u(u) -> np.ndarray:
         return _named_vector("input", u, INPUT_NAMES)
 
-    def derivatives(self, x, u) -> np.ndarray:
-        """dx/dt at the state x and the inputs u."""
-        return self._model.derivatives(self._x(x), self._u(u))
+    def derivatives(self, x, u, wind_ned=None) -> np.ndarray:
+        """dx/dt at the state x and the inputs u; ``wind_ned``: a uniform wind (north, east,
+        down) [m/s] that the aerodynamic loads see (the air-relative velocity is
+        v - R^T wind), or None for still air."""
+        return self._model.derivatives(self._x(x), self._u(u), self._wind(wind_ned))
 
-    def jacobian(self, x, u):
+    def jacobian(self, x, u, wind_ned=None):
         """Exact Jacobians (A, B) = (df/dx, df/du), by automatic differentiation in C++."""
-        return self._model.jacobian(self._x(x), self._u(u))
+        return self._model.jacobian(self._x(x), self._u(u), self._wind(wind_ned))
+
+    @staticmethod
+    def _wind(wind_ned):
+        if wind_ned is None:
+            return None
+        w = np.asarray(wind_ned, dtype=float)
+        if w.shape != (3,):
+            raise ValueError(f"wind_ned: expected 3 values (north, east, down), got shape {w.shape}")
+        if not np.all(np.isfinite(w)):
+            raise ValueError(f"wind_ned = {w.tolist()} is not finite")
+        return w
 
     def component_loads(self, x, u) -> dict:
         """Force and moment of each component (main_rotor, tail_rotor, fuselage, tailplane,

@@ -53,7 +53,7 @@ def _discrete(A, B, C, T):
     Qd = F @ E[:n, n:]
     Qd = 0.5 * (Qd + Qd.T)
     P = scipy.linalg.solve_discrete_lyapunov(F, Qd)
-    var = float(C @ P @ C.T)
+    var = (C @ P @ C.T).item()
     return F, Qd, C / math.sqrt(var), P
 
 
@@ -120,7 +120,7 @@ class DrydenTurbulence:
             Lq = np.linalg.cholesky(Qd + 1e-300 * np.eye(len(Qd)))
             x = np.linalg.cholesky(P) @ rng.standard_normal(len(P))
             for k in range(n):
-                body[axis, k] = self.sigma[axis] * float(C @ x)
+                body[axis, k] = self.sigma[axis] * (C @ x).item()
                 x = F @ x + Lq @ rng.standard_normal(len(P))
         c, s = math.cos(self.track), math.sin(self.track)
         ned = np.vstack([c * body[0] - s * body[1], s * body[0] + c * body[1], body[2]])

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(simmodheli_cpp_tests
+  test_controller.cpp
   test_helicopter.cpp
   test_inflow.cpp
   test_integrator.cpp

@@ -31,6 +31,7 @@ struct ClosedLoopSolution {
   std::string message;
   IntegratorStats stats;
   long samples = 0;  ///< samples completed
+  long restarts_after_failure = 0;  ///< samples redone with a restart (InputChange::Continue)
 };
 
 /// Run the loop from (t = 0, x0), the controller reset to (x0, u0). The final sample

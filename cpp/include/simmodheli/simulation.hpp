@@ -51,7 +51,8 @@ enum class InputChange {
   /// right-hand side is evaluated with the new input before the sample, and goes on with
   /// its history; the step-size controller absorbs the jump in the derivative (the state
   /// is continuous under a zero-order hold). The cheapest; accuracy is still set by the
-  /// tolerances, since every step passes CVODE's local error test.
+  /// tolerances, since every step passes CVODE's local error test. A sample on which
+  /// CVODE fails this way is redone once with a restart.
   Continue,
 };
 
@@ -71,6 +72,8 @@ class Simulator {
   void set_wind(const Eigen::Vector3d& wind_ned);
   const Eigen::Vector3d& wind() const { return ode_->wind(); }
   InputChange on_input_change() const { return policy_; }
+  /// Samples that the Continue policy had to redo with a restart after a solver failure.
+  long restarts_after_failure() const { return restarts_after_failure_; }
 
  private:
   std::shared_ptr<const Helicopter> model_;
@@ -78,6 +81,8 @@ class Simulator {
   CvodeIntegrator integ_;
   InputChange policy_;
   bool held_ = false, changed_ = true;
+  long restarts_after_failure_ = 0;
+  Eigen::VectorXd x_start_;
 };
 
 }  // namespace simmodheli

@@ -1,0 +1,210 @@
+"""Benchmark: the sampled-data closed loop (simmodheli.control.simulate_closed_loop, all in
+C++) on the paper's 12 s manoeuvre, against the same loop written in Python over
+scipy's solve_ivp(BDF), and against a tight reference run for accuracy.
+
+The default ``simmodheli.Helicopter()`` (xtreme preset, 22 states) trimmed at 2 m/s, the
+LQ controller of ``control.design_lq`` at that trim (50 Hz), the manoeuvre of
+``maneuvers.paper_maneuver()`` (climb 2 m, then accelerate to 2.6 m/s), from the trim.
+
+* ``simulate_closed_loop`` with the tolerances under test (by default rtol 1e-4 and the
+  per-state absolute tolerances of ``physical_atol`` below), for each ``on_input_change``
+  policy (restart, restart_keep_step, continue), and with the function's current defaults
+  (rtol 1e-6, atol 1e-8, continue) for comparison;
+* the baseline: the same loop in Python, one ``solve_ivp(method="BDF")`` per sample on
+  the bound ``heli.derivatives(x, u)`` with ``jac = heli.jacobian(x, u)[0]``, the same
+  tolerances, and the D controller in numpy:
+  ``u_k = clip(u_{k-1} - Kx (x_k - x_{k-1}) - T Ki e_k)``,
+  ``e = (z_c - z, psi_c - psi, u_c - u, v_c - v)`` (heading wrapped);
+* the reference: ``simulate_closed_loop`` with rtol 1e-9, atol 1e-11, policy restart.
+
+It prints the best wall time (time.perf_counter) of ``--repeat`` (5) interleaved
+repetitions (the Python baseline, which is slow, ``--baseline-repeat`` (1) times), the
+real-time factor (12 s / wall), the ratio of the baseline to each simmodheli run, CVODE's
+counters and the cost per step, and the largest deviation from the reference over the
+manoeuvre of u, w, z, theta and the four commands. Ratios are measured in one run on one
+machine; absolute times are only for context.
+
+**Target:** the recommended setting (``--policy``, continue by default) at least 1000
+times faster than real time (12 s in 12 ms); the script says ``met`` or ``NOT met``.
+
+    python bench/bench_closed_loop.py [--repeat 5] [--rtol 1e-4] [--atol physical|<value>]
+        [--policy continue] [--baseline-repeat 1] [--no-baseline]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import simmodheli
+from simmodheli import control, maneuvers
+from benchutil import best_time  # bench/ is the script's folder, on sys.path
+
+TARGET_RTF = 1000.0
+CHECKED = ("u", "w", "z", "theta")
+
+
+def physical_atol(state_names) -> np.ndarray:
+    """Absolute tolerances scaled to each state's physical size (with rtol 1e-4).
+
+    The error test of CVODE is |err_i| <= rtol |x_i| + atol_i, so atol_i is the accuracy
+    asked of a state near zero. The 12 s manoeuvre moves u by 0.7 m/s, w by 0.7 m/s, z by
+    2 m, theta by 0.03 rad, the rates by 0.03 rad/s, the flapping angles by 1e-3 rad.
+    """
+    atol = []
+    for name in state_names:
+        if name in ("u", "v", "w"):
+            atol.append(1e-4)  # body velocities [m/s]: 0.1 mm/s, 1e-4 of the manoeuvre's 0.7 m/s
+        elif name in ("p", "q", "r"):
+            atol.append(1e-5)  # body rates [rad/s]: 6e-4 deg/s, ~1e-3 of the rates the loop commands
+        elif name in ("phi", "theta", "psi"):
+            atol.append(1e-5)  # Euler angles [rad]: 6e-4 deg, ~1e-3 of theta's excursion
+        elif name in ("x", "y", "z"):
+            atol.append(1e-4)  # position [m]: 0.1 mm (beyond some metres rtol takes over)
+        elif name.endswith("_dot"):
+            # flapping and bar rates [rad/s]: the fast modes oscillate at 160 (rotor) and
+            # 320 (bar) rad/s, so a rate error of 1e-3 rad/s is an angle ripple of
+            # 1e-3 / 160 = 6e-6 rad, within the angles' 1e-5 below
+            atol.append(1e-3)
+        elif name.startswith("beta"):
+            atol.append(1e-5)  # rotor and bar flapping angles [rad]: 6e-4 deg, 1e-2 of their excursion
+        else:
+            atol.append(1e-8)  # a state not foreseen here: the old scalar default
+    return np.array(atol)
+
+
+def python_loop(heli, ctl, refs, x0, u0, T, n_samples, rtol, atol):
+    """The sampled-data loop in Python: solve_ivp(BDF) per sample, the D controller in numpy.
+    Returns (x at the samples (n, N+1), commands (4, N+1), steps, rhs calls, Jacobian calls)."""
+    names = list(heli.state_names)
+    tracked = [names.index(s) for s in control.TRACKED]
+    fb = list(ctl.feedback_index)
+    Kx, Ki = np.asarray(ctl.Kx), np.asarray(ctl.Ki)
+    lo, hi = np.asarray(ctl.u_min), np.asarray(ctl.u_max)
+    n = x0.size
+    X = np.empty((n, n_samples + 1))
+    U = np.empty((4, n_samples + 1))
+    x, u, x_prev = x0.copy(), u0.copy(), x0[fb].copy()
+    steps = nfev = njev = 0
+
+    def update(k, x):
+        nonlocal u, x_prev
+        e = refs[:, k] - x[tracked]
+        e[1] = np.remainder(e[1] + np.pi, 2 * np.pi) - np.pi
+        xf = x[fb]
+        u = np.clip(u - Kx @ (xf - x_prev) - T * (Ki @ e), lo, hi)
+        x_prev = xf
+        X[:, k], U[:, k] = x, u
+
+    update(0, x)
+    for k in range(n_samples):
+        uk = u.copy()
+        sol = solve_ivp(lambda t, y: heli.derivatives(y, uk), (k * T, (k + 1) * T), x, method="BDF",
+                        jac=lambda t, y: heli.jacobian(y, uk)[0], rtol=rtol, atol=atol)
+        if not sol.success:
+            raise RuntimeError(f"solve_ivp failed at sample {k}: {sol.message}")
+        steps += sol.t.size - 1
+        nfev += sol.nfev
+        njev += sol.njev
+        x = sol.y[:, -1]
+        update(k + 1, x)
+    return X, U, steps, nfev, njev
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5, help="repetitions of the C++ runs, best taken (default 5)")
+    ap.add_argument("--baseline-repeat", type=int, default=1, help="repetitions of the Python loop (default 1)")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the (slow) Python/solve_ivp loop")
+    ap.add_argument("--rtol", type=float, default=1e-4)
+    ap.add_argument("--atol", default="physical", help="'physical' (per state, see physical_atol) or a number")
+    ap.add_argument("--policy", default="continue", choices=("restart", "restart_keep_step", "continue"),
+                    help="the on_input_change policy checked against the target (default continue)")
+    args = ap.parse_args(argv)
+
+    heli = simmodheli.Helicopter()
+    tp = heli.trim(speed=2.0)
+    ctl = control.design_lq(heli, tp)
+    man = maneuvers.paper_maneuver()
+    t_final = 12.0
+    x0, u0 = np.array(tp.x), np.array(tp.u)
+    names = list(heli.state_names)
+    rtol = args.rtol
+    atol = physical_atol(names) if args.atol == "physical" else float(args.atol)
+    atol_text = "physical (per state)" if args.atol == "physical" else f"{atol:g}"
+    print(f"model: {heli!r}, default parameters (xtreme preset); trim at 2 m/s; LQ controller at "
+          f"{1 / ctl.sample_time:g} Hz; paper manoeuvre, {t_final:g} s")
+    print(f"tolerances under test: rtol = {rtol:g}, atol = {atol_text}; best of {args.repeat}")
+
+    def loop(rt, at, policy):
+        return lambda: control.simulate_closed_loop(heli, ctl, man, t_final, x0=x0, u0=u0, rtol=rt, atol=at,
+                                                    on_input_change=policy, max_steps=10 ** 6)
+
+    ref = loop(1e-9, 1e-11, "restart")()
+    if not ref.success:
+        print(f"reference run failed: {ref.message}")
+        return 1
+
+    runs = {f"defaults (1e-6, 1e-8) {p}": loop(1e-6, 1e-8, p) for p in ("continue",)}
+    for p in ("restart", "restart_keep_step", "continue"):
+        runs[f"rtol {rtol:g} {p}"] = loop(rtol, atol, p)
+    best = {k: float("inf") for k in runs}
+    out = {}
+    for _ in range(args.repeat):  # interleaved, so that a change of load affects all alike
+        for k, fn in runs.items():
+            t, out[k] = best_time(fn, 1)
+            best[k] = min(best[k], t)
+
+    def deviations(X, U):
+        d = [float(np.max(np.abs(X[names.index(s)] - ref[s]))) for s in CHECKED]
+        return d + [float(np.degrees(np.max(np.abs(U - ref.u))))]
+
+    base = None
+    if not args.no_baseline:
+        refs = np.asarray(man(ref.t, x0[names.index("z")], x0[names.index("psi")]))
+        t_py, res_py = best_time(lambda: python_loop(heli, ctl, refs, x0, u0, ctl.sample_time,
+                                                     ref.t.size - 1, rtol, atol), max(1, args.baseline_repeat))
+        base = (t_py, res_py)
+
+    head = (f"{'':36s} {'wall [ms]':>9s} {'x RT':>7s} {'py/this':>8s} {'steps':>6s} {'us/step':>7s} "
+            f"{'jac':>4s} {'setups':>6s} | max deviation from the reference: " + " ".join(f"{s + ' ':>8s}" for s in CHECKED)
+            + "  u_cmd [deg]")
+    print()
+    print(head)
+    for k in runs:
+        r, t = out[k], best[k]
+        if not r.success:
+            print(f"{k:36s} failed: {r.message}")
+            continue
+        st = r.stats
+        dev = deviations(r.x, r.u)
+        ratio = f"{base[0] / t:8.0f}" if base else f"{'-':>8s}"
+        print(f"{k:36s} {1e3 * t:9.2f} {t_final / t:7.0f} {ratio} {st['steps']:6d} {1e6 * t / st['steps']:7.2f} "
+              f"{st['jac_evals']:4d} {st['linear_solver_setups']:6d} | {'':34s}"
+              + " ".join(f"{v:8.1e}" for v in dev[:4]) + f"  {dev[4]:8.1e}")
+    if base:
+        t_py, (X, U, steps, nfev, njev) = base
+        dev = deviations(X, U)
+        print(f"{'Python loop, solve_ivp BDF + jac':36s} {1e3 * t_py:9.1f} {t_final / t_py:7.1f} {1:8.0f} {steps:6d} "
+              f"{1e6 * t_py / steps:7.1f} {njev:4d} {'-':>6s} | {'':34s}" + " ".join(f"{v:8.1e}" for v in dev[:4])
+              + f"  {dev[4]:8.1e}")
+    print(f"  x RT = {t_final:g} s / wall time; py/this = wall time of the Python loop (same tolerances as the "
+          "rows under test) / this row's; us/step = wall / CVODE steps")
+    print(f"  reference: rtol 1e-9, atol 1e-11, restart: {ref.stats['steps']} steps; manoeuvre spans: "
+          + ", ".join(f"{s} {np.ptp(ref[s]):.3g}" for s in CHECKED)
+          + f", commands {np.degrees(np.ptp(ref.u, axis=1)).max():.3g} deg")
+
+    key = f"rtol {rtol:g} {args.policy}"
+    rtf = t_final / best[key]
+    print()
+    print(f"real-time factor of simulate_closed_loop ({key}): {rtf:7.0f}x  (target >= {TARGET_RTF:g}x: "
+          f"{'met' if rtf >= TARGET_RTF and out[key].success else 'NOT met'})")
+    if base:
+        print(f"speed-up over the Python/solve_ivp loop:           {base[0] / best[key]:7.0f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
