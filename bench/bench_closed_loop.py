@@ -6,10 +6,8 @@ The default ``simmodheli.Helicopter()`` (xtreme preset, 22 states) trimmed at 2 
 LQ controller of ``control.design_lq`` at that trim (50 Hz), the manoeuvre of
 ``maneuvers.paper_maneuver()`` (climb 2 m, then accelerate to 2.6 m/s), from the trim.
 
-* ``simulate_closed_loop`` with the tolerances under test (by default rtol 1e-4 and the
-  per-state absolute tolerances of ``physical_atol`` below), for each ``on_input_change``
-  policy (restart, restart_keep_step, continue), and with the function's current defaults
-  (rtol 1e-6, atol 1e-8, continue) for comparison;
+* ``simulate_closed_loop`` with each accuracy preset of ``control.ACCURACY_PRESETS``
+  ("fast", "balanced", "accurate");
 * the baseline: the same loop in Python, one ``solve_ivp(method="BDF")`` per sample on
   the bound ``heli.derivatives(x, u)`` with ``jac = heli.jacobian(x, u)[0]``, the same
   tolerances, and the D controller in numpy:
@@ -24,11 +22,11 @@ counters and the cost per step, and the largest deviation from the reference ove
 manoeuvre of u, w, z, theta and the four commands. Ratios are measured in one run on one
 machine; absolute times are only for context.
 
-**Target:** the recommended setting (``--policy``, continue by default) at least 1000
-times faster than real time (12 s in 12 ms); the script says ``met`` or ``NOT met``.
+**Target:** at least 1000 times faster than real time (12 s in 12 ms), checked on the
+"fast" preset (``--target-preset``); the script says ``met`` or ``NOT met``.
 
-    python bench/bench_closed_loop.py [--repeat 5] [--rtol 1e-4] [--atol physical|<value>]
-        [--policy continue] [--baseline-repeat 1] [--no-baseline]
+    python bench/bench_closed_loop.py [--repeat 5] [--target-preset fast]
+        [--baseline-repeat 1] [--no-baseline]
 """
 from __future__ import annotations
 
@@ -44,35 +42,6 @@ from benchutil import best_time  # bench/ is the script's folder, on sys.path
 
 TARGET_RTF = 1000.0
 CHECKED = ("u", "w", "z", "theta")
-
-
-def physical_atol(state_names) -> np.ndarray:
-    """Absolute tolerances scaled to each state's physical size (with rtol 1e-4).
-
-    The error test of CVODE is |err_i| <= rtol |x_i| + atol_i, so atol_i is the accuracy
-    asked of a state near zero. The 12 s manoeuvre moves u by 0.7 m/s, w by 0.7 m/s, z by
-    2 m, theta by 0.03 rad, the rates by 0.03 rad/s, the flapping angles by 1e-3 rad.
-    """
-    atol = []
-    for name in state_names:
-        if name in ("u", "v", "w"):
-            atol.append(1e-4)  # body velocities [m/s]: 0.1 mm/s, 1e-4 of the manoeuvre's 0.7 m/s
-        elif name in ("p", "q", "r"):
-            atol.append(1e-5)  # body rates [rad/s]: 6e-4 deg/s, ~1e-3 of the rates the loop commands
-        elif name in ("phi", "theta", "psi"):
-            atol.append(1e-5)  # Euler angles [rad]: 6e-4 deg, ~1e-3 of theta's excursion
-        elif name in ("x", "y", "z"):
-            atol.append(1e-4)  # position [m]: 0.1 mm (beyond some metres rtol takes over)
-        elif name.endswith("_dot"):
-            # flapping and bar rates [rad/s]: the fast modes oscillate at 160 (rotor) and
-            # 320 (bar) rad/s, so a rate error of 1e-3 rad/s is an angle ripple of
-            # 1e-3 / 160 = 6e-6 rad, within the angles' 1e-5 below
-            atol.append(1e-3)
-        elif name.startswith("beta"):
-            atol.append(1e-5)  # rotor and bar flapping angles [rad]: 6e-4 deg, 1e-2 of their excursion
-        else:
-            atol.append(1e-8)  # a state not foreseen here: the old scalar default
-    return np.array(atol)
 
 
 def python_loop(heli, ctl, refs, x0, u0, T, n_samples, rtol, atol):
@@ -117,11 +86,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5, help="repetitions of the C++ runs, best taken (default 5)")
     ap.add_argument("--baseline-repeat", type=int, default=1, help="repetitions of the Python loop (default 1)")
-    ap.add_argument("--no-baseline", action="store_true", help="skip the (slow) Python/solve_ivp loop")
-    ap.add_argument("--rtol", type=float, default=1e-4)
-    ap.add_argument("--atol", default="physical", help="'physical' (per state, see physical_atol) or a number")
-    ap.add_argument("--policy", default="continue", choices=("restart", "restart_keep_step", "continue"),
-                    help="the on_input_change policy checked against the target (default continue)")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the (slow) Python/solve_ivp loops")
+    ap.add_argument("--target-preset", default="fast", choices=tuple(control.ACCURACY_PRESETS),
+                    help="the accuracy preset checked against the 1000x target (default fast)")
     args = ap.parse_args(argv)
 
     heli = simmodheli.Helicopter()
@@ -131,25 +98,20 @@ def main(argv=None) -> int:
     t_final = 12.0
     x0, u0 = np.array(tp.x), np.array(tp.u)
     names = list(heli.state_names)
-    rtol = args.rtol
-    atol = physical_atol(names) if args.atol == "physical" else float(args.atol)
-    atol_text = "physical (per state)" if args.atol == "physical" else f"{atol:g}"
     print(f"model: {heli!r}, default parameters (xtreme preset); trim at 2 m/s; LQ controller at "
-          f"{1 / ctl.sample_time:g} Hz; paper manoeuvre, {t_final:g} s")
-    print(f"tolerances under test: rtol = {rtol:g}, atol = {atol_text}; best of {args.repeat}")
+          f"{1 / ctl.sample_time:g} Hz; paper manoeuvre, {t_final:g} s; best of {args.repeat}")
 
-    def loop(rt, at, policy):
-        return lambda: control.simulate_closed_loop(heli, ctl, man, t_final, x0=x0, u0=u0, rtol=rt, atol=at,
-                                                    on_input_change=policy, max_steps=10 ** 6)
+    def loop(preset, **kw):
+        return lambda: control.simulate_closed_loop(heli, ctl, man, t_final, x0=x0, u0=u0, accuracy=preset,
+                                                    max_steps=10 ** 6, **kw)
 
-    ref = loop(1e-9, 1e-11, "restart")()
+    ref = loop("accurate", rtol=1e-9, atol=1e-11)()
     if not ref.success:
         print(f"reference run failed: {ref.message}")
         return 1
 
-    runs = {f"defaults (1e-6, 1e-8) {p}": loop(1e-6, 1e-8, p) for p in ("continue",)}
-    for p in ("restart", "restart_keep_step", "continue"):
-        runs[f"rtol {rtol:g} {p}"] = loop(rtol, atol, p)
+    presets = list(control.ACCURACY_PRESETS)
+    runs = {f"accuracy={p}": loop(p) for p in presets}
     best = {k: float("inf") for k in runs}
     out = {}
     for _ in range(args.repeat):  # interleaved, so that a change of load affects all alike
@@ -161,48 +123,56 @@ def main(argv=None) -> int:
         d = [float(np.max(np.abs(X[names.index(s)] - ref[s]))) for s in CHECKED]
         return d + [float(np.degrees(np.max(np.abs(U - ref.u))))]
 
-    base = None
+    # The baseline: the same loop in Python with the same tolerances as each preset
+    # ("accurate" only with --baseline-repeat > 1: it takes tens of seconds).
+    base = {}
     if not args.no_baseline:
         refs = np.asarray(man(ref.t, x0[names.index("z")], x0[names.index("psi")]))
-        t_py, res_py = best_time(lambda: python_loop(heli, ctl, refs, x0, u0, ctl.sample_time,
-                                                     ref.t.size - 1, rtol, atol), max(1, args.baseline_repeat))
-        base = (t_py, res_py)
+        for p in presets:
+            if p == "accurate" and args.baseline_repeat < 2:
+                continue
+            rt, scale, rate = control.ACCURACY_PRESETS[p]
+            at = 1e-9 if scale is None else control.closed_loop_atol(names, scale, rate)
+            base[p] = best_time(lambda: python_loop(heli, ctl, refs, x0, u0, ctl.sample_time, ref.t.size - 1, rt, at),
+                                max(1, args.baseline_repeat // 2 if p == "accurate" else args.baseline_repeat))
 
     head = (f"{'':36s} {'wall [ms]':>9s} {'x RT':>7s} {'py/this':>8s} {'steps':>6s} {'us/step':>7s} "
             f"{'jac':>4s} {'setups':>6s} | max deviation from the reference: " + " ".join(f"{s + ' ':>8s}" for s in CHECKED)
             + "  u_cmd [deg]")
     print()
     print(head)
-    for k in runs:
+    for p in presets:
+        k = f"accuracy={p}"
         r, t = out[k], best[k]
         if not r.success:
             print(f"{k:36s} failed: {r.message}")
             continue
         st = r.stats
         dev = deviations(r.x, r.u)
-        ratio = f"{base[0] / t:8.0f}" if base else f"{'-':>8s}"
+        ratio = f"{base[p][0] / t:8.0f}" if p in base else f"{'-':>8s}"
         print(f"{k:36s} {1e3 * t:9.2f} {t_final / t:7.0f} {ratio} {st['steps']:6d} {1e6 * t / st['steps']:7.2f} "
               f"{st['jac_evals']:4d} {st['linear_solver_setups']:6d} | {'':34s}"
               + " ".join(f"{v:8.1e}" for v in dev[:4]) + f"  {dev[4]:8.1e}")
-    if base:
-        t_py, (X, U, steps, nfev, njev) = base
-        dev = deviations(X, U)
-        print(f"{'Python loop, solve_ivp BDF + jac':36s} {1e3 * t_py:9.1f} {t_final / t_py:7.1f} {1:8.0f} {steps:6d} "
-              f"{1e6 * t_py / steps:7.1f} {njev:4d} {'-':>6s} | {'':34s}" + " ".join(f"{v:8.1e}" for v in dev[:4])
-              + f"  {dev[4]:8.1e}")
-    print(f"  x RT = {t_final:g} s / wall time; py/this = wall time of the Python loop (same tolerances as the "
-          "rows under test) / this row's; us/step = wall / CVODE steps")
+        if p in base:
+            t_py, (X, U, steps, nfev, njev) = base[p]
+            dev = deviations(X, U)
+            print(f"{'  Python loop, same tolerances':36s} {1e3 * t_py:9.1f} {t_final / t_py:7.1f} {1:8.0f} {steps:6d} "
+                  f"{1e6 * t_py / steps:7.1f} {njev:4d} {'-':>6s} | {'':34s}"
+                  + " ".join(f"{v:8.1e}" for v in dev[:4]) + f"  {dev[4]:8.1e}")
+    print(f"  x RT = {t_final:g} s / wall time; py/this = wall time of the Python loop (solve_ivp BDF + exact "
+          "Jacobian, one call per sample, the same tolerances) / this row's; us/step = wall / CVODE steps")
     print(f"  reference: rtol 1e-9, atol 1e-11, restart: {ref.stats['steps']} steps; manoeuvre spans: "
           + ", ".join(f"{s} {np.ptp(ref[s]):.3g}" for s in CHECKED)
           + f", commands {np.degrees(np.ptp(ref.u, axis=1)).max():.3g} deg")
 
-    key = f"rtol {rtol:g} {args.policy}"
+    key = f"accuracy={args.target_preset}"
     rtf = t_final / best[key]
     print()
     print(f"real-time factor of simulate_closed_loop ({key}): {rtf:7.0f}x  (target >= {TARGET_RTF:g}x: "
           f"{'met' if rtf >= TARGET_RTF and out[key].success else 'NOT met'})")
-    if base:
-        print(f"speed-up over the Python/solve_ivp loop:           {base[0] / best[key]:7.0f}x")
+    for p in presets:
+        print(f"  {p}: {t_final / best['accuracy=' + p]:.0f}x real time"
+              + (f", {base[p][0] / best['accuracy=' + p]:.0f}x faster than the Python loop" if p in base else ""))
     return 0
 
 

@@ -474,8 +474,27 @@ def _noise_matrix(heli, noise, n_samples, rng):
     return sd[:, None] * rng.standard_normal((len(names), n_samples))
 
 
-def closed_loop_atol(state_names) -> np.ndarray:
-    """Absolute tolerances scaled to each state's physical size (for rtol 1e-4)."""
+#: Tolerance presets of simulate_closed_loop: (rtol, scale of the per-state atol of
+#: closed_loop_atol or None for a flat 1e-9, atol of the flapping and bar rates or None).
+#: Measured on the paper's manoeuvre against an rtol 1e-9 run (bench/bench_closed_loop.py,
+#: 2-core machine; spans: w 1 m/s, z 2 m, commands 1.1 deg):
+#:   "fast":     ~1.6 CVODE steps per 20 ms sample: the rotor's coning (160 rad/s) and the
+#:               bar's fast mode (322 rad/s) are not followed step by step but damped by
+#:               the BDF formulas; ~1700x real time; errors w 1e-3 m/s, z 2e-4 m,
+#:               commands 7e-3 deg (0.6 % of their span).
+#:   "balanced": (default) ~270x real time; w 3e-4 m/s, z 4e-5 m, commands 1.3e-3 deg.
+#:   "accurate": rtol 1e-7, atol 1e-9, CVODE restarted at each sample; ~50x real time;
+#:               errors below 1e-8.
+ACCURACY_PRESETS = {
+    "fast": (1e-4, 1.0, 1e-2),
+    "balanced": (1e-4, 0.1, None),
+    "accurate": (1e-7, None, None),
+}
+
+
+def closed_loop_atol(state_names, scale: float = 1.0, rotor_rate_atol: Optional[float] = None) -> np.ndarray:
+    """Absolute tolerances scaled to each state's physical size (for rtol 1e-4), times
+    ``scale``; ``rotor_rate_atol`` replaces that of the flapping and bar rates."""
     atol = []
     for name in state_names:
         if name in ("u", "v", "w"):
@@ -494,12 +513,16 @@ def closed_loop_atol(state_names) -> np.ndarray:
             atol.append(1e-5)  # rotor and bar flapping angles [rad]: 6e-4 deg
         else:
             raise ValueError(f"closed_loop_atol: no tolerance rule for state {name!r}")
-    return np.array(atol)
+    atol = np.array(atol) * scale
+    if rotor_rate_atol is not None:
+        atol[[i for i, n in enumerate(state_names) if n.endswith("_dot")]] = rotor_rate_atol
+    return atol
 
 
 def simulate_closed_loop(heli, controller: Controller, references, t_final: float, x0=None, u0=None,
-                         seed: Optional[int] = None, noise=None, wind=None, rtol: float = 1e-4,
-                         atol=None, on_input_change: str = "continue", schedule_on: str = "reference",
+                         seed: Optional[int] = None, noise=None, wind=None, accuracy: str = "balanced",
+                         rtol: Optional[float] = None, atol=None, on_input_change: Optional[str] = None,
+                         schedule_on: str = "reference",
                          max_steps: int = 100000, raise_on_failure: bool = True):
     """The sampled-data closed loop: the full nonlinear model integrated by CVODE between
     the controller's samples (zero-order hold), the D-methodology controller at each
@@ -516,15 +539,12 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         state name or one per state.
     wind : None, a (3,) steady wind (NED), or an object with ``sample(times, rng) -> (3, n)``
         (e.g. :class:`simmodheli.wind.DrydenTurbulence`), held over each sample.
-    rtol, atol : CVODE's tolerances; by default rtol 1e-4 and one absolute tolerance per
-        state scaled to its physical size (:func:`closed_loop_atol`). With these and
-        ``on_input_change="continue"`` CVODE takes about one step per 20 ms sample and the
-        paper's manoeuvre runs some 2500 times faster than real time; against an rtol 1e-9
-        run the commands differ by 3e-3 deg (0.6 % of their excursion) and w by 5e-4 m/s.
-        For reference-quality runs use rtol=1e-6, atol=1e-8 (about 40 times slower).
-    on_input_change : "continue" (CVODE keeps its history across samples; a sample on
-        which that fails is redone with a restart), "restart" or "restart_keep_step"
-        (see :class:`simmodheli.Simulator`).
+    accuracy : the tolerance preset, "fast", "balanced" (default) or "accurate" (see
+        ``ACCURACY_PRESETS`` for what each costs and how far it is from a tight run).
+    rtol, atol : override the preset's tolerances (atol a scalar or one per state).
+    on_input_change : "continue" (the default except for "accurate": CVODE keeps its
+        history across samples; a sample on which that fails is redone with a restart),
+        "restart" or "restart_keep_step" (see :class:`simmodheli.Simulator`).
 
     Returns a :class:`ClosedLoopResult` (a SimulationResult at the samples): ``t``,
     ``x`` (n_states, n_samples + 1), extras ``inputs`` (the commands, 4 rows, also by
@@ -544,8 +564,8 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
                          f"({len(controller.feedback_states)} fed back); design it for this Helicopter")
     if not (t_final > 0 and np.isfinite(t_final)):
         raise ValueError(f"t_final = {t_final} must be positive and finite")
-    if on_input_change not in _HOLD:
-        raise ValueError(f"on_input_change = {on_input_change!r}: expected one of {sorted(_HOLD)}")
+    if accuracy not in ACCURACY_PRESETS:
+        raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
     T = controller.sample_time
     n_samples = int(round(t_final / T))
     if abs(n_samples * T - t_final) > 1e-9 * max(1.0, t_final):
@@ -593,7 +613,16 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
             raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
         wind_m = np.repeat(w[:, None], n_samples, axis=1)
     core = controller.to_core(schedule_on)
-    opts = _options(rtol, closed_loop_atol(names) if atol is None else atol, max_steps, 0.0)
+    p_rtol, p_scale, p_rate = ACCURACY_PRESETS[accuracy]
+    if rtol is None:
+        rtol = p_rtol
+    if atol is None:
+        atol = 1e-9 if p_scale is None else closed_loop_atol(names, p_scale, p_rate)
+    if on_input_change is None:
+        on_input_change = "restart" if accuracy == "accurate" else "continue"
+    if on_input_change not in _HOLD:
+        raise ValueError(f"on_input_change = {on_input_change!r}: expected one of {sorted(_HOLD)}")
+    opts = _options(rtol, atol, max_steps, 0.0)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
                                      getattr(_core.InputChange, _HOLD[on_input_change]), raise_on_failure)
     m = np.asarray(sol.t).size

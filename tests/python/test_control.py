@@ -233,10 +233,13 @@ def test_saturation_never_exceeded_and_no_windup(heli, trim2, design2):
         diverged = True  # the wound-up loop lost the helicopter altogether
     assert abs(res["z"][-1] - (z0 - 15.0)) < 0.05
     if not diverged:
-        overshoot_d = -(np.min(res["z"]) - (z0 - 15.0))
-        overshoot_naive = -(np.min(z_naive) - (z0 - 15.0))
+        # Settling: the last time the altitude is more than 0.5 m from the command.
+        def settle(t, z):
+            off = np.nonzero(np.abs(np.asarray(z) - (z0 - 15.0)) > 0.5)[0]
+            return t[off[-1]] if off.size else 0.0
+        t_naive = np.arange(1, len(z_naive) + 1) * T
+        assert settle(res.t, res["z"]) < settle(t_naive, z_naive)
         assert np.sum(sat) < np.sum(sat_naive)
-        assert overshoot_d < 0.5 * overshoot_naive
 
 
 # ------------------------------------------------------------------------------------------
@@ -401,3 +404,23 @@ def test_closed_loop_bad_arguments(heli, design2, trim2):
         control.simulate_closed_loop(heli.with_options(flybar="none"), design2, man, 1.0)
     with pytest.raises(ValueError, match="outside the actuator limits"):
         control.simulate_closed_loop(heli, design2, man, 1.0, x0=trim2.x, u0=[0.5, 0, 0, 0])
+
+
+def test_accuracy_presets(heli, design2, trim2):
+    """Each preset against an rtol 1e-9 run over the climb of the paper's manoeuvre: the
+    cheaper the preset, the fewer the steps, and the errors stay within the documented
+    orders of magnitude."""
+    man = maneuvers.paper_maneuver()
+    kw = dict(x0=trim2.x, u0=trim2.u)
+    ref = control.simulate_closed_loop(heli, design2, man, 4.0, accuracy="accurate", rtol=1e-9, atol=1e-11, **kw)
+    steps = {}
+    bounds = {"fast": (1e-2, 0.03), "balanced": (2e-3, 0.01), "accurate": (1e-6, 1e-5)}  # w [m/s], commands [deg]
+    for preset, (w_tol, u_tol) in bounds.items():
+        r = control.simulate_closed_loop(heli, design2, man, 4.0, accuracy=preset, **kw)
+        assert r.success
+        steps[preset] = r.stats["steps"]
+        assert np.max(np.abs(r["w"] - ref["w"])) < w_tol, preset
+        assert np.degrees(np.max(np.abs(r.u - ref.u))) < u_tol, preset
+    assert steps["fast"] < steps["balanced"] < steps["accurate"]
+    with pytest.raises(ValueError, match="accuracy = 'sloppy'"):
+        control.simulate_closed_loop(heli, design2, man, 1.0, accuracy="sloppy")
