@@ -51,7 +51,7 @@ def test_mode_quantities(heli):
 
 def test_hover_modes_of_the_model(heli):
     """The hover phugoid is unstable (paper: flybarless -0.50 / 1.30 rad/s, with bar -0.61 /
-    0.89 rad/s; the xtreme preset is not calibrated yet, so only the character is checked),
+    0.89 rad/s; here only the character, the calibrated values in test_calibrated_xtreme_reproduces_the_paper),
     the bar's fast mode sits near 2 Omega, first- and second-order bars give the same phugoid."""
     def phugoid(h):
         ms = [m for m in h.linearize(h.trim()).modes() if m.name == "phugoid" and m.eigenvalue.real > 0]
@@ -118,7 +118,12 @@ def test_partitions(heli):
 def test_calibrated_xtreme_reproduces_the_paper(heli):
     """MODEL.md section 6 within issue 4's tolerances: hover phugoid damping within 0.05 and
     frequency within 10 %, flybarless and with bar; the bar's fast mode within 5 rad/s of
-    322 rad/s; the trim collectives inside 0..5 deg; the pitch near -2.5 deg at 14 m/s."""
+    322 rad/s; the trim collectives inside 0..5 deg, the main one falling then rising; the
+    cyclics inside -1..1.5 deg (Fig. 7); the roll negative and within -3.5 deg (Fig. 8,
+    "slightly negative": about -3 deg is the floor of plausible rotor profile drag, see
+    docs/model.md); the pitch near -2.5 deg at 14 m/s; Fig. 11: both partitions stable,
+    without and with bar; Fig. 12: the directions, and the l1 and paddle-mass sweeps inside
+    the paper's Re 0.4..0.65, Im 0.6..0.8 (the R2 sweep leaves it, see docs/model.md)."""
     def phugoid(h):
         return max((m for m in h.linearize(h.trim()).modes() if m.name == "phugoid"), key=lambda m: m.eigenvalue.real)
     for h, (zeta, wn) in ((heli.with_options(flybar="none"), (-0.50, 1.30)), (heli, (-0.61, 0.89))):
@@ -128,7 +133,26 @@ def test_calibrated_xtreme_reproduces_the_paper(heli):
     fast = [m for m in heli.linearize(heli.trim()).modes() if m.name == "bar fast"][0]
     assert abs(abs(fast.eigenvalue) - 322.0) <= 5.0
     pts = heli.trim_sweep(np.arange(0.0, 15.0), progress=False)
+    deg = {k: np.degrees([p[k] for p in pts]) for k in ("theta0", "theta0t", "theta1c", "theta1s", "phi", "theta")}
     for key in ("theta0", "theta0t"):
-        v = np.degrees([p[key] for p in pts])
-        assert v.min() >= 0.0 and v.max() <= 5.0, (key, v)
-    assert abs(np.degrees(pts[-1]["theta"]) + 2.5) <= 0.5
+        assert deg[key].min() >= 0.0 and deg[key].max() <= 5.0, (key, deg[key])
+    k = int(np.argmin(deg["theta0"]))
+    assert 0 < k < len(pts) - 1, deg["theta0"]
+    for key in ("theta1c", "theta1s"):
+        assert deg[key].min() >= -1.0 and deg[key].max() <= 1.5, (key, deg[key])
+    assert deg["phi"].max() < 0.0 and deg["phi"].min() >= -3.5, deg["phi"]
+    assert abs(deg["theta"][-1] + 2.5) <= 0.5
+    for h, lon, lat in ((heli.with_options(flapping="quasi_steady", flybar="none"), [], []),
+                        (heli.with_options(flapping="quasi_steady", flybar="first_order"),
+                         ["beta1c_flybar"], ["beta1s_flybar"])):
+        lm = h.linearize(h.trim(speed=2.0))
+        assert lm.eigenvalues().real.max() > 0.0
+        assert lm.select(["u", "w", "q", "theta"] + lon).eigenvalues().real.max() < 0.0
+        assert lm.select(["v", "p", "r", "phi"] + lat).eigenvalues().real.max() < 0.0
+    nominal = phugoid(heli).eigenvalue
+    for key, end, direction in (("mixer_l1", 0.030, 1), ("flybar_R2", 0.620, 1), ("flybar_paddle_mass", 0.045, -1)):
+        lam = phugoid(heli.replace(**{key: end})).eigenvalue
+        assert direction * (lam.real - nominal.real) > 0, (key, lam, nominal)
+        if key != "flybar_R2":
+            assert 0.4 <= lam.real <= 0.65 and 0.6 <= lam.imag <= 0.8, (key, lam)
+    assert 0.4 <= nominal.real <= 0.65 and 0.6 <= nominal.imag <= 0.8, nominal
