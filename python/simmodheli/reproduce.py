@@ -188,7 +188,11 @@ def run(out: Path, params: Parameters = None) -> Dict[str, object]:
     plt.close(fig)
     report["fig12"] = fig12
 
-    (out / "summary.md").write_text(summary(report))
+    # --- Figs. 14-20 and the manoeuvres beyond the paper (closed loop) -----------------
+    from . import reproduce_control
+
+    report["control"], control_lines = reproduce_control.run(out, heli)
+    (out / "summary.md").write_text(summary(report) + "\n".join(control_lines) + "\n")
     return report
 
 
@@ -201,8 +205,8 @@ def _zeta_wn(mode):
 def summary(r: Dict[str, object]) -> str:
     t = r["trim"]
     lines = ["# SimModHeli reproduction of Cunha & Silvestre (2003), default airframe (xtreme preset)", "",
-             "The xtreme preset is an estimate (its table is not public) and is not calibrated yet;",
-             "differences below are the model's as it stands.", "",
+             "The xtreme preset is an estimate (its table is not public), calibrated with",
+             "tools/calibrate_xtreme.py; docs/model.md (Calibration) says what cannot be matched and why.", "",
              "| what | paper | model | difference |", "|---|---|---|---|"]
     for key, label in (("phugoid_flybarless", "hover phugoid, flybarless"), ("phugoid_flybar", "hover phugoid, with flybar")):
         z, w = _zeta_wn(r[key])
@@ -223,21 +227,26 @@ def summary(r: Dict[str, object]) -> str:
     lines.append(f"| Fig. 6: collective falls then rises | yes | minimum at {t[k, 0]:.0f} m/s | "
                  f"{'same shape' if 0 < k < len(th0) - 1 else 'different'} |")
     cyc = t[:, 3:5]
-    lines.append(f"| Fig. 7: cyclics within -1..1.5 deg | yes | {cyc.min():.2f}..{cyc.max():.2f} | "
+    lines.append(f"| Fig. 7: cyclics within -1..1.5 deg | yes | theta1c {t[:, 3].min():.2f}..{t[:, 3].max():.2f}, "
+                 f"theta1s {t[:, 4].min():.2f}..{t[:, 4].max():.2f} | "
                  f"{'inside' if cyc.min() >= -1 and cyc.max() <= 1.5 else 'outside'} |")
-    lines.append(f"| Fig. 8: roll slightly negative | yes | {t[:, 5].min():.2f}..{t[:, 5].max():.2f} deg | |")
+    lines.append(f"| Fig. 8: roll slightly negative | yes | {t[:, 5].min():.2f}..{t[:, 5].max():.2f} deg | "
+                 f"{'negative' if t[:, 5].max() < 0 else 'not negative'} (see docs/model.md for its size) |")
     lines.append(f"| Fig. 8: pitch at 14 m/s [deg] | {PAPER['pitch_14']:.1f} | {t[-1, 6]:.2f} | {t[-1, 6] - PAPER['pitch_14']:+.2f} |")
     for label, (full, lon, lat) in r["fig11"].items():
-        lines.append(f"| Fig. 11 ({label}): partitions more stable than the 6-DoF model | yes | max Re: 6-DoF {full:.3f}, "
-                     f"longitudinal {lon:.3f}, lateral {lat:.3f} | |")
+        lines.append(f"| Fig. 11 ({label}): partitions stable, 6-DoF unstable | yes | max Re: 6-DoF {full:.3f}, "
+                     f"longitudinal {lon:.3f}, lateral {lat:.3f} | partitions stable: "
+                     f"{'yes' if lon < 0 and lat < 0 else 'no'} |")
     directions = {"mixer_l1": "right", "flybar_R2": "right", "flybar_paddle_mass": "left"}
     for key, ends in r["fig12"].items():
         if ends is None:
             continue
         a, b = ends
         moved = "right" if b.real > a.real else "left"
+        inside = 0.4 <= b.real <= 0.65 and 0.6 <= b.imag <= 0.8
         lines.append(f"| Fig. 12: increasing {key} moves the phugoid | {directions[key]} | {moved} "
                      f"({a.real:.3f}{a.imag:+.3f}j -> {b.real:.3f}{b.imag:+.3f}j) | "
-                     f"{'same' if moved == directions[key] else 'opposite'} |")
+                     f"{'same' if moved == directions[key] else 'opposite'}; end inside Re 0.4..0.65, Im 0.6..0.8: "
+                     f"{'yes' if inside else 'no'} |")
     lines += ["", "Figures: fig06..fig12 PNG files; the numbers behind them in the CSV files beside them."]
     return "\n".join(lines) + "\n"

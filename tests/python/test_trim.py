@@ -122,3 +122,13 @@ def test_reproduce_command(tmp_path):
     assert trim.shape == (15, 7)
     text = (out / "summary.md").read_text()
     assert text.count("\n|") >= 15 and "Fig. 12" in text
+    # Figs. 14-20 and the manoeuvres beyond the paper.
+    for n in ("fig14_forward_velocity", "fig15_altitude", "fig16_collectives", "fig17_cyclics",
+              "fig18_linear_velocities", "fig19_angular_velocities", "fig20_euler_angles", "fig21_speed_sweep",
+              "fig22_coordinated_turn"):
+        assert (out / f"{n}.png").stat().st_size > 1000
+    man = np.loadtxt(out / "fig14_20_paper_maneuver.csv", delimiter=",", skiprows=1)
+    assert man.shape == (601, 17)
+    assert man[-1, 0] == pytest.approx(12.0)
+    assert man[-1, 4] == pytest.approx(2.0, abs=0.02)  # altitude climbed 2 m
+    assert "Closed loop: the paper's manoeuvre" in text and "collectives [deg] (Fig. 16)" in text
