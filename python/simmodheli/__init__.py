@@ -21,6 +21,7 @@ from .integrate import integrate, simulate_rigid_body
 from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
 from .trim import TrimError, TrimPoint
+from . import control, maneuvers, wind  # noqa: E402  (the control design and closed loop)
 
 try:
     __version__ = _metadata.version("simmodheli")
@@ -29,6 +30,9 @@ except _metadata.PackageNotFoundError:  # running from a build tree
 
 __all__ = [
     "__version__",
+    "control",
+    "maneuvers",
+    "wind",
     "Helicopter",
     "Simulator",
     "TrimError",
