@@ -141,6 +141,26 @@ class LQController:
         by zero-order hold (deviations from the trim)."""
         return _discrete_closed_loop(self.A, self.B, self.C, self.Kx, self.Ki, self.sample_time)
 
+    def to_statespace(self):
+        """The linear sampled-data closed loop of the design as a discrete
+        ``control.StateSpace`` (dt = sample time, deviations from the trim): inputs the
+        references ``z_c psi_c u_c v_c``, outputs the tracked ``z psi u v`` and the
+        commands, states the feedback states and ``xi_z xi_psi xi_u xi_v`` (one sample
+        behind)."""
+        import control as ct
+
+        Phi, Gamma = self.discrete_closed_loop()
+        n = self.A.shape[0]
+        T = self.sample_time
+        Cy = np.hstack([self.C, np.zeros((4, 4))])
+        # u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} - T Ki r_k
+        Cu = np.hstack([-(self.Kx - T * self.Ki @ self.C), -self.Ki])
+        Du = -T * self.Ki
+        return ct.ss(Phi, Gamma, np.vstack([Cy, Cu]), np.vstack([np.zeros((4, 4)), Du]), T,
+                     states=list(self.feedback_states) + [f"xi_{s}" for s in TRACKED],
+                     inputs=[f"{s}_c" for s in TRACKED],
+                     outputs=list(TRACKED) + list(self.input_names))
+
     def to_core(self, schedule_on: str = "reference") -> "_core.DController":
         return _make_core([self], schedule_on)
 

@@ -424,3 +424,39 @@ def test_accuracy_presets(heli, design2, trim2):
     assert steps["fast"] < steps["balanced"] < steps["accurate"]
     with pytest.raises(ValueError, match="accuracy = 'sloppy'"):
         control.simulate_closed_loop(heli, design2, man, 1.0, accuracy="sloppy")
+
+
+def test_closed_loop_statespace_matches_the_simulation(heli, trim2, design2):
+    """The design's discrete closed loop (python-control) predicts the nonlinear loop's
+    response to a small forward-speed step: same DC gain (1, zero steady-state error) and
+    the same trajectory to first order."""
+    import control as ct
+
+    sys = design2.to_statespace()
+    assert sys.dt == design2.sample_time
+    assert list(sys.input_labels) == ["z_c", "psi_c", "u_c", "v_c"]
+    assert list(sys.output_labels)[:4] == ["z", "psi", "u", "v"]
+    dc = ct.dcgain(sys)
+    np.testing.assert_allclose(dc[:4, :4], np.eye(4), atol=1e-8)
+    step = 0.05
+    n = 300
+    r = np.zeros((4, n))
+    r[2, 1:] = step
+    lin = ct.forced_response(sys, T=np.arange(n) * design2.sample_time, U=r)
+    names = list(heli.state_names)
+    r_abs = r.copy()
+    for i, s in enumerate(control.TRACKED):
+        r_abs[i] += trim2.x[names.index(s)]
+    res = control.simulate_closed_loop(heli, design2, lambda t: r_abs[:, np.rint(np.asarray(t) / 0.02).astype(int).clip(0, n - 1)],
+                                       (n - 1) * design2.sample_time, x0=trim2.x, u0=trim2.u, accuracy="accurate")
+    du = res["u"] - trim2.x[names.index("u")]
+    assert np.max(np.abs(du - lin.outputs[2])) < 0.02 * step
+
+
+def test_measured_speed_scheduling(heli, scheduled):
+    man = maneuvers.speed_sweep(top_speed=6.0, acceleration=1.0, t_hold=2.0)
+    res = control.simulate_closed_loop(heli, scheduled, man, man.t_final, schedule_on="measured")
+    assert res.success
+    assert np.max(res["u"]) == pytest.approx(6.0, abs=0.3)
+    with pytest.raises(ValueError, match="schedule_on"):
+        control.simulate_closed_loop(heli, scheduled, man, 1.0, schedule_on="airspeed")
