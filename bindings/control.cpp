@@ -1,4 +1,6 @@
 // Bindings of the D-methodology controller and the sampled-data closed loop.
+#include <optional>
+
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -33,14 +35,21 @@ void bind_control(py::module_& m) {
                           "Discrete LQ controller with integral action, D-methodology implementation: "
                           "u_k = sat(u_{k-1} - Kx (x_k - x_{k-1}) - T Ki e_k).")
       .def(py::init<std::vector<int>, std::vector<int>, std::vector<LqGains>, double, const Eigen::Vector4d&,
-                    const Eigen::Vector4d&, ScheduleVariable>(),
+                    const Eigen::Vector4d&, ScheduleVariable, bool>(),
            "feedback_states"_a, "tracked_states"_a, "schedule"_a, "sample_time"_a, "u_min"_a, "u_max"_a,
-           "schedule_on"_a = ScheduleVariable::Reference,
+           "schedule_on"_a = ScheduleVariable::Reference, "reference_feedforward"_a = false,
            "feedback_states: model state indices fed back; tracked_states: indices of z, psi, u, v; "
            "schedule: LqGains with increasing speeds; sample_time [s]; u_min, u_max: actuator limits [rad]; "
-           "schedule_on: ScheduleVariable.")
-      .def("reset", &DController::reset, "x0"_a, "u0"_a,
-           "Start from the state x0 with the integrator holding u0 (the trim input).")
+           "schedule_on: ScheduleVariable; reference_feedforward: the tracked states enter the derivator as x - r.")
+      .def(
+          "reset",
+          [](DController& c, const Eigen::VectorXd& x0, const Eigen::Vector4d& u0, std::optional<Eigen::Vector4d> r0) {
+            if (r0) c.reset(x0, u0, *r0);
+            else c.reset(x0, u0);
+          },
+          "x0"_a, "u0"_a, "r0"_a = py::none(),
+          "Start from the state x0 with the integrator holding u0 (the trim input); r0: the reference before "
+          "the first sample (None: the first sample's).")
       .def("update", &DController::update, "x"_a, "reference"_a,
            "One sample: measured state and reference (z_c, psi_c, u_c, v_c) -> saturated command.")
       .def(
@@ -61,7 +70,8 @@ void bind_control(py::module_& m) {
       .def_property_readonly("tracked_states", &DController::tracked_states)
       .def_property_readonly("schedule", &DController::schedule)
       .def_property_readonly("u_min", &DController::u_min)
-      .def_property_readonly("u_max", &DController::u_max);
+      .def_property_readonly("u_max", &DController::u_max)
+      .def_property_readonly("reference_feedforward", &DController::reference_feedforward);
 
   py::class_<ClosedLoopSolution>(m, "ClosedLoopSolution", "Result of simulate_closed_loop (per sample).")
       .def_readonly("t", &ClosedLoopSolution::t)

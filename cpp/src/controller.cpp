@@ -15,14 +15,15 @@ namespace {
 
 DController::DController(std::vector<int> feedback_states, std::vector<int> tracked_states,
                          std::vector<LqGains> schedule, double sample_time, const Eigen::Vector4d& u_min,
-                         const Eigen::Vector4d& u_max, ScheduleVariable schedule_on)
+                         const Eigen::Vector4d& u_max, ScheduleVariable schedule_on, bool reference_feedforward)
     : fb_(std::move(feedback_states)),
       tracked_(std::move(tracked_states)),
       schedule_(std::move(schedule)),
       T_(sample_time),
       u_min_(u_min),
       u_max_(u_max),
-      schedule_on_(schedule_on) {
+      schedule_on_(schedule_on),
+      feedforward_(reference_feedforward) {
   if (fb_.empty()) bad("feedback_states is empty");
   check_size("DController: tracked_states", 4, static_cast<Eigen::Index>(tracked_.size()));
   for (std::size_t i = 0; i < fb_.size(); ++i)
@@ -60,6 +61,13 @@ DController::DController(std::vector<int> feedback_states, std::vector<int> trac
       os << where << ".speed = " << g.speed << " does not increase (previous " << schedule_[k - 1].speed << ")";
       bad(os.str());
     }
+  }
+  for (int j = 0; j < 4; ++j) {
+    const auto it = std::find(fb_.begin(), fb_.end(), tracked_[j]);
+    if (it != fb_.end()) tracked_slot_[j] = static_cast<int>(it - fb_.begin());
+    else if (feedforward_)
+      bad("reference feedforward needs the tracked state " + std::to_string(tracked_[j]) +
+          " among the feedback states");
   }
   Kx_.resize(4, n);
   dx_.resize(n);
@@ -103,8 +111,17 @@ void DController::reset(const Eigen::Ref<const Eigen::VectorXd>& x0, const Eigen
   if (!x_prev_.allFinite()) throw std::invalid_argument("DController::reset: the state is not finite");
   u_ = u0;
   e_.setZero();
+  have_reference_ = false;
   sat_.setConstant(false);
   initialized_ = true;
+}
+
+void DController::reset(const Eigen::Ref<const Eigen::VectorXd>& x0, const Eigen::Vector4d& u0,
+                        const Eigen::Vector4d& r0) {
+  if (!r0.allFinite()) throw std::invalid_argument("DController::reset: r0 is not finite");
+  reset(x0, u0);
+  r_prev_ = r0;
+  have_reference_ = true;
 }
 
 const Eigen::Vector4d& DController::update(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -133,6 +150,16 @@ const Eigen::Vector4d& DController::update(const Eigen::Ref<const Eigen::VectorX
   }
   for (int i = 0; i < 4; ++i) e_[i] = reference[i] - x[tracked_[i]];
   e_[1] = std::remainder(e_[1], 2.0 * M_PI);  // heading error in (-pi, pi]
+  if (feedforward_) {
+    // The derivator sees x - r for the tracked states (no reference change before the first sample).
+    if (!have_reference_) r_prev_ = reference;
+    for (int j = 0; j < 4; ++j) {
+      const double dr = reference[j] - r_prev_[j];
+      dx_[tracked_slot_[j]] -= j == 1 ? std::remainder(dr, 2.0 * M_PI) : dr;  // a wrapped heading is no jump
+    }
+    r_prev_ = reference;
+    have_reference_ = true;
+  }
   const double speed = schedule_on_ == ScheduleVariable::Reference ? reference[2] : std::hypot(x[tracked_[2]], x[tracked_[3]]);
   gains_at(speed, Kx_, Ki_);
   // Fig. 13: derivator on x, gains, integrator at the plant input, saturation inside it.

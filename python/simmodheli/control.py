@@ -119,6 +119,7 @@ class LQController:
     u_min: np.ndarray
     u_max: np.ndarray
     max_bandwidth: float
+    reference_feedforward: bool = False
     A: np.ndarray = field(repr=False, default=None)   # design model (feedback states)
     B: np.ndarray = field(repr=False, default=None)
     C: np.ndarray = field(repr=False, default=None)   # e = r - C x
@@ -139,7 +140,8 @@ class LQController:
         """(Phi, Gamma): the linear sampled-data closed loop of the design,
         [x_{k+1}; xi_k] = Phi [x_k; xi_{k-1}] + Gamma r_k, with the plant discretised exactly
         by zero-order hold (deviations from the trim)."""
-        return _discrete_closed_loop(self.A, self.B, self.C, self.Kx, self.Ki, self.sample_time)
+        return _discrete_closed_loop(self.A, self.B, self.C, self.Kx, self.Ki, self.sample_time,
+                                     self.reference_feedforward)
 
     def to_statespace(self):
         """The linear sampled-data closed loop of the design as a discrete
@@ -155,7 +157,7 @@ class LQController:
         Cy = np.hstack([self.C, np.zeros((4, 4))])
         # u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} - T Ki r_k
         Cu = np.hstack([-(self.Kx - T * self.Ki @ self.C), -self.Ki])
-        Du = -T * self.Ki
+        Du = _reference_gain(self.C, self.Kx, self.Ki, T, self.reference_feedforward)
         return ct.ss(Phi, Gamma, np.vstack([Cy, Cu]), np.vstack([np.zeros((4, 4)), Du]), T,
                      states=list(self.feedback_states) + [f"xi_{s}" for s in TRACKED],
                      inputs=[f"{s}_c" for s in TRACKED],
@@ -225,13 +227,20 @@ def _augmented(A, B, C):
     return Aa, Ba
 
 
-def _discrete_closed_loop(A, B, C, Kx, Ki, T):
+def _reference_gain(C, Kx, Ki, T, feedforward):
+    """u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} + Kr r_k: Kr = -T Ki, plus Kx C^T with the
+    reference feedforward (the tracked states fed back as x - r)."""
+    Kr = -T * Ki
+    return Kr + Kx @ C.T if feedforward else Kr
+
+
+def _discrete_closed_loop(A, B, C, Kx, Ki, T, feedforward=True):
     q = C.shape[0]
     Ad, Bd = _discrete_plant(A, B, T)
-    # xi_k = xi_{k-1} + T (r_k - C x_k);  u_k = -Kx x_k - Ki xi_k
+    # xi_k = xi_{k-1} + T (r_k - C x_k);  u_k = -Kx (x_k - C^T r_k) - Ki xi_k  (or -Kx x_k)
     Kxe = Kx - T * Ki @ C
     Phi = np.block([[Ad - Bd @ Kxe, -Bd @ Ki], [-T * C, np.eye(q)]])
-    Gamma = np.vstack([-T * Bd @ Ki, T * np.eye(q)])
+    Gamma = np.vstack([Bd @ _reference_gain(C, Kx, Ki, T, feedforward), T * np.eye(q)])
     return Phi, Gamma
 
 
@@ -360,7 +369,8 @@ def _weights(names, Q, R, state_scales, integrator_scales, limit):
 
 def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandwidth: float = 30.0,
               tune_bandwidth: bool = True, limit: float = DEFAULT_LIMIT, state_scales: Optional[dict] = None,
-              integrator_scales: Optional[dict] = None, margin: float = 0.97) -> LQController:
+              integrator_scales: Optional[dict] = None, margin: float = 0.97,
+              reference_feedforward: bool = False) -> LQController:
     """The LQ controller with integral action at ``trim_point`` (from ``heli.trim``).
 
     Q, R : weights on (feedback states, integrators) and on the 4 inputs. If None, Bryson's
@@ -370,6 +380,9 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         the control weight of each actuator whose loop crosses over above
         ``margin * max_bandwidth`` is raised until none does.
     limit : [rad] the actuator saturation, +-limit on every input.
+    reference_feedforward : feed the tracked states back as their errors, u = -Kx (x - C^T r)
+        - Ki xi: reference ramps (a climb, an acceleration, a turn) are then followed
+        without a steady error; the closed-loop eigenvalues are the same either way.
     """
     _check_trim_point(heli, trim_point)
     if not (rate_hz > 0 and np.isfinite(rate_hz)):
@@ -427,7 +440,7 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     nx = A.shape[0]
     Kx, Ki = K[:, :nx], K[:, nx:]
     eig = np.linalg.eigvals(Aa - Ba @ K)
-    Phi, _ = _discrete_closed_loop(A, B, C, Kx, Ki, T)
+    Phi, _ = _discrete_closed_loop(A, B, C, Kx, Ki, T, reference_feedforward)
     deig = np.linalg.eigvals(Phi)
     if np.max(np.abs(deig)) >= 1.0:
         raise ValueError(f"the {rate_hz} Hz sampled-data loop is unstable at speed {trim_point.condition['speed']} m/s "
@@ -436,7 +449,7 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
                         input_names=list(heli.input_names), Q=Q, R=R, crossovers=cross, eigenvalues=eig,
                         discrete_eigenvalues=deig, trim_point=trim_point, speed=float(trim_point.condition["speed"]),
                         u_min=-limit * np.ones(4), u_max=limit * np.ones(4), max_bandwidth=max_bandwidth,
-                        A=A, B=B, C=C)
+                        reference_feedforward=bool(reference_feedforward), A=A, B=B, C=C)
 
 
 def design_scheduled(heli, speeds: Sequence[float], progress=None, **kwargs) -> ScheduledController:
@@ -459,13 +472,15 @@ def _make_core(designs: List[LQController], schedule_on: str):
         raise ValueError(f"schedule_on = {schedule_on!r}: expected 'reference' or 'measured'")
     d0 = designs[0]
     for d in designs[1:]:
-        if d.feedback_index != d0.feedback_index or d.sample_time != d0.sample_time:
-            raise ValueError("the scheduled designs differ in feedback states or sample time")
+        if (d.feedback_index != d0.feedback_index or d.sample_time != d0.sample_time
+                or d.reference_feedforward != d0.reference_feedforward):
+            raise ValueError("the scheduled designs differ in feedback states, sample time or reference feedforward")
     gains = [_core.LqGains(speed=d.speed, Kx=d.Kx, Ki=d.Ki) for d in designs]
     tracked = [d0.feedback_index[d0.feedback_states.index(s)] for s in TRACKED]
     return _core.DController(feedback_states=d0.feedback_index, tracked_states=tracked, schedule=gains,
                              sample_time=d0.sample_time, u_min=d0.u_min, u_max=d0.u_max,
-                             schedule_on=getattr(_core.ScheduleVariable, schedule_on))
+                             schedule_on=getattr(_core.ScheduleVariable, schedule_on),
+                             reference_feedforward=d0.reference_feedforward)
 
 
 # ------------------------------------------------------------------------------------------

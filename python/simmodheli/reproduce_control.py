@@ -126,7 +126,8 @@ def run(out: Path, heli: Helicopter) -> Tuple[Dict[str, object], List[str]]:
         _figure(plt, out, name, title, res, series, ylabel)
 
     # --- Beyond the paper: the scheduled controller -----------------------------------
-    sched = control.design_scheduled(heli, SCHEDULE_SPEEDS)
+    # Beyond the paper the reference feedforward is on: ramps and turns without steady error.
+    sched = control.design_scheduled(heli, SCHEDULE_SPEEDS, reference_feedforward=True)
     report["scheduled"] = sched
     extra = {}
     for stem, title, m in (("fig21_speed_sweep", "Scheduled LQ: hover to 10 m/s and back",
@@ -174,6 +175,8 @@ def summary_lines(report: Dict[str, object]) -> List[str]:
         lines.append(f"| {stem}: max altitude error [m], max |v| [m/s], commands [deg] | (beyond the paper) | "
                      f"{np.abs(r.error[0]).max():.3f}, {np.abs(r['v']).max():.3f}, "
                      f"{np.degrees(r.u.min()):.2f}..{np.degrees(r.u.max()):.2f} | {'ok' if r.success else 'failed'} |")
-    lines += ["", "Figures: fig14..fig20 (paper manoeuvre), fig21 (hover to 10 m/s and back) and fig22 (coordinated "
+    lines += ["", "Figs. 21-22 use the gain-scheduled controller (designs at 0, 2, ..., 14 m/s) with the reference "
+              "feedforward (the tracked states fed back as x - r), which follows ramps and turns without steady error.",
+              "", "Figures: fig14..fig20 (paper manoeuvre), fig21 (hover to 10 m/s and back) and fig22 (coordinated "
               "turn) PNG files, with their CSV files."]
     return lines

@@ -186,3 +186,22 @@ TEST(ClosedLoop, BadInputsNamed) {
     EXPECT_NE(std::string(e.what()).find("wind: expected shape (3, 5), got (3, 4)"), std::string::npos) << e.what();
   }
 }
+
+TEST(DController, ReferenceFeedforwardActsOnReferenceChanges) {
+  // With the feedforward the tracked states enter the derivator as x - r: a reference
+  // change moves the command by Kx * dr at once (plus the integrator's T Ki e).
+  const int n = model()->n_states();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  for (bool ff : {false, true}) {
+    DController c(feedback(), kTracked, {gains(0.0, 0.01, 0.0)}, 0.02, kMin, kMax, ScheduleVariable::Reference, ff);
+    c.reset(x, Eigen::Vector4d::Zero(), Eigen::Vector4d::Zero());
+    const Eigen::Vector4d u = c.update(x, Eigen::Vector4d(0.0, 0.0, 0.5, 0.0));  // u_c steps by 0.5 m/s
+    EXPECT_NEAR(u[0], ff ? 0.01 * 0.5 : 0.0, 1e-15);
+  }
+  // A wrapped heading reference is no jump.
+  DController c(feedback(), kTracked, {gains(0.0, 0.01, 0.0)}, 0.02, kMin, kMax, ScheduleVariable::Reference, true);
+  c.reset(x, Eigen::Vector4d::Zero(), Eigen::Vector4d(0.0, M_PI - 0.01, 0.0, 0.0));
+  const Eigen::Vector4d u = c.update(x, Eigen::Vector4d(0.0, -M_PI + 0.01, 0.0, 0.0));
+  EXPECT_NEAR(u[0], 0.01 * 0.02, 1e-12);
+  EXPECT_TRUE(c.reference_feedforward());
+}

@@ -32,6 +32,11 @@ def scheduled(heli):
 
 
 @pytest.fixture(scope="module")
+def scheduled_ff(heli):
+    return control.design_scheduled(heli, np.arange(0.0, 14.01, 2.0), reference_feedforward=True)
+
+
+@pytest.fixture(scope="module")
 def paper_run(heli, design2):
     return control.simulate_closed_loop(heli, design2, maneuvers.paper_maneuver(), 12.0)
 
@@ -99,28 +104,32 @@ def test_weights_without_tuning_report_the_bandwidth(heli, trim2, design2):
 # The D-methodology: the linearization of the nonlinear closed loop is the linear design.
 
 def _one_sample_map(heli, trim, design):
-    """The nonlinear closed loop over one sample, X = (x, u_{k-1}, x_{k-1} fed back) -> X+,
-    with the C++ controller and the full model integrated by CVODE."""
+    """The nonlinear closed loop over one sample, X = (x, u_{k-1}, x_{k-1} fed back, r_{k-1})
+    -> X+, with the C++ controller and the full model integrated by CVODE."""
     n = heli.n_states
     fb = design.feedback_index
+    nf = len(fb)
 
     def F(X, r):
-        x, up, xp = X[:n], X[n:n + 4], X[n + 4:]
+        x, up, xp, rp = X[:n], X[n:n + 4], X[n + 4:n + 4 + nf], X[n + 4 + nf:]
         ctrl = design.to_core()
         full = np.array(trim.x, dtype=float)
         full[fb] = xp
-        ctrl.reset(full, up)
+        ctrl.reset(full, up, rp)
         u = np.array(ctrl.update(x, r))
         xn = sm.Simulator(heli, x, rtol=1e-12, atol=1e-14).step(u, design.sample_time)
-        return np.concatenate([xn, u, x[fb]])
+        return np.concatenate([xn, u, x[fb], r])
 
-    X0 = np.concatenate([trim.x, trim.u, trim.x[fb]])
     names = list(heli.state_names)
     r0 = np.array([trim.x[names.index(s)] for s in control.TRACKED])
+    X0 = np.concatenate([trim.x, trim.u, trim.x[fb], r0])
     return F, X0, r0
 
 
-def test_linearization_of_nonlinear_loop_equals_design(heli, trim2, design2):
+@pytest.mark.parametrize("feedforward", [True, False])
+def test_linearization_of_nonlinear_loop_equals_design(heli, trim2, design2, feedforward):
+    if not feedforward:
+        design2 = control.design_lq(heli, trim2, reference_feedforward=False)
     F, X0, r0 = _one_sample_map(heli, trim2, design2)
     N = X0.size
     J = np.zeros((N, N))
@@ -138,7 +147,7 @@ def test_linearization_of_nonlinear_loop_equals_design(heli, trim2, design2):
     lam_design = np.linalg.eigvals(Phi)
     lam_loop = np.linalg.eigvals(J)
     # Internal property: every design eigenvalue is an eigenvalue of the linearized loop;
-    # the others are the derivator's memory (0) and the horizontal position (1).
+    # the others are the derivators' memory (0) and the horizontal position (1).
     for lam in lam_design:
         assert np.min(np.abs(lam_loop - lam)) < 1e-5
     extra = sorted(lam_loop, key=lambda l: np.min(np.abs(lam_design - l)))[len(lam_design):]
@@ -186,7 +195,7 @@ def test_zero_steady_state_error_after_a_step(heli, trim2, design2, channel, ste
     e = res.error
     # The step is tracked: the error of the stepped channel falls from |step| to nothing,
     # and the other channels settle back to zero.
-    assert abs(e[channel, 30]) > 0.5 * abs(step)
+    assert abs(e[channel, 26]) > 0.5 * abs(step)
     assert np.all(np.abs(e[:, -1]) < 1e-3 * abs(step))
     assert np.all(np.abs(res.u) <= LIMIT + 1e-15)
 
@@ -318,17 +327,36 @@ def test_hover_to_10_and_back(heli, scheduled):
     assert np.all(np.abs(res.u) <= LIMIT + 1e-15)
 
 
-def test_coordinated_turn(heli, scheduled):
+def test_coordinated_turn(heli, scheduled, scheduled_ff):
+    """With the reference feedforward the steady turn has neither sideslip nor heading lag;
+    without it (the paper's structure) the heading ramp leaves a steady error shared
+    between the heading and v, since the state feedback on psi sees the ramp."""
     man = maneuvers.coordinated_turn(speed=5.0, turn_rate=0.2, t_turn=10.0)
-    res = control.simulate_closed_loop(heli, scheduled, man, man.t_final)
+    res = control.simulate_closed_loop(heli, scheduled_ff, man, man.t_final)
     assert res.success
     turned = res["psi"][-1] - res["psi"][0]
-    assert turned == pytest.approx(0.2 * 9.0, abs=0.05)  # the rate ramps over 1 s at each end
-    assert np.max(np.abs(res["v"])) < 0.3
-    assert np.max(np.abs(res.error[0])) < 0.5
-    # A right turn banks right.
-    mid = np.searchsorted(res.t, 6.0)
-    assert res["phi"][mid] > res["phi"][0] + math.radians(2.0)
+    assert turned == pytest.approx(0.2 * 9.0, abs=0.01)  # the rate ramps over 1 s at each end
+    steady = (res.t > 6.0) & (res.t < 10.0)
+    assert np.max(np.abs(res["v"][steady])) < 0.01
+    assert np.max(np.abs(res.error[1][steady])) < 0.01
+    assert np.max(np.abs(res.error[0])) < 0.1
+    # A right turn at 5 m/s and 0.2 rad/s banks right by atan(V psi_dot / g) = 5.8 deg.
+    bank = np.mean(res["phi"][steady]) - res["phi"][0]
+    assert np.degrees(bank) == pytest.approx(math.degrees(math.atan(5.0 * 0.2 / 9.80665)), abs=0.8)
+    plain = control.simulate_closed_loop(heli, scheduled, man, man.t_final)
+    assert plain.success
+    assert np.max(np.abs(plain["v"][steady])) > 0.05
+    assert np.all(np.abs(plain.error[:, -1]) < 1e-3)  # both settle once the turn ends
+
+
+def test_reference_feedforward_tracks_ramps_closer(heli, trim2, design2):
+    ff = control.design_lq(heli, trim2, reference_feedforward=True)
+    np.testing.assert_allclose(np.sort_complex(ff.eigenvalues), np.sort_complex(design2.eigenvalues))
+    man = maneuvers.paper_maneuver()
+    a = control.simulate_closed_loop(heli, design2, man, 12.0)
+    b = control.simulate_closed_loop(heli, ff, man, 12.0)
+    assert np.max(np.abs(b.error[0])) < 0.5 * np.max(np.abs(a.error[0]))  # the climb ramp
+    assert np.max(np.abs(b.error[2])) < 0.5 * np.max(np.abs(a.error[2]))  # the acceleration ramp
 
 
 # ------------------------------------------------------------------------------------------

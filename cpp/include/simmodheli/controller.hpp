@@ -6,6 +6,10 @@
 // is implemented as its difference between two samples, with the integrator at the plant
 // input:
 //   u_k = sat(u_{k-1} - Kx (x_k - x_{k-1}) - T Ki e_k),   e = r - (z, psi, u, v).
+// With reference feedforward (an option) the tracked states enter the derivator as their
+// errors, x - r: the design law is u = u_trim - Kx (x - x_trim - S r) - Ki xi, so that a
+// reference ramp (a turn, a climb) is followed without a steady error; about an
+// equilibrium with constant references the two forms are the same loop.
 // It needs no trim values at run time (the integrator holds them); saturating the
 // integrator's own state is the anti-windup; gains scheduled on the speed multiply
 // differences that vanish at an equilibrium, so the linearization of the scheduled loop
@@ -35,12 +39,17 @@ class DController {
   /// tracked_states: indices of z, psi, u, v in the model state; schedule: one or more
   /// designs with strictly increasing speeds; sample_time T [s]; u_min, u_max: the
   /// actuator limits [rad]. Throws std::invalid_argument naming the bad argument.
+  /// reference_feedforward: the tracked states enter the derivator as x - r (they must
+  /// then be among the feedback states).
   DController(std::vector<int> feedback_states, std::vector<int> tracked_states, std::vector<LqGains> schedule,
               double sample_time, const Eigen::Vector4d& u_min, const Eigen::Vector4d& u_max,
-              ScheduleVariable schedule_on = ScheduleVariable::Reference);
+              ScheduleVariable schedule_on = ScheduleVariable::Reference, bool reference_feedforward = false);
 
   /// Start (bumpless) from the state x0 with the integrator holding u0 (the trim input).
+  /// r0: the reference before the first sample (for the feedforward's difference); without
+  /// it the first sample's reference is taken as unchanged.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& x0, const Eigen::Vector4d& u0);
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& x0, const Eigen::Vector4d& u0, const Eigen::Vector4d& r0);
   /// One sample: the measured full model state and the reference (z_c, psi_c, u_c, v_c);
   /// returns the saturated command, which is also the integrator's new state.
   const Eigen::Vector4d& update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Vector4d& reference);
@@ -63,6 +72,7 @@ class DController {
   const Eigen::Vector4d& u_min() const { return u_min_; }
   const Eigen::Vector4d& u_max() const { return u_max_; }
   ScheduleVariable schedule_on() const { return schedule_on_; }
+  bool reference_feedforward() const { return feedforward_; }
   bool initialized() const { return initialized_; }
 
  private:
@@ -72,7 +82,10 @@ class DController {
   Eigen::Vector4d u_min_, u_max_;
   ScheduleVariable schedule_on_;
   int max_index_ = 0;
-  bool initialized_ = false;
+  bool feedforward_ = false;
+  bool initialized_ = false, have_reference_ = false;
+  Eigen::Vector4i tracked_slot_ = Eigen::Vector4i::Constant(-1);  // position of each tracked state in fb_
+  Eigen::Vector4d r_prev_ = Eigen::Vector4d::Zero();
   // Controller state: the integrator (= the command) and the derivator's memory.
   Eigen::Vector4d u_ = Eigen::Vector4d::Zero(), e_ = Eigen::Vector4d::Zero();
   Eigen::VectorXd x_prev_;
