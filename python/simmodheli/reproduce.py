@@ -132,6 +132,13 @@ def run(out: Path, params: Parameters = None) -> Dict[str, object]:
     fig.tight_layout()
     fig.savefig(out / "fig10_flybar_models.png", dpi=120)
     plt.close(fig)
+    # Every reduced model of the library at hover: the phugoid by flapping and bar model.
+    options = {}
+    for flapping in ("dynamic", "quasi_steady"):
+        for flybar in ("none", "first_order", "second_order"):
+            h = heli.with_options(flapping=flapping, flybar=flybar)
+            options[(flapping, flybar, h.n_states)] = hover_phugoid(h)
+    report["model_options"] = options
     report["phugoid_flybarless"] = hover_phugoid(variants["none"])
     report["phugoid_flybar"] = hover_phugoid(heli)
     report["phugoid_flybar_first_order"] = hover_phugoid(variants["first_order"])
@@ -248,5 +255,10 @@ def summary(r: Dict[str, object]) -> str:
                      f"({a.real:.3f}{a.imag:+.3f}j -> {b.real:.3f}{b.imag:+.3f}j) | "
                      f"{'same' if moved == directions[key] else 'opposite'}; end inside Re 0.4..0.65, Im 0.6..0.8: "
                      f"{'yes' if inside else 'no'} |")
+    lines += ["", "Hover phugoid of every model option (reduced models):", "",
+              "| flapping | flybar | states | damping ratio | natural frequency [rad/s] |", "|---|---|---|---|---|"]
+    for (flapping, flybar, n), mode in r.get("model_options", {}).items():
+        z, w = _zeta_wn(mode)
+        lines.append(f"| {flapping} | {flybar} | {n} | {z:.3f} | {w:.3f} |")
     lines += ["", "Figures: fig06..fig12 PNG files; the numbers behind them in the CSV files beside them."]
     return "\n".join(lines) + "\n"
