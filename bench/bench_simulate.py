@@ -103,6 +103,8 @@ def main(argv=None) -> int:
           f"{max(float(np.max(np.abs(r[5] - xf))) for r in rows[1:]) / max(scale, 1e-300):.3g}")
     print(f"  bound calls from Python: heli.derivatives {1e6 * t_rhs / n_calls:.2f} us, "
           f"heli.jacobian {1e6 * t_jac / n_calls:.2f} us")
+    print(f"  simulate per CVODE step: {1e6 * t_sim / max(res.nsteps, 1):.2f} us "
+          f"({res.nfev} rhs, {res.njev} Jacobians, {res.stats['linear_solver_setups']} linear-solver setups)")
 
     r1, r2 = t_ivp / t_sim, t_ivpj / t_sim
     print()

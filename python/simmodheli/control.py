@@ -515,10 +515,10 @@ def _noise_matrix(heli, noise, n_samples, rng):
 #: 2-core machine; spans: w 1 m/s, z 2 m, commands 1.1 deg):
 #:   "fast":     ~1.6 CVODE steps per 20 ms sample: the rotor's coning (160 rad/s) and the
 #:               bar's fast mode (322 rad/s) are not followed step by step but damped by
-#:               the BDF formulas; ~1700x real time; errors w 1e-3 m/s, z 2e-4 m,
-#:               commands 7e-3 deg (0.6 % of their span).
-#:   "balanced": (default) ~270x real time; w 3e-4 m/s, z 4e-5 m, commands 1.3e-3 deg.
-#:   "accurate": rtol 1e-7, atol 1e-9, CVODE restarted at each sample; ~50x real time;
+#:               the BDF formulas; ~2900x real time; errors w 1e-3 m/s, z 2e-4 m,
+#:               commands 8e-3 deg (0.7 % of their span).
+#:   "balanced": (default) ~600x real time; w 3e-4 m/s, z 4e-5 m, commands 1.2e-3 deg.
+#:   "accurate": rtol 1e-7, atol 1e-9, CVODE restarted at each sample; ~110x real time;
 #:               errors below 1e-8.
 ACCURACY_PRESETS = {
     "fast": (1e-4, 1.0, 1e-2),

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <simmodheli/autodiff.hpp>
+#include <simmodheli/errors.hpp>
 #include <simmodheli/inflow.hpp>
+
+#include <cstdlib>
 
 using namespace simmodheli;
 
@@ -81,4 +84,57 @@ TEST(Inflow, CoupledSolveAndExactDerivative) {
   };
   const auto [CTd, ld] = solve_inflow<double>(thrust_d, thrust_d, 0.0, 0.05, 0.004, "test");
   EXPECT_NEAR(ld, momentum_inflow<double>(CTd, 0.0, 0.05), 1e-15);
+}
+
+TEST(Inflow, DirectAndNestedPathsAgreeWithMomentumTheory) {
+  // solve_inflow takes a direct Newton iteration on lambda0 where the inflow is Glauert's
+  // branch alone and the nested iteration on C_T elsewhere (descent). On random climb,
+  // forward-flight and descent cases, whichever path it takes, the result is the fixed
+  // point: lambda0 = momentum_inflow(C_T) and C_T = the blade-element thrust at lambda0,
+  // with the exact AD derivative.
+  const double sigma = 0.05, a = 5.5;
+  std::srand(12345);
+  auto uniform = [](double lo, double hi) { return lo + (hi - lo) * (std::rand() / double(RAND_MAX)); };
+  using A = AutoDiff<1>;
+  int checked = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double theta0 = uniform(-0.05, 0.25), mu = uniform(0.0, 0.12), mu_z = uniform(-0.06, 0.06);
+    const double mu2 = mu * mu;
+    auto solve = [&](double th) {
+      auto thrust = [&](const auto& l) {
+        using T = std::decay_t<decltype(l)>;
+        return T(T(sigma * a / 2) * (T(th / 3) + (T(mu_z) - l) / T(2.0)));
+      };
+      return solve_inflow<double>(thrust, thrust, mu2, mu_z, 0.004, "test");
+    };
+    std::pair<double, double> r;
+    try {
+      r = solve(theta0);
+    } catch (const SolverError&) {
+      continue;  // no root (deep in the vortex ring at flat pitch): not this test's subject
+    }
+    const auto [CT, l] = r;
+    EXPECT_NEAR(l, momentum_inflow<double>(CT, mu2, mu_z), 1e-13) << theta0 << " " << mu << " " << mu_z;
+    EXPECT_NEAR(CT, sigma * a / 2 * (theta0 / 3 + (mu_z - l) / 2), 1e-15);
+    if (k % 50 == 0) {
+      const A th(theta0, Eigen::Matrix<double, 1, 1>::Ones());
+      auto thrust_v = [&](const auto& lam) {
+        using T = std::decay_t<decltype(lam)>;
+        return T(T(sigma * a / 2) * (T(theta0 / 3) + (T(mu_z) - lam) / T(2.0)));
+      };
+      auto thrust_s = [&](const A& lam) -> A {
+        return A(sigma * a / 2) * (th / A(3.0) + (A(mu_z) - lam) / A(2.0));
+      };
+      const auto [CTa, la] = solve_inflow<A>(thrust_v, thrust_s, A(mu2), A(mu_z), 0.004, "test");
+      const double h = 1e-7;
+      try {
+        const double fd = (solve(theta0 + h).second - solve(theta0 - h).second) / (2 * h);
+        EXPECT_NEAR(la.derivatives()(0), fd, 1e-6 * std::max(1.0, std::abs(fd)));
+      } catch (const SolverError&) {
+      }
+      EXPECT_NEAR(la.value(), l, 1e-15);
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 1800);
 }

@@ -108,6 +108,89 @@ S momentum_inflow(const S& CT, const S& mu2, const S& mu_z) {
 
 namespace inflow_detail {
 [[noreturn]] void fail(const char* who, double CT, double residual, int iterations);
+
+/// The next iterate of Newton's method on an increasing residual r(x) (slope d),
+/// safeguarded: bisection inside the bracket lo < x < hi once both ends are finite, a
+/// step of max(|x|, 0.01) towards the root before that.
+inline double safeguarded_newton(double x, double r, double d, double lo, double hi) {
+  const bool bracketed = std::isfinite(lo) && std::isfinite(hi);
+  double next = (d > 0.0 && std::isfinite(d)) ? x - r / d : HUGE_VAL;
+  if (!std::isfinite(next) || (bracketed && !(next > lo && next < hi))) {
+    const double scale = std::max(std::abs(x), 1e-2);
+    next = bracketed ? 0.5 * (lo + hi) : (r < 0.0 ? x + scale : x - scale);  // bisect or expand
+  }
+  return next;
+}
+/// Whether the step from x to next (or the bracket) has shrunk to rounding.
+inline bool newton_done(double next, double x, double lo, double hi, double eps) {
+  const double tol = eps * std::max(std::abs(x), 1e-7);
+  return std::abs(next - x) <= tol || (std::isfinite(lo) && std::isfinite(hi) && hi - lo <= tol);
+}
+
+/// Momentum theory's thrust at the inflow l, C_T = 2 l sqrt(mu^2 + (l - mu_z)^2) (odd in
+/// (C_T, l, mu_z)), with its slope dC_T/dl; at sqrt(...) = 0 (exact hover at l = mu_z) the
+/// slope 2 l (l - mu_z) / sqrt(...) is taken as its limit along the axis, 0.
+inline double momentum_thrust(double l, double mu2, double mu_z, double& slope) {
+  const double d = l - mu_z, s = std::sqrt(mu2 + d * d);
+  slope = 2.0 * s + (s > 0.0 ? 2.0 * l * d / s : 0.0);
+  return 2.0 * l * s;
+}
+template <class S>
+S momentum_thrust(const S& l, const S& mu2, const S& mu_z) {
+  using std::sqrt;
+  const S d = l - mu_z;
+  const S q = mu2 + d * d;
+  if (!(value_of(q) > 0.0)) return S(0.0) * l;  // sqrt's slope is infinite at 0: the limit, 0
+  return S(2.0) * l * sqrt(q);
+}
+
+/// The coupled problem without the nested Glauert iteration, where momentum_inflow is
+/// Glauert's branch alone (no descent blend): Newton's method, safeguarded by bisection, on
+/// F(l) = momentum_thrust(l) - thrust(l), which is increasing there (momentum_thrust is
+/// monotone on the branch, the blade-element thrust decreases with the inflow). The
+/// root is accepted only if it lies on the branch that momentum_inflow selects: the
+/// blend is off at its C_T and l has the sign of C_T. Returns false otherwise (the
+/// caller then solves the nested problem). On success lam is the root and dF = F'(lam).
+template <class ThrustValues>
+bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz, double l_start,
+                         double& lam, double& dF) {
+  using A = AutoDiff<1>;
+  const double eps = 4.0 * std::numeric_limits<double>::epsilon();
+  double cm = 0.0;  // momentum_thrust at the last l given to F
+  auto F = [&](double l, double& d) {
+    double dm = 0.0;
+    cm = momentum_thrust(l, m2, mz, dm);
+    const A tb = thrust_values(A(l, Eigen::Matrix<double, 1, 1>::Ones()));
+    d = dm - tb.derivatives()(0);
+    return cm - tb.value();
+  };
+  double l = l_start, d = 0.0, r = 0.0;
+  double lo = -HUGE_VAL, hi = HUGE_VAL;  // bracket: F(lo) < 0 < F(hi)
+  bool converged = false;
+  for (int it = 0; it < 60; ++it) {
+    r = F(l, d);
+    if (!std::isfinite(r) || !std::isfinite(d)) return false;
+    if (r < 0.0) lo = std::max(lo, l); else hi = std::min(hi, l);
+    if (std::abs(r) <= eps * std::max(std::abs(cm), 1e-14)) { converged = true; break; }
+    const double next = safeguarded_newton(l, r, d, lo, hi);
+    if (newton_done(next, l, lo, hi, eps)) {
+      l = next;
+      r = F(l, d);
+      converged = std::isfinite(r) && std::isfinite(d);
+      break;
+    }
+    l = next;
+  }
+  if (!converged || !(d > 0.0)) return false;
+  const double ct = cm;
+  // On momentum_inflow's branch: l has the sign of C_T, and Glauert's root alone applies.
+  if (!(l * ct > 0.0)) return false;
+  const double mzp = ct > 0.0 ? mz : -mz;
+  if (mzp > 0.0 && descent_weight<double>(m2, mzp) != 0.0) return false;
+  lam = l;
+  dF = d;
+  return true;
+}
 }  // namespace inflow_detail
 
 /// The coupled momentum / blade-element problem: find CT with CT = CT_bem(lambda0(CT)).
@@ -125,7 +208,32 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   static_assert(std::is_same_v<std::decay_t<decltype(thrust_s(std::declval<S>()))>, S>,
                 "thrust_s must return S (declare the return type)");
   const double m2 = value_of(mu2), mz = value_of(mu_z);
-  // Iterate on s with CT = s |s|: momentum theory's lambda0 ~ sqrt(CT/2) has an infinite
+  // Wherever the inflow is Glauert's branch alone, solve for lambda0 directly: momentum
+  // theory's thrust is explicit in lambda0, so there is no inner Glauert iteration.
+  {
+    // Start from glauert_inflow's own starting point at CT_guess (exact for mu_z = 0,
+    // shifted by the axial-flight slope -mu_z/2): the bracketed Newton iteration does not
+    // depend on it for convergence.
+    const double cg = std::abs(CT_guess), sg = CT_guess < 0.0 ? -1.0 : 1.0;
+    const double l_start =
+        sg * (std::sqrt(0.5 * (std::sqrt(m2 * m2 + cg * cg) - m2)) - 0.5 * sg * mz);
+    double lam = 0.0, dF = 0.0;
+    if (inflow_detail::solve_inflow_direct(thrust_values, m2, mz, l_start, lam, dF)) {
+      if constexpr (std::is_same_v<S, double>) {
+        (void)thrust_s;
+        double slope = 0.0;
+        return {inflow_detail::momentum_thrust(lam, m2, mz, slope), lam};
+      } else {
+        // One Newton step in the AD type from the converged root: exact first derivatives
+        // (implicit function theorem); C_T follows from momentum theory at that lambda0.
+        const S l0(lam);
+        const S res = inflow_detail::momentum_thrust<S>(l0, mu2, mu_z) - thrust_s(l0);
+        const S ls = l0 - res / S(dF);
+        return {inflow_detail::momentum_thrust<S>(ls, mu2, mu_z), ls};
+      }
+    }
+  }
+  // Otherwise (in descent, where the axial model is blended in) iterate on s with CT = s |s|: momentum theory's lambda0 ~ sqrt(CT/2) has an infinite
   // slope at CT = 0 (flat pitch at rest), but is smooth in s.
   auto h = [&](double sv, double& dh) {
     const A sa(sv, Eigen::Matrix<double, 1, 1>::Ones());
@@ -144,15 +252,8 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
     if (!std::isfinite(r)) inflow_detail::fail(who, sv * std::abs(sv), r, it);
     if (r < 0.0) lo = std::max(lo, sv); else hi = std::min(hi, sv);
     if (std::abs(r) <= eps * std::max(sv * sv, 1e-14)) { converged = true; break; }
-    const bool bracketed = std::isfinite(lo) && std::isfinite(hi);
-    const double scale = std::max(std::abs(sv), 1e-2);
-    double next = (dh > 0.0 && std::isfinite(dh)) ? sv - r / dh : HUGE_VAL;
-    if (!std::isfinite(next) || (bracketed && !(next > lo && next < hi))) {
-      if (bracketed) next = 0.5 * (lo + hi);
-      else next = r < 0.0 ? sv + scale : sv - scale;  // expand the search
-    }
-    if (std::abs(next - sv) <= eps * std::max(std::abs(sv), 1e-7) ||
-        (bracketed && hi - lo <= eps * std::max(std::abs(sv), 1e-7))) {
+    const double next = inflow_detail::safeguarded_newton(sv, r, dh, lo, hi);
+    if (inflow_detail::newton_done(next, sv, lo, hi, eps)) {
       sv = next;
       r = h(sv, dh);
       converged = true;
