@@ -174,10 +174,21 @@ def run(out: Path, params: Parameters = None) -> Dict[str, object]:
     rows = []
     fig, ax = plt.subplots(figsize=(5, 4))
     fig12 = {}
-    for key, (lo, hi) in SWEEPS.items():
+    span = params["flybar_R2"] - params["flybar_R1"]
+    sweeps = dict(SWEEPS)
+    # A second reading of the R2 sweep: the whole paddle moved out (R1 follows R2, the span
+    # fixed), since the printed locus is tighter than R2 alone can give (docs/model.md).
+    sweeps["flybar_R2, paddle moved"] = SWEEPS["flybar_R2"]
+
+    def varied(key, value):
+        if key == "flybar_R2, paddle moved":
+            return params.replace(flybar_R2=float(value), flybar_R1=float(value - span))
+        return params.replace(**{key: float(value)})
+
+    for key, (lo, hi) in sweeps.items():
         locus = []
         for value in np.linspace(lo, hi, 7):
-            ph = hover_phugoid(Helicopter(params.replace(**{key: float(value)})))
+            ph = hover_phugoid(Helicopter(varied(key, value)))
             if ph is not None:
                 locus.append((float(value), ph.eigenvalue))
                 rows.append([key, float(value), ph.eigenvalue.real, ph.eigenvalue.imag])
@@ -244,7 +255,8 @@ def summary(r: Dict[str, object]) -> str:
         lines.append(f"| Fig. 11 ({label}): partitions stable, 6-DoF unstable | yes | max Re: 6-DoF {full:.3f}, "
                      f"longitudinal {lon:.3f}, lateral {lat:.3f} | partitions stable: "
                      f"{'yes' if lon < 0 and lat < 0 else 'no'} |")
-    directions = {"mixer_l1": "right", "flybar_R2": "right", "flybar_paddle_mass": "left"}
+    directions = {"mixer_l1": "right", "flybar_R2": "right", "flybar_paddle_mass": "left",
+                  "flybar_R2, paddle moved": "right"}
     for key, ends in r["fig12"].items():
         if ends is None:
             continue
