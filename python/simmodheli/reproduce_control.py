@@ -163,9 +163,12 @@ def summary_lines(report: Dict[str, object]) -> List[str]:
         inside = lo <= a and b <= hi
         lines.append(f"| {label} | {lo:g}..{hi:g} | {a:.3g}..{b:.3g} | {'inside' if inside else 'outside'} |")
     # The changes from the trim, for the ranges whose paper values include the trim.
-    for label, names in (("cyclics, change from trim [deg]", ("theta1c", "theta1s")), ("roll, change from trim [deg]", ("phi",))):
-        spans = [float(np.ptp(res[n]) * DEG) for n in names]
-        lines.append(f"| {label} | span 1.2 (Fig. 17) / 6 (Fig. 20) | span {max(spans):.2f} | |")
+    for label, names, axis in (("cyclics, largest change during the manoeuvre [deg]", ("theta1c", "theta1s"),
+                                 "within Fig. 17's 1.2"),
+                                ("roll, change during the manoeuvre [deg]", ("phi",), "within Fig. 20's 6")):
+        span = max(float(np.ptp(res[n]) * DEG) for n in names)
+        limit = 1.2 if "17" in axis else 6.0
+        lines.append(f"| {label} | {axis} | {span:.2f} | {'inside' if span <= limit else 'outside'} |")
     e = res.error
     lines.append(f"| altitude tracking, max and final error [m] | (Fig. 15) | {np.abs(e[0]).max():.3f}, {abs(e[0, -1]):.4f} | |")
     lines.append(f"| forward speed tracking, max and final error [m/s] | (Fig. 14) | {np.abs(e[2]).max():.3f}, "
