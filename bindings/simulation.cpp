@@ -53,7 +53,9 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("t", &Simulator::time, "Current time [s].")
       .def_property_readonly("x", &Simulator::state, "Current state.")
       .def_property_readonly("u", &Simulator::input, "The input held now.")
-      .def_property_readonly("stats", &Simulator::stats, "CVODE's counters.");
+      .def_property_readonly("stats", &Simulator::stats, "CVODE's counters.")
+      .def_property_readonly("restarts_after_failure", &Simulator::restarts_after_failure,
+                             "Samples the continue policy redid with a restart after a solver failure.");
 }
 
 }  // namespace simmodheli::bindings

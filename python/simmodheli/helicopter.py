@@ -283,4 +283,8 @@ class Simulator:
 
     @property
     def stats(self) -> dict:
-        return self._sim.stats.as_dict()
+        """CVODE's counters, with ``restarts_after_failure`` (samples the "continue" policy
+        redid with a restart)."""
+        out = self._sim.stats.as_dict()
+        out["restarts_after_failure"] = int(self._sim.restarts_after_failure)
+        return out

@@ -488,3 +488,29 @@ def test_measured_speed_scheduling(heli, scheduled):
     assert np.max(res["u"]) == pytest.approx(6.0, abs=0.3)
     with pytest.raises(ValueError, match="schedule_on"):
         control.simulate_closed_loop(heli, scheduled, man, 1.0, schedule_on="airspeed")
+
+
+def test_random_commands_never_crash(heli, design2, trim2):
+    """Random reference steps, noise and wind: the loop either completes with finite states
+    and commands within the limits, or reports the solver's failure; never a crash or a
+    silent NaN."""
+    from hypothesis import given, settings, strategies as st
+
+    names = list(heli.state_names)
+    base = np.array([trim2.x[names.index(s)] for s in control.TRACKED])
+
+    @settings(max_examples=15, deadline=None)
+    @given(dz=st.floats(-20, 20), dpsi=st.floats(-3, 3), du=st.floats(-3, 6), dv=st.floats(-3, 3),
+           noise=st.floats(0, 0.2), gust=st.floats(0, 5), seed=st.integers(0, 2 ** 31))
+    def check(dz, dpsi, du, dv, noise, gust, seed):
+        r = base + np.array([dz, dpsi, du, dv])
+        res = control.simulate_closed_loop(
+            heli, design2, lambda t: np.repeat(r[:, None], np.size(t), axis=1), 2.0, x0=trim2.x, u0=trim2.u,
+            noise={"u": noise, "z": noise}, wind=[gust, 0.0, 0.0], seed=seed, accuracy="fast",
+            raise_on_failure=False)
+        assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
+        assert np.all(np.abs(res.u) <= LIMIT + 1e-15)
+        if not res.success:
+            assert "CVODE" in res.message or "inflow" in res.message
+
+    check()
