@@ -92,14 +92,18 @@ def run(out: Path, params: Parameters = None) -> Dict[str, object]:
 
     # --- Fig. 9: eigenvalue loci, hover to 8 m/s -----------------------------------------
     rows = []
+    fig9_names = set()
     fig, ax = plt.subplots(figsize=(5, 4))
     for v, p in zip(SPEEDS, pts):
         if v > LOCUS_SPEEDS[-1]:
             break
-        lam = body_eigenvalues(heli.linearize(p))
+        lm = heli.linearize(p)
+        lam = body_eigenvalues(lm)
         rows += [[float(v), float(l.real), float(l.imag)] for l in lam]
+        fig9_names.update(m.name for m in lm.modes() if abs(m.eigenvalue) < 80.0)
         ax.scatter(lam.real, lam.imag, s=10, color=plt.cm.viridis(v / LOCUS_SPEEDS[-1]))
     _write_csv(out / "fig09_eigenvalue_loci.csv", ["V_mps", "real", "imag"], rows)
+    report["fig9_modes"] = fig9_names
     ax.set_xlim(-80, 5)
     ax.set_ylim(-40, 40)
     ax.set_xlabel("Re [1/s]")
@@ -251,6 +255,11 @@ def summary(r: Dict[str, object]) -> str:
     lines.append(f"| Fig. 8: roll slightly negative | yes | {t[:, 5].min():.2f}..{t[:, 5].max():.2f} deg | "
                  f"{'negative' if t[:, 5].max() < 0 else 'not negative'} (see docs/model.md for its size) |")
     lines.append(f"| Fig. 8: pitch at 14 m/s [deg] | {PAPER['pitch_14']:.1f} | {t[-1, 6]:.2f} | {t[-1, 6] - PAPER['pitch_14']:+.2f} |")
+    paper9 = ["roll subsidence", "pitch subsidence", "Dutch roll", "phugoid", "heave subsidence", "yaw subsidence"]
+    found = r.get("fig9_modes", set())
+    missing = [m for m in paper9 if m not in found]
+    lines.append(f"| Fig. 9: body modes, hover to 8 m/s (abs(lambda) < 80) | {', '.join(paper9)} | "
+                 f"{', '.join(sorted(found))} | {'all found' if not missing else 'missing: ' + ', '.join(missing)} |")
     for label, (full, lon, lat) in r["fig11"].items():
         lines.append(f"| Fig. 11 ({label}): partitions stable, 6-DoF unstable | yes | max Re: 6-DoF {full:.3f}, "
                      f"longitudinal {lon:.3f}, lateral {lat:.3f} | partitions stable: "

@@ -132,3 +132,4 @@ def test_reproduce_command(tmp_path):
     assert man[-1, 0] == pytest.approx(12.0)
     assert man[-1, 4] == pytest.approx(2.0, abs=0.02)  # altitude climbed 2 m
     assert "Closed loop: the paper's manoeuvre" in text and "collectives [deg] (Fig. 16)" in text
+    assert "| Fig. 9: body modes" in text and "all found |" in text
