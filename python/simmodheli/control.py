@@ -370,7 +370,7 @@ def _weights(names, Q, R, state_scales, integrator_scales, limit):
 def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandwidth: float = 30.0,
               tune_bandwidth: bool = True, limit: float = DEFAULT_LIMIT, state_scales: Optional[dict] = None,
               integrator_scales: Optional[dict] = None, margin: float = 0.97,
-              reference_feedforward: bool = False) -> LQController:
+              reference_feedforward: bool = False, method: str = "continuous") -> LQController:
     """The LQ controller with integral action at ``trim_point`` (from ``heli.trim``).
 
     Q, R : weights on (feedback states, integrators) and on the 4 inputs. If None, Bryson's
@@ -380,6 +380,11 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         the control weight of each actuator whose loop crosses over above
         ``margin * max_bandwidth`` is raised until none does.
     limit : [rad] the actuator saturation, +-limit on every input.
+    method : "continuous" (the paper: the continuous-time LQ problem, its gains then used
+        at the sampling rate) or "discrete" (the discrete-time LQ problem on the plant
+        discretised by zero-order hold with the integrators xi_k = xi_{k-1} + T e_k,
+        scipy's ``solve_discrete_are``, weights Q T and R T; the gains are exactly optimal
+        for the sampled loop).
     reference_feedforward : feed the tracked states back as their errors, u = -Kx (x - C^T r)
         - Ki xi: reference ramps (a climb, an acceleration, a turn) are then followed
         without a steady error; the closed-loop eigenvalues are the same either way.
@@ -409,13 +414,29 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     Q, R = _weights(names, Q, R, state_scales, integrator_scales, limit)
     Aa, Ba = _augmented(A, B, C)
 
+    if method not in ("continuous", "discrete"):
+        raise ValueError(f"method = {method!r}: expected 'continuous' or 'discrete'")
+    nx = A.shape[0]
+    if method == "discrete":
+        Ad, Bd = _discrete_plant(A, B, T)
+        # The discrete augmented plant in (x_k, xi_{k-1}): x_{k+1} = Ad x_k + Bd u_k,
+        # xi_k = xi_{k-1} - T C x_k (about the trim, r = 0).
+        Fa = np.block([[Ad, np.zeros((nx, 4))], [-T * C, np.eye(4)]])
+        Ga = np.vstack([Bd, np.zeros((4, 4))])
+
     def solve(Rw):
         try:
-            P = scipy.linalg.solve_continuous_are(Aa, Ba, Q, Rw)
+            if method == "continuous":
+                P = scipy.linalg.solve_continuous_are(Aa, Ba, Q, Rw)
+                return np.linalg.solve(Rw, Ba.T @ P)
+            P = scipy.linalg.solve_discrete_are(Fa, Ga, Q * T, Rw * T)
+            Ka = np.linalg.solve(Rw * T + Ga.T @ P @ Ga, Ga.T @ P @ Fa)
         except (np.linalg.LinAlgError, ValueError) as exc:
             raise ValueError(f"the LQ Riccati equation has no stabilizing solution at speed "
                              f"{trim_point.condition['speed']} m/s: {exc}") from exc
-        return np.linalg.solve(Rw, Ba.T @ P)
+        # u_k = -Ka (x_k, xi_{k-1}) = -Kx x_k - Ki xi_k with xi_k = xi_{k-1} - T C x_k.
+        Ki = Ka[:, nx:]
+        return np.hstack([Ka[:, :nx] + T * Ki @ C, Ki])
 
     K = solve(R)
     cross = _crossovers(A, B, C, K, T, heli.input_names)
@@ -437,7 +458,6 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         else:
             raise ValueError(f"could not meet max_bandwidth = {max_bandwidth} rad/s at speed "
                              f"{trim_point.condition['speed']} m/s: crossovers {cross}")
-    nx = A.shape[0]
     Kx, Ki = K[:, :nx], K[:, nx:]
     eig = np.linalg.eigvals(Aa - Ba @ K)
     Phi, _ = _discrete_closed_loop(A, B, C, Kx, Ki, T, reference_feedforward)

@@ -514,3 +514,19 @@ def test_random_commands_never_crash(heli, design2, trim2):
             assert "CVODE" in res.message or "inflow" in res.message
 
     check()
+
+
+def test_discrete_time_design(heli, trim2, design2):
+    """The discrete-time LQ design (DARE on the ZOH plant) meets the same specification,
+    and at a high sampling rate it tends to the continuous design."""
+    d = control.design_lq(heli, trim2, method="discrete")
+    assert d.meets_bandwidth
+    assert np.all(np.abs(d.discrete_eigenvalues) < 1)
+    fast_c = control.design_lq(heli, trim2, rate_hz=2000.0, tune_bandwidth=False, R=design2.R)
+    fast_d = control.design_lq(heli, trim2, rate_hz=2000.0, tune_bandwidth=False, R=design2.R, method="discrete")
+    rel = np.linalg.norm(fast_d.Kx - fast_c.Kx) / np.linalg.norm(fast_c.Kx)
+    assert rel < 0.02
+    res = control.simulate_closed_loop(heli, d, maneuvers.paper_maneuver(), 12.0)
+    assert res.success and abs(res.error[0, -1]) < 1e-3
+    with pytest.raises(ValueError, match="method"):
+        control.design_lq(heli, trim2, method="bilinear")
