@@ -73,6 +73,8 @@ void bind_control(py::module_& m) {
       .def_property_readonly("u_max", &DController::u_max)
       .def_property_readonly("reference_feedforward", &DController::reference_feedforward);
 
+  m.def("load_dcontroller", &load_dcontroller, "path"_a,
+        "Read a controller file written by LQController.save / ScheduledController.save.");
   py::class_<ClosedLoopSolution>(m, "ClosedLoopSolution", "Result of simulate_closed_loop (per sample).")
       .def_readonly("t", &ClosedLoopSolution::t)
       .def_readonly("x", &ClosedLoopSolution::x)

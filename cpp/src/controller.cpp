@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -172,6 +173,89 @@ const Eigen::Vector4d& DController::update(const Eigen::Ref<const Eigen::VectorX
     sat_[i] = v != u_[i];
   }
   return u_;
+}
+
+namespace {
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path) : path_(path), in_(path) {
+    if (!in_) throw std::invalid_argument("load_dcontroller: cannot open " + path);
+  }
+  /// The next non-empty, non-comment line, which must start with `key`; its values.
+  std::istringstream expect(const std::string& key) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++number_;
+      const auto hash = line.find('#');
+      if (hash != std::string::npos) line.erase(hash);
+      std::istringstream ss(line);
+      std::string first;
+      if (!(ss >> first)) continue;
+      if (first != key) fail("expected '" + key + "', got '" + first + "'");
+      return ss;
+    }
+    fail("expected '" + key + "', got the end of the file");
+  }
+  template <class T>
+  std::vector<T> values(const std::string& key, std::size_t n) {
+    std::istringstream ss = expect(key);
+    std::vector<T> out;
+    T v;
+    while (ss >> v) out.push_back(v);
+    if (!ss.eof() || (n > 0 && out.size() != n) || (n == 0 && out.empty())) {
+      std::ostringstream os;
+      os << "'" << key << "': expected " << (n > 0 ? std::to_string(n) : std::string("some")) << " numbers, got "
+         << out.size() << (ss.eof() ? "" : " and text that is not a number");
+      fail(os.str());
+    }
+    return out;
+  }
+  std::string word(const std::string& key) {
+    std::istringstream ss = expect(key);
+    std::string w;
+    if (!(ss >> w)) fail("'" + key + "': expected a word");
+    return w;
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::invalid_argument("load_dcontroller: " + path_ + ", line " + std::to_string(number_) + ": " + what);
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  int number_ = 0;
+};
+}  // namespace
+
+DController load_dcontroller(const std::string& path) {
+  LineReader r(path);
+  const auto version = r.values<int>("simmodheli-dcontroller", 1);
+  if (version[0] != 1) r.fail("format version " + std::to_string(version[0]) + " is not supported (expected 1)");
+  const double T = r.values<double>("sample_time", 1)[0];
+  const auto lo = r.values<double>("u_min", 4), hi = r.values<double>("u_max", 4);
+  const auto fb = r.values<int>("feedback_states", 0);
+  const auto tracked = r.values<int>("tracked_states", 4);
+  const bool ff = r.values<int>("reference_feedforward", 1)[0] != 0;
+  const std::string on = r.word("schedule_on");
+  if (on != "reference" && on != "measured") r.fail("schedule_on: expected 'reference' or 'measured', got '" + on + "'");
+  const int m = r.values<int>("designs", 1)[0];
+  if (m < 1) r.fail("designs: expected at least 1, got " + std::to_string(m));
+  std::vector<LqGains> schedule(static_cast<std::size_t>(m));
+  for (auto& g : schedule) {
+    g.speed = r.values<double>("speed", 1)[0];
+    g.Kx.resize(4, static_cast<Eigen::Index>(fb.size()));
+    for (int i = 0; i < 4; ++i) {
+      const auto row = r.values<double>("Kx", fb.size());
+      for (std::size_t j = 0; j < fb.size(); ++j) g.Kx(i, static_cast<Eigen::Index>(j)) = row[j];
+    }
+    for (int i = 0; i < 4; ++i) {
+      const auto row = r.values<double>("Ki", 4);
+      for (int j = 0; j < 4; ++j) g.Ki(i, j) = row[static_cast<std::size_t>(j)];
+    }
+  }
+  return DController(fb, tracked, std::move(schedule), T, Eigen::Vector4d(lo[0], lo[1], lo[2], lo[3]),
+                     Eigen::Vector4d(hi[0], hi[1], hi[2], hi[3]),
+                     on == "reference" ? ScheduleVariable::Reference : ScheduleVariable::Measured, ff);
 }
 
 }  // namespace simmodheli

@@ -166,6 +166,11 @@ class LQController:
     def to_core(self, schedule_on: str = "reference") -> "_core.DController":
         return _make_core([self], schedule_on)
 
+    def save(self, path, schedule_on: str = "reference") -> None:
+        """Write the controller for C++ (``simmodheli::load_dcontroller``): design in
+        Python, fly in C++. Plain text, the gains to 17 significant digits."""
+        _save([self], path, schedule_on)
+
 
 @dataclass
 class ScheduledController:
@@ -209,6 +214,10 @@ class ScheduledController:
 
     def to_core(self, schedule_on: str = "reference") -> "_core.DController":
         return _make_core(self.designs, schedule_on)
+
+    def save(self, path, schedule_on: str = "reference") -> None:
+        """Write the scheduled controller for C++ (``simmodheli::load_dcontroller``)."""
+        _save(self.designs, path, schedule_on)
 
 
 Controller = Union[LQController, ScheduledController]
@@ -485,6 +494,31 @@ def design_scheduled(heli, speeds: Sequence[float], progress=None, **kwargs) -> 
     cond = {k: kwargs.pop(k) for k in trim_keys if k in kwargs}
     points = heli.trim_sweep(speeds, progress=progress, **cond)
     return ScheduledController([design_lq(heli, tp, **kwargs) for tp in points])
+
+
+def _save(designs: List[LQController], path, schedule_on: str) -> None:
+    _make_core(designs, schedule_on)  # the same checks as for a run
+    d0 = designs[0]
+    tracked = [d0.feedback_index[d0.feedback_states.index(s)] for s in TRACKED]
+    num = lambda xs: " ".join(repr(float(x)) for x in xs)
+    lines = ["simmodheli-dcontroller 1",
+             f"# {len(designs)} LQ design(s), feedback states {' '.join(d0.feedback_states)}",
+             f"sample_time {float(d0.sample_time)!r}", f"u_min {num(d0.u_min)}", f"u_max {num(d0.u_max)}",
+             "feedback_states " + " ".join(str(i) for i in d0.feedback_index),
+             "tracked_states " + " ".join(str(i) for i in tracked) + "  # z psi u v",
+             f"reference_feedforward {int(d0.reference_feedforward)}", f"schedule_on {schedule_on}",
+             f"designs {len(designs)}"]
+    for d in designs:
+        lines.append(f"speed {float(d.speed)!r}")
+        lines += [f"Kx {num(row)}" for row in d.Kx]
+        lines += [f"Ki {num(row)}" for row in d.Ki]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def load_core(path) -> "_core.DController":
+    """The C++ controller read back from a file written by ``save`` (as a C++ program would)."""
+    return _core.load_dcontroller(str(path))
 
 
 def _make_core(designs: List[LQController], schedule_on: str):

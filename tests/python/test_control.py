@@ -530,3 +530,33 @@ def test_discrete_time_design(heli, trim2, design2):
     assert res.success and abs(res.error[0, -1]) < 1e-3
     with pytest.raises(ValueError, match="method"):
         control.design_lq(heli, trim2, method="bilinear")
+
+
+def test_save_for_cpp_round_trip(tmp_path, heli, scheduled, design2, trim2):
+    """A controller saved for C++ and read back by simmodheli::load_dcontroller gives the
+    same commands as the one built in memory; a damaged file is refused naming the line."""
+    path = tmp_path / "sched.txt"
+    scheduled.save(path)
+    loaded = control.load_core(path)
+    Kx, Ki = loaded.gains_at(5.0)
+    Kx_ref, Ki_ref = scheduled.gains(5.0)
+    np.testing.assert_array_equal(Kx, Kx_ref)
+    np.testing.assert_array_equal(Ki, Ki_ref)
+    a, b = scheduled.to_core(), loaded
+    x = np.array(trim2.x)
+    a.reset(x, trim2.u)
+    b.reset(x, trim2.u)
+    r = np.array([x[11] - 1.0, x[8], 2.5, 0.1])
+    x2 = x.copy()
+    x2[0] += 0.1
+    np.testing.assert_array_equal(a.update(x2, r), b.update(x2, r))
+    text = path.read_text().replace("sample_time", "sample_tim", 1)
+    bad = tmp_path / "bad.txt"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=r"line 3: expected 'sample_time', got 'sample_tim'"):
+        control.load_core(bad)
+    bad.write_text(path.read_text().replace("Ki ", "Ki 1.0 ", 1))
+    with pytest.raises(ValueError, match="'Ki': expected 4 numbers, got 5"):
+        control.load_core(bad)
+    with pytest.raises(ValueError, match="cannot open"):
+        control.load_core(tmp_path / "missing.txt")

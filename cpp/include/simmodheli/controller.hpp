@@ -96,4 +96,16 @@ class DController {
   Eigen::VectorXd dx_;
 };
 
+/// Read a controller written by the Python package (LQController.save or
+/// ScheduledController.save): design in Python, fly in C++. The text format, one value
+/// or matrix row per line, '#' starting a comment:
+///   simmodheli-dcontroller 1
+///   sample_time T
+///   u_min a b c d / u_max a b c d
+///   feedback_states i0 i1 ...   tracked_states iz ipsi iu iv
+///   reference_feedforward 0|1   schedule_on reference|measured
+///   designs m, then per design: speed V, 4 rows "Kx ...", 4 rows "Ki ...".
+/// Throws std::invalid_argument naming the file, the line and what was expected.
+DController load_dcontroller(const std::string& path);
+
 }  // namespace simmodheli
