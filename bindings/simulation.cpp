@@ -16,19 +16,23 @@ void bind_simulation(py::module_& m) {
   m.def(
       "simulate_constant",
       [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, const Eigen::Vector4d& u,
-         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure) {
-        return simulate(model, x0, t_final, u, t_eval, options, raise_on_failure);
+         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure,
+         const Eigen::Vector3d& wind_ned) {
+        return simulate(model, x0, t_final, u, t_eval, options, raise_on_failure, wind_ned);
       },
       "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "raise_on_failure"_a = true,
+      "wind_ned"_a = Eigen::Vector3d::Zero().eval(),
       "Integrate from (0, x0) to t_final under the constant input u, entirely in C++; output at t_eval "
       "(empty: every CVODE step).");
   m.def(
       "simulate_function",
       [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, InputFunction u,
-         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure) {
-        return simulate(model, x0, t_final, std::move(u), t_eval, options, raise_on_failure);
+         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure,
+         const Eigen::Vector3d& wind_ned) {
+        return simulate(model, x0, t_final, std::move(u), t_eval, options, raise_on_failure, wind_ned);
       },
       "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "raise_on_failure"_a = true,
+      "wind_ned"_a = Eigen::Vector3d::Zero().eval(),
       "As simulate_constant, with the input law u(t, x) -> 4 inputs, called in every right-hand side.");
   py::enum_<InputChange>(m, "InputChange", "What the Simulator does with CVODE when the held input changes.")
       .value("restart", InputChange::Restart, "CVodeReInit at the sample, CVODE's first-step estimate.")

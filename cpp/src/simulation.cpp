@@ -6,8 +6,9 @@
 
 namespace simmodheli {
 
-HelicopterInputOde::HelicopterInputOde(std::shared_ptr<const Helicopter> model, InputFunction u)
-    : model_(std::move(model)), u_(std::move(u)) {
+HelicopterInputOde::HelicopterInputOde(std::shared_ptr<const Helicopter> model, InputFunction u,
+                                       const Eigen::Vector3d& wind_ned)
+    : model_(std::move(model)), u_(std::move(u)), wind_(wind_ned), calm_(wind_ned.isZero(0.0)) {
   if (!u_) throw std::invalid_argument("simulate: the input function is empty");
 }
 
@@ -23,13 +24,13 @@ Eigen::Vector4d HelicopterInputOde::input(double t, const Eigen::VectorXd& x) co
 }
 
 void HelicopterInputOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) {
-  model_->derivatives<double>(x, input(t, x), xdot);
+  model_->derivatives<double>(x, input(t, x), xdot, nullptr, calm_ ? nullptr : &wind_);
 }
 
 void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                   Eigen::Ref<Eigen::MatrixXd> J) {
   B_.resize(model_->n_states(), kInputs);
-  model_->jacobian(x, input(t, x), J, B_);
+  model_->jacobian(x, input(t, x), J, B_, calm_ ? nullptr : &wind_);
 }
 
 namespace {
@@ -51,19 +52,34 @@ Solution run(const std::shared_ptr<OdeSystem>& ode, const Eigen::Ref<const Eigen
 }
 }  // namespace
 
+namespace {
+void check_wind(const Eigen::Vector3d& w) {
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(w[i])) {
+      std::ostringstream os;
+      os << "simulate: wind component " << i << " = " << w[i] << " is not finite";
+      throw std::invalid_argument(os.str());
+    }
+}
+}  // namespace
+
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                   double t_final, const Eigen::Vector4d& u, const Eigen::VectorXd& t_eval,
-                  const IntegratorOptions& options, bool raise_on_failure) {
+                  const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
   model->check_state(x0);
   model->check_input(u);
-  return run(std::make_shared<HelicopterOde>(model, u), x0, t_final, t_eval, options, raise_on_failure);
+  check_wind(wind_ned);
+  auto ode = std::make_shared<HelicopterOde>(model, u);
+  ode->set_wind(wind_ned);
+  return run(ode, x0, t_final, t_eval, options, raise_on_failure);
 }
 
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                   double t_final, InputFunction u, const Eigen::VectorXd& t_eval,
-                  const IntegratorOptions& options, bool raise_on_failure) {
+                  const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
   model->check_state(x0);
-  return run(std::make_shared<HelicopterInputOde>(model, std::move(u)), x0, t_final, t_eval, options,
+  check_wind(wind_ned);
+  return run(std::make_shared<HelicopterInputOde>(model, std::move(u), wind_ned), x0, t_final, t_eval, options,
              raise_on_failure);
 }
 

@@ -198,8 +198,12 @@ InputLaw = Union[Sequence[float], np.ndarray, Callable[[float, np.ndarray], Sequ
 
 def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rtol: float = 1e-6,
              atol=1e-8, max_steps: int = 100000, max_step: float = 0.0,
-             raise_on_failure: bool = True) -> SimulationResult:
+             raise_on_failure: bool = True, wind_ned=None) -> SimulationResult:
     """Simulate the helicopter from (t = 0, x0) to t_final with CVODE (BDF, exact Jacobian).
+
+    ``wind_ned``: a steady uniform wind (north, east, down) [m/s], or None for still air
+    (time-varying wind: :func:`simmodheli.control.simulate_closed_loop` or
+    :meth:`Simulator.set_wind`).
 
     ``u`` is a constant input vector (the run is then entirely in C++) or a callable
     ``u(t, x)`` returning the 4 inputs, called at every right-hand-side evaluation. Output
@@ -216,17 +220,18 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
         raise ValueError(f"t_final = {t_final} must be finite and >= 0")
     te = np.zeros(0) if t_eval is None else _times(t_eval)
     opts = _options(rtol, atol, max_steps, max_step)
+    wind = np.zeros(3) if wind_ned is None else Helicopter._wind(wind_ned)
     if callable(u):
         law = u
 
         def u_fn(t, x):
             return np.asarray(law(t, x), dtype=float).reshape(4)
 
-        sol = _core.simulate_function(heli.core, x0, t_final, u_fn, te, opts, raise_on_failure)
+        sol = _core.simulate_function(heli.core, x0, t_final, u_fn, te, opts, raise_on_failure, wind)
         inputs = np.column_stack([u_fn(t, sol.x[:, k]) for k, t in enumerate(sol.t)]) if sol.t.size else np.zeros((4, 0))
     else:
         uv = heli._u(u)
-        sol = _core.simulate_constant(heli.core, x0, t_final, uv, te, opts, raise_on_failure)
+        sol = _core.simulate_constant(heli.core, x0, t_final, uv, te, opts, raise_on_failure, wind)
         inputs = np.repeat(uv[:, None], sol.t.size, axis=1)
     res = SimulationResult.from_solution(sol, heli.state_names)
     res.extras.update({name: inputs[i] for i, name in enumerate(INPUT_NAMES)})

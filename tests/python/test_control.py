@@ -560,3 +560,21 @@ def test_save_for_cpp_round_trip(tmp_path, heli, scheduled, design2, trim2):
         control.load_core(bad)
     with pytest.raises(ValueError, match="cannot open"):
         control.load_core(tmp_path / "missing.txt")
+
+
+def test_simulate_in_steady_wind_is_the_trim_in_moving_air(heli):
+    """Trimmed at 3 m/s through still air and simulated hovering over the ground in a 3 m/s
+    headwind (the body velocity zero, the same attitude and rotor states), the helicopter
+    stays at rest over the ground: the same equilibrium in the air's frame."""
+    tp = heli.trim(speed=3.0)
+    names = list(heli.state_names)
+    x = np.array(tp.x)
+    R = sm.rotation_body_to_earth(x[names.index("phi")], x[names.index("theta")], x[names.index("psi")])
+    v_earth = np.asarray(R) @ x[[names.index(s) for s in ("u", "v", "w")]]
+    x[[names.index(s) for s in ("u", "v", "w")]] = 0.0
+    res = sm.simulate(heli, x, 1.0, tp.u, t_eval=[0.0, 1.0], wind_ned=-v_earth)
+    assert res.success
+    for s in ("u", "v", "w", "p", "q", "r", "x", "y", "z"):
+        assert abs(res[s][-1] - res[s][0]) < 1e-5, s
+    with pytest.raises(ValueError, match="wind_ned"):
+        sm.simulate(heli, x, 1.0, tp.u, wind_ned=[1.0, np.nan, 0.0])

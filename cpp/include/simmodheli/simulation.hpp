@@ -18,7 +18,8 @@ using InputFunction = std::function<Eigen::Vector4d(double, const Eigen::VectorX
 /// the solution's accuracy is set by the tolerances.
 class HelicopterInputOde final : public OdeSystem {
  public:
-  HelicopterInputOde(std::shared_ptr<const Helicopter> model, InputFunction u);
+  HelicopterInputOde(std::shared_ptr<const Helicopter> model, InputFunction u,
+                     const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
   int size() const override { return model_->n_states(); }
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override;
   bool has_jacobian() const override { return true; }
@@ -28,17 +29,22 @@ class HelicopterInputOde final : public OdeSystem {
  private:
   std::shared_ptr<const Helicopter> model_;
   InputFunction u_;
+  Eigen::Vector3d wind_;
+  bool calm_;
   Eigen::MatrixXd B_;
 };
 
 /// Integrate from (t0 = 0, x0) to t_final. Output at t_eval if it is not empty (from 0,
 /// non-decreasing, within [0, t_final]), else at every internal step of CVODE.
+/// wind_ned: a steady uniform wind in earth axes [m/s] (see Helicopter::derivatives).
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                   double t_final, const Eigen::Vector4d& u, const Eigen::VectorXd& t_eval = {},
-                  const IntegratorOptions& options = {}, bool raise_on_failure = true);
+                  const IntegratorOptions& options = {}, bool raise_on_failure = true,
+                  const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                   double t_final, InputFunction u, const Eigen::VectorXd& t_eval = {},
-                  const IntegratorOptions& options = {}, bool raise_on_failure = true);
+                  const IntegratorOptions& options = {}, bool raise_on_failure = true,
+                  const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
 
 /// What the Simulator does with CVODE when the held input changes at a sample.
 enum class InputChange {
