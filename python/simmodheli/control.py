@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Sequence, Union
+from typing import List, Optional, Sequence, Union
 
 import numpy as np
 import scipy.linalg
@@ -152,10 +152,9 @@ class LQController:
         import control as ct
 
         Phi, Gamma = self.discrete_closed_loop()
-        n = self.A.shape[0]
         T = self.sample_time
         Cy = np.hstack([self.C, np.zeros((4, 4))])
-        # u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} - T Ki r_k
+        # u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} + Kr r_k
         Cu = np.hstack([-(self.Kx - T * self.Ki @ self.C), -self.Ki])
         Du = _reference_gain(self.C, self.Kx, self.Ki, T, self.reference_feedforward)
         return ct.ss(Phi, Gamma, np.vstack([Cy, Cu]), np.vstack([np.zeros((4, 4)), Du]), T,
@@ -642,7 +641,6 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     """
     from .helicopter import Helicopter, _options
     from .maneuvers import Maneuver
-    from .results import SimulationResult
 
     if not isinstance(heli, Helicopter):
         raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")

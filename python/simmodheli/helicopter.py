@@ -14,7 +14,7 @@ from typing import Callable, Dict, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
-from .integrate import _options, _times, _vector
+from .integrate import _options, _times
 from .parameters import Parameters, load_preset
 from .results import SimulationResult
 

@@ -7,7 +7,6 @@ azimuth grid for the averages and projections (both exact for the polynomial /
 trigonometric-polynomial integrands, so agreement is to rounding, ~1e-12 relative).
 See docs/main_rotor.md for the conventions.
 """
-import itertools
 
 import numpy as np
 import pytest
