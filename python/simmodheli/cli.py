@@ -52,6 +52,40 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fly(args: argparse.Namespace) -> int:
+    """A closed-loop manoeuvre under the LQ controller: CSV, an overview PNG and a summary."""
+    from . import control, maneuvers
+    from .helicopter import Helicopter
+    from .parameters import load_preset
+    from .reproduce_control import _overview, _plt, _write
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    heli = Helicopter(load_preset(args.preset))
+    man = {"paper": maneuvers.paper_maneuver, "speed-sweep": maneuvers.speed_sweep,
+           "turn": maneuvers.coordinated_turn}[args.maneuver]()
+    if len(args.limit_deg) not in (1, 4):
+        raise ValueError(f"--limit-deg: expected 1 or 4 values, got {len(args.limit_deg)}")
+    limit = np.radians(args.limit_deg if len(args.limit_deg) == 4 else args.limit_deg * 4)
+    kw = dict(reference_feedforward=args.feedforward, limit=limit)
+    if args.maneuver == "paper":
+        ctl = control.design_lq(heli, heli.trim(speed=man.initial_speed), **kw)
+    else:
+        ctl = control.design_scheduled(heli, np.arange(0.0, 14.01, 2.0), **kw)
+    res = control.simulate_closed_loop(heli, ctl, man, man.t_final, accuracy=args.accuracy, seed=args.seed)
+    stem = f"fly_{args.maneuver}"
+    _write(out, stem, res)
+    _overview(_plt(), out, stem, f"{man.description} ({args.preset})", res)
+    e = np.abs(res.error)
+    lines = [f"SimModHeli {__version__}: {man.description}, preset {args.preset}, accuracy {args.accuracy}",
+             f"  {'ok' if res.success else 'FAILED: ' + res.message}; {res.stats['steps']} CVODE steps",
+             f"  max |e|: z {e[0].max():.3f} m, psi {e[1].max():.4f} rad, u {e[2].max():.3f} m/s, v {e[3].max():.3f} m/s",
+             f"  commands {np.degrees(res.u.min()):.2f}..{np.degrees(res.u.max()):.2f} deg",
+             f"  wrote {out / (stem + '.csv')} and {out / (stem + '.png')}"]
+    print("\n".join(lines))
+    return 0 if res.success else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="simmodheli", description=__doc__)
     parser.add_argument("--version", action="version", version=f"simmodheli {__version__}")
@@ -60,11 +94,28 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--t-final", type=float, default=20.0, help="simulated time [s]")
     p.set_defaults(func=cmd_demo)
-    p = sub.add_parser("reproduce", help="the paper's Figs. 6-12 and summary.md for the default airframe")
+    p = sub.add_parser("fly", help="a closed-loop manoeuvre under the LQ controller (CSV and PNG)")
+    p.add_argument("--maneuver", choices=("paper", "speed-sweep", "turn"), default="paper",
+                   help="the paper's Figs. 14-20 (default), hover to 10 m/s and back, or a coordinated turn")
+    p.add_argument("--preset", default="xtreme", help="airframe preset (default: xtreme)")
+    p.add_argument("--accuracy", choices=("fast", "balanced", "accurate"), default="balanced")
+    p.add_argument("--feedforward", action="store_true", help="reference feedforward (ramps without steady error)")
+    p.add_argument("--limit-deg", type=float, nargs="+", default=[8.0], metavar="DEG",
+                   help="actuator limits [deg]: one for all inputs (default 8, the paper's) or four")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.set_defaults(func=cmd_fly)
+    p = sub.add_parser("reproduce", help="the paper's Figs. 6-12 and 14-22 and summary.md for the default airframe")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.set_defaults(func=cmd_reproduce)
     args = parser.parse_args(argv)
-    return args.func(args)
+    from ._core import SolverError
+
+    try:
+        return args.func(args)
+    except (ValueError, SolverError) as exc:  # bad input or a solver failure: say it, no traceback
+        print(f"simmodheli {args.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

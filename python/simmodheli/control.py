@@ -365,7 +365,7 @@ def _weights(names, Q, R, state_scales, integrator_scales, limit):
         if not np.allclose(Q, Q.T) or np.linalg.eigvalsh(Q).min() < -1e-12 * max(1.0, abs(Q).max()):
             raise ValueError("Q must be symmetric positive semi-definite")
     if R is None:
-        R = np.eye(4) / limit ** 2
+        R = np.diag(1.0 / np.asarray(limit, dtype=float) ** 2)
     else:
         R = np.asarray(R, dtype=float)
         if R.shape != (4, 4):
@@ -376,7 +376,7 @@ def _weights(names, Q, R, state_scales, integrator_scales, limit):
 
 
 def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandwidth: float = 30.0,
-              tune_bandwidth: bool = True, limit: float = DEFAULT_LIMIT, state_scales: Optional[dict] = None,
+              tune_bandwidth: bool = True, limit=DEFAULT_LIMIT, state_scales: Optional[dict] = None,
               integrator_scales: Optional[dict] = None, margin: float = 0.97,
               reference_feedforward: bool = False, method: str = "continuous") -> LQController:
     """The LQ controller with integral action at ``trim_point`` (from ``heli.trim``).
@@ -387,7 +387,8 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     max_bandwidth : [rad/s] the paper's actuator bandwidth limit. With ``tune_bandwidth``
         the control weight of each actuator whose loop crosses over above
         ``margin * max_bandwidth`` is raised until none does.
-    limit : [rad] the actuator saturation, +-limit on every input.
+    limit : [rad] the actuator saturation, +-limit on every input (a scalar) or one per
+        input (theta0, theta1c, theta1s, theta0t); the trim inputs must lie inside.
     method : "continuous" (the paper: the continuous-time LQ problem, its gains then used
         at the sampling rate) or "discrete" (the discrete-time LQ problem on the plant
         discretised by zero-order hold with the integrators xi_k = xi_{k-1} + T e_k,
@@ -402,14 +403,22 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         raise ValueError(f"rate_hz = {rate_hz} must be positive and finite")
     if not (max_bandwidth > 0 and np.isfinite(max_bandwidth)):
         raise ValueError(f"max_bandwidth = {max_bandwidth} must be positive and finite")
-    if not (0 < limit < math.pi / 2):
-        raise ValueError(f"limit = {limit} rad must be in (0, pi/2)")
+    limit = np.broadcast_to(np.asarray(limit, dtype=float), (4,)).copy() if np.ndim(limit) == 0 else \
+        np.asarray(limit, dtype=float)
+    if limit.shape != (4,):
+        raise ValueError(f"limit: expected a scalar or 4 values (one per input), got shape {limit.shape}")
+    if not np.all((limit > 0) & (limit < math.pi / 2)):
+        raise ValueError(f"limit = {limit.tolist()} rad: each must be in (0, pi/2)")
     if not (0 < margin <= 1):
         raise ValueError(f"margin = {margin} must be in (0, 1]")
     T = 1.0 / rate_hz
     if max_bandwidth >= math.pi / T:
         raise ValueError(f"max_bandwidth = {max_bandwidth} rad/s is not below the Nyquist frequency "
                          f"{math.pi / T:.4g} rad/s of rate_hz = {rate_hz}")
+    for i, name in enumerate(heli.input_names):
+        if abs(trim_point.u[i]) > limit[i]:
+            raise ValueError(f"the trim input {name} = {math.degrees(trim_point.u[i]):.3g} deg is outside the actuator "
+                             f"limit +-{math.degrees(limit[i]):.3g} deg; pass a wider limit (one per input)")
     names_all = list(heli.state_names)
     fb = [i for i, s in enumerate(names_all) if s not in UNFED_STATES]
     names = [names_all[i] for i in fb]
@@ -476,7 +485,7 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     return LQController(Kx=Kx, Ki=Ki, sample_time=T, feedback_states=names, feedback_index=fb,
                         input_names=list(heli.input_names), Q=Q, R=R, crossovers=cross, eigenvalues=eig,
                         discrete_eigenvalues=deig, trim_point=trim_point, speed=float(trim_point.condition["speed"]),
-                        u_min=-limit * np.ones(4), u_max=limit * np.ones(4), max_bandwidth=max_bandwidth,
+                        u_min=-limit, u_max=limit.copy(), max_bandwidth=max_bandwidth,
                         reference_feedforward=bool(reference_feedforward), A=A, B=B, C=C)
 
 

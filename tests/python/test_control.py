@@ -578,3 +578,23 @@ def test_simulate_in_steady_wind_is_the_trim_in_moving_air(heli):
         assert abs(res[s][-1] - res[s][0]) < 1e-5, s
     with pytest.raises(ValueError, match="wind_ned"):
         sm.simulate(heli, x, 1.0, tp.u, wind_ned=[1.0, np.nan, 0.0])
+
+
+def test_fly_command(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "fly"
+    proc = subprocess.run([sys.executable, "-m", "simmodheli", "fly", "--maneuver", "turn", "--feedforward",
+                           "--accuracy", "fast", "--out", str(out)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "ok;" in proc.stdout
+    data = np.loadtxt(out / "fly_turn.csv", delimiter=",", skiprows=1)
+    assert data.shape[1] == 17 and data[-1, 0] == pytest.approx(15.0)
+    assert (out / "fly_turn.png").stat().st_size > 1000
+    # Bad input: a clear message and exit code 2, no traceback.
+    proc = subprocess.run([sys.executable, "-m", "simmodheli", "fly", "--preset", "xcell60", "--out", str(out)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "theta0t = 11.1 deg is outside the actuator limit" in proc.stderr
+    assert "Traceback" not in proc.stderr
