@@ -155,6 +155,10 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
       {"fin_y", &HelicopterParameters::fin_y, "m", "fin position, body y"},
       {"fin_z", &HelicopterParameters::fin_z, "m", "fin position, body z"},
       {"fin_tr_wash_fraction", &HelicopterParameters::fin_tr_wash_fraction, "", "epsilon_vf: fraction of the fin in the tail rotor wash"},
+      {"limit_theta0", &HelicopterParameters::limit_theta0, "rad", "actuator limit +-: main collective (controller design)"},
+      {"limit_theta1c", &HelicopterParameters::limit_theta1c, "rad", "actuator limit +-: cyclic theta1c (controller design)"},
+      {"limit_theta1s", &HelicopterParameters::limit_theta1s, "rad", "actuator limit +-: cyclic theta1s (controller design)"},
+      {"limit_theta0t", &HelicopterParameters::limit_theta0t, "rad", "actuator limit +-: tail collective (controller design)"},
   };
   return f;
 }
@@ -279,6 +283,12 @@ void HelicopterParameters::validate() const {
   positive("fin_lift_slope", fin_lift_slope);
   stall_angle("fin_stall_angle", fin_stall_angle);
   fraction("fin_tr_wash_fraction", fin_tr_wash_fraction);
+
+  // 8. Actuator limits.
+  stall_angle("limit_theta0", limit_theta0);  // (0, pi/2), the same rule
+  stall_angle("limit_theta1c", limit_theta1c);
+  stall_angle("limit_theta1s", limit_theta1s);
+  stall_angle("limit_theta0t", limit_theta0t);
 }
 
 }  // namespace simmodheli

@@ -64,9 +64,11 @@ def cmd_fly(args: argparse.Namespace) -> int:
     heli = Helicopter(load_preset(args.preset))
     man = {"paper": maneuvers.paper_maneuver, "speed-sweep": maneuvers.speed_sweep,
            "turn": maneuvers.coordinated_turn}[args.maneuver]()
-    if len(args.limit_deg) not in (1, 4):
-        raise ValueError(f"--limit-deg: expected 1 or 4 values, got {len(args.limit_deg)}")
-    limit = np.radians(args.limit_deg if len(args.limit_deg) == 4 else args.limit_deg * 4)
+    limit = None
+    if args.limit_deg is not None:
+        if len(args.limit_deg) not in (1, 4):
+            raise ValueError(f"--limit-deg: expected 1 or 4 values, got {len(args.limit_deg)}")
+        limit = np.radians(args.limit_deg if len(args.limit_deg) == 4 else args.limit_deg * 4)
     kw = dict(reference_feedforward=args.feedforward, limit=limit)
     if args.maneuver == "paper":
         ctl = control.design_lq(heli, heli.trim(speed=man.initial_speed), **kw)
@@ -100,8 +102,8 @@ def main(argv=None) -> int:
     p.add_argument("--preset", default="xtreme", help="airframe preset (default: xtreme)")
     p.add_argument("--accuracy", choices=("fast", "balanced", "accurate"), default="balanced")
     p.add_argument("--feedforward", action="store_true", help="reference feedforward (ramps without steady error)")
-    p.add_argument("--limit-deg", type=float, nargs="+", default=[8.0], metavar="DEG",
-                   help="actuator limits [deg]: one for all inputs (default 8, the paper's) or four")
+    p.add_argument("--limit-deg", type=float, nargs="+", default=None, metavar="DEG",
+                   help="actuator limits [deg]: one for all inputs or four (default: the preset's)")
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.set_defaults(func=cmd_fly)

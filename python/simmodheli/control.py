@@ -50,7 +50,7 @@ from . import _core
 TRACKED = ("z", "psi", "u", "v")
 #: Model states left out of the feedback: the horizontal position does not enter the dynamics.
 UNFED_STATES = ("x", "y")
-#: The paper's actuator limit: +-8 deg on every blade pitch command.
+#: The paper's actuator limit, +-8 deg on every blade pitch command (the xtreme preset's limit_* values).
 DEFAULT_LIMIT = math.radians(8.0)
 #: Bryson's-rule scales (the largest acceptable excursion) of the body states and of the
 #: integrators; the rotor states carry no weight (they are fast and stable). The vertical
@@ -376,7 +376,7 @@ def _weights(names, Q, R, state_scales, integrator_scales, limit):
 
 
 def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandwidth: float = 30.0,
-              tune_bandwidth: bool = True, limit=DEFAULT_LIMIT, state_scales: Optional[dict] = None,
+              tune_bandwidth: bool = True, limit=None, state_scales: Optional[dict] = None,
               integrator_scales: Optional[dict] = None, margin: float = 0.97,
               reference_feedforward: bool = False, method: str = "continuous") -> LQController:
     """The LQ controller with integral action at ``trim_point`` (from ``heli.trim``).
@@ -388,7 +388,9 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         the control weight of each actuator whose loop crosses over above
         ``margin * max_bandwidth`` is raised until none does.
     limit : [rad] the actuator saturation, +-limit on every input (a scalar) or one per
-        input (theta0, theta1c, theta1s, theta0t); the trim inputs must lie inside.
+        input (theta0, theta1c, theta1s, theta0t); the trim inputs must lie inside. None:
+        the airframe's ``limit_theta0`` ... ``limit_theta0t`` (the xtreme preset: the
+        paper's 8 deg on every actuator).
     method : "continuous" (the paper: the continuous-time LQ problem, its gains then used
         at the sampling rate) or "discrete" (the discrete-time LQ problem on the plant
         discretised by zero-order hold with the integrators xi_k = xi_{k-1} + T e_k,
@@ -403,6 +405,8 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         raise ValueError(f"rate_hz = {rate_hz} must be positive and finite")
     if not (max_bandwidth > 0 and np.isfinite(max_bandwidth)):
         raise ValueError(f"max_bandwidth = {max_bandwidth} must be positive and finite")
+    if limit is None:
+        limit = [heli.params[f"limit_{name}"] for name in heli.input_names]
     limit = np.broadcast_to(np.asarray(limit, dtype=float), (4,)).copy() if np.ndim(limit) == 0 else \
         np.asarray(limit, dtype=float)
     if limit.shape != (4,):

@@ -40,10 +40,10 @@ TEST(Parameters, DefaultsAreValid) { EXPECT_NO_THROW(HelicopterParameters{}.vali
 
 TEST(Parameters, KeysAreUniqueAndComplete) {
   const auto& k = HelicopterParameters::keys();
-  EXPECT_EQ(k.size(), 64u);  // every field of HelicopterParameters
+  EXPECT_EQ(k.size(), 68u);  // every field of HelicopterParameters
   EXPECT_EQ(std::set<std::string>(k.begin(), k.end()).size(), k.size());
   EXPECT_EQ(k.front(), "mass");
-  EXPECT_EQ(k.back(), "fin_tr_wash_fraction");
+  EXPECT_EQ(k.back(), "limit_theta0t");
 }
 
 TEST(Parameters, RefusesNonPositiveMass) {

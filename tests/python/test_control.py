@@ -593,8 +593,8 @@ def test_fly_command(tmp_path):
     assert data.shape[1] == 17 and data[-1, 0] == pytest.approx(15.0)
     assert (out / "fly_turn.png").stat().st_size > 1000
     # Bad input: a clear message and exit code 2, no traceback.
-    proc = subprocess.run([sys.executable, "-m", "simmodheli", "fly", "--preset", "xcell60", "--out", str(out)],
-                          capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "simmodheli", "fly", "--preset", "xcell60", "--limit-deg", "8",
+                           "--out", str(out)], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "theta0t = 11.1 deg is outside the actuator limit" in proc.stderr
     assert "Traceback" not in proc.stderr

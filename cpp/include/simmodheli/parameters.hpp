@@ -89,6 +89,12 @@ struct HelicopterParameters {
   double fin_z = -0.05;
   double fin_tr_wash_fraction = 0.2; ///< epsilon_vf: fraction of the fin in the tail rotor wash
 
+  // --- actuator limits (used by the controller design, not by the model) [rad] ---
+  double limit_theta0 = 0.183;   ///< main collective, +-
+  double limit_theta1c = 0.096;  ///< lateral cyclic, +-
+  double limit_theta1s = 0.096;  ///< longitudinal cyclic, +-
+  double limit_theta0t = 0.35;   ///< tail collective, +-
+
   /// Throws std::invalid_argument "<key> = <value> is invalid: <rule>".
   void validate() const;
   /// The keys, in declaration order.
