@@ -67,7 +67,7 @@ class Helicopter {
   /// an inflow iteration fails. No heap allocation for S = double.
   /// wind_ned: a uniform wind in earth axes [m/s] (null: still air). The aerodynamic
   /// loads see the air-relative velocity v - R(lambda)^T wind (Etkin, "Dynamics of
-  /// Atmospheric Flight", ch. 9: gust gradients neglected); the rigid body moves with v.
+  /// Atmospheric Flight"; gust gradients neglected); the rigid body moves with v.
   template <class S, class DX, class DU, class DO>
   void derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u, Eigen::MatrixBase<DO>& xdot,
                    ComponentLoads<S>* loads = nullptr, const Eigen::Vector3d* wind_ned = nullptr) const;
