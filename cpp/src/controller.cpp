@@ -162,11 +162,18 @@ const Eigen::Vector4d& DController::update(const Eigen::Ref<const Eigen::VectorX
     have_reference_ = true;
   }
   const double speed = schedule_on_ == ScheduleVariable::Reference ? reference[2] : std::hypot(x[tracked_[2]], x[tracked_[3]]);
-  gains_at(speed, Kx_, Ki_);
+  // One design: its gains as they are; a schedule: interpolated into the scratch.
+  const Eigen::MatrixXd* Kx = &schedule_.front().Kx;
+  const Eigen::Matrix4d* Ki = &schedule_.front().Ki;
+  if (schedule_.size() > 1) {
+    gains_at(speed, Kx_, Ki_);
+    Kx = &Kx_;
+    Ki = &Ki_;
+  }
   // Fig. 13: derivator on x, gains, integrator at the plant input, saturation inside it.
   Eigen::Vector4d du;
-  du.noalias() = -(Kx_ * dx_);
-  du.noalias() -= T_ * (Ki_ * e_);
+  du.noalias() = -(*Kx * dx_);
+  du.noalias() -= T_ * (*Ki * e_);
   for (int i = 0; i < 4; ++i) {
     const double v = u_[i] + du[i];
     u_[i] = std::clamp(v, u_min_[i], u_max_[i]);

@@ -53,11 +53,11 @@ Solution run(const std::shared_ptr<OdeSystem>& ode, const Eigen::Ref<const Eigen
 }  // namespace
 
 namespace {
-void check_wind(const Eigen::Vector3d& w) {
+void check_wind(const char* who, const Eigen::Vector3d& w) {
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(w[i])) {
       std::ostringstream os;
-      os << "simulate: wind component " << i << " = " << w[i] << " is not finite";
+      os << who << ": wind component " << i << " = " << w[i] << " is not finite";
       throw std::invalid_argument(os.str());
     }
 }
@@ -68,7 +68,7 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
                   const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
   model->check_state(x0);
   model->check_input(u);
-  check_wind(wind_ned);
+  check_wind("simulate", wind_ned);
   auto ode = std::make_shared<HelicopterOde>(model, u);
   ode->set_wind(wind_ned);
   return run(ode, x0, t_final, t_eval, options, raise_on_failure);
@@ -78,7 +78,7 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
                   double t_final, InputFunction u, const Eigen::VectorXd& t_eval,
                   const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
   model->check_state(x0);
-  check_wind(wind_ned);
+  check_wind("simulate", wind_ned);
   return run(std::make_shared<HelicopterInputOde>(model, std::move(u), wind_ned), x0, t_final, t_eval, options,
              raise_on_failure);
 }
@@ -91,12 +91,7 @@ Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<c
       policy_(on_input_change) {}
 
 void Simulator::set_wind(const Eigen::Vector3d& wind_ned) {
-  for (int i = 0; i < 3; ++i)
-    if (!std::isfinite(wind_ned[i])) {
-      std::ostringstream os;
-      os << "Simulator::set_wind: wind component " << i << " = " << wind_ned[i] << " is not finite";
-      throw std::invalid_argument(os.str());
-    }
+  check_wind("Simulator::set_wind", wind_ned);
   if (wind_ned != ode_->wind()) {
     ode_->set_wind(wind_ned);
     changed_ = true;

@@ -45,6 +45,7 @@ import scipy.linalg
 import scipy.optimize
 
 from . import _core
+from .results import SimulationResult
 
 #: The tracked outputs e = r - y: altitude (NED z, positive down), heading, body u and v.
 TRACKED = ("z", "psi", "u", "v")
@@ -140,8 +141,8 @@ class LQController:
         """(Phi, Gamma): the linear sampled-data closed loop of the design,
         [x_{k+1}; xi_k] = Phi [x_k; xi_{k-1}] + Gamma r_k, with the plant discretised exactly
         by zero-order hold (deviations from the trim)."""
-        return _discrete_closed_loop(self.A, self.B, self.C, self.Kx, self.Ki, self.sample_time,
-                                     self.reference_feedforward)
+        return _discrete_closed_loop(_discrete_plant(self.A, self.B, self.sample_time), self.C, self.Kx, self.Ki,
+                                     self.sample_time, self.reference_feedforward)
 
     def to_statespace(self):
         """The linear sampled-data closed loop of the design as a discrete
@@ -242,9 +243,9 @@ def _reference_gain(C, Kx, Ki, T, feedforward):
     return Kr + Kx @ C.T if feedforward else Kr
 
 
-def _discrete_closed_loop(A, B, C, Kx, Ki, T, feedforward=True):
+def _discrete_closed_loop(plant, C, Kx, Ki, T, feedforward=True):
     q = C.shape[0]
-    Ad, Bd = _discrete_plant(A, B, T)
+    Ad, Bd = plant
     # xi_k = xi_{k-1} + T (r_k - C x_k);  u_k = -Kx (x_k - C^T r_k) - Ki xi_k  (or -Kx x_k)
     Kxe = Kx - T * Ki @ C
     Phi = np.block([[Ad - Bd @ Kxe, -Bd @ Ki], [-T * C, np.eye(q)]])
@@ -252,22 +253,20 @@ def _discrete_closed_loop(A, B, C, Kx, Ki, T, feedforward=True):
     return Phi, Gamma
 
 
-def _modal_response(F, b, c, points):
-    """c (p I - F)^-1 b at each complex point p, through the eigendecomposition of F
-    (vectorized; F is diagonalizable in practice, and a test checks the result against
-    direct solves)."""
+def _modal_response(F, b, c):
+    """The function p -> c (p I - F)^-1 b (vectorized over the complex points p), through
+    one eigendecomposition of F (diagonalizable in practice; a test checks the result
+    against direct solves)."""
     lam, V = np.linalg.eig(F)
-    left = c @ V
-    right = np.linalg.solve(V, b)
-    w = left * right
-    return (w[None, :] / (np.asarray(points)[:, None] - lam[None, :])).sum(axis=1)
+    w = (c @ V) * np.linalg.solve(V, b)
+    return lambda points: (w[None, :] / (np.asarray(points)[:, None] - lam[None, :])).sum(axis=1)
 
 
-def _loop_gain_continuous(Aa, Ba, K, i, w):
-    """L_i(jw) = K_i (jw I - (Aa - B_o K_o))^-1 B_i: the loop broken at actuator i."""
+def _loop_gain_continuous(Aa, Ba, K, i):
+    """w -> L_i(jw) = K_i (jw I - (Aa - B_o K_o))^-1 B_i: the loop broken at actuator i."""
     others = [j for j in range(Ba.shape[1]) if j != i]
-    Acl = Aa - Ba[:, others] @ K[others]
-    return _modal_response(Acl, Ba[:, i], K[i], 1j * np.atleast_1d(w))
+    H = _modal_response(Aa - Ba[:, others] @ K[others], Ba[:, i], K[i])
+    return lambda w: H(1j * np.atleast_1d(w))
 
 
 def _discrete_plant(A, B, T):
@@ -276,20 +275,20 @@ def _discrete_plant(A, B, T):
     return M[:n, :n], M[:n, n:]
 
 
-def _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w, plant=None):
-    """The same for the sampled-data loop: the discrete plant (ZOH) with the controller
-    xi_k = xi_{k-1} + T e_k, u_k = -Kx x_k - Ki xi_k, broken at actuator i."""
-    n, m = B.shape
+def _loop_gain_discrete(plant, C, Kx, Ki, T, i):
+    """The same for the sampled-data loop: the discrete plant (Ad, Bd) (ZOH) with the
+    controller xi_k = xi_{k-1} + T e_k, u_k = -Kx x_k - Ki xi_k, broken at actuator i."""
+    Ad, Bd = plant
+    n, m = Bd.shape
     q = C.shape[0]
-    Ad, Bd = plant if plant is not None else _discrete_plant(A, B, T)
     # Augmented discrete plant in (x_k, xi_{k-1}) with the input u_k:
     # x_{k+1} = Ad x_k + Bd u_k ; xi_k = xi_{k-1} - T C x_k ; u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1}
     Fa = np.block([[Ad, np.zeros((n, q))], [-T * C, np.eye(q)]])
     Ga = np.vstack([Bd, np.zeros((q, m))])
     Ka = np.hstack([Kx - T * Ki @ C, Ki])
     others = [j for j in range(m) if j != i]
-    Fcl = Fa - Ga[:, others] @ Ka[others]
-    return _modal_response(Fcl, Ga[:, i], Ka[i], np.exp(1j * np.atleast_1d(w) * T))
+    H = _modal_response(Fa - Ga[:, others] @ Ka[others], Ga[:, i], Ka[i])
+    return lambda w: H(np.exp(1j * np.atleast_1d(w) * T))
 
 
 def _highest_crossover(fun, w_lo=1e-3, w_hi=1e4, n=600):
@@ -306,23 +305,23 @@ def _highest_crossover(fun, w_lo=1e-3, w_hi=1e4, n=600):
     return float(math.exp(scipy.optimize.brentq(g, math.log(w[k]), math.log(w[k + 1]), xtol=1e-10)))
 
 
-def _crossovers(A, B, C, K, T, names):
+def _crossovers(A, B, C, K, T, names, plant):
+    """Per actuator: the continuous and sampled-data crossovers and the phase margin.
+    plant: the ZOH discretisation (Ad, Bd) of (A, B) at T."""
     Aa, Ba = _augmented(A, B, C)
     nx = A.shape[0]
     Kx, Ki = K[:, :nx], K[:, nx:]
     out = []
     nyquist = math.pi / T
-    plant = _discrete_plant(A, B, T)
     for i, name in enumerate(names):
-        wc = _highest_crossover(lambda w: _loop_gain_continuous(Aa, Ba, K, i, w))
+        L = _loop_gain_continuous(Aa, Ba, K, i)
+        wc = _highest_crossover(L)
         pm = float("nan")
         if np.isfinite(wc):
-            L = _loop_gain_continuous(Aa, Ba, K, i, wc)[0]
             # Negative feedback u_i = -L w: the margin is the angle of L from -180 deg.
-            pm = float(np.degrees(np.angle(L)) + 180.0) % 360.0
+            pm = float(np.degrees(np.angle(L(wc)[0])) + 180.0) % 360.0
             pm = pm - 360.0 if pm > 180.0 else pm
-        wd = _highest_crossover(lambda w: _loop_gain_discrete(A, B, C, Kx, Ki, T, i, w, plant),
-                                w_hi=nyquist * (1 - 1e-9))
+        wd = _highest_crossover(_loop_gain_discrete(plant, C, Kx, Ki, T, i), w_hi=nyquist * (1 - 1e-9))
         out.append(LoopCrossover(name, wc, wd, pm))
     return out
 
@@ -438,8 +437,9 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     if method not in ("continuous", "discrete"):
         raise ValueError(f"method = {method!r}: expected 'continuous' or 'discrete'")
     nx = A.shape[0]
+    plant = _discrete_plant(A, B, T)
     if method == "discrete":
-        Ad, Bd = _discrete_plant(A, B, T)
+        Ad, Bd = plant
         # The discrete augmented plant in (x_k, xi_{k-1}): x_{k+1} = Ad x_k + Bd u_k,
         # xi_k = xi_{k-1} - T C x_k (about the trim, r = 0).
         Fa = np.block([[Ad, np.zeros((nx, 4))], [-T * C, np.eye(4)]])
@@ -460,7 +460,7 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         return np.hstack([Ka[:, :nx] + T * Ki @ C, Ki])
 
     K = solve(R)
-    cross = _crossovers(A, B, C, K, T, heli.input_names)
+    cross = _crossovers(A, B, C, K, T, heli.input_names, plant)
     if tune_bandwidth:
         target = margin * max_bandwidth
         for _ in range(60):
@@ -475,13 +475,13 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
             S = np.diag(np.sqrt(scale))
             R = S @ R @ S
             K = solve(R)
-            cross = _crossovers(A, B, C, K, T, heli.input_names)
+            cross = _crossovers(A, B, C, K, T, heli.input_names, plant)
         else:
             raise ValueError(f"could not meet max_bandwidth = {max_bandwidth} rad/s at speed "
                              f"{trim_point.condition['speed']} m/s: crossovers {cross}")
     Kx, Ki = K[:, :nx], K[:, nx:]
     eig = np.linalg.eigvals(Aa - Ba @ K)
-    Phi, _ = _discrete_closed_loop(A, B, C, Kx, Ki, T, reference_feedforward)
+    Phi, _ = _discrete_closed_loop(plant, C, Kx, Ki, T, reference_feedforward)
     deig = np.linalg.eigvals(Phi)
     if np.max(np.abs(deig)) >= 1.0:
         raise ValueError(f"the {rate_hz} Hz sampled-data loop is unstable at speed {trim_point.condition['speed']} m/s "
@@ -509,9 +509,8 @@ def design_scheduled(heli, speeds: Sequence[float], progress=None, **kwargs) -> 
 
 
 def _save(designs: List[LQController], path, schedule_on: str) -> None:
-    _make_core(designs, schedule_on)  # the same checks as for a run
+    tracked = _tracked_indices(designs, schedule_on)
     d0 = designs[0]
-    tracked = [d0.feedback_index[d0.feedback_states.index(s)] for s in TRACKED]
     num = lambda xs: " ".join(repr(float(x)) for x in xs)
     lines = ["simmodheli-dcontroller 1",
              f"# {len(designs)} LQ design(s), feedback states {' '.join(d0.feedback_states)}",
@@ -533,7 +532,8 @@ def load_core(path) -> "_core.DController":
     return _core.load_dcontroller(str(path))
 
 
-def _make_core(designs: List[LQController], schedule_on: str):
+def _tracked_indices(designs: List[LQController], schedule_on: str) -> List[int]:
+    """Checks that the designs make one controller; the model indices of z, psi, u, v."""
     if schedule_on not in ("reference", "measured"):
         raise ValueError(f"schedule_on = {schedule_on!r}: expected 'reference' or 'measured'")
     d0 = designs[0]
@@ -541,8 +541,13 @@ def _make_core(designs: List[LQController], schedule_on: str):
         if (d.feedback_index != d0.feedback_index or d.sample_time != d0.sample_time
                 or d.reference_feedforward != d0.reference_feedforward):
             raise ValueError("the scheduled designs differ in feedback states, sample time or reference feedforward")
+    return [d0.feedback_index[d0.feedback_states.index(s)] for s in TRACKED]
+
+
+def _make_core(designs: List[LQController], schedule_on: str):
+    tracked = _tracked_indices(designs, schedule_on)
+    d0 = designs[0]
     gains = [_core.LqGains(speed=d.speed, Kx=d.Kx, Ki=d.Ki) for d in designs]
-    tracked = [d0.feedback_index[d0.feedback_states.index(s)] for s in TRACKED]
     return _core.DController(feedback_states=d0.feedback_index, tracked_states=tracked, schedule=gains,
                              sample_time=d0.sample_time, u_min=d0.u_min, u_max=d0.u_max,
                              schedule_on=getattr(_core.ScheduleVariable, schedule_on),
@@ -551,9 +556,6 @@ def _make_core(designs: List[LQController], schedule_on: str):
 
 # ------------------------------------------------------------------------------------------
 # Closed loop.
-
-_HOLD = {"restart": "restart", "restart_keep_step": "restart_keep_step", "continue": "continue_"}
-
 
 def _noise_matrix(heli, noise, n_samples, rng):
     names = list(heli.state_names)
@@ -652,7 +654,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     name ``theta0``...), ``references`` (and ``z_c``, ``psi_c``, ``u_c``, ``v_c``),
     ``error`` and ``saturated``, with ``success``, ``message`` and the solver counters.
     """
-    from .helicopter import Helicopter, _options
+    from .helicopter import Helicopter, _options, input_change_policy
     from .maneuvers import Maneuver
 
     if not isinstance(heli, Helicopter):
@@ -720,11 +722,10 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         atol = 1e-9 if p_scale is None else closed_loop_atol(names, p_scale, p_rate)
     if on_input_change is None:
         on_input_change = "restart" if accuracy == "accurate" else "continue"
-    if on_input_change not in _HOLD:
-        raise ValueError(f"on_input_change = {on_input_change!r}: expected one of {sorted(_HOLD)}")
+    policy = input_change_policy(on_input_change)
     opts = _options(rtol, atol, max_steps, 0.0)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
-                                     getattr(_core.InputChange, _HOLD[on_input_change]), raise_on_failure)
+                                     policy, raise_on_failure)
     m = np.asarray(sol.t).size
     inputs = np.asarray(sol.u)
     extras = {"inputs": inputs, "references": refs[:, :m], "error": np.asarray(sol.error),
@@ -742,10 +743,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     return res
 
 
-from .results import SimulationResult as _SimulationResult  # noqa: E402
-
-
-class ClosedLoopResult(_SimulationResult):
+class ClosedLoopResult(SimulationResult):
     """A SimulationResult at the controller's samples, with the commands and references."""
 
     @property

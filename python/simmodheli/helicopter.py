@@ -239,6 +239,16 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     return res
 
 
+_INPUT_CHANGE = {"restart": "restart", "restart_keep_step": "restart_keep_step", "continue": "continue_"}
+
+
+def input_change_policy(name: str) -> "_core.InputChange":
+    """The C++ policy for a Simulator's ``on_input_change`` name (ValueError naming a bad one)."""
+    if name not in _INPUT_CHANGE:
+        raise ValueError(f"on_input_change = {name!r}: expected one of {sorted(_INPUT_CHANGE)}")
+    return getattr(_core.InputChange, _INPUT_CHANGE[name])
+
+
 class Simulator:
     """Fixed-rate stepping with a zero-order hold, for sampled-data loops::
 
@@ -246,8 +256,6 @@ class Simulator:
         for k in range(500):
             x = sim.step(controller(x), 0.02)
     """
-
-    _POLICIES = {"restart": "restart", "restart_keep_step": "restart_keep_step", "continue": "continue_"}
 
     def __init__(self, heli: Helicopter, x0, t0: float = 0.0, rtol: float = 1e-6, atol=1e-8,
                  max_steps: int = 100000, on_input_change: str = "restart"):
@@ -258,18 +266,13 @@ class Simulator:
         step still passes the local error test, and it is several times cheaper)."""
         if not isinstance(heli, Helicopter):
             raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
-        if on_input_change not in self._POLICIES:
-            raise ValueError(f"on_input_change = {on_input_change!r}: expected one of {sorted(self._POLICIES)}")
         self.heli = heli
         self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), _options(rtol, atol, max_steps, 0.0),
-                                    getattr(_core.InputChange, self._POLICIES[on_input_change]))
+                                    input_change_policy(on_input_change))
 
     def set_wind(self, wind_ned) -> None:
         """Hold a uniform wind (north, east, down) [m/s] from the next step on."""
-        w = np.asarray(wind_ned, dtype=float)
-        if w.shape != (3,):
-            raise ValueError(f"wind_ned: expected 3 values (north, east, down), got shape {w.shape}")
-        self._sim.set_wind(w)
+        self._sim.set_wind(Helicopter._wind(wind_ned))
 
     def step(self, u, dt: float) -> np.ndarray:
         """Hold u over [t, t + dt]; return the state at t + dt."""

@@ -18,6 +18,10 @@ from typing import Callable, List, Tuple
 import numpy as np
 
 
+def _zero(t) -> np.ndarray:
+    return np.zeros_like(np.asarray(t, dtype=float))
+
+
 def ramp(t, t0: float, t1: float, a: float, b: float) -> np.ndarray:
     """a before t0, b after t1, linear between."""
     t = np.asarray(t, dtype=float)
@@ -92,9 +96,9 @@ def paper_maneuver(speed: float = 2.0, final_speed: float = 2.6, climb: float = 
         name="paper",
         t_final=float(t_final),
         dz=lambda t: ramp(t, t1, t2, 0.0, -climb),
-        dpsi=lambda t: np.zeros_like(np.asarray(t, dtype=float)),
+        dpsi=_zero,
         u=lambda t: ramp(t, t3, t4, speed, final_speed),
-        v=lambda t: np.zeros_like(np.asarray(t, dtype=float)),
+        v=_zero,
         phases=[(0.0, t1, "level"), (t1, t2, "climb"), (t2, t3, "hold altitude"),
                 (t3, t4, "accelerate"), (t4, t_final, "hold")],
         description=f"Figs. 14-20: level {t_level} s, climb {climb} m over {t_climb} s, hold {t_hold} s, "
@@ -116,11 +120,10 @@ def speed_sweep(top_speed: float = 10.0, acceleration: float = 1.0, t_hold: floa
     t1, t2 = t_start, t_start + tr
     t3, t4 = t2 + t_hold, t2 + t_hold + tr
     tf = t4 + t_hold
-    zero = lambda t: np.zeros_like(np.asarray(t, dtype=float))
     return Maneuver(
-        name="speed sweep", t_final=float(tf), dz=zero, dpsi=zero,
+        name="speed sweep", t_final=float(tf), dz=_zero, dpsi=_zero,
         u=lambda t: ramp(t, t1, t2, 0.0, top_speed) - ramp(t, t3, t4, 0.0, top_speed),
-        v=zero,
+        v=_zero,
         phases=[(0, t1, "hover"), (t1, t2, "accelerate"), (t2, t3, "hold"), (t3, t4, "decelerate"),
                 (t4, tf, "hover")],
         description=f"hover -> {top_speed} m/s at {acceleration} m/s^2, hold {t_hold} s, back to hover",
@@ -157,9 +160,9 @@ def coordinated_turn(speed: float = 5.0, turn_rate: float = 0.2, t_turn: float =
 
     return Maneuver(
         name="coordinated turn", t_final=float(t4 + t_after),
-        dz=lambda t: np.zeros_like(np.asarray(t, dtype=float)), dpsi=heading,
+        dz=_zero, dpsi=heading,
         u=lambda t: np.full_like(np.asarray(t, dtype=float), speed),
-        v=lambda t: np.zeros_like(np.asarray(t, dtype=float)),
+        v=_zero,
         phases=[(0, t1, "straight"), (t1, t4, "turn"), (t4, t4 + t_after, "straight")],
         description=f"{speed} m/s, turn at {turn_rate} rad/s for {t_turn} s",
     )
