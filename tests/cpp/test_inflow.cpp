@@ -107,13 +107,9 @@ TEST(Inflow, DirectAndNestedPathsAgreeWithMomentumTheory) {
       };
       return solve_inflow<double>(thrust, thrust, mu2, mu_z, 0.004, "test");
     };
-    std::pair<double, double> r;
-    try {
-      r = solve(theta0);
-    } catch (const SolverError&) {
-      continue;  // no root (deep in the vortex ring at flat pitch): not this test's subject
-    }
-    const auto [CT, l] = r;
+    // Every case has a root (the residual is increasing and unbounded both ways), and the
+    // safeguarded iteration finds it: no SolverError, deep in the vortex ring included.
+    const auto [CT, l] = solve(theta0);
     EXPECT_NEAR(l, momentum_inflow<double>(CT, mu2, mu_z), 1e-13) << theta0 << " " << mu << " " << mu_z;
     EXPECT_NEAR(CT, sigma * a / 2 * (theta0 / 3 + (mu_z - l) / 2), 1e-15);
     if (k % 50 == 0) {
@@ -127,16 +123,13 @@ TEST(Inflow, DirectAndNestedPathsAgreeWithMomentumTheory) {
       };
       const auto [CTa, la] = solve_inflow<A>(thrust_v, thrust_s, A(mu2), A(mu_z), 0.004, "test");
       const double h = 1e-7;
-      try {
-        const double fd = (solve(theta0 + h).second - solve(theta0 - h).second) / (2 * h);
-        EXPECT_NEAR(la.derivatives()(0), fd, 1e-6 * std::max(1.0, std::abs(fd)));
-      } catch (const SolverError&) {
-      }
+      const double fd = (solve(theta0 + h).second - solve(theta0 - h).second) / (2 * h);
+      EXPECT_NEAR(la.derivatives()(0), fd, 1e-6 * std::max(1.0, std::abs(fd)));
       EXPECT_NEAR(la.value(), l, 1e-15);
     }
     ++checked;
   }
-  EXPECT_GT(checked, 1800);
+  EXPECT_EQ(checked, 2000);
 }
 
 namespace {
@@ -263,4 +256,206 @@ TEST(Inflow, ThrustAndDerivativesContinuousAcrossTheBlend) {
     EXPECT_LT(max_jump, 5e-6) << "x = " << x;
   }
   EXPECT_GE(ends, 5);  // x = 0.2 and 0.5 cross both ends of the band, x = 0.75 the Glauert end
+}
+
+namespace {
+// A rotor with the tail rotor's blade-element thrust (untwisted, no flapping) that counts
+// the evaluations of its thrust: C_T = (sigma a / 2)[theta0 (1/3 + mu^2/2) + (mu_z - l)/2].
+struct CountingRotor {
+  double sigma = 0.15915494309189535, a = 5.0, theta0 = 0.0, mu2 = 0.0, mu_z = 0.0;
+  mutable int evaluations = 0;
+  template <class T>
+  T operator()(const T& l) const {
+    ++evaluations;
+    return T(T(sigma * a / 2) * (T(theta0 * (1.0 / 3.0 + mu2 / 2.0)) + (T(mu_z) - l) / T(2.0)));
+  }
+  double thrust(double l) const { return sigma * a / 2 * (theta0 * (1.0 / 3.0 + mu2 / 2.0) + (mu_z - l) / 2.0); }
+  std::pair<double, double> solve() const { return solve_inflow<double>(*this, *this, mu2, mu_z, 0.005, "test"); }
+};
+}  // namespace
+
+TEST(Inflow, TailRotorAtNegativeThrustInAFastYawConverges) {
+  // The case of issue 10/13: SimModHeli/Hover-v0 under random actions, tail rotor in a fast
+  // yaw (r = -4.5 rad/s), theta0t = -0.45 deg. The thrust is negative and the flow comes
+  // from the side the thrust points away from: the reversed rotor's vortex ring (mu_z at
+  // 1.2 lambda_h of the reversed rotor). Newton's method alone cycled between C_T = -0.00056
+  // and -0.00228 (the residual is S-shaped across the steep end of the vortex-ring curve)
+  // and the bracket shrank by ~1e-5 per step: INFLOW_NOT_CONVERGED after 100 iterations.
+  CountingRotor tr;
+  tr.theta0 = -0.007794636975812182;
+  tr.mu2 = 1.2748150195333112e-05;
+  tr.mu_z = -0.03959186196159196;
+  const auto [CT, l] = tr.solve();
+  EXPECT_LT(CT, 0.0);
+  EXPECT_NEAR(CT, tr.thrust(l), 1e-17);
+  EXPECT_NEAR(l, momentum_inflow<double>(CT, tr.mu2, tr.mu_z), 1e-16);
+  EXPECT_GT(-tr.mu_z / std::sqrt(-CT / 2), 1.0) << "the reversed rotor's vortex ring";
+  EXPECT_LE(tr.evaluations, 30);
+  // The exact derivative in theta0 against central differences.
+  using A = AutoDiff<1>;
+  const A th(tr.theta0, Eigen::Matrix<double, 1, 1>::Ones());
+  auto thrust_s = [&](const A& lam) -> A {
+    return A(tr.sigma * tr.a / 2) * (th * A(1.0 / 3.0 + tr.mu2 / 2.0) + (A(tr.mu_z) - lam) / A(2.0));
+  };
+  const A la = solve_inflow<A>(tr, thrust_s, A(tr.mu2), A(tr.mu_z), 0.005, "test").second;
+  const double h = 1e-7;
+  CountingRotor p = tr, m = tr;
+  p.theta0 += h;
+  m.theta0 -= h;
+  const double fd = (p.solve().second - m.solve().second) / (2 * h);
+  EXPECT_NEAR(la.value(), l, 1e-16);
+  EXPECT_NEAR(la.derivatives()(0), fd, 1e-6 * std::abs(fd));
+}
+
+TEST(Inflow, ConvergesInEveryWorkingState) {
+  // Collective from strongly negative to high, edgewise speed 0..0.4, normal velocity from
+  // fast climb to fast descent (either thrust sign sees both: vortex ring and windmill brake
+  // of the forward and of the reversed rotor): always the fixed point, in a bounded number
+  // of evaluations (direct and nested iterations together).
+  CountingRotor r;
+  int worst = 0, n = 0;
+  for (double theta0 = -0.4; theta0 <= 0.4001; theta0 += 0.02)
+    for (double mu = 0.0; mu <= 0.4001; mu += 0.02)
+      for (double mu_z = -0.2; mu_z <= 0.2001; mu_z += 0.004) {
+        r.theta0 = theta0;
+        r.mu2 = mu * mu;
+        r.mu_z = mu_z;
+        r.evaluations = 0;
+        const auto [CT, l] = r.solve();
+        ASSERT_NEAR(CT, r.thrust(l), 1e-15) << theta0 << " " << mu << " " << mu_z;
+        ASSERT_NEAR(l, momentum_inflow<double>(CT, r.mu2, mu_z), 1e-13) << theta0 << " " << mu << " " << mu_z;
+        worst = std::max(worst, r.evaluations);
+        ++n;
+      }
+  EXPECT_EQ(n, 41 * 21 * 101);
+  EXPECT_LE(worst, 100);
+}
+
+TEST(Inflow, SolutionContinuousThroughZeroThrust) {
+  // The collective swept through zero thrust in climb, descent (vortex ring and windmill
+  // brake on either side of C_T = 0) and forward flight: C_T and lambda0 move by small
+  // steps, and the exact derivative matches central differences, at C_T = 0 too.
+  using A = AutoDiff<1>;
+  for (double mu : {0.0, 0.05}) {
+    for (double mu_z : {-0.04, -0.01, 0.01, 0.04}) {
+      CountingRotor r;
+      r.mu2 = mu * mu;
+      r.mu_z = mu_z;
+      // The collective of zero thrust: theta0 (1/3 + mu^2/2) + mu_z/2 = 0 (no inflow then).
+      const double theta_zero = -mu_z / 2 / (1.0 / 3.0 + r.mu2 / 2.0);
+      double prev_ct = 0.0, prev_l = 0.0;
+      for (int k = -200; k <= 200; ++k) {
+        r.theta0 = theta_zero + 1e-4 * k;
+        const auto [CT, l] = r.solve();
+        if (k == 0) {
+          EXPECT_NEAR(CT, 0.0, 1e-18);
+          EXPECT_NEAR(l, 0.0, 1e-16);
+        }
+        if (k > -200) {
+          EXPECT_LT(std::abs(CT - prev_ct), 2e-5) << mu << " " << mu_z << " " << k;
+          EXPECT_LT(std::abs(l - prev_l), 2e-3) << mu << " " << mu_z << " " << k;
+        }
+        prev_ct = CT;
+        prev_l = l;
+        if (k % 20 == 0) {
+          const A th(r.theta0, Eigen::Matrix<double, 1, 1>::Ones());
+          auto thrust_s = [&](const A& lam) -> A {
+            return A(r.sigma * r.a / 2) * (th * A(1.0 / 3.0 + r.mu2 / 2.0) + (A(r.mu_z) - lam) / A(2.0));
+          };
+          const auto [CTa, la] = solve_inflow<A>(r, thrust_s, A(r.mu2), A(r.mu_z), 0.005, "test");
+          CountingRotor p = r, m = r;
+          const double h = 1e-8;
+          p.theta0 += h;
+          m.theta0 -= h;
+          const double fd_ct = (p.solve().first - m.solve().first) / (2 * h);
+          const double fd_l = (p.solve().second - m.solve().second) / (2 * h);
+          EXPECT_NEAR(CTa.derivatives()(0), fd_ct, 1e-6 * std::abs(fd_ct)) << mu << " " << mu_z << " " << k;
+          EXPECT_NEAR(la.derivatives()(0), fd_l, 1e-6 * std::abs(fd_l)) << mu << " " << mu_z << " " << k;
+        }
+      }
+    }
+  }
+}
+
+TEST(Inflow, AxialCurveIsC1AtTheWindmillBrakeJoin) {
+  // The axial curve meets the windmill-brake branch of momentum theory at Xc = -2.2 and the
+  // vortex-ring curve at Xc = -2 with the value and the slope of each; it is monotone
+  // between, and momentum theory's windmill-brake branch beyond.
+  using A = AutoDiff<1>;
+  auto x_and_slope = [](double Xc) {
+    const A x = axial_inflow_ratio<A>(A(Xc, Eigen::Matrix<double, 1, 1>::Ones()));
+    return std::make_pair(x.value(), x.derivatives()(0));
+  };
+  for (double join : {inflow_detail::kWindmillJoin, -2.0}) {
+    const double d = 1e-9;
+    const auto [xl, sl] = x_and_slope(join - d);
+    const auto [xr, sr] = x_and_slope(join + d);
+    EXPECT_NEAR(xl, xr, 1e-8) << join;
+    EXPECT_NEAR(sl, sr, 1e-7 * std::abs(sl)) << join;
+  }
+  double prev = axial_inflow_ratio<double>(inflow_detail::kWindmillJoin);
+  for (int k = 1; k <= 1000; ++k) {
+    const double Xc = inflow_detail::kWindmillJoin + 0.2 * k / 1000;
+    const auto [x, slope] = x_and_slope(Xc);
+    EXPECT_GT(x, prev) << Xc;
+    EXPECT_GT(slope, 0.0) << Xc;
+    prev = x;
+  }
+  for (double Xc : {-2.2, -2.5, -3.0, -6.0})
+    EXPECT_NEAR(axial_inflow_ratio<double>(Xc), -Xc / 2 - std::sqrt(Xc * Xc / 4 - 1), 1e-15) << Xc;
+  // At the joins the derivatives of the coupled solution (axial descent) match central
+  // differences from both sides.
+  CountingRotor r;
+  r.theta0 = 0.05;
+  for (double Xc_target : {inflow_detail::kWindmillJoin, -2.0}) {
+    // mu_z at which the solution sits on the join: bisection on Xc(mu_z) = -mu_z / lambda_h.
+    auto Xc_at = [&](double mu_z) {
+      CountingRotor c = r;
+      c.mu_z = mu_z;
+      return -mu_z / std::sqrt(c.solve().first / 2);
+    };
+    double lo = 0.005, hi = 0.2;
+    for (int it = 0; it < 80; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (Xc_at(mid) > Xc_target ? lo : hi) = mid;
+    }
+    for (double side : {-1e-6, 1e-6}) {
+      CountingRotor c = r;
+      c.mu_z = lo + side;
+      const A mz(c.mu_z, Eigen::Matrix<double, 1, 1>::Ones());
+      auto thrust_s = [&](const A& lam) -> A {
+        return A(c.sigma * c.a / 2) * (A(c.theta0 * (1.0 / 3.0)) + (mz - lam) / A(2.0));
+      };
+      const A la = solve_inflow<A>(c, thrust_s, A(0.0), mz, 0.005, "test").second;
+      const double h = 1e-8;
+      CountingRotor p = c, m = c;
+      p.mu_z += h;
+      m.mu_z -= h;
+      const double fd = (p.solve().second - m.solve().second) / (2 * h);
+      EXPECT_NEAR(la.derivatives()(0), fd, 1e-5 * std::abs(fd)) << Xc_target << " " << side;
+    }
+  }
+}
+
+TEST(Inflow, SafeguardedNewtonConvergesWherePlainNewtonCycles) {
+  // Newton's method on r(x) = atan(x) from |x| > 1.39 diverges, and from x0 = 1.3917452
+  // it cycles between x0 and -x0. The safeguarded iteration brackets the root and halves
+  // the bracket when a step does not at least halve the step before last.
+  for (double x0 : {1.3917452002707350, 3.0, -10.0, 100.0}) {
+    inflow_detail::SafeguardedNewton newton(1e-2);
+    double x = x0;
+    int it = 0;
+    for (; it < inflow_detail::kMaxIterations; ++it) {
+      const double r = std::atan(x), d = 1.0 / (1.0 + x * x);
+      if (std::abs(r) <= 1e-15) break;
+      const double next = newton.next(x, r, d);
+      if (newton.done(next, x, 1e-15, 1e-4)) {
+        x = next;
+        break;
+      }
+      x = next;
+    }
+    EXPECT_NEAR(x, 0.0, 1e-15) << x0;
+    EXPECT_LT(it, 40) << x0;
+  }
 }

@@ -21,22 +21,23 @@ std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z) {
     fp = 2.0 * s + (s > 0.0 ? 2.0 * l * d / s : 0.0);
     return 2.0 * l * s - CT;
   };
-  double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(CT / 2.0), fp = 0.0;
+  // f(0) = -CT < 0 <= f(hi): 2 hi sqrt(mu^2 + (hi - mu_z)^2) >= 2 lambda_h lambda_h = CT.
+  const double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(CT / 2.0);
   // Start close to the root: exact for mu_z = 0 (lambda^4 + mu^2 lambda^2 = (CT/2)^2),
   // shifted by the axial-flight slope -mu_z/2; kept inside the bracket.
   const double lh2 = CT / 2.0;
   double l = std::sqrt(0.5 * (std::sqrt(mu2 * mu2 + 4.0 * lh2 * lh2) - mu2)) - 0.5 * mu_z;
   if (!(l > lo && l < hi)) l = hi;
-  // Converged when the residual is at rounding level of CT, or the step at rounding level
-  // of lambda (Newton converges quadratically; bisection steps in only off the bracket).
+  // Converged when the residual is at rounding level of CT, or the step (or the bracket)
+  // at rounding level of lambda.
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
-  for (int it = 0; it < 200; ++it) {
+  inflow_detail::SafeguardedNewton newton(hi, lo, hi);
+  double fp = 0.0;
+  for (int it = 0; it < inflow_detail::kMaxIterations; ++it) {
     const double r = f(l, fp);
     if (std::abs(r) <= eps * CT) break;
-    if (r < 0.0) lo = l; else hi = l;
-    double next = fp > 0.0 ? l - r / fp : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    const bool done = std::abs(next - l) <= eps * std::abs(l) || hi - lo <= eps * hi;
+    const double next = newton.next(l, r, fp);
+    const bool done = newton.done(next, l, eps, 0.0);
     l = next;
     if (done) break;
   }

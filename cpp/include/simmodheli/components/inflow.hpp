@@ -10,7 +10,10 @@
 // Aerodynamics, 2nd ed. 2006, sec. 2.14, fit to the data of Castles & Gray and others)
 // is used, shifted by a quadratic so that it meets both momentum branches: with the
 // value and slope of the normal-working branch at V_c = 0 (so the model is smooth, C1,
-// through hover) and the value of the windmill-brake branch at V_c = -2 v_h.
+// through hover) and the value of the windmill-brake branch at V_c = -2 v_h, where that
+// branch's slope is infinite; a cubic joins the two with value and slope (C1) over
+// -2.2 v_h < V_c < -2 v_h. Negative thrust is the mirror image (odd in C_T, mu_z, lambda0:
+// the working state is that of the rotor turned over; docs/model.md sec. 6).
 //
 // With edgewise speed the vortex ring closes: it is a region of the plane of the edgewise
 // and axial velocities scaled by the hover induced velocity, (mu/lambda_h, mu_z/lambda_h),
@@ -23,8 +26,9 @@
 // climb); the axial curve (mu = 0) is the axial model at every descent rate. Glauert's
 // root is unique wherever the blend uses it: it has three roots only for
 // mu < (4/27)^(1/4) lambda_h = 0.62 lambda_h and mu_z > 1.75 lambda_h, where e <= 0.50.
-// The combined fixed point with the blade-element
-// thrust C_T(lambda0) is solved to convergence by a safeguarded Newton iteration; for
+// The combined fixed point with the blade-element thrust C_T(lambda0) exists and is unique
+// (the residual increases and is unbounded both ways); it is solved to convergence by
+// Newton's method safeguarded by bisection (SafeguardedNewton, rtsafe: cannot stall). For
 // automatic-differentiation scalars the converged value is refined by one Newton step
 // in the AD type, which gives the exact derivatives (implicit function theorem).
 #include <cmath>
@@ -42,28 +46,42 @@ namespace inflow_detail {
 // Leishman's empirical vortex-ring curve v_i/v_h = kappa + k1 x + k2 x^2 + k3 x^3 + k4 x^4,
 // x = V_c / v_h in [-2, 0].
 inline constexpr double kK0 = 1.15, kK1 = -1.125, kK2 = -1.372, kK3 = -1.718, kK4 = -0.655;
-inline double leishman(double x) { return kK0 + x * (kK1 + x * (kK2 + x * (kK3 + x * kK4))); }
+constexpr double leishman(double x) { return kK0 + x * (kK1 + x * (kK2 + x * (kK3 + x * kK4))); }
+constexpr double leishman_slope(double x) { return kK1 + x * (2.0 * kK2 + x * (3.0 * kK3 + x * 4.0 * kK4)); }
+// Shift q(x) = a + b x + c x^2 of the curve: P(0) - q(0) = 1, P'(0) - q'(0) = -1/2 (the
+// slope of the normal-working branch at hover), P(-2) - q(-2) = 1 (the windmill-brake value).
+inline constexpr double kShiftA = leishman(0.0) - 1.0, kShiftB = kK1 + 0.5,
+                        kShiftC = (leishman(-2.0) - 1.0 - kShiftA + 2.0 * kShiftB) / 4.0;
+/// The climb ratio from which on the windmill-brake branch of momentum theory applies. At
+/// Xc = -2 its slope is infinite; between kWindmillJoin and -2 a cubic (Hermite) joins it
+/// to the vortex-ring curve with the value and slope of each (C1), monotone by the
+/// Fritsch-Carlson condition (end slopes 0.39 and 2.29 times the secant: a^2 + b^2 <= 9).
+inline constexpr double kWindmillJoin = -2.2;
 }  // namespace inflow_detail
 
 /// Axial-flight induced velocity ratio x = v_i / v_h as a function of the climb ratio
-/// Xc = V_c / v_h (climb positive), continuous over all states. Template on the scalar.
+/// Xc = V_c / v_h (climb positive), continuous with its slope (C1) over all states.
+/// Template on the scalar.
 template <class S>
 S axial_inflow_ratio(const S& Xc) {
   using std::sqrt;
-  const double xc = value_of(Xc);
-  if (xc >= 0.0) return -Xc / S(2.0) + sqrt(Xc * Xc / S(4.0) + S(1.0));  // normal working state
-  if (xc <= -2.0) {
-    // Windmill-brake state. At Xc = -2 exactly the square root has an infinite slope.
-    const S disc = Xc * Xc / S(4.0) - S(1.0);
-    if (value_of(disc) <= 0.0) return S(1.0) + S(0.0) * Xc;
-    return -Xc / S(2.0) - sqrt(disc);
-  }
   using namespace inflow_detail;
-  // Shift q(x) = a + b x + c x^2: P(0) - q(0) = 1, P'(0) - q'(0) = -1/2 (the slope of the
-  // normal-working branch at hover), P(-2) - q(-2) = 1 (the windmill-brake value).
-  const double a = leishman(0.0) - 1.0, b = kK1 + 0.5, c = (leishman(-2.0) - 1.0 - a + 2.0 * b) / 4.0;
+  const double xc = value_of(Xc);
+  if (xc >= 0.0) return -Xc / S(2.0) + sqrt(Xc * Xc / S(4.0) + S(1.0));      // normal working state
+  if (xc <= kWindmillJoin) return -Xc / S(2.0) - sqrt(Xc * Xc / S(4.0) - S(1.0));  // windmill brake
+  if (xc < -2.0) {
+    // Hermite cubic from the windmill-brake branch at kWindmillJoin (value y0, slope m0) to
+    // the vortex-ring curve at -2 (value 1, slope m1).
+    constexpr double x0 = kWindmillJoin, len = -2.0 - x0;
+    const double r0 = std::sqrt(x0 * x0 / 4.0 - 1.0);
+    const double y0 = -x0 / 2.0 - r0, m0 = -0.5 - x0 / (4.0 * r0);
+    constexpr double m1 = leishman_slope(-2.0) - (kShiftB - 4.0 * kShiftC);
+    const S t = (Xc - S(x0)) / S(len), t2 = t * t, t3 = t2 * t;
+    return S(y0) * (S(2.0) * t3 - S(3.0) * t2 + S(1.0)) + S(len * m0) * (t3 - S(2.0) * t2 + t) +
+           (S(3.0) * t2 - S(2.0) * t3) + S(len * m1) * (t3 - t2);
+  }
   const S poly = S(kK0) + Xc * (S(kK1) + Xc * (S(kK2) + Xc * (S(kK3) + Xc * S(kK4))));
-  return poly - (S(a) + Xc * (S(b) + Xc * S(c)));
+  return poly - (S(kShiftA) + Xc * (S(kShiftB) + Xc * S(kShiftC)));  // vortex ring, turbulent wake
 }
 
 /// Glauert's equation 2 lambda sqrt(mu^2 + (lambda - mu_z)^2) = CT, CT > 0: its largest
@@ -108,7 +126,14 @@ template <class S>
 S momentum_inflow(const S& CT, const S& mu2, const S& mu_z) {
   using std::sqrt;
   const double ct = value_of(CT);
-  if (ct == 0.0) return S(0.0) * CT;
+  if (ct == 0.0) {
+    // No thrust, no inflow. Its slope is momentum theory's limit on both sides of CT = 0,
+    // d lambda0 / d CT = 1 / (2 sqrt(mu^2 + mu_z^2)) (climb, Glauert and windmill brake
+    // alike); infinite in still air, where it is taken as 0 (docs/model.md sec. 13).
+    const double v = std::sqrt(value_of(mu2) + value_of(mu_z) * value_of(mu_z));
+    if (v > 0.0) return CT / S(2.0 * v);
+    return S(0.0) * CT;
+  }
   const double sg = ct > 0.0 ? 1.0 : -1.0;
   const S ctp = S(sg) * CT, mzp = S(sg) * mu_z;
   const auto [lg, dG] = glauert_inflow(sg * ct, value_of(mu2), sg * value_of(mu_z));
@@ -136,23 +161,58 @@ S momentum_inflow(const S& CT, const S& mu2, const S& mu_z) {
 namespace inflow_detail {
 [[noreturn]] void fail(const char* who, double CT, double residual, int iterations);
 
-/// The next iterate of Newton's method on an increasing residual r(x) (slope d),
-/// safeguarded: bisection inside the bracket lo < x < hi once both ends are finite, a
-/// step of max(|x|, 0.01) towards the root before that.
-inline double safeguarded_newton(double x, double r, double d, double lo, double hi) {
-  const bool bracketed = std::isfinite(lo) && std::isfinite(hi);
-  double next = (d > 0.0 && std::isfinite(d)) ? x - r / d : HUGE_VAL;
-  if (!std::isfinite(next) || (bracketed && !(next > lo && next < hi))) {
-    const double scale = std::max(std::abs(x), 1e-2);
-    next = bracketed ? 0.5 * (lo + hi) : (r < 0.0 ? x + scale : x - scale);  // bisect or expand
+/// Tolerances of the inflow iterations: converged when |residual| <= eps max(|C_T|,
+/// kThrustFloor) or the step (or the bracket) <= eps max(|x|, kInflowFloor), eps = 4 machine
+/// epsilons; the floors make the tolerance absolute near zero thrust and inflow, where the
+/// residual cannot fall below the rounding of the blade-element terms that cancel there.
+inline constexpr double kThrustFloor = 1e-4, kInflowFloor = 1e-4;
+/// The iteration cap of every inflow iteration: above the worst case of the safeguarded
+/// Newton iteration (a few steps to find the bracket, then the step or the bracket at
+/// least halves every other iteration: about 2 log2(1 / (eps kInflowFloor)) = 126
+/// iterations down to the tolerance), never reached in practice (5-30).
+inline constexpr int kMaxIterations = 250;
+
+/// Newton's method on a residual r(x) that increases through its root, safeguarded by
+/// bisection as Numerical Recipes' rtsafe (Press et al., Numerical Recipes, 3rd ed., 2007,
+/// sec. 9.4). Inside a bracket lo < x < hi (r(lo) < 0 < r(hi)) a Newton step is taken only
+/// if it stays inside and is at most half the step before last, otherwise the bracket is
+/// bisected: Newton steps that cycle across the root (where the slope changes fast, as at
+/// the steep windmill-brake end of the axial inflow curve) cannot stall it, since the step
+/// or the bracket halves at least every other iteration. Before a bracket exists the steps
+/// go towards the root: Newton's, at most 4 max(|x|, scale), or that much when the slope is
+/// not positive, so a bracket is found after a few steps of geometric growth. One
+/// mechanism for every inflow iteration (glauert_inflow, solve_inflow_direct, solve_inflow).
+class SafeguardedNewton {
+ public:
+  explicit SafeguardedNewton(double scale, double lo = -HUGE_VAL, double hi = HUGE_VAL)
+      : lo_(lo), hi_(hi), scale_(scale) {}
+  /// The next iterate from x, where the residual is r (not 0) with slope d.
+  double next(double x, double r, double d) {
+    if (r < 0.0) lo_ = std::max(lo_, x); else hi_ = std::min(hi_, x);
+    const double newton = (d > 0.0 && std::isfinite(d)) ? x - r / d : HUGE_VAL;
+    double n;
+    if (bracketed()) {
+      const bool take = newton > lo_ && newton < hi_ && std::abs(newton - x) <= 0.5 * step_before_;
+      n = take ? newton : 0.5 * (lo_ + hi_);
+    } else {
+      const double cap = 4.0 * std::max(std::abs(x), scale_);
+      n = std::abs(newton - x) <= cap ? newton : (r < 0.0 ? x + cap : x - cap);
+    }
+    step_before_ = step_;
+    step_ = std::abs(n - x);
+    return n;
   }
-  return next;
-}
-/// Whether the step from x to next (or the bracket) has shrunk to rounding.
-inline bool newton_done(double next, double x, double lo, double hi, double eps) {
-  const double tol = eps * std::max(std::abs(x), 1e-7);
-  return std::abs(next - x) <= tol || (std::isfinite(lo) && std::isfinite(hi) && hi - lo <= tol);
-}
+  bool bracketed() const { return std::isfinite(lo_) && std::isfinite(hi_); }
+  /// Whether the step from x to next, or the bracket, has shrunk to eps max(|x|, floor).
+  bool done(double next, double x, double eps, double floor) const {
+    const double tol = eps * std::max(std::abs(x), floor);
+    return std::abs(next - x) <= tol || (bracketed() && hi_ - lo_ <= tol);
+  }
+
+ private:
+  double lo_, hi_, scale_;
+  double step_ = HUGE_VAL, step_before_ = HUGE_VAL;  // the last step and the one before
+};
 
 /// Momentum theory's thrust at the inflow l, C_T = 2 l sqrt(mu^2 + (l - mu_z)^2) (odd in
 /// (C_T, l, mu_z)), with its slope dC_T/dl; at sqrt(...) = 0 (exact hover at l = mu_z) the
@@ -169,6 +229,18 @@ S momentum_thrust(const S& l, const S& mu2, const S& mu_z) {
   const S q = mu2 + d * d;
   if (!(value_of(q) > 0.0)) return S(0.0) * l;  // sqrt's slope is infinite at 0: the limit, 0
   return S(2.0) * l * sqrt(q);
+}
+
+/// The nested iteration's variable: C_T = 2 s sqrt(s^2 + v^2), v^2 = mu^2 + mu_z^2 (odd,
+/// increasing, smooth; momentum theory's thrust at the inflow s in hover or level flight),
+/// with its slope dC_T/ds in ds; and its inverse.
+inline double thrust_of_s(double s, double v2, double& ds) {
+  const double q = std::sqrt(s * s + v2);
+  ds = q > 0.0 ? 2.0 * q + 2.0 * s * s / q : 0.0;
+  return 2.0 * s * q;
+}
+inline double s_of_thrust(double CT, double v2) {
+  return std::copysign(std::sqrt(0.5 * (std::sqrt(v2 * v2 + CT * CT) - v2)), CT);
 }
 
 /// The coupled problem without the nested Glauert iteration, where momentum_inflow is
@@ -192,15 +264,14 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
     return cm - tb.value();
   };
   double l = l_start, d = 0.0, r = 0.0;
-  double lo = -HUGE_VAL, hi = HUGE_VAL;  // bracket: F(lo) < 0 < F(hi)
+  SafeguardedNewton newton(1e-2);
   bool converged = false;
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < kMaxIterations; ++it) {
     r = F(l, d);
     if (!std::isfinite(r) || !std::isfinite(d)) return false;
-    if (r < 0.0) lo = std::max(lo, l); else hi = std::min(hi, l);
-    if (std::abs(r) <= eps * std::max(std::abs(cm), 1e-14)) { converged = true; break; }
-    const double next = safeguarded_newton(l, r, d, lo, hi);
-    if (newton_done(next, l, lo, hi, eps)) {
+    if (std::abs(r) <= eps * std::max(std::abs(cm), kThrustFloor)) { converged = true; break; }
+    const double next = newton.next(l, r, d);
+    if (newton.done(next, l, eps, kInflowFloor)) {
       l = next;
       r = F(l, d);
       converged = std::isfinite(r) && std::isfinite(d);
@@ -260,46 +331,57 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
       }
     }
   }
-  // Otherwise (in descent, where the axial model is blended in) iterate on s with CT = s |s|: momentum theory's lambda0 ~ sqrt(CT/2) has an infinite
-  // slope at CT = 0 (flat pitch at rest), but is smooth in s.
+  // Otherwise (in descent, where the axial model is blended in) iterate on s with
+  // CT = 2 s sqrt(s^2 + mu^2 + mu_z^2) (inflow_detail::thrust_of_s): s is about the inflow
+  // (exactly so in hover), the residual h(s) is smooth through CT = 0 both in still air
+  // (where lambda0 = sqrt(CT/2) has an infinite slope in CT) and in moving air (where CT = s|s|
+  // would make a zero-thrust root double and Newton's method linear), and it is increasing:
+  // momentum_inflow increases with CT and the blade-element thrust decreases with the inflow,
+  // so the root is unique and a bracket exists (h -> +-inf as s -> +-inf).
+  const double v2 = m2 + mz * mz;
   auto h = [&](double sv, double& dh) {
-    const A sa(sv, Eigen::Matrix<double, 1, 1>::Ones());
-    const A c = sa * abs(sa);
+    double dc = 0.0;
+    const double cv = inflow_detail::thrust_of_s(sv, v2, dc);
+    const A c(cv, Eigen::Matrix<double, 1, 1>::Constant(dc));
     const A r = c - thrust_values(momentum_inflow<A>(c, A(m2), A(mz)));
     dh = r.derivatives()(0);
     return r.value();
   };
-  double sv = std::copysign(std::sqrt(std::abs(CT_guess)), CT_guess), dh = 0.0, r = 0.0;
-  double lo = -HUGE_VAL, hi = HUGE_VAL;  // bracket in s: h(lo) < 0 < h(hi)
+  double sv = inflow_detail::s_of_thrust(CT_guess, v2), dh = 0.0, r = 0.0, dc = 0.0;
+  inflow_detail::SafeguardedNewton newton(1e-2);
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   bool converged = false;
   int it = 0;
-  for (; it < 100; ++it) {
+  for (; it < inflow_detail::kMaxIterations; ++it) {
     r = h(sv, dh);
-    if (!std::isfinite(r)) inflow_detail::fail(who, sv * std::abs(sv), r, it);
-    if (r < 0.0) lo = std::max(lo, sv); else hi = std::min(hi, sv);
-    if (std::abs(r) <= eps * std::max(sv * sv, 1e-14)) { converged = true; break; }
-    const double next = inflow_detail::safeguarded_newton(sv, r, dh, lo, hi);
-    if (inflow_detail::newton_done(next, sv, lo, hi, eps)) {
+    if (!std::isfinite(r)) inflow_detail::fail(who, inflow_detail::thrust_of_s(sv, v2, dc), r, it);
+    if (std::abs(r) <= eps * std::max(std::abs(inflow_detail::thrust_of_s(sv, v2, dc)), inflow_detail::kThrustFloor)) {
+      converged = true;
+      break;
+    }
+    const double next = newton.next(sv, r, dh);
+    if (newton.done(next, sv, eps, inflow_detail::kInflowFloor)) {
       sv = next;
       r = h(sv, dh);
-      converged = true;
+      converged = std::isfinite(r);
       break;
     }
     sv = next;
   }
-  if (!converged) inflow_detail::fail(who, sv * std::abs(sv), r, it);
-  const double ct = sv * std::abs(sv);
+  if (!converged) inflow_detail::fail(who, inflow_detail::thrust_of_s(sv, v2, dc), r, it);
+  const double ct = inflow_detail::thrust_of_s(sv, v2, dc);
   if constexpr (std::is_same_v<S, double>) {
     (void)thrust_s;
     return {ct, momentum_inflow<double>(ct, m2, mz)};
   } else {
-    // One Newton step in the AD type from the converged s: exact first derivatives.
+    // One Newton step in the AD type from the converged s: exact first derivatives. The
+    // residual is that of C_T (the AD inputs enter through thrust_s and momentum_inflow),
+    // dh = dR/dCT * dCT/ds, so C_T(s) is taken with constant coefficients.
     const S c0(ct);
     const S res = c0 - thrust_s(momentum_inflow<S>(c0, mu2, mu_z));
     const S ss = S(sv) - res / S(dh);
-    using std::abs;
-    const S cts = ss * abs(ss);
+    using std::sqrt;
+    const S cts = S(2.0) * ss * sqrt(ss * ss + S(v2));
     return {cts, momentum_inflow<S>(cts, mu2, mu_z)};
   }
 }
