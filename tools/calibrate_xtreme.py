@@ -1,194 +1,307 @@
-"""Calibration of the estimated values of the `xtreme` preset against the paper's published
-numbers (MODEL.md section 6), by bounded least squares (scipy.optimize.least_squares).
+"""Calibration of the xtreme preset against the paper's published numbers (MODEL.md section 6),
+freeing only what those numbers determine, with an identifiability report.
 
-Only estimated values move, each inside physically plausible bounds for a 1.8 m, 8.5 kg
-two-bladed gasoline model helicopter (the bounds and their reasons are in FREE below).
-The targets (TARGETS) are weighted by the tolerances of issue 4 (0.05 in damping ratio,
-10 % in natural frequency, both aimed at the centre with half the tolerance) and by the
-published ranges of Figs. 6-8, 11 and 12 (one-sided "hinge" residuals: zero inside the
-range, growing linearly outside it).
+Every other value is fixed, with its source in the preset's note: the mass properties and
+the layout from the component model (python/simmodheli/presets/components/xtreme.toml,
+python/simmodheli/mass_properties.py), public specifications, the X-Cell 60 scaled by size,
+or physics (the paddle's lift slope from its aspect ratio, Helmbold's lifting-surface
+formula; the blade profile drag from section data at the blade Reynolds number).
 
-    python tools/calibrate_xtreme.py            # fit from the preset, print values and fit
-    python tools/calibrate_xtreme.py --report   # only print the preset's fit, target by target
-    python tools/calibrate_xtreme.py --from P.toml [--report] [--out Q.toml]   # start from P, write the fit to Q
+The free values (FREE) and the published numbers that determine them (TARGETS):
 
-What the physics allows (see docs/model.md, "Calibration"):
-  * hover roll: the lateral force balance gives phi ~ -(Q/(l_tr W)) + b, Q the main rotor
-    torque, l_tr the tail arm, W the weight and b the lateral rotor tilt (about the hover
-    lateral cyclic theta1c).  The transition bump of theta1c (about +1.2 deg near 5 m/s, the
-    Pitt-Peters longitudinal inflow gradient) caps the hover theta1c at about 0.2 deg if
-    Fig. 7's 1.5 deg is to hold, so the roll is set by the hover torque alone: -2 deg would
-    need Q ~ 3.7 N m (0.60 kW, figure of merit 0.52, C_D0 ~ 0.005), below any plausible profile drag.
-  * Fig. 12: with R1 fixed, R2 0.365 -> 0.620 m multiplies the bar Lock number by at least
-    2.9 (R1 = 0) and the phugoid |lambda| scales about as gamma_f^0.23 along a line of
-    nearly constant damping ratio, so the R2 end lies at |lambda| >= 1.28 x nominal: outside
-    the paper's Im <= 0.8 box whatever the values.  The R2 end is therefore weighted weakly.
+  * mixer_flybar_arm: the bar's share c2 of the blade cyclic sets the with-bar hover phugoid,
+    damping ratio -0.61 and natural frequency 0.89 rad/s (one value against two numbers: its
+    damping ratio stays within -0.63..-0.66 over every plausible bar geometry, its frequency
+    follows c2 and the bar's Lock number, which is fixed by the estimated paddle);
+  * fus_area_x: the fuselage's frontal drag area sets the pitch attitude at 14 m/s, -2.5 deg
+    (Fig. 8: pitch ~ drag / thrust).
+
+The flybarless hover phugoid (-0.50, 1.30 rad/s) is a target too, but no plausible value
+moves its damping ratio by more than 0.01 from -0.57: it is reported, not fitted (given up:
+docs/airframes.md). Two values are set to satisfy the paper's qualitative results, which
+bound them without determining them (SET; the report prints the interval each result
+allows): the hub stiffness for Fig. 11 (the flybarless longitudinal partition at 2 m/s is
+stable only above a stiffness) and the lateral shaft tilt for Fig. 8 (the roll inside
+-2.5..0 deg at every speed).
+
+The weights are issue 4's tolerances (0.05 in damping ratio, 10 % in natural frequency,
+0.5 deg in pitch) taken as two standard deviations. The other published results are
+checked, not fitted (CHECKS): the trim ranges of Figs. 6-8, the 322 rad/s bar mode, the
+partitions of Fig. 11 and the directions of Fig. 12.
+
+    python tools/calibrate_xtreme.py --report        # the preset: targets, checks, identifiability
+    python tools/calibrate_xtreme.py --fit [--write] # fit the free values (and write them into the preset)
+    python tools/calibrate_xtreme.py --components    # write the component model's values into the preset
+
+Identifiability (--report): the sensitivity matrix S of the weighted targets to the free
+values' logarithms (central differences, 1 % steps), its singular values (a value moves the
+targets by at least the smallest one, in standard deviations, per 100 % change), each free
+value's standard error from the Gauss-Newton covariance (S^T S)^-1 and the correlations
+above 0.9 between free values.
 """
+from __future__ import annotations
+
 import math
 import re
 import sys
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Dict, List, Tuple
 
 import numpy as np
-from scipy.optimize import least_squares
 
 import simmodheli as smh
 
-DEG = 180 / math.pi
+DEG = 180.0 / math.pi
 PRESET = Path(__file__).resolve().parents[1] / "python" / "simmodheli" / "presets" / "xtreme.toml"
-# key: (lower, upper) bounds, physically plausible for a 1.8 m, 8.5 kg model helicopter.
-FREE = {
-    "Ixx": (0.15, 0.45),               # radius of gyration 0.13..0.23 m
-    "Iyy": (0.30, 0.90),               # radius of gyration 0.19..0.33 m
-    "mr_hub_z": (-0.40, -0.20),        # rotor head 0.20..0.40 m above the c.g.
-    "mr_hinge_stiffness": (30.0, 200.0),  # soft to medium rubber hub dampers
-    "mr_flap_inertia": (0.06, 0.11),   # blades of 0.20..0.36 kg over 0.1..0.9 m
-    "mr_profile_drag": (0.010, 0.024),  # Re ~ 6.5e5 model airfoil (clean 0.008) .. X-Cell 0.024
-    "flybar_R1": (0.25, 0.32),         # paddle span 0.045..0.115 m
-    "flybar_paddle_chord": (0.045, 0.070),
-    "flybar_lift_slope": (2.0, 3.5),   # aspect ratio 1..2.5 lifting-surface slope
-    "mixer_l2": (0.020, 0.050),        # c1 = l1/(l1+l2) 0.26..0.47
-    "mixer_flybar_arm": (0.014, 0.030),  # arm/horn 0.7..1.5
-    "fus_area_x": (0.01, 0.10),
-    "tr_radius": (0.13, 0.20),         # 0.26..0.40 m tail rotor diameter
-    "tr_chord": (0.025, 0.050),
-    "tr_x": (-1.15, -1.06),            # tail hub beyond R + r_tr + clearance
-    "tr_z": (-0.25, -0.05),            # tail rotor hub 0.05..0.25 m above the c.g.
-    # mr_hub_y stays 0: the preset is laterally symmetric (tests/python/test_physical_signs.py)
-    "mr_hub_x": (-0.02, 0.02),         # longitudinal c.g. offset within 2 cm
+
+# key: (lower, upper, why those bounds are physical)
+FREE: Dict[str, Tuple[float, float, str]] = {
+    "mixer_flybar_arm": (0.008, 0.040, "flybar control arm 8..40 mm: arm/horn 0.4..2"),
+    "fus_area_x": (0.005, 0.10, "frontal drag area of a 1.5 m model fuselage, 0.005..0.1 m^2"),
 }
-# The a-priori estimates (X-Cell 60 scaled by L = 1.161, or a typical value): a weak pull
-# (PRIOR_WEIGHT per full bound range) keeps a value there unless a published target needs it moved.
-PRIOR = {"Ixx": 0.25, "Iyy": 0.48, "mr_hub_z": -0.30, "mr_hinge_stiffness": 60.0, "mr_flap_inertia": 0.080,
-         "mr_profile_drag": 0.015, "flybar_R1": 0.27, "flybar_paddle_chord": 0.06, "flybar_lift_slope": 2.5,
-         "mixer_l2": 0.030, "mixer_flybar_arm": 0.020, "fus_area_x": 0.03, "tr_radius": 0.16, "tr_chord": 0.04,
-         "tr_x": -1.10, "tr_z": -0.10, "mr_hub_x": 0.0}
-PRIOR_WEIGHT = 0.2
-TARGETS = {"free": (-0.50, 1.30), "bar": (-0.61, 0.89), "pitch_14": -2.5,
-           "cyclic": (-1.0, 1.5), "collective": (0.0, 5.0), "roll": (-1.0, 0.0),
-           "fig12_box": (0.40, 0.65, 0.60, 0.80)}
+# Values the paper bounds without determining them: key -> (the check that bounds it, why).
+SET: Dict[str, Tuple[str, str]] = {
+    "mr_hinge_stiffness": ("Fig. 11 (without bar)", "the flybarless longitudinal partition at 2 m/s is stable only "
+                           "above a hub stiffness"),
+    "mr_shaft_tilt_lat": ("Fig. 8: roll", "the roll at every speed inside -2.5..0 deg: roll ~ -T_tr / W - f tilt"),
+}
+
+
+@dataclass(frozen=True)
+class Target:
+    label: str
+    paper: float
+    sigma: float   # one standard deviation (half issue 4's tolerance)
+    fitted: bool
+
+
+TARGETS: Dict[str, Target] = {
+    "free_zeta": Target("hover phugoid, flybarless: damping ratio", -0.50, 0.025, False),
+    "free_wn": Target("hover phugoid, flybarless: natural frequency [rad/s]", 1.30, 0.065, False),
+    "bar_zeta": Target("hover phugoid, with bar: damping ratio", -0.61, 0.025, True),
+    "bar_wn": Target("hover phugoid, with bar: natural frequency [rad/s]", 0.89, 0.0445, True),
+    "pitch_14": Target("pitch attitude at 14 m/s [deg] (Fig. 8)", -2.5, 0.25, True),
+}
 SPEEDS = np.arange(0.0, 15.0)
 SWEEPS = {"mixer_l1": (0.018, 0.030), "flybar_R2": (0.365, 0.620), "flybar_paddle_mass": (0.029, 0.045)}
 LON, LAT = ["u", "w", "q", "theta"], ["v", "p", "r", "phi"]
-NAMES = (["free zeta", "free wn", "bar zeta", "bar wn", "pitch 14", "collectives 0..5", "theta0 falls/rises",
-          "cyclic low", "cyclic high", "roll", "fig11 lon (no bar)", "fig11 lat (no bar)", "fig11 lon (bar)",
-          "fig11 lat (bar)"] + [f"fig12 {k} end" for k in SWEEPS] + [f"fig12 {k} direction" for k in SWEEPS])
 
 
-def hinge(x, lo=-math.inf, hi=math.inf):
-    """0 inside [lo, hi], the distance outside."""
-    return max(0.0, lo - x) + max(0.0, x - hi)
+def paddle_lift_slope(span: float, chord: float) -> float:
+    """Helmbold's lifting-surface slope of a wing of aspect ratio A = span / chord:
+    a = 2 pi A / (2 + sqrt(A^2 + 4)) [1/rad] (Helmbold 1942; Anderson, Fundamentals of
+    Aerodynamics, low-aspect-ratio wings)."""
+    A = span / chord
+    return 2.0 * math.pi * A / (2.0 + math.sqrt(A * A + 4.0))
 
 
-def phugoid(h):
-    ms = [m for m in h.linearize(h.trim()).modes() if m.motion == "phugoid"]
-    return max(ms, key=lambda m: m.eigenvalue.real)
+def with_free(base: smh.Parameters, values: Dict[str, float]) -> smh.Parameters:
+    """The preset with these values; the paddle's lift slope follows its geometry."""
+    p = base.replace(**{k: float(v) for k, v in values.items()})
+    return p.replace(flybar_lift_slope=paddle_lift_slope(p.flybar_R2 - p.flybar_R1, p.flybar_paddle_chord))
 
 
-def measures(p):
-    """The model's numbers behind every target, computed as python/simmodheli/reproduce.py does."""
+def phugoid(h: smh.Helicopter):
+    return max((m for m in h.linearize(h.trim()).modes() if m.motion == "phugoid"), key=lambda m: m.eigenvalue.real)
+
+
+def target_values(p: smh.Parameters) -> Dict[str, float]:
+    # The phugoid is the same with the first- and the second-order bar and with quasi-steady
+    # or dynamic flapping (the paper's finding, tests/python/test_linear.py): the small models.
+    h = smh.Helicopter(p, flapping="quasi_steady", flybar="first_order")
+    free, bar = phugoid(h.with_options(flybar="none")), phugoid(h)
+    return {"free_zeta": free.damping_ratio, "free_wn": free.natural_frequency, "bar_zeta": bar.damping_ratio,
+            "bar_wn": bar.natural_frequency, "pitch_14": h.trim(speed=14.0)["theta"] * DEG}
+
+
+def weighted(values: Dict[str, float], fitted_only: bool = True) -> np.ndarray:
+    return np.array([(values[k] - t.paper) / t.sigma for k, t in TARGETS.items() if t.fitted or not fitted_only])
+
+
+def sensitivity(base: smh.Parameters, rel_step: float = 0.01) -> np.ndarray:
+    """S[i, j] = d(weighted target i) / d(ln free value j), every target (fitted or not)."""
+    x0 = {k: base[k] for k in FREE}
+    cols = []
+    for k in FREE:
+        up = target_values(with_free(base, dict(x0, **{k: x0[k] * (1 + rel_step)})))
+        dn = target_values(with_free(base, dict(x0, **{k: x0[k] * (1 - rel_step)})))
+        cols.append((weighted(up, False) - weighted(dn, False)) / (math.log(1 + rel_step) - math.log(1 - rel_step)))
+    return np.column_stack(cols)
+
+
+def identifiability(base: smh.Parameters) -> dict:
+    S_all = sensitivity(base)
+    fitted = np.array([t.fitted for t in TARGETS.values()])
+    S = S_all[fitted]
+    sv = np.linalg.svd(S, compute_uv=False)
+    cov = np.linalg.inv(S.T @ S)  # in ln(value)
+    se_rel = np.sqrt(np.diag(cov))
+    corr = cov / np.outer(se_rel, se_rel)
+    names = list(FREE)
+    high = [(names[i], names[j], float(corr[i, j])) for i in range(len(names)) for j in range(i + 1, len(names))
+            if abs(corr[i, j]) > 0.9]
+    values = np.array([base[k] for k in names])
+    return {"S": S_all, "singular_values": sv, "standard_errors": values * se_rel, "relative_errors": se_rel,
+            "correlations": corr, "high_correlations": high, "names": names}
+
+
+def _fig11_lon_no_bar(p: smh.Parameters) -> float:
+    h = smh.Helicopter(p, flapping="quasi_steady", flybar="none")
+    return float(h.linearize(h.trim(speed=2.0)).select(LON).eigenvalues().real.max())
+
+
+def _roll_range(p: smh.Parameters) -> Tuple[float, float]:
+    phi = [pt["phi"] * DEG for pt in smh.Helicopter(p).trim_sweep(SPEEDS, progress=False)]
+    return min(phi), max(phi)
+
+
+def _bisect(f, lo: float, hi: float, n: int = 30) -> float:
+    """The root of f on [lo, hi] (f(lo), f(hi) of opposite signs)."""
+    flo = f(lo)
+    for _ in range(n):
+        mid = 0.5 * (lo + hi)
+        if (f(mid) > 0) == (flo > 0):
+            lo, flo = mid, f(mid)
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def set_intervals(p: smh.Parameters) -> Dict[str, Tuple[float, float]]:
+    """What the paper's qualitative results allow for the SET values, the others held: the
+    hub stiffness from which Fig. 11's flybarless longitudinal partition is stable, and the
+    lateral shaft tilts that keep the roll inside -2.5..0 deg at every speed (the roll moves
+    with the tilt one for one, less the hub's share: the ends by the secant)."""
+    k_min = _bisect(lambda k: _fig11_lon_no_bar(p.replace(mr_hinge_stiffness=k)), 20.0, 1000.0, 20)
+    t0 = p.mr_shaft_tilt_lat
+    lo0, hi0 = _roll_range(p)
+    d = 0.5 / DEG
+    lo1, hi1 = _roll_range(p.replace(mr_shaft_tilt_lat=t0 + d))
+    slope_lo, slope_hi = (lo1 - lo0) / d, (hi1 - hi0) / d  # deg of roll per rad of tilt (negative)
+    tilt_max = t0 + (-2.5 - lo0) / slope_lo   # the most starboard tilt: the lowest roll at -2.5
+    tilt_min = t0 + (0.0 - hi0) / slope_hi    # the most port tilt: the highest roll at 0
+    return {"mr_hinge_stiffness": (k_min, math.inf), "mr_shaft_tilt_lat": (tilt_min, tilt_max)}
+
+
+def checks(p: smh.Parameters) -> List[Tuple[str, str, bool]]:
+    """The published results that are checked, not fitted: (what, the model's numbers, pass)."""
     h = smh.Helicopter(p)
-    r = {"free": phugoid(h.with_options(flybar="none")), "bar": phugoid(h)}
+    out = []
     pts = h.trim_sweep(SPEEDS, progress=False)
-    r["trim"] = np.array([[pt[k] * DEG for k in ("theta0", "theta0t", "theta1c", "theta1s", "phi", "theta")]
-                          for pt in pts])
+    t = np.array([[pt[k] * DEG for k in ("theta0", "theta0t", "theta1c", "theta1s", "phi", "theta")] for pt in pts])
+    col, cyc, phi = t[:, :2], t[:, 2:4], t[:, 4]
+    out.append(("Fig. 6: collectives inside 0..5 deg", f"theta0 {t[:, 0].min():.2f}..{t[:, 0].max():.2f}, "
+                f"theta0t {t[:, 1].min():.2f}..{t[:, 1].max():.2f}", bool(col.min() >= 0 and col.max() <= 5)))
+    k = int(np.argmin(t[:, 0]))
+    out.append(("Fig. 6: main collective falls then rises", f"minimum at {SPEEDS[k]:.0f} m/s", 0 < k < len(SPEEDS) - 1))
+    out.append(("Fig. 7: cyclics inside -1..1.5 deg", f"theta1c {t[:, 2].min():.2f}..{t[:, 2].max():.2f}, "
+                f"theta1s {t[:, 3].min():.2f}..{t[:, 3].max():.2f}", bool(cyc.min() >= -1 and cyc.max() <= 1.5)))
+    out.append(("Fig. 8: roll inside -2.5..0 deg at every speed", f"{phi.min():.2f}..{phi.max():.2f}",
+                bool(phi.min() >= -2.5 and phi.max() <= 0)))
+    out.append(("Fig. 8: pitch at 14 m/s within 0.5 deg of -2.5", f"{t[-1, 5]:.2f}", abs(t[-1, 5] + 2.5) <= 0.5))
+    fast = [m for m in h.linearize(h.trim()).modes() if m.name == "bar fast"]
+    out.append(("Fig. 10: bar fast mode within 5 rad/s of 322", f"{abs(fast[0].eigenvalue):.1f} rad/s" if fast else "none",
+                bool(fast) and abs(abs(fast[0].eigenvalue) - 322) <= 5))
     for label, hh, lon, lat in (
-            ("no bar", h.with_options(flapping="quasi_steady", flybar="none"), LON, LAT),
-            ("bar", h.with_options(flapping="quasi_steady", flybar="first_order"),
+            ("without bar", h.with_options(flapping="quasi_steady", flybar="none"), LON, LAT),
+            ("with bar", h.with_options(flapping="quasi_steady", flybar="first_order"),
              LON + ["beta1c_flybar"], LAT + ["beta1s_flybar"])):
         lm = hh.linearize(hh.trim(speed=2.0))
-        r["fig11 " + label] = (lm.eigenvalues().real.max(), lm.select(lon).eigenvalues().real.max(),
-                               lm.select(lat).eigenvalues().real.max())
-    r["fig12"] = {k: phugoid(smh.Helicopter(p.replace(**{k: hi}))).eigenvalue for k, (lo, hi) in SWEEPS.items()}
-    return r
+        full, l_lon, l_lat = (lm.eigenvalues().real.max(), lm.select(lon).eigenvalues().real.max(),
+                              lm.select(lat).eigenvalues().real.max())
+        out.append((f"Fig. 11 ({label}): 6-DoF unstable, partitions stable",
+                    f"max Re {full:.3f} / {l_lon:.3f} / {l_lat:.3f}", full > 0 and l_lon < 0 and l_lat < 0))
+    nominal = phugoid(h).eigenvalue
+    for key, (lo, hi) in SWEEPS.items():
+        lam = phugoid(smh.Helicopter(p.replace(**{key: hi}))).eigenvalue
+        want = -1 if key == "flybar_paddle_mass" else 1
+        inside = 0.4 <= lam.real <= 0.65 and 0.6 <= lam.imag <= 0.8
+        out.append((f"Fig. 12: {key} -> {hi} moves the phugoid {'left' if want < 0 else 'right'}"
+                    + ("" if key == "flybar_R2" else ", inside Re 0.4..0.65, Im 0.6..0.8"),
+                    f"{nominal:.3f} -> {lam:.3f}",
+                    want * (lam.real - nominal.real) > 0 and (key == "flybar_R2" or inside)))
+    return out
 
 
-def residuals_of(r):
-    out = []
-    for key in ("free", "bar"):
-        zt, wt = TARGETS[key]
-        out += [(r[key].damping_ratio - zt) / 0.025, (r[key].natural_frequency / wt - 1) / 0.05]
-    t = r["trim"]
-    th0, col, cyc, phi = t[:, 0], t[:, :2], t[:, 2:4], t[:, 4]
-    out.append((t[-1, 5] - TARGETS["pitch_14"]) / 0.25)                          # Fig. 8
-    out.append(hinge(col.min(), 0.2) + hinge(col.max(), hi=4.8))                 # Fig. 6
-    k = int(np.argmin(th0))
-    out.append(hinge(th0[0] - th0[k], 0.1) + hinge(th0[-1] - th0[k], 0.05))     # falls, then rises
-    lo, hi = TARGETS["cyclic"]
-    out.append(hinge(cyc.min(), lo + 0.1) / 0.1)                                 # Fig. 7
-    out.append(hinge(cyc.max(), hi=hi - 0.1) / 0.1)
-    out.append(hinge(phi.min(), TARGETS["roll"][0]) / 1.0 + hinge(phi.max(), hi=TARGETS["roll"][1]))  # Fig. 8
-    for label in ("no bar", "bar"):                                              # Fig. 11
-        full, lon, lat = r["fig11 " + label]
-        out += [hinge(lon, hi=-0.01) / 0.02, hinge(lat, hi=-0.01) / 0.02]
-    re_lo, re_hi, im_lo, im_hi = TARGETS["fig12_box"]                            # Fig. 12
-    nominal = r["bar"].eigenvalue
-    for key, lam in r["fig12"].items():
-        d = hinge(lam.real, re_lo, re_hi) + hinge(lam.imag, im_lo, im_hi)
-        out.append(d / (0.5 if key == "flybar_R2" else 0.03))                  # R2: see the module note
-    for key, lam in r["fig12"].items():
-        move = lam.real - nominal.real
-        out.append(hinge(move, 0.002) / 0.002 if key != "flybar_paddle_mass" else hinge(move, hi=-0.002) / 0.002)
-    return np.array(out)
+def report(p: smh.Parameters) -> dict:
+    vals = target_values(p)
+    print("Targets (paper, model, (model - paper) / sigma):")
+    for k, t in TARGETS.items():
+        print(f"  {t.label:55s} {t.paper:7.3f} {vals[k]:8.4f} {(vals[k] - t.paper) / t.sigma:+6.2f}"
+              f"{'' if t.fitted else '   (not fitted: no free value moves it)'}")
+    ident = identifiability(p)
+    print("Free values (bounds; standard error from the Gauss-Newton covariance):")
+    for k, se, rel in zip(ident["names"], ident["standard_errors"], ident["relative_errors"]):
+        lo, hi, why = FREE[k]
+        print(f"  {k:22s} {p[k]:.5g}  +- {se:.2g} ({100 * rel:.1f} %)   bounds {lo:g}..{hi:g}: {why}")
+    print("Sensitivity of the weighted targets to ln(free value), rows " + ", ".join(TARGETS) + ":")
+    print("  " + np.array2string(ident["S"], precision=3, suppress_small=True).replace("\n", "\n  "))
+    print("Singular values (fitted targets):", np.array2string(ident["singular_values"], precision=4))
+    print("Correlations above 0.9:", ident["high_correlations"] or "none")
+    intervals = set_intervals(p)
+    print("Values set to satisfy a qualitative result (not identifiable: the interval it allows, the others held):")
+    for k, (check, why) in SET.items():
+        lo, hi = intervals[k]
+        unit = DEG if k.startswith("mr_shaft") else 1.0
+        print(f"  {k:22s} {p[k] * unit:.4g} in [{lo * unit:.4g}, {hi * unit:.4g}]{' deg' if unit != 1.0 else ''}: "
+              f"{check}: {why}")
+    print("Checks:")
+    res = checks(p)
+    for what, model, ok in res:
+        print(f"  [{'pass' if ok else 'FAIL'}] {what}: {model}")
+    return {"targets": vals, "identifiability": ident, "checks": res, "set_intervals": intervals}
 
 
-def residuals(y, base, lo, hi):
-    z = lo + y * (hi - lo)
-    prior = PRIOR_WEIGHT * (z - np.array([PRIOR[k] for k in FREE])) / (hi - lo)
-    try:
-        return np.concatenate([residuals_of(measures(base.replace(**{k: float(v) for k, v in zip(FREE, z)}))), prior])
-    except (smh.SolverError, ValueError):
-        return np.concatenate([np.full(len(NAMES), 1e3), prior])
+def fit(base: smh.Parameters) -> smh.Parameters:
+    from scipy.optimize import least_squares
+
+    names = list(FREE)
+    lo = np.log([FREE[k][0] for k in names])
+    hi = np.log([FREE[k][1] for k in names])
+
+    def res(z):
+        return weighted(target_values(with_free(base, dict(zip(names, np.exp(z))))))
+
+    z0 = np.clip(np.log([base[k] for k in names]), lo + 1e-6, hi - 1e-6)
+    sol = least_squares(res, z0, bounds=(lo, hi), diff_step=1e-3, x_scale=1.0)
+    fitted = with_free(base, dict(zip(names, np.exp(sol.x))))
+    for k, z in zip(names, sol.x):
+        at = min(z - lo[names.index(k)], hi[names.index(k)] - z) < 1e-3
+        print(f"{k} = {fitted[k]:.5g}   (was {base[k]:.5g}){'  AT A BOUND' if at else ''}")
+    return fitted
 
 
-def report(p):
-    r = measures(p)
-    res = residuals_of(r)
-    t = r["trim"]
-    print(f"hover phugoid flybarless: zeta {r['free'].damping_ratio:.3f}, wn {r['free'].natural_frequency:.3f}")
-    print(f"hover phugoid with bar:   zeta {r['bar'].damping_ratio:.3f}, wn {r['bar'].natural_frequency:.3f}, "
-          f"lambda {r['bar'].eigenvalue:.3f}")
-    print(f"theta0 {t[:, 0].min():.2f}..{t[:, 0].max():.2f} (min at {int(np.argmin(t[:, 0]))} m/s), "
-          f"theta0t {t[:, 1].min():.2f}..{t[:, 1].max():.2f}")
-    print(f"theta1c {t[:, 2].min():.2f}..{t[:, 2].max():.2f}, theta1s {t[:, 3].min():.2f}..{t[:, 3].max():.2f}")
-    print(f"phi {t[:, 4].min():.2f}..{t[:, 4].max():.2f}, theta(14) {t[-1, 5]:.2f}")
-    for label in ("no bar", "bar"):
-        print("fig11", label, "max Re 6-DoF/lon/lat", np.round(r["fig11 " + label], 3))
-    for k, lam in r["fig12"].items():
-        print(f"fig12 {k} end {lam:.3f}")
-    for n, v in zip(NAMES, res):
-        if abs(v) > 1e-9:
-            print(f"  residual {n}: {v:.3f}")
-    return res
+def write(p: smh.Parameters, keys) -> None:
+    """Puts these keys' values (6 significant digits) into the preset's text (the notes are
+    kept: they are maintained by hand)."""
+    text = PRESET.read_text()
+    for k in keys:
+        v = float(f"{p[k]:.6g}")
+        text, n = re.subn(rf"^{k} = {{ value = [^,]+,", f"{k} = {{ value = {v!r},", text, flags=re.M)
+        if n != 1:
+            raise ValueError(f"{PRESET}: key {k} not found once")
+    PRESET.write_text(text)
 
 
-def main():
-    args = sys.argv[1:]
-    base = smh.Parameters.from_toml(args[args.index("--from") + 1]) if "--from" in args else smh.load_preset("xtreme")
-    if "--report" in args:
-        report(base)
-        return
-    lo, hi = np.array([b[0] for b in FREE.values()]), np.array([b[1] for b in FREE.values()])
-    z0 = np.clip(np.array([base[k] for k in FREE]), lo, hi)
-    print("start:")
+def main(argv=None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    base = smh.load_preset("xtreme")
+    if "--components" in args:  # mass properties and layout from presets/components/xtreme.toml
+        from simmodheli.mass_properties import model_parameters
+
+        values = model_parameters("xtreme")
+        write(base.replace(**values), list(values))
+        return 0
+    if "--fit" in args:
+        p = fit(base)
+        report(p)
+        if "--write" in args:
+            write(p, list(FREE))
+        return 0
     report(base)
-    sol = least_squares(residuals, (z0 - lo) / (hi - lo), bounds=(0.0, 1.0), args=(base, lo, hi),
-                        diff_step=1e-3, max_nfev=60)
-    z = lo + sol.x * (hi - lo)
-    print("fit: cost", sol.cost)
-    fitted = base.replace(**{k: float(v) for k, v in zip(FREE, z)})
-    report(fitted)
-    for k, v, a, b in zip(FREE, z, lo, hi):
-        flag = "  (at bound)" if min(v - a, b - v) < 1e-3 * (b - a) else ""
-        print(f"{k} = {v:.4g}   (was {base[k]:.4g}){flag}")
-    h = smh.Helicopter(fitted)
-    tp = h.trim()
-    print(f"hover main rotor torque {h.component_loads(tp.x, tp.u)['main_rotor_torque']:.3f} N m")
-    if "--out" in args:  # the preset's text with the fitted values put in (the notes are left as they were)
-        text = PRESET.read_text()
-        for k, v in zip(FREE, z):
-            text = re.sub(rf"^{k} = {{ value = [^,]+,", f"{k} = {{ value = {v:.4g},", text, flags=re.M)
-        Path(args[args.index("--out") + 1]).write_text(text)
+    return 0
+
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

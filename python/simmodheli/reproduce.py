@@ -238,8 +238,8 @@ def _zeta_wn(mode):
 def summary(r: Dict[str, object]) -> str:
     t = r["trim"]
     lines = ["# SimModHeli reproduction of Cunha & Silvestre (2003), default airframe (xtreme preset)", "",
-             "The xtreme preset is an estimate (its table is not public), calibrated with",
-             "tools/calibrate_xtreme.py; docs/model.md (Calibration) says what cannot be matched and why.", "",
+             "The xtreme preset is an estimate (its table is not public), built from components and",
+             "calibrated with tools/calibrate_xtreme.py; docs/airframes.md says what is given up and why.", "",
              "| what | paper | model | difference |", "|---|---|---|---|"]
     for key, label in (("phugoid_flybarless", "hover phugoid, flybarless"), ("phugoid_flybar", "hover phugoid, with flybar")):
         z, w = _zeta_wn(r[key])
@@ -263,8 +263,9 @@ def summary(r: Dict[str, object]) -> str:
     lines.append(f"| Fig. 7: cyclics within -1..1.5 deg | yes | theta1c {t[:, 3].min():.2f}..{t[:, 3].max():.2f}, "
                  f"theta1s {t[:, 4].min():.2f}..{t[:, 4].max():.2f} | "
                  f"{'inside' if cyc.min() >= -1 and cyc.max() <= 1.5 else 'outside'} |")
-    lines.append(f"| Fig. 8: roll slightly negative | yes | {t[:, 5].min():.2f}..{t[:, 5].max():.2f} deg | "
-                 f"{'negative' if t[:, 5].max() < 0 else 'not negative'} (see docs/model.md for its size) |")
+    lines.append(f"| Fig. 8: roll slightly negative, inside the axis -2.5..0 deg | yes | "
+                 f"{t[:, 5].min():.2f}..{t[:, 5].max():.2f} deg | "
+                 f"{'inside' if -2.5 <= t[:, 5].min() and t[:, 5].max() <= 0 else 'outside'} |")
     lines.append(f"| Fig. 8: pitch at 14 m/s [deg] | {PAPER['pitch_14']:.1f} | {t[-1, 6]:.2f} | {t[-1, 6] - PAPER['pitch_14']:+.2f} |")
     found = r.get("fig9_modes", {})
     missing = [m for m, motion in PAPER_FIG9.items() if motion not in found]

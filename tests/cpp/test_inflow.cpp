@@ -459,3 +459,53 @@ TEST(Inflow, SafeguardedNewtonConvergesWherePlainNewtonCycles) {
     EXPECT_LT(it, 40) << x0;
   }
 }
+
+TEST(Inflow, SShapedResidualConverges) {
+  // A tail rotor far in its windmill-brake state with edgewise flow (mu_z = 0.162, mu = 0.072,
+  // flat collective): across the blend band the residual is S-shaped, and an unguarded
+  // Newton iteration went back and forth across the root for 100 iterations. With the
+  // rtsafe safeguard (inflow_detail::SafeguardedNewton) it converges.
+  FixedCollective be;
+  be.sigma = 2 * 0.05 / (M_PI * 0.17);
+  be.a = 5.0;
+  be.theta0 = 0.034215778660535094;
+  be.mu_z = 0.1618229660047199;
+  be.mu2 = std::pow(0.0716734024346167, 2);
+  const auto [CT, l] = solve_inflow<double>(be, be, be.mu2, be.mu_z, 0.005, "test");
+  EXPECT_NEAR(l, momentum_inflow<double>(CT, be.mu2, be.mu_z), 1e-13);
+  EXPECT_NEAR(CT, be(l), 1e-15);
+  EXPECT_GT(CT, 0.0145);  // the root between s = 0.125 and 0.130 (C_T = s^2)
+  EXPECT_LT(CT, 0.0169);
+}
+
+TEST(Inflow, GlauertsThreeRootRegionLiesInsideTheAxialBand) {
+  // In units of lambda_h, Glauert's equation l sqrt(x^2 + (l - z)^2) = 1 has three roots
+  // inside its fold, bounded where dz/dl = 0 along the branch z(l_n) = 1/sqrt(x^2 + l_n^2) - l_n
+  // (l_n = l - z < 0): |l_n| = (x^2 + l_n^2)^(3/2). The fold exists for x < (4/27)^(1/4) and
+  // z above its cusp z = 1.755 there, and its largest blend variable e = x^2/z^2 + x^2 is
+  // 0.5099 at the cusp: below the band's axial end, so the blend never uses a branch Glauert
+  // cannot tell apart (docs/model.md, section 6).
+  const double x_cusp = std::pow(4.0 / 27.0, 0.25);
+  EXPECT_NEAR(x_cusp, 0.6204, 1e-4);
+  const double ln_cusp = -x_cusp / std::sqrt(2.0);
+  const double z_cusp = 1.0 / std::sqrt(x_cusp * x_cusp + ln_cusp * ln_cusp) - ln_cusp;
+  EXPECT_NEAR(z_cusp, 1.755, 1e-3);
+  double e_max = 0.0;
+  for (int i = 1; i < 2000; ++i) {
+    const double x = x_cusp * i / 2000.0;
+    // the two fold points: roots of g(l) = -l - (x^2 + l^2)^(3/2) on (-inf, 0), either side of -x/sqrt(2)
+    auto g = [&](double l) { return -l - std::pow(x * x + l * l, 1.5); };
+    for (auto [a, b] : {std::pair<double, double>{-x / std::sqrt(2.0), -1e-12}, {-3.0, -x / std::sqrt(2.0)}}) {
+      if (g(a) * g(b) > 0.0) continue;
+      for (int it = 0; it < 200; ++it) {
+        const double m = 0.5 * (a + b);
+        (g(m) * g(a) > 0.0 ? a : b) = m;
+      }
+      const double l = 0.5 * (a + b), z = 1.0 / std::sqrt(x * x + l * l) - l;
+      e_max = std::max(e_max, x * x / (z * z) + x * x);
+      EXPECT_GT(z, 1.75) << "x = " << x;
+    }
+  }
+  EXPECT_NEAR(e_max, 0.5099, 2e-3);
+  EXPECT_LT(e_max, inflow_detail::kBlendAxial);
+}

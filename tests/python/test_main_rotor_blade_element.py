@@ -110,9 +110,12 @@ def isa_density(p, h):
 
 
 def make_params(n, sense, s_beta, twist, altitude):
-    """X-Treme preset with n blades, the sense, a hub offset and k_beta giving s_beta at the altitude."""
+    """X-Treme preset with n blades, the sense, a hub offset and k_beta giving s_beta at the
+    altitude, and an untilted shaft: this quadrature is written in body axes (a tilted shaft
+    is the same rotor in rotated axes, to rounding: tests/cpp/test_helicopter.cpp)."""
     p = smh.load_preset("xtreme")
-    changes = dict(mr_blades=n, mr_rotation=sense, mr_hub_x=HUB_XY[0], mr_hub_y=HUB_XY[1])
+    changes = dict(mr_blades=n, mr_rotation=sense, mr_hub_x=HUB_XY[0], mr_hub_y=HUB_XY[1],
+                   mr_shaft_tilt_lon=0.0, mr_shaft_tilt_lat=0.0)
     if twist is not None:
         changes["mr_twist"] = twist
     p = p.replace(**changes)

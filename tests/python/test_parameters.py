@@ -129,7 +129,9 @@ def test_xtreme_values_implied_by_the_paper(xtreme):
     assert 8.0 <= xtreme.mass <= 9.0 and 0.85 <= xtreme.mr_radius <= 0.95
     for key in ("mr_omega", "mixer_l1", "flybar_R2", "flybar_paddle_mass"):
         assert xtreme.sources[key] == "implied-by-paper"
-    assert any("to be calibrated" in n for n in xtreme.notes.values())
+    for key, source in xtreme.sources.items():  # the calibrated values name their tool
+        if source == "calibrated":
+            assert "tools/calibrate_xtreme.py" in xtreme.notes[key], key
     # the stabilizer bar stays a slow mode: -gamma_f Omega / 16 well inside Fig. 9's range
     assert 0.2 < flybar_lock_number(xtreme) < 1.5
 

@@ -92,7 +92,7 @@ def test_hover_roll_sign_follows_rotation(preset):
     """The tail rotor side force (to starboard for the anticlockwise rotor) is balanced by
     tilting the rotor to port: the hover roll is negative (paper Fig. 8) for mr_rotation = +1
     and positive for mr_rotation = -1 (the xcell60 preset turns clockwise)."""
-    p = smh.load_preset(preset)
+    p = smh.load_preset(preset).replace(mr_shaft_tilt_lat=0.0)  # the tilt would offset the roll
     hv = hover_equilibrium(smh.Helicopter(p.replace(mr_rotation=1)))
     hm = hover_equilibrium(smh.Helicopter(p.replace(mr_rotation=-1)))
     assert hv.x[6] < 0 < hm.x[6]
@@ -103,11 +103,15 @@ def test_hover_roll_sign_follows_rotation(preset):
 
 # --- mirror symmetry ---------------------------------------------------------------------------
 LATERAL_KEYS = ("mr_hub_y", "tr_y", "fus_y", "tp_y", "fin_y")
+#: Lateral asymmetries that the mirror image flips: the shaft's lateral tilt.
+MIRROR_FLIPPED = ("mr_shaft_tilt_lat",)
 MIRRORED = ("v", "p", "r", "phi", "psi", "y")
 
 
 @pytest.mark.parametrize("preset", ["xtreme", "xcell60"])
 def test_presets_are_laterally_symmetric(preset):
+    """Symmetric about the x-z plane but for the lateral shaft tilt, which the mirror image
+    flips (mirror_pair)."""
     p = smh.load_preset(preset)
     for k in LATERAL_KEYS:
         assert p[k] == 0.0, k
@@ -141,9 +145,12 @@ ALL_MODELS = MODELS + [("quasi_steady", "first_order")]
 
 
 def mirror_pair(preset, flapping, flybar):
+    """The preset and its mirror image in the x-z plane: the other sense of rotation and the
+    lateral shaft tilt to the other side."""
     p = smh.load_preset(preset)
     h = smh.Helicopter(p, flapping, flybar)
-    hm = smh.Helicopter(p.replace(mr_rotation=-p.mr_rotation), flapping, flybar)
+    flipped = {k: -p[k] for k in MIRROR_FLIPPED}
+    hm = smh.Helicopter(p.replace(mr_rotation=-p.mr_rotation, **flipped), flapping, flybar)
     return h, hm, mirror_matrix(h)
 
 
@@ -182,7 +189,7 @@ def test_mirror_derivatives(preset, flapping, flybar):
 def test_mirror_is_not_trivial():
     """The mirrored model differs from the original (the checks above can fail)."""
     h = smh.Helicopter()
-    hm = smh.Helicopter(h.params.replace(mr_rotation=-1))
+    hm = smh.Helicopter(h.params.replace(mr_rotation=-1, mr_shaft_tilt_lat=-h.params.mr_shaft_tilt_lat))
     x = h.state(u=3.0, v=1.0, p=0.2, z=-10.0)
     u = [0.07, 0.01, 0.0, 0.1]
     assert np.max(np.abs(hm.derivatives(x, u) - h.derivatives(x, u))) > 1e-2

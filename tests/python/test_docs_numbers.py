@@ -1,0 +1,35 @@
+"""The numbers in docs/ that the model computes are generated from it (tools/docs_numbers.py):
+every generated block equals what the model gives now, and every generator has its block."""
+import importlib.util
+import sys
+from pathlib import Path
+
+TOOL = Path(__file__).resolve().parents[2] / "tools" / "docs_numbers.py"
+
+
+def load():
+    spec = importlib.util.spec_from_file_location("docs_numbers", TOOL)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["docs_numbers"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_generated_blocks_are_current(capsys):
+    docs = load()
+    status = docs.run(check=True)
+    assert status == 0, capsys.readouterr().out
+
+
+def test_a_stale_block_is_found(tmp_path, monkeypatch):
+    """The check can fail: a block whose text differs from its generator's is reported."""
+    docs = load()
+    (tmp_path / "x.md").write_text("a\n<!-- generated: input-response (tools/docs_numbers.py) -->\nold\n"
+                                   "<!-- end generated -->\nb\n")
+    monkeypatch.setattr(docs, "DOCS", tmp_path)
+    monkeypatch.setattr(docs, "GENERATORS", {"input-response": lambda: "new\n"})
+    assert docs.run(check=True) == 1
+    assert "old" in (tmp_path / "x.md").read_text()  # --check does not write
+    assert docs.run(check=False) == 0
+    assert (tmp_path / "x.md").read_text() == ("a\n<!-- generated: input-response (tools/docs_numbers.py) -->\nnew\n"
+                                              "<!-- end generated -->\nb\n")

@@ -1,0 +1,391 @@
+"""The numbers in docs/ that the model computes, generated from the model.
+
+Each block of a doc between
+
+    <!-- generated: NAME (tools/docs_numbers.py) -->
+    ...
+    <!-- end generated -->
+
+is the text that GENERATORS[NAME] returns for the current presets and model. The docs hold
+the numbers a reader wants to see; this script keeps them true:
+
+    python tools/docs_numbers.py            # rewrite every block
+    python tools/docs_numbers.py --check    # exit 1 and show the stale blocks (tests/python/test_docs_numbers.py)
+
+Numbers in the docs outside generated blocks are either not the model's (the paper's, the
+published X-Cell 60 values, the bounds a test asserts) or are checked by the test named
+beside them.
+"""
+from __future__ import annotations
+
+import difflib
+import functools
+import math
+import re
+import sys
+from pathlib import Path
+from typing import Callable, Dict, List
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+sys.path.insert(0, str(ROOT / "tools"))
+
+import simmodheli as smh  # noqa: E402
+
+DEG = 180.0 / math.pi
+BLOCK = re.compile(r"(<!-- generated: (?P<name>[\w-]+) \(tools/docs_numbers.py\) -->\n)(?P<body>.*?)(<!-- end generated -->)",
+                   re.S)
+GENERATORS: Dict[str, Callable[[], str]] = {}
+
+
+def generator(fn: Callable[[], str]) -> Callable[[], str]:
+    GENERATORS[fn.__name__.replace("_", "-")] = fn
+    return fn
+
+
+def _g(x: float, digits: int = 3) -> str:
+    """A number as a person reads it: `digits` significant figures, no exponent for
+    ordinary magnitudes, a true minus sign."""
+    s = f"{x:.{digits}g}"
+    if "e" in s:
+        s = f"{x:.{digits - 1}e}"
+    return s.replace("-", "−")
+
+
+def _cal():
+    import calibrate_xtreme
+    return calibrate_xtreme
+
+
+# --- docs/model.md ---------------------------------------------------------------------------
+@generator
+def input_response() -> str:
+    """§4: the B matrix of the quasi-steady flybarless xtreme at rest, z = -10 m, theta0 = 5 deg,
+    theta0t = 3 deg (not a trim point)."""
+    h = smh.Helicopter(flapping="quasi_steady", flybar="none")
+    x = h.state(z=-10.0)
+    _, B = h.jacobian(x, np.radians([5.0, 0.0, 0.0, 3.0]))
+    rows = ["| input | ẇ | ṗ | q̇ | ṙ |", "|---|---|---|---|---|"]
+    idx = [h.state_index(n) for n in ("w", "p", "q", "r")]
+    for j, name in enumerate(h.input_names):
+        cells = []
+        for i in idx:
+            v = B[i, j]
+            cells.append("0" if abs(v) < 0.05 else (f"{v:+.3g}" if abs(v) < 10 else f"{v:+.0f}").replace("-", "−"))
+        rows.append(f"| `{name}` | " + " | ".join(cells) + " |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def rotor_time_constants() -> str:
+    """§4: the Lock numbers and the flapping and bar time constants of the xtreme preset."""
+    p = smh.load_preset("xtreme")
+    gamma = p.sea_level_density * p.mr_chord * p.mr_lift_slope * p.mr_radius ** 4 / p.mr_flap_inertia
+    gf = _flybar_lock_number(p)
+    return (f"With `flapping = dynamic`, B has no direct ṗ, q̇ entries. The cyclic acts through the\n"
+            f"flapping states, which settle within about 16/(γΩ) (≈ {_g(16 / (gamma * p.mr_omega) * 1e3, 2)} ms for the "
+            f"X-Treme preset,\nγ ≈ {gamma:.2f}). With a bar, the cyclic commands act through the blade-pitch states and "
+            f"the\nbar's slow mode, with time constant 16/(γ_f Ω) ≈ {16 / (gf * p.mr_omega):.2f} s for γ_f ≈ {gf:.2f}.\n")
+
+
+def _flybar_lock_number(p, whole_bar: bool = False) -> float:
+    R1, R2 = p.flybar_R1, p.flybar_R2
+    inertia = p.flybar_paddle_mass * (R1 * R1 + R1 * R2 + R2 * R2) / 3 + p.flybar_rod_inertia / 2
+    if whole_bar:
+        inertia *= 2
+    return p.sea_level_density * p.flybar_paddle_chord * p.flybar_lift_slope * (R2 ** 4 - R1 ** 4) / inertia
+
+
+# --- docs/flybar.md --------------------------------------------------------------------------
+@generator
+def flybar_step() -> str:
+    """The blade cyclic after a 1 deg step of theta1c from the hover trim (second-order bar)."""
+    h = smh.Helicopter()
+    p = h.params
+    tp = h.trim()
+    u = tp.u.copy()
+    u[1] += 1.0 / DEG
+    t = np.array([0.0, 0.02, 0.05])
+    r = smh.simulate(h, tp.x, 0.05, u, t_eval=t, rtol=1e-10, atol=1e-12)
+    blade = []
+    for k in range(t.size):
+        loads = h.component_loads(r.x[:, k], u)
+        blade.append(loads["blade_cyclic"][0])
+    blade0 = h.component_loads(tp.x, tp.u)["blade_cyclic"][0]
+    d = [(b - blade0) * DEG for b in blade]
+    c1 = h.mixer["c1"]
+    gf = _flybar_lock_number(p)
+    return (f"- **What is lost.** The instantaneous Bell part of a step response is lost. For\n"
+            f"  example, with the X-Treme preset and a 1° step in θ1c, the blade θ1c starts from "
+            f"{_g(d[0], 2)}°\n  instead of {c1:.3f}° (c1). It passes {d[1]:.2f}° at 20 ms and {d[2]:.2f}° at 50 ms, on "
+            f"the bar's time\n  scale 16/(γ_f Ω) ≈ {16 / (gf * p.mr_omega):.2f} s.\n")
+
+
+@generator
+def flybar_lock_per_paddle() -> str:
+    p = smh.load_preset("xtreme")
+    return (f"  would halve γ_f: {_flybar_lock_number(p, True):.2f} instead of {_flybar_lock_number(p):.2f} for the "
+            f"X-Treme preset. It would also halve the\n")
+
+
+# --- docs/airframes.md -----------------------------------------------------------------------
+@generator
+def xtreme_components() -> str:
+    from simmodheli.mass_properties import load_components, mass_properties
+
+    comps, _ = load_components("xtreme")
+    mp = mass_properties(comps.values())
+    rows = ["| component | mass [kg] | c.m. from the hub x, z [m] | shape | Σmx², Σmy², Σmz² about the c.g. [kg m²] |",
+            "|---|---|---|---|---|"]
+    for (name, mass, sec), c in zip(mp.table(), comps.values()):
+        rows.append(f"| {name} | {mass:.3f} | {c.position[0]:+.3f}, {c.position[2]:+.3f} | {c.shape} | "
+                    + ", ".join(f"{v:.4f}" for v in sec) + " |")
+    s = mp.second_moments
+    rows.append(f"| **total** | **{mp.mass:.2f}** | c.g. {mp.cg[0]:+.4f}, {mp.cg[2]:+.4f} | | "
+                f"**{s[0]:.4f}, {s[1]:.4f}, {s[2]:.4f}** |")
+    x = smh.load_preset("xcell60")
+    scale = mp.mass / x.mass * (0.9 / x.mr_radius) ** 2
+    rows += ["", f"Ixx = {mp.Ixx:.4f}, Iyy = {mp.Iyy:.4f}, Izz = {mp.Izz:.4f}, Ixz = {mp.Ixz:.4f} kg m²; the X-Cell 60 "
+             f"scaled by (m/m_xc) L² = {scale:.3f}: Ixx {x.Ixx * scale:.3f}, Iyy {x.Iyy * scale:.3f}, "
+             f"Izz {x.Izz * scale:.3f}. The hub is {-mp.cg[2]:.3f} m above the c.g. ({-mp.cg[2] / 0.9:.2f} R); the main "
+             f"rotor blades alone give Σmz² ≥ {comps['main_blades'].total_mass * mp.cg[2] ** 2:.3f} kg m²."]
+    return "\n".join(rows) + "\n"
+
+
+def _paper_rows() -> List[str]:
+    """The paper against the model for the xtreme preset (the numbers of tests/python/test_linear.py
+    test_calibrated_xtreme_reproduces_the_paper and tools/calibrate_xtreme.py --report)."""
+    cal = _cal()
+    p = smh.load_preset("xtreme")
+    h = smh.Helicopter(p)
+    free, bar = cal.phugoid(h.with_options(flybar="none")), cal.phugoid(h)
+    bar1 = cal.phugoid(h.with_options(flybar="first_order"))
+    fast = [m for m in h.linearize(h.trim()).modes() if m.name == "bar fast"][0]
+    pts = h.trim_sweep(cal.SPEEDS, progress=False)
+    t = np.array([[pt[k] * DEG for k in ("theta0", "theta0t", "theta1c", "theta1s", "phi", "theta")] for pt in pts])
+    k = int(np.argmin(t[:, 0]))
+    rows = ["| what | paper | model | tolerance (issue 4) |", "|---|---|---|---|",
+            f"| hover phugoid, flybarless: damping ratio | −0.50 | {_g(free.damping_ratio)} | 0.05: **given up** (below) |",
+            f"| hover phugoid, flybarless: natural frequency [rad/s] | 1.30 | {free.natural_frequency:.3f} | 10 % |",
+            f"| hover phugoid, with bar: damping ratio | −0.61 | {_g(bar.damping_ratio)} | 0.05 |",
+            f"| hover phugoid, with bar: natural frequency [rad/s] | 0.89 | {bar.natural_frequency:.3f} | 10 % |",
+            f"| phugoid with the first-order bar [rad/s] | identical | {bar1.natural_frequency:.3f} | |",
+            f"| bar fast mode [rad/s] | 322 | {abs(fast.eigenvalue):.1f} | 5 rad/s |",
+            f"| Fig. 6: θ0, θ0t [deg] | 0..5 | {t[:, 0].min():.2f}..{t[:, 0].max():.2f}, "
+            f"{t[:, 1].min():.2f}..{t[:, 1].max():.2f} | inside |",
+            f"| Fig. 6: θ0 falls, then rises | yes | minimum at {cal.SPEEDS[k]:.0f} m/s | |",
+            f"| Fig. 7: θ1c, θ1s [deg] | −1..1.5 | {t[:, 2].min():.2f}..{t[:, 2].max():.2f}, "
+            f"{t[:, 3].min():.2f}..{t[:, 3].max():.2f} | inside |",
+            f"| Fig. 8: roll [deg] | slightly negative, axis −2.5..0.5 | {t[:, 4].min():.2f}..{t[:, 4].max():.2f} | "
+            f"−2.5..0 |",
+            f"| Fig. 8: pitch at 14 m/s [deg] | −2.5 | {t[-1, 5]:.2f} | 0.5 |"]
+    for label, hh, lon, lat in (
+            ("without bar", h.with_options(flapping="quasi_steady", flybar="none"), cal.LON, cal.LAT),
+            ("with bar", h.with_options(flapping="quasi_steady", flybar="first_order"),
+             cal.LON + ["beta1c_flybar"], cal.LAT + ["beta1s_flybar"])):
+        lm = hh.linearize(hh.trim(speed=2.0))
+        rows.append(f"| Fig. 11 ({label}), max Re 6-DoF / longitudinal / lateral [1/s] | > 0 / < 0 / < 0 | "
+                    f"{lm.eigenvalues().real.max():.3f} / {lm.select(lon).eigenvalues().real.max():.3f} / "
+                    f"{lm.select(lat).eigenvalues().real.max():.3f} | signs |")
+    nominal = bar.eigenvalue
+    for key, (lo, hi) in cal.SWEEPS.items():
+        lam = cal.phugoid(smh.Helicopter(p.replace(**{key: hi}))).eigenvalue
+        want = "left" if key == "flybar_paddle_mass" else "right"
+        rows.append(f"| Fig. 12: {key} {lo} → {hi} | {want}, in Re 0.4..0.65, Im 0.6..0.8 | "
+                    f"{nominal.real:.3f}{nominal.imag:+.3f}j → {lam.real:.3f}{lam.imag:+.3f}j | direction |")
+    return rows
+
+
+@generator
+def xtreme_paper_table() -> str:
+    return "\n".join(_paper_rows()) + "\n"
+
+
+@generator
+def xtreme_identifiability() -> str:
+    cal = _cal()
+    p = smh.load_preset("xtreme")
+    ident = cal.identifiability(p)
+    intervals = cal.set_intervals(p)
+    rows = ["| free value | fitted | standard error | bounds (physical) |", "|---|---|---|---|"]
+    for k, se, rel in zip(ident["names"], ident["standard_errors"], ident["relative_errors"]):
+        lo, hi, why = cal.FREE[k]
+        rows.append(f"| `{k}` | {p[k]:.5g} | {se:.2g} ({100 * rel:.0f} %) | {lo:g}..{hi:g}: {why} |")
+    sv = ", ".join(f"{v:.2f}" for v in ident["singular_values"])
+    corr = ident["high_correlations"]
+    rows += ["", f"Singular values of the weighted sensitivity matrix (per unit change of the values' logarithms, "
+                 f"in standard deviations of the targets): {sv}. Correlations above 0.9: "
+                 f"{'none' if not corr else ', '.join(f'{a}-{b} {c:.2f}' for a, b, c in corr)}.", "",
+             "| set value | value | what the paper's result allows (the others held) |", "|---|---|---|"]
+    for k, (check, why) in cal.SET.items():
+        lo, hi = intervals[k]
+        if k.startswith("mr_shaft"):
+            rows.append(f"| `{k}` | {p[k] * DEG:.2f} deg | {lo * DEG:.2f}..{hi * DEG:.2f} deg ({check}: {why}) |")
+        else:
+            rows.append(f"| `{k}` | {p[k]:.4g} | from {lo:.4g} ({check}: {why}) |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def xtreme_given_up() -> str:
+    """The flybarless hover phugoid's damping ratio against the plausible ranges of the values
+    that move it most."""
+    cal = _cal()
+    p = smh.load_preset("xtreme")
+    z0 = cal.target_values(p)["free_zeta"]
+    rows = ["| change from the preset | flybarless damping ratio |", "|---|---|", f"| none | {_g(z0)} |"]
+    for label, change in (("hub stiffness x 2", dict(mr_hinge_stiffness=2 * p.mr_hinge_stiffness)),
+                          ("blade flapping inertia x 0.8 (lighter blades)", dict(mr_flap_inertia=0.8 * p.mr_flap_inertia)),
+                          ("hub 5 cm higher above the c.g.", dict(mr_hub_z=p.mr_hub_z - 0.05)),
+                          ("Iyy x 0.8", dict(Iyy=0.8 * p.Iyy)),
+                          ("blade lift slope x 1.1", dict(mr_lift_slope=1.1 * p.mr_lift_slope)),
+                          ("the former preset's inertias and hub (Ixx 0.15, Iyy 0.30, Izz 0.39, hub 0.40 m)",
+                           dict(Ixx=0.15, Iyy=0.30, Izz=0.39, Ixz=0.0, mr_hub_z=-0.40))):
+        rows.append(f"| {label} | {_g(cal.target_values(p.replace(**change))['free_zeta'])} |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def xtreme_roll() -> str:
+    """Why the roll needs the shaft tilt: the roll with a vertical shaft, the hover power, and
+    the profile drag that a vertical shaft would need for -2.5 deg at hover."""
+    cal = _cal()
+    p = smh.load_preset("xtreme")
+    v = p.replace(mr_shaft_tilt_lat=0.0)
+    lo, hi = cal._roll_range(v)
+    h = smh.Helicopter(p)
+    tp = h.trim()
+    loads = h.component_loads(tp.x, tp.u)
+    power = loads["main_rotor_torque"] * p.mr_omega
+    ideal = p.mass * p.gravity * np.sqrt(p.mass * p.gravity / (2 * p.sea_level_density * np.pi * p.mr_radius ** 2))
+
+    def hover_roll(cd0):
+        return smh.Helicopter(v.replace(mr_profile_drag=cd0)).trim()["phi"] * DEG + 2.5
+
+    cd0 = cal._bisect(hover_roll, 0.001, p.mr_profile_drag, 25)
+    return (f"- **The roll needs the lateral shaft tilt.** With a vertical shaft the roll is the tail\n"
+            f"  rotor's side force over the weight, T_tr/W ≈ Q/(l_tr W), less the small share the stiff\n"
+            f"  hub takes: {lo:.2f}..{hi:.2f} deg with this torque (hover power {power / 1e3:.2f} kW at C_D0 = "
+            f"{p.mr_profile_drag:.3f},\n  figure of merit {ideal / power:.2f}) and tail arm. Reaching −2.5 deg at hover "
+            f"with a vertical shaft would\n  need C_D0 ≈ {cd0:.4f}, below the section data at this Reynolds number. "
+            f"A shaft tilted\n  {-p.mr_shaft_tilt_lat * DEG:.1f} deg to port (a lever some full-size helicopters use) "
+            f"brings the roll inside −2.5..0 at\n  every speed; no public figure gives the X-Treme's.\n")
+
+
+@generator
+def xtreme_r2() -> str:
+    cal = _cal()
+    p = smh.load_preset("xtreme")
+    R1, (a, b) = p.flybar_R1, cal.SWEEPS["flybar_R2"]
+    g = lambda R2: (R2 ** 4 - R1 ** 4) / (R1 * R1 + R1 * R2 + R2 * R2)  # noqa: E731
+    end = cal.phugoid(smh.Helicopter(p.replace(flybar_R2=b))).eigenvalue
+    span = p.flybar_R2 - p.flybar_R1
+    moved = cal.phugoid(smh.Helicopter(p.replace(flybar_R2=b, flybar_R1=b - span))).eigenvalue
+    return (f"- **Fig. 12's R2 sweep box.** With R1 fixed, R2 {a} → {b} m multiplies the bar's Lock\n"
+            f"  number γ_f ∝ (R2⁴ − R1⁴)/(R1² + R1 R2 + R2²) by {g(b) / g(a):.1f}; the phugoid moves right, as in the\n"
+            f"  paper, to {end.real:.3f}{end.imag:+.3f}j, above the paper's Im 0.8. In the reading in which the whole "
+            f"paddle\n  moves out (R1 follows R2, `simmodheli reproduce` plots both) the end is "
+            f"{moved.real:.3f}{moved.imag:+.3f}j.\n")
+
+
+# --- docs/control.md -------------------------------------------------------------------------
+@functools.lru_cache(maxsize=None)
+def _paper_loop():
+    """The default design at the 2 m/s trim and a function flying the paper's manoeuvre."""
+    from simmodheli import control, maneuvers
+
+    h = smh.Helicopter()
+    tp = h.trim(speed=2.0)
+    design = control.design_lq(h, tp)
+    man = maneuvers.paper_maneuver()
+
+    @functools.lru_cache(maxsize=None)
+    def fly(accuracy="balanced", rtol=None, atol=None):
+        return control.simulate_closed_loop(h, design, man, man.t_final, x0=tp.x, u0=tp.u, accuracy=accuracy,
+                                            rtol=rtol, atol=atol)
+    return design, fly
+
+
+@generator
+def closed_loop_paper() -> str:
+    design, fly = _paper_loop()
+    r = fly()
+    cross = ", ".join(f"{c.actuator} {c.highest:.1f}" for c in design.crossovers)
+    d = np.degrees
+    col = np.concatenate([d(r["theta0"]), d(r["theta0t"])])
+    vw = np.concatenate([r["v"], r["w"]])
+    rates = max(np.abs(r[n]).max() for n in ("p", "q", "r"))
+    cyc = max(np.ptp(d(r[n])) for n in ("theta1c", "theta1s"))
+    return (f"With the calibrated `xtreme` preset and the default design at 2 m/s: crossovers {cross} rad/s\n"
+            f"(limit 30); collectives {col.min():.2f}..{col.max():.2f} deg (paper 2.5..5); v, w "
+            f"{vw.min():.2f}..{vw.max():.2f} m/s\n(paper −1.2..0.2); rates within ±{rates:.3f} rad/s (paper ±0.06); "
+            f"the roll {d(r['phi']).min():.2f}..{d(r['phi']).max():.2f} deg\n(Fig. 20: ±3), the pitch "
+            f"{d(r['theta']).min():.2f}..{d(r['theta']).max():.2f} deg; θ1c {d(r['theta1c']).min():.2f}..{d(r['theta1c']).max():.2f}, "
+            f"θ1s {d(r['theta1s']).min():.2f}..{d(r['theta1s']).max():.2f} deg\n(Fig. 17: −0.2..1), the cyclics spanning at most "
+            f"{cyc:.2f} deg. The altitude follows the 1 m/s ramp with at most\n{np.abs(r.error[0]).max():.2f} m error; both "
+            f"tracked channels end with errors of {abs(r.error[0, -1]):.1e} m and {abs(r.error[2, -1]):.1e} m/s.\n")
+
+
+@generator
+def accuracy_presets() -> str:
+    """control.md §3: each accuracy preset's largest deviation from an rtol 1e-9 run of the
+    paper's manoeuvre (what bench/bench_closed_loop.py measures, without the wall times)."""
+    from simmodheli import control
+
+    _, fly = _paper_loop()
+    ref = fly("accurate", 1e-9, 1e-11)
+    text = {"fast": "rtol 1e-4, per-state atol, rotor rates 1e-2", "balanced": "rtol 1e-4, per-state atol / 10",
+            "accurate": "rtol 1e-7, atol 1e-9"}
+    rows = ["| preset | tolerances | CVODE | w error [m/s] | command error [deg] |", "|---|---|---|---|---|"]
+    for name in control.ACCURACY_PRESETS:
+        r = fly(name)
+        ew = np.abs(r["w"] - ref["w"]).max()
+        eu = np.degrees(np.abs(r.u - ref.u).max())
+        policy = "restart" if name == "accurate" else "continue"
+        rows.append(f"| `{name}`{' (default)' if name == 'balanced' else ''} | {text[name]} | {policy} | "
+                    f"{_g(ew, 2)} | {_g(eu, 2)} |")
+    span_w = np.ptp(ref["w"])
+    span_u = np.degrees(np.ptp(ref.u, axis=1).max())
+    return "\n".join(rows) + (f"\n\nThe manoeuvre moves w by {span_w:.2f} m/s and the commands by {span_u:.2f} deg.\n")
+
+
+def blocks(text: str):
+    return list(BLOCK.finditer(text))
+
+
+def run(check: bool) -> int:
+    stale = 0
+    seen = set()
+    for path in sorted(DOCS.glob("*.md")):
+        text = path.read_text()
+        out, pos = [], 0
+        for m in blocks(text):
+            name = m.group("name")
+            if name not in GENERATORS:
+                raise SystemExit(f"{path.name}: unknown generated block {name!r}")
+            seen.add(name)
+            new = GENERATORS[name]()
+            out += [text[pos:m.start("body")], new]
+            pos = m.end("body")
+            if new != m.group("body"):
+                stale += 1
+                diff = difflib.unified_diff(m.group("body").splitlines(), new.splitlines(), f"{path.name}:{name} (docs)",
+                                            "(model)", lineterm="")
+                print("\n".join(diff))
+        out.append(text[pos:])
+        if not check:
+            path.write_text("".join(out))
+    unused = set(GENERATORS) - seen
+    if unused:
+        print(f"generators without a block in docs/: {', '.join(sorted(unused))}")
+        return 1
+    if check and stale:
+        print(f"{stale} generated block(s) stale: run python tools/docs_numbers.py")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run("--check" in sys.argv[1:]))
