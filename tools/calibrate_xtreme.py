@@ -273,11 +273,12 @@ def fit(base: smh.Parameters) -> smh.Parameters:
 
 
 def write(p: smh.Parameters, keys) -> None:
-    """Puts these keys' values (6 significant digits) into the preset's text (the notes are
+    """Puts these keys' values (6 significant digits, 0 below 1e-12 m) into the preset's text (the notes are
     kept: they are maintained by hand)."""
     text = PRESET.read_text()
     for k in keys:
         v = float(f"{p[k]:.6g}")
+        v = 0.0 if abs(v) < 1e-12 else v  # rounding noise of a balance (the c.g. on the shaft)
         text, n = re.subn(rf"^{k} = {{ value = [^,]+,", f"{k} = {{ value = {v!r},", text, flags=re.M)
         if n != 1:
             raise ValueError(f"{PRESET}: key {k} not found once")

@@ -117,10 +117,9 @@ def flybar_step() -> str:
     d = [(b - blade0) * DEG for b in blade]
     c1 = h.mixer["c1"]
     gf = _flybar_lock_number(p)
-    return (f"- **What is lost.** The instantaneous Bell part of a step response is lost. For\n"
-            f"  example, with the X-Treme preset and a 1° step in θ1c, the blade θ1c starts from "
-            f"{_g(d[0], 2)}°\n  instead of {c1:.3f}° (c1). It passes {d[1]:.2f}° at 20 ms and {d[2]:.2f}° at 50 ms, on "
-            f"the bar's time\n  scale 16/(γ_f Ω) ≈ {16 / (gf * p.mr_omega):.2f} s.\n")
+    return (f"For example, with the X-Treme preset and a 1° step in θ1c from the hover trim (second-order\n"
+            f"bar), the blade θ1c jumps by {d[0]:.3f}° (c1 = {c1:.3f}), and is {d[1]:+.3f}° from the trim at 20 ms and "
+            f"{d[2]:+.3f}° at\n50 ms, on the bar's time scale 16/(γ_f Ω) ≈ {16 / (gf * p.mr_omega):.2f} s.\n")
 
 
 @generator
@@ -146,10 +145,11 @@ def xtreme_components() -> str:
     rows.append(f"| **total** | **{mp.mass:.2f}** | c.g. {mp.cg[0]:+.4f}, {mp.cg[2]:+.4f} | | "
                 f"**{s[0]:.4f}, {s[1]:.4f}, {s[2]:.4f}** |")
     x = smh.load_preset("xcell60")
-    scale = mp.mass / x.mass * (0.9 / x.mr_radius) ** 2
+    R = comps["main_blades"].size[1]
+    scale = mp.mass / x.mass * (R / x.mr_radius) ** 2
     rows += ["", f"Ixx = {mp.Ixx:.4f}, Iyy = {mp.Iyy:.4f}, Izz = {mp.Izz:.4f}, Ixz = {mp.Ixz:.4f} kg m²; the X-Cell 60 "
              f"scaled by (m/m_xc) L² = {scale:.3f}: Ixx {x.Ixx * scale:.3f}, Iyy {x.Iyy * scale:.3f}, "
-             f"Izz {x.Izz * scale:.3f}. The hub is {-mp.cg[2]:.3f} m above the c.g. ({-mp.cg[2] / 0.9:.2f} R); the main "
+             f"Izz {x.Izz * scale:.3f}. The hub is {mp.cg[2]:.3f} m above the c.g. ({mp.cg[2] / R:.2f} R); the main "
              f"rotor blades alone give Σmz² ≥ {comps['main_blades'].total_mass * mp.cg[2] ** 2:.3f} kg m²."]
     return "\n".join(rows) + "\n"
 
@@ -230,21 +230,45 @@ def xtreme_identifiability() -> str:
 
 @generator
 def xtreme_given_up() -> str:
-    """The flybarless hover phugoid's damping ratio against the plausible ranges of the values
-    that move it most."""
+    """The flybarless hover phugoid (damping ratio and frequency) against plausible changes of
+    the values that move it most."""
     cal = _cal()
     p = smh.load_preset("xtreme")
-    z0 = cal.target_values(p)["free_zeta"]
-    rows = ["| change from the preset | flybarless damping ratio |", "|---|---|", f"| none | {_g(z0)} |"]
+
+    def row(label, q):
+        t = cal.target_values(q)
+        return f"| {label} | {_g(t['free_zeta'])} | {t['free_wn']:.3f} ({100 * (t['free_wn'] / 1.30 - 1):+.0f} %) |"
+
+    rows = ["| change from the preset | flybarless damping ratio (paper −0.50) | natural frequency [rad/s] (paper 1.30) |",
+            "|---|---|---|", row("none", p)]
     for label, change in (("hub stiffness x 2", dict(mr_hinge_stiffness=2 * p.mr_hinge_stiffness)),
-                          ("blade flapping inertia x 0.8 (lighter blades)", dict(mr_flap_inertia=0.8 * p.mr_flap_inertia)),
                           ("hub 5 cm higher above the c.g.", dict(mr_hub_z=p.mr_hub_z - 0.05)),
                           ("Iyy x 0.8", dict(Iyy=0.8 * p.Iyy)),
                           ("blade lift slope x 1.1", dict(mr_lift_slope=1.1 * p.mr_lift_slope)),
+                          ("blade flapping inertia x 0.8 (lighter blades)", dict(mr_flap_inertia=0.8 * p.mr_flap_inertia)),
+                          ("blade flapping inertia x 0.7", dict(mr_flap_inertia=0.7 * p.mr_flap_inertia)),
                           ("the former preset's inertias and hub (Ixx 0.15, Iyy 0.30, Izz 0.39, hub 0.40 m)",
                            dict(Ixx=0.15, Iyy=0.30, Izz=0.39, Ixz=0.0, mr_hub_z=-0.40))):
-        rows.append(f"| {label} | {_g(cal.target_values(p.replace(**change))['free_zeta'])} |")
+        rows.append(row(label, p.replace(**change)))
+    # The blade inertia fitted to both flybarless numbers (issue 4's weights): the compromise.
+    from scipy.optimize import minimize_scalar
+
+    def cost(z):
+        t = cal.target_values(p.replace(mr_flap_inertia=p.mr_flap_inertia * math.exp(z)))
+        return sum(((t[k] - cal.TARGETS[k].paper) / cal.TARGETS[k].sigma) ** 2 for k in ("free_zeta", "free_wn"))
+
+    z = minimize_scalar(cost, bounds=(-0.5, 0.3), method="bounded", options={"xatol": 1e-3}).x
+    rows.append(row(f"blade flapping inertia x {math.exp(z):.2f}, the least-squares fit to both",
+                    p.replace(mr_flap_inertia=p.mr_flap_inertia * math.exp(z))))
     return "\n".join(rows) + "\n"
+
+
+@generator
+def xtreme_tail_rotor() -> str:
+    p = smh.load_preset("xtreme")
+    return (f"- **fixed in real proportions**: the tail rotor, R_tr/R = {p.tr_radius / p.mr_radius:.3f} and a tail tip "
+            f"speed {p.tr_radius * p.tr_gear_ratio / p.mr_radius:.3f}\n  of the main rotor's (real model helicopters: "
+            f"0.16-0.19 and 0.7-0.85; X-Cell 60 0.168 and\n  0.78), tested in `tests/python/test_calibration.py`;\n")
 
 
 @generator
