@@ -123,10 +123,37 @@ def flybar_step() -> str:
 
 
 @generator
+def flybar_fast_mode() -> str:
+    """§3: the bar's own fast mode at mu = 0 for the xtreme preset's Lock number."""
+    p = smh.load_preset("xtreme")
+    gf = _flybar_lock_number(p)
+    k = 1 + math.sqrt(1 - (gf / 16) ** 2)
+    return (f"With γ_f ≈ {gf:.2f} (the X-Treme preset) and Ω = {p.mr_omega:g} rad/s, the fast mode is at ≈ {k:.4f} × "
+            f"{p.mr_omega:g} ≈ {k * p.mr_omega:.0f} rad/s (Fig. 10).\n")
+
+
+@generator
+def flybar_rate_feedback() -> str:
+    h = smh.Helicopter()
+    gf = _flybar_lock_number(h.params)
+    return ("- **Rate feedback.** The rate terms are the bar's stabilising feedback,\n"
+            f"  c2 (16/γ_f) ≈ {h.mixer['c2'] * 16 / gf:.1f} rad of blade cyclic per rad of p̄ or q̄ for the X-Treme preset.\n"
+            "  - A nose-up q lowers θ1s, which pitches the nose down.\n"
+            "  - A roll-right p raises θ1c, which rolls left.\n")
+
+
+@generator
 def flybar_lock_per_paddle() -> str:
     p = smh.load_preset("xtreme")
-    return (f"  would halve γ_f: {_flybar_lock_number(p, True):.2f} instead of {_flybar_lock_number(p):.2f} for the "
-            f"X-Treme preset. It would also halve the\n")
+    return ("- **Why per paddle.** The main rotor's γ = ρ c a R⁴/I_β uses one blade's inertia and\n"
+            "  one blade's aerodynamic moment. For the teetering bar, the equation is\n"
+            "  2 I_βf (b̈ + Ω² b) = M_1 − M_2 (§2). The two paddles' first-harmonic moments are\n"
+            "  equal, so (b̈ + Ω² b) = M_1/I_βf, with I_βf the inertia per paddle: half the whole\n"
+            "  bar's. γ_f of eq. (23) with this I_βf is then the exact analogue of the main rotor's\n"
+            "  Lock number, and the matrices of §3 hold with it. Using the whole bar's inertia\n"
+            f"  would halve γ_f: {_flybar_lock_number(p, True):.2f} instead of {_flybar_lock_number(p):.2f} for the "
+            "X-Treme preset. It would also halve the\n"
+            "  bar's damping and the slow-mode real part −γ_f Ω/16 of eq. (24).\n")
 
 
 # --- docs/airframes.md -----------------------------------------------------------------------
