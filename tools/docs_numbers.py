@@ -38,11 +38,33 @@ DEG = 180.0 / math.pi
 BLOCK = re.compile(r"(<!-- generated: (?P<name>[\w-]+) \(tools/docs_numbers.py\) -->\n)(?P<body>.*?)(<!-- end generated -->)",
                    re.S)
 GENERATORS: Dict[str, Callable[[], str]] = {}
+#: Relative tolerance of a block's numbers against the model's (0: the text must be equal).
+#: Only for numbers that measure an integrator's error, which any change of the solver's
+#: step sequence moves by some 10 % without the docs' statement changing.
+TOLERANCES: Dict[str, float] = {}
+NUMBER = re.compile(r"[−-]?\d+(?:\.\d+)?(?:e[−+-]?\d+)?")
 
 
-def generator(fn: Callable[[], str]) -> Callable[[], str]:
-    GENERATORS[fn.__name__.replace("_", "-")] = fn
-    return fn
+def generator(fn: Callable[[], str] = None, *, rtol: float = 0.0):
+    def register(f: Callable[[], str]) -> Callable[[], str]:
+        name = f.__name__.replace("_", "-")
+        GENERATORS[name] = f
+        TOLERANCES[name] = rtol
+        return f
+    return register(fn) if fn is not None else register
+
+
+def agrees(doc: str, model: str, rtol: float) -> bool:
+    """The doc's block says what the model's does: equal text, or with rtol > 0 the same
+    words and every number within rtol (relative) of the model's."""
+    if doc == model or rtol <= 0.0:
+        return doc == model
+    if NUMBER.split(doc) != NUMBER.split(model):
+        return False
+    a, b = NUMBER.findall(doc), NUMBER.findall(model)
+    to_float = lambda t: float(t.replace("−", "-"))  # noqa: E731
+    return len(a) == len(b) and all(x == y or abs(to_float(x) - to_float(y)) <= rtol * max(abs(to_float(x)), abs(to_float(y)))
+                                    for x, y in zip(a, b))
 
 
 def _g(x: float, digits: int = 3) -> str:
@@ -52,6 +74,12 @@ def _g(x: float, digits: int = 3) -> str:
     if "e" in s:
         s = f"{x:.{digits - 1}e}"
     return s.replace("-", "−")
+
+
+def _decade(x: float) -> str:
+    """The power of ten above |x| ("1e-5"): an integrator-level residual, whose digits any
+    change of the step sequence moves."""
+    return f"1e{math.ceil(math.log10(max(abs(x), 1e-300)))}"
 
 
 def _cal():
@@ -376,10 +404,10 @@ def closed_loop_paper() -> str:
             f"{d(r['theta']).min():.2f}..{d(r['theta']).max():.2f} deg; θ1c {d(r['theta1c']).min():.2f}..{d(r['theta1c']).max():.2f}, "
             f"θ1s {d(r['theta1s']).min():.2f}..{d(r['theta1s']).max():.2f} deg\n(Fig. 17: −0.2..1), the cyclics spanning at most "
             f"{cyc:.2f} deg. The altitude follows the 1 m/s ramp with at most\n{np.abs(r.error[0]).max():.2f} m error; both "
-            f"tracked channels end with errors of {abs(r.error[0, -1]):.1e} m and {abs(r.error[2, -1]):.1e} m/s.\n")
+            f"tracked channels end with errors below {_decade(r.error[0, -1])} m and {_decade(r.error[2, -1])} m/s.\n")
 
 
-@generator
+@generator(rtol=0.5)
 def accuracy_presets() -> str:
     """control.md §3: each accuracy preset's largest deviation from an rtol 1e-9 run of the
     paper's manoeuvre (what bench/bench_closed_loop.py measures, without the wall times)."""
@@ -418,6 +446,8 @@ def run(check: bool) -> int:
                 raise SystemExit(f"{path.name}: unknown generated block {name!r}")
             seen.add(name)
             new = GENERATORS[name]()
+            if agrees(m.group("body"), new, TOLERANCES[name]):
+                new = m.group("body")  # within the block's tolerance: left as written
             out += [text[pos:m.start("body")], new]
             pos = m.end("body")
             if new != m.group("body"):

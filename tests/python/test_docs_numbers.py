@@ -33,3 +33,16 @@ def test_a_stale_block_is_found(tmp_path, monkeypatch):
     assert docs.run(check=False) == 0
     assert (tmp_path / "x.md").read_text() == ("a\n<!-- generated: input-response (tools/docs_numbers.py) -->\nnew\n"
                                               "<!-- end generated -->\nb\n")
+
+
+def test_integrator_error_blocks_agree_within_their_tolerance():
+    """A block declared with rtol (integrator errors) accepts numbers within it and nothing
+    else: a number beyond it, another word or another count of numbers is stale."""
+    docs = load()
+    assert docs.agrees("w error 0.0021, 3.3e−09 m", "w error 0.0019, 3.0e−09 m", 0.5)
+    assert not docs.agrees("w error 0.0021 m", "w error 0.0019 m", 0.0)
+    assert not docs.agrees("w error 0.0021 m", "w error 0.0050 m", 0.5)
+    assert not docs.agrees("w error 0.0021 m", "u error 0.0021 m", 0.5)
+    assert not docs.agrees("w error 0.0021 m", "w error 0.0021 0.1 m", 0.5)
+    assert docs.TOLERANCES["accuracy-presets"] == 0.5
+    assert all(t == 0.0 for k, t in docs.TOLERANCES.items() if k != "accuracy-presets")
