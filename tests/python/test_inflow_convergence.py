@@ -11,7 +11,7 @@ its inflow, and the Jacobian matches central differences.
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import simmodheli as smh
@@ -97,6 +97,15 @@ def test_exact_jacobian_in_every_working_state(case):
     central differences, columns of the body velocities, rates and inputs."""
     key, rotor, x, u = case
     heli = HELIS[key]
+    # Not at the tip of the wake-skew cone: with no flow through and along the main rotor's
+    # disc (|v_hub| and lambda0 both ~0, e.g. at rest with zero thrust) the Pitt-Peters
+    # factor lambda0 / (V + |lambda|) is not differentiable, and the AD derivative (exact for
+    # the rounding-level lambda0 there, 4e-20) holds over a neighbourhood of that size only,
+    # far below any difference step.
+    p = heli.params
+    v_hub = x[0:3] + np.cross(x[3:6], [p.mr_hub_x, p.mr_hub_y, p.mr_hub_z])
+    lam0 = heli.component_loads(x, u)["main_rotor_lambda0"]
+    assume(math.hypot(np.linalg.norm(v_hub) / (p.mr_omega * p.mr_radius), lam0) > 1e-4)
     A, B = heli.jacobian(x, u)
     # steps relative to each variable's scale: velocities in m/s, rates in rad/s, inputs in rad
     for j, h in [(0, 1e-5), (1, 1e-5), (2, 1e-5), (3, 1e-6), (4, 1e-6), (5, 1e-6)]:
