@@ -52,14 +52,7 @@ void bind_helicopter(py::module_& m) {
           [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
              std::optional<Eigen::Vector3d> wind_ned) {
             Eigen::VectorXd d(h.n_states());
-            if (!wind_ned) {
-              h.derivatives(x, u, d);
-              return d;
-            }
-            h.check_state(x);
-            h.check_input(u);
-            if (!wind_ned->allFinite()) throw std::invalid_argument("derivatives: wind_ned is not finite");
-            h.derivatives<double>(x, u, d, nullptr, &*wind_ned);
+            h.derivatives(x, u, d, wind_ned ? &*wind_ned : nullptr);
             return d;
           },
           "x"_a, "u"_a, "wind_ned"_a = py::none(),
@@ -89,7 +82,6 @@ void bind_helicopter(py::module_& m) {
           [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
              std::optional<Eigen::Vector3d> wind_ned) {
             Eigen::MatrixXd A(h.n_states(), h.n_states()), B(h.n_states(), kInputs);
-            if (wind_ned && !wind_ned->allFinite()) throw std::invalid_argument("jacobian: wind_ned is not finite");
             h.jacobian(x, u, A, B, wind_ned ? &*wind_ned : nullptr);
             return py::make_tuple(A, B);
           },

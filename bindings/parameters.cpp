@@ -1,5 +1,5 @@
 // Bindings of simmodheli::HelicopterParameters: every field read-write with its unit,
-// validate(), keys(), units(), as_dict() and from_dict().
+// validate(), keys(), units(), ranges(), as_dict() and from_dict().
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <simmodheli/model/parameters.hpp>
@@ -35,24 +35,24 @@ std::string py_repr(const py::handle& h) { return py::repr(h).cast<std::string>(
 void set_from_python(P& p, const Field& f, const py::handle& value) {
   const bool is_bool = py::isinstance<py::bool_>(value);
   if (f.integer) {
-    int P::*m = f.integer;
+    // Through set(), which refuses a non-integer or a value outside the field's range by
+    // key, value and range; a Python int too large for a double is refused here.
+    const std::string bad = std::string("HelicopterParameters: ") + f.key + " = " + py_repr(value) +
+                            " is invalid: must be an integer in " + f.range.str(true);
     if (!is_bool && py::isinstance<py::int_>(value)) {
-      const long long v = value.cast<long long>();
-      if (v < INT32_MIN || v > INT32_MAX)
-        throw py::value_error(std::string("HelicopterParameters: ") + f.key + " = " + py_repr(value) +
-                              " is invalid: out of the integer range");
-      p.*m = static_cast<int>(v);
+      int overflow = 0;
+      const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+      if (overflow != 0 || !f.range.contains(static_cast<double>(v))) throw py::value_error(bad);
+      p.set(f.key, static_cast<double>(v));
       return;
     }
     if (!is_bool && py::isinstance<py::float_>(value)) {
       const double v = value.cast<double>();
-      if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 2147483647.0) {
-        p.*m = static_cast<int>(v);
-        return;
-      }
+      if (!(std::isfinite(v) && v == std::floor(v) && f.range.contains(v))) throw py::value_error(bad);
+      p.set(f.key, v);
+      return;
     }
-    throw py::value_error(std::string("HelicopterParameters: ") + f.key + " = " + py_repr(value) +
-                          " is invalid: must be an integer");
+    throw py::value_error(bad);
   }
   double P::*m = f.real;
   if (!is_bool && (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value))) {
@@ -123,6 +123,16 @@ void bind_parameters(py::module_& m) {
             return d;
           },
           "Dict key -> unit string ('' for dimensionless).")
+      .def_static(
+          "ranges",
+          []() {
+            py::dict d;
+            for (const auto& f : fields())
+              d[f.key] = py::make_tuple(f.range.min, f.range.max, f.range.min_open, f.range.max_open);
+            return d;
+          },
+          "Dict key -> (min, max, min_open, max_open): the physical range of each field in its "
+          "unit, min <= v <= max (strict where open); validate() refuses a value outside it.")
       .def_static(
           "int_keys",
           []() {

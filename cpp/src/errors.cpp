@@ -1,5 +1,6 @@
 #include "simmodheli/errors.hpp"
 
+#include <cmath>
 #include <sstream>
 
 namespace simmodheli {
@@ -37,6 +38,26 @@ void check_size(const char* what, long expected, long got) {
     os << what << ": expected " << expected << ", got " << got;
     throw std::invalid_argument(os.str());
   }
+}
+
+void check_finite_output(const char* what, const std::vector<std::string>& rows,
+                         const std::vector<std::string>& cols, const Eigen::Ref<const Eigen::MatrixXd>& m) {
+  if (m.allFinite()) return;
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      if (!std::isfinite(m(i, j))) {
+        std::ostringstream os;
+        os << what;
+        const auto name = [](const std::vector<std::string>& n, Eigen::Index k) {
+          return k < static_cast<Eigen::Index>(n.size()) ? n[k] : std::to_string(k);
+        };
+        if (cols.empty())
+          os << " d(" << name(rows, i) << ")/dt";
+        else
+          os << "[" << name(rows, i) << ", " << name(cols, j) << "]";
+        os << " = " << m(i, j) << " is not finite: the parameters or the state are outside the model's domain";
+        throw std::invalid_argument(os.str());
+      }
 }
 
 }  // namespace simmodheli

@@ -26,7 +26,7 @@ from __future__ import annotations
 import difflib
 import math
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple
+from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
 
 try:
     import tomllib as _toml
@@ -38,7 +38,7 @@ except ModuleNotFoundError:  # Python < 3.11
 
 from . import _core
 
-__all__ = ["Parameters", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS"]
+__all__ = ["Parameters", "Range", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
 
 #: The allowed values of ``source`` in a TOML file.
 SOURCES = ("published", "public-spec", "implied-by-paper", "estimated", "calibrated")
@@ -47,6 +47,34 @@ KEYS: Tuple[str, ...] = tuple(_core.HelicopterParameters.keys())
 #: key -> unit ("" for dimensionless).
 UNITS: Dict[str, str] = dict(_core.HelicopterParameters.units())
 _INT_KEYS = frozenset(_core.HelicopterParameters.int_keys())
+
+
+class Range(NamedTuple):
+    """The physical range of a parameter in its unit: ``min <= v <= max``, strict at an
+    open end. ``str(r)`` is interval notation, e.g. ``(0.0, 500.0]``."""
+
+    min: float
+    max: float
+    min_open: bool
+    max_open: bool
+
+    def __contains__(self, value: object) -> bool:  # type: ignore[override]
+        try:
+            v = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError, OverflowError):
+            return False
+        return (v > self.min if self.min_open else v >= self.min) and \
+            (v < self.max if self.max_open else v <= self.max)
+
+    def __str__(self) -> str:
+        return f"{'(' if self.min_open else '['}{self.min!r}, {self.max!r}{')' if self.max_open else ']'}"
+
+
+#: key -> :class:`Range`, the physical range that ``validate()`` enforces (C++ table
+#: ``HelicopterParameters::fields()``).
+RANGES: Dict[str, Range] = {
+    k: Range(int(lo), int(hi), a, b) if k in _INT_KEYS else Range(lo, hi, a, b)
+    for k, (lo, hi, a, b) in _core.HelicopterParameters.ranges().items()}
 _DIMENSIONLESS = ("", "-", "1")
 _PRESET_DIR = Path(__file__).resolve().parent / "presets"
 
@@ -70,14 +98,18 @@ def _coerce(key: str, value: Any) -> Any:
                          f"must be {'an integer' if key in _INT_KEYS else 'a real number'}")
     if key in _INT_KEYS:
         if isinstance(value, int):
+            if value not in RANGES[key]:
+                raise ValueError(f"HelicopterParameters: {key} = {value!r} is invalid: must be an integer "
+                                 f"in {RANGES[key]}")
             return int(value)
         try:
             f = float(value)
         except (TypeError, ValueError):
             f = math.nan
-        if math.isfinite(f) and f == int(f):
+        if math.isfinite(f) and f == int(f) and f in RANGES[key]:
             return int(f)
-        raise ValueError(f"HelicopterParameters: {key} = {value!r} is invalid: must be an integer")
+        raise ValueError(f"HelicopterParameters: {key} = {value!r} is invalid: must be an integer "
+                         f"in {RANGES[key]}")
     try:
         return float(value)
     except (TypeError, ValueError):
@@ -216,6 +248,11 @@ class Parameters(Mapping[str, Any]):
     def units(self) -> Dict[str, str]:
         """key -> unit ("" for dimensionless)."""
         return dict(UNITS)
+
+    @property
+    def ranges(self) -> Dict[str, Range]:
+        """key -> :class:`Range`, the physical range of each value (in its unit)."""
+        return dict(RANGES)
 
     # --- mapping and attribute access ---------------------------------------------------
     def __getitem__(self, key: str) -> Any:

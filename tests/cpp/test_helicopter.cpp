@@ -6,6 +6,8 @@
 #include <simmodheli/model/helicopter.hpp>
 #include <simmodheli/simulation/integrator.hpp>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 
 using namespace simmodheli;
@@ -143,4 +145,49 @@ TEST(Helicopter, IntegratesWithCvode) {
   const Eigen::VectorXd& x1 = integ.advance_to(0.5);
   EXPECT_TRUE(x1.allFinite());
   EXPECT_GT(integ.stats().jac_evals, 0);
+}
+
+// Issue 13: the checked entry points name a flapping or bar angle beyond kMaxRotorAngle,
+// and a non-finite output by its row and column.
+TEST(HelicopterChecks, RotorAngleBeyondTheBoundIsRefusedByName) {
+  Helicopter h(HelicopterParameters{});
+  Eigen::VectorXd x = test_state(h);
+  Eigen::VectorXd f(h.n_states());
+  for (int i : {12, 13, 14, 18, 19}) {
+    Eigen::VectorXd y = x;
+    y[i] = 1.5;
+    EXPECT_EQ(h.rotor_angle_violation(y), i);
+    try {
+      h.derivatives(y, kInput, f);
+      ADD_FAILURE() << "accepted " << h.state_names()[i] << " = 1.5";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("state " + h.state_names()[i] + " = 1.5 rad is beyond the bound"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  x[15] = 1e300;  // a rate: not an angle, not bounded
+  EXPECT_EQ(h.rotor_angle_violation(x), -1);
+}
+
+TEST(HelicopterChecks, NonFiniteOutputNamedByRowAndColumn) {
+  const std::vector<std::string> rows{"u", "w"}, cols{"u", "theta0"};
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(2, 2);
+  EXPECT_NO_THROW(check_finite_output("A", rows, cols, m));
+  m(1, 1) = std::numeric_limits<double>::infinity();
+  m(1, 0) = std::nan("");
+  try {
+    check_finite_output("Helicopter: Jacobian A", rows, cols, m);
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("Helicopter: Jacobian A[w, u] = nan is not finite", 0), 0u) << e.what();
+  }
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(2);
+  v[1] = -std::numeric_limits<double>::infinity();
+  try {
+    check_finite_output("Helicopter: derivative", rows, {}, v);
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("Helicopter: derivative d(w)/dt = -inf is not finite", 0), 0u) << e.what();
+  }
 }

@@ -58,8 +58,8 @@ TEST(Parameters, RefusesShaftTiltBeyondItsRange) {
 }
 
 TEST(Parameters, RefusesNonPositiveMass) {
-  expect_refused([](auto& p) { p.mass = 0.0; }, "mass", "0.0", "positive");
-  expect_refused([](auto& p) { p.mass = -1.5; }, "mass", "-1.5", "positive");
+  expect_refused([](auto& p) { p.mass = 0.0; }, "mass", "0.0", "physical range (0.0, 500.0] kg");
+  expect_refused([](auto& p) { p.mass = -1.5; }, "mass", "-1.5", "physical range");
 }
 
 TEST(Parameters, RefusesNaNAndInfinity) {
@@ -75,8 +75,8 @@ TEST(Parameters, RefusesNaNAndInfinity) {
 TEST(Parameters, RefusesNonPositiveDefiniteInertia) {
   expect_refused([](auto& p) { p.Ixz = 0.3; }, "Ixz", "0.3", "not positive definite");
   expect_refused([](auto& p) { p.Ixz = -0.3; }, "Ixz", "-0.3", "not positive definite");
-  expect_refused([](auto& p) { p.Iyy = 0.0; }, "Iyy", "0.0", "positive");
-  expect_refused([](auto& p) { p.Ixx = -0.1; }, "Ixx", "-0.1", "positive");
+  expect_refused([](auto& p) { p.Iyy = 0.0; }, "Iyy", "0.0", "physical range");
+  expect_refused([](auto& p) { p.Ixx = -0.1; }, "Ixx", "-0.1", "physical range");
 }
 
 TEST(Parameters, RefusesTriangleInequalityViolation) {
@@ -103,15 +103,15 @@ TEST(Parameters, RefusesTriangleInequalityViolation) {
 TEST(Parameters, RefusesBadFlybarGeometry) {
   expect_refused([](auto& p) { p.flybar_R1 = 0.37; }, "flybar_R1", "0.37", "flybar_R2");
   expect_refused([](auto& p) { p.flybar_R1 = 0.5; }, "flybar_R1", "0.5", "flybar_R2");
-  expect_refused([](auto& p) { p.flybar_R1 = -0.01; }, "flybar_R1", "-0.01", "negative");
+  expect_refused([](auto& p) { p.flybar_R1 = -0.01; }, "flybar_R1", "-0.01", "physical range");
   expect_refused([](auto& p) { p.flybar_R2 = 0.8; }, "flybar_R2", "0.8", "mr_radius");
-  expect_refused([](auto& p) { p.flybar_paddle_mass = 0.0; }, "flybar_paddle_mass", "0.0", "positive");
+  expect_refused([](auto& p) { p.flybar_paddle_mass = 0.0; }, "flybar_paddle_mass", "0.0", "physical range");
   expect_refused([](auto& p) { p.flybar_paddle_chord = -0.06; }, "flybar_paddle_chord", "-0.06");
   expect_refused([](auto& p) { p.flybar_rod_inertia = -1e-4; }, "flybar_rod_inertia", "-0.0001");
   expect_refused([](auto& p) { p.flybar_rod_inertia = -1e-5; }, "flybar_rod_inertia", "-1e-05");
-  expect_refused([](auto& p) { p.flybar_R2 = 1.5e20; }, "flybar_R2", "1.5e+20", "mr_radius");
-  expect_refused([](auto& p) { p.mixer_l1 = -0.01; }, "mixer_l1", "-0.01", "negative");
-  expect_refused([](auto& p) { p.mixer_l2 = 0.0; }, "mixer_l2", "0.0", "positive");
+  expect_refused([](auto& p) { p.flybar_R2 = 1.5e20; }, "flybar_R2", "1.5e+20", "physical range (0.0, 5.0] m");
+  expect_refused([](auto& p) { p.mixer_l1 = -0.01; }, "mixer_l1", "-0.01", "physical range");
+  expect_refused([](auto& p) { p.mixer_l2 = 0.0; }, "mixer_l2", "0.0", "physical range");
   expect_refused([](auto& p) { p.mixer_flybar_arm = 0.0; }, "mixer_flybar_arm", "0.0");
   expect_refused([](auto& p) { p.mixer_pitch_horn = -0.02; }, "mixer_pitch_horn", "-0.02");
   HelicopterParameters hiller;  // mixer_l1 = 0: pure Hiller, allowed
@@ -120,10 +120,10 @@ TEST(Parameters, RefusesBadFlybarGeometry) {
 }
 
 TEST(Parameters, RefusesBladesAndRotation) {
-  expect_refused([](auto& p) { p.mr_blades = 1; }, "mr_blades", "1", "at least 2 blades");
-  expect_refused([](auto& p) { p.tr_blades = 0; }, "tr_blades", "0", "at least 2 blades");
+  expect_refused([](auto& p) { p.mr_blades = 1; }, "mr_blades", "1", "physical range [2, 12]");
+  expect_refused([](auto& p) { p.tr_blades = 0; }, "tr_blades", "0", "physical range [2, 12]");
   expect_refused([](auto& p) { p.mr_rotation = 0; }, "mr_rotation", "0", "+1");
-  expect_refused([](auto& p) { p.mr_rotation = 2; }, "mr_rotation", "2", "+1");
+  expect_refused([](auto& p) { p.mr_rotation = 2; }, "mr_rotation", "2", "[-1, 1]");
   HelicopterParameters cw;
   cw.mr_rotation = -1;
   cw.mr_blades = 4;
@@ -137,24 +137,59 @@ TEST(Parameters, RefusesOtherRules) {
   expect_refused([](auto& p) { p.mr_lift_slope = 0.0; }, "mr_lift_slope", "0.0");
   expect_refused([](auto& p) { p.mr_profile_drag = -0.01; }, "mr_profile_drag", "-0.01");
   expect_refused([](auto& p) { p.mr_hinge_stiffness = -1.0; }, "mr_hinge_stiffness", "-1.0");
-  expect_refused([](auto& p) { p.mr_twist = -0.6; }, "mr_twist", "-0.6", "0.5 rad");
-  expect_refused([](auto& p) { p.tr_twist = 0.51; }, "tr_twist", "0.51", "0.5 rad");
+  expect_refused([](auto& p) { p.mr_twist = -0.6; }, "mr_twist", "-0.6", "[-0.5, 0.5] rad");
+  expect_refused([](auto& p) { p.tr_twist = 0.51; }, "tr_twist", "0.51", "[-0.5, 0.5] rad");
   expect_refused([](auto& p) { p.tr_radius = 0.0; }, "tr_radius", "0.0");
   expect_refused([](auto& p) { p.tr_chord = 0.0; }, "tr_chord", "0.0");
   expect_refused([](auto& p) { p.tr_gear_ratio = 0.0; }, "tr_gear_ratio", "0.0");
   expect_refused([](auto& p) { p.sea_level_density = 0.0; }, "sea_level_density", "0.0");
   expect_refused([](auto& p) { p.sea_level_temperature = -10.0; }, "sea_level_temperature", "-10.0");
-  expect_refused([](auto& p) { p.gravity = -9.81; }, "gravity", "-9.81", "negative");
+  expect_refused([](auto& p) { p.gravity = -9.81; }, "gravity", "-9.81", "[0.0, 30.0] m/s^2");
   expect_refused([](auto& p) { p.fus_area_x = -0.1; }, "fus_area_x", "-0.1");
   expect_refused([](auto& p) { p.tp_area = -0.01; }, "tp_area", "-0.01");
   expect_refused([](auto& p) { p.fin_area = -0.01; }, "fin_area", "-0.01");
-  expect_refused([](auto& p) { p.tp_wash_fraction = 1.2; }, "tp_wash_fraction", "1.2", "[0, 1]");
+  expect_refused([](auto& p) { p.tp_wash_fraction = 1.2; }, "tp_wash_fraction", "1.2", "[0.0, 1.0]");
   expect_refused([](auto& p) { p.fin_tr_wash_fraction = -0.2; }, "fin_tr_wash_fraction", "-0.2");
-  expect_refused([](auto& p) { p.tp_stall_angle = 0.0; }, "tp_stall_angle", "0.0", "pi/2");
-  expect_refused([](auto& p) { p.fin_stall_angle = 1.6; }, "fin_stall_angle", "1.6", "pi/2");
+  expect_refused([](auto& p) { p.tp_stall_angle = 0.0; }, "tp_stall_angle", "0.0", "(0.0, 1.5707963267948966) rad");
+  expect_refused([](auto& p) { p.fin_stall_angle = 1.6; }, "fin_stall_angle", "1.6", "(0.0, 1.5707963267948966) rad");
   HelicopterParameters zero_g;  // gravity 0 and zero areas are allowed
   zero_g.gravity = 0.0;
   zero_g.fus_area_x = zero_g.tp_area = zero_g.fin_area = 0.0;
   zero_g.mr_hinge_stiffness = 0.0;
   EXPECT_NO_THROW(zero_g.validate());
+}
+
+// Every field has a physical range: finite, non-empty, holding the default; 1e300 and
+// -1e300 are refused for every field by key, value and range.
+TEST(Parameters, EveryFieldHasARange) {
+  HelicopterParameters defaults;
+  for (const auto& f : HelicopterParameters::fields()) {
+    SCOPED_TRACE(f.key);
+    EXPECT_TRUE(std::isfinite(f.range.min) && std::isfinite(f.range.max));
+    EXPECT_LT(f.range.min, f.range.max);
+    EXPECT_TRUE(f.range.contains(defaults.get(f.key)));
+    if (f.real) {
+      for (double huge : {1e300, -1e300}) {
+        HelicopterParameters p;
+        p.*(f.real) = huge;
+        const std::string msg = refusal(p);
+        EXPECT_NE(msg.find(std::string(f.key) + " = "), std::string::npos) << msg;
+        EXPECT_NE(msg.find("physical range " + f.range.str()), std::string::npos) << msg;
+      }
+    }
+  }
+}
+
+TEST(Parameters, IntegerFieldsRefuseHugeAndFractionalValues) {
+  HelicopterParameters p;
+  for (double v : {1e300, 2.5, 13.0, -1e10}) {
+    try {
+      p.set("mr_blades", v);
+      ADD_FAILURE() << "accepted mr_blades = " << v;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("must be an integer in [2, 12]"), std::string::npos) << e.what();
+    }
+  }
+  p.set("mr_blades", 4.0);
+  EXPECT_EQ(p.mr_blades, 4);
 }

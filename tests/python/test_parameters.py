@@ -283,7 +283,7 @@ def test_unknown_key_in_replace(xtreme):
 @pytest.mark.parametrize("value", [0.0, -1.0])
 def test_non_positive_mass(xtreme, value):
     msg = refused(xtreme, "mass", repr(value), mass=value)
-    assert msg.startswith("HelicopterParameters: mass = ") and "positive" in msg
+    assert msg.startswith("HelicopterParameters: mass = ") and "physical range (0.0, 500.0] kg" in msg
 
 
 def test_non_positive_definite_inertia(xtreme):
@@ -303,7 +303,7 @@ def test_flybar_R1_not_below_R2(xtreme):
 @pytest.mark.parametrize("n", [1, 0, -2])
 def test_fewer_than_two_blades(xtreme, key, n):
     msg = refused(xtreme, key, str(n), **{key: n})
-    assert "at least 2 blades" in msg
+    assert "must be an integer in [2, 12]" in msg or "physical range [2, 12]" in msg
 
 
 def test_int_fields_refuse_non_integers(xtreme):

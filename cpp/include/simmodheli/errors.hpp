@@ -1,8 +1,10 @@
 #pragma once
 // Exceptions of the library. Bad input is std::invalid_argument (Python: ValueError);
 // a failure of a numerical solver is SolverError (Python: simmodheli.SolverError).
+#include <Eigen/Core>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace simmodheli {
 
@@ -37,6 +39,12 @@ class RecoverableError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// Throws std::invalid_argument naming the first non-finite entry of a model output:
+/// "<what> d(<row>)/dt = nan is not finite: ..." for a vector (cols empty), or
+/// "<what>[<row>, <col>] = inf is not finite: ..." for a matrix. Free when all are finite.
+void check_finite_output(const char* what, const std::vector<std::string>& rows,
+                         const std::vector<std::string>& cols, const Eigen::Ref<const Eigen::MatrixXd>& m);
 
 /// Throws std::invalid_argument "<what>: expected <expected>, got <got>" when sizes differ.
 void check_size(const char* what, long expected, long got);

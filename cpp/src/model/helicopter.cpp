@@ -51,10 +51,19 @@ void check_finite(const char* what, const std::vector<std::string>& names,
       throw std::invalid_argument(os.str());
     }
 }
+
 }  // namespace
+
+std::string Helicopter::rotor_angle_message(const Eigen::Ref<const Eigen::VectorXd>& x, int i) const {
+  std::ostringstream os;
+  os << "Helicopter: state " << state_names_[i] << " = " << x[i] << " rad is beyond the bound |angle| <= "
+     << kMaxRotorAngle << " rad of the flapping and bar angles (small-angle rotor theory)";
+  return os.str();
+}
 
 void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_finite("state", state_names_, x);
+  if (const int i = rotor_angle_violation(x); i >= 0) throw std::invalid_argument(rotor_angle_message(x, i));
 }
 
 void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
@@ -62,11 +71,13 @@ void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
 }
 
 void Helicopter::derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                             Eigen::Ref<Eigen::VectorXd> xdot) const {
+                             Eigen::Ref<Eigen::VectorXd> xdot, const Eigen::Vector3d* wind_ned) const {
   check_state(x);
   check_input(u);
   check_size("Helicopter: derivative output size", n_states_, xdot.size());
-  derivatives<double>(x, u, xdot);
+  if (wind_ned && !wind_ned->allFinite()) throw std::invalid_argument("Helicopter: wind_ned is not finite");
+  derivatives<double>(x, u, xdot, nullptr, wind_ned);
+  check_finite_output("Helicopter: derivative", state_names_, {}, xdot);
 }
 
 ComponentLoads<double> Helicopter::component_loads(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -84,6 +95,7 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
                           const Eigen::Vector3d* wind_ned) const {
   check_state(x);
   check_input(u);
+  if (wind_ned && !wind_ned->allFinite()) throw std::invalid_argument("Helicopter: wind_ned is not finite");
   const int n = n_states_, m = kInputs;
   StateVector<JacScalar> xa(n), da(n);
   Eigen::Matrix<JacScalar, kInputs, 1> ua;
@@ -102,9 +114,15 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
     A.row(i) = da[i].derivatives().head(n).transpose();
     B.row(i) = da[i].derivatives().segment(n, m).transpose();
   }
+  StateVector<double> f(n);
+  for (int i = 0; i < n; ++i) f[i] = da[i].value();
+  check_finite_output("Helicopter: derivative", state_names_, {}, f);
+  check_finite_output("Helicopter: Jacobian A", state_names_, state_names_, A);
+  check_finite_output("Helicopter: Jacobian B", state_names_, input_names_, B);
 }
 
 void HelicopterOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
+  if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
   B_.resize(model_->n_states(), kInputs);
   model_->jacobian(x, u_, J, B_, calm_ ? nullptr : &wind_);
 }

@@ -64,110 +64,106 @@ std::string format_value(double v) {
 void finite(const char* key, double v) {
   if (!std::isfinite(v)) fail(key, v, "must be a finite number");
 }
-void positive(const char* key, double v) {
-  if (!(v > 0.0)) fail(key, v, "must be positive (> 0)");
-}
-void non_negative(const char* key, double v) {
-  if (!(v >= 0.0)) fail(key, v, "must not be negative (>= 0)");
-}
-void fraction(const char* key, double v) {
-  if (!(v >= 0.0 && v <= 1.0)) fail(key, v, "must lie in [0, 1]");
-}
-void stall_angle(const char* key, double v) {
-  if (!(v > 0.0 && v < kPi / 2)) fail(key, v, "must lie in (0, pi/2) rad");
-}
-void twist(const char* key, double v) {
-  if (!(std::abs(v) <= 0.5)) fail(key, v, "its magnitude must not exceed 0.5 rad");
-}
-void tilt_angle(const char* key, double v, double max_deg) {
-  if (!(std::abs(v) <= max_deg * kPi / 180.0))
-    fail(key, v, "its magnitude must not exceed " + std::to_string(static_cast<int>(max_deg)) + " deg");
-}
-void blades(const char* key, int n) {
-  if (n < 2) fail(key, n, "a rotor needs at least 2 blades");
+
+using R = HelicopterParameters::Range;
+constexpr double kHalfPi = kPi / 2;
+constexpr double kDeg = kPi / 180.0;
+
+// "(0, 200] kg": the range and the unit, for messages.
+std::string range_text(const HelicopterParameters::Field& f) {
+  return f.range.str(f.integer != nullptr) + (f.unit[0] ? std::string(" ") + f.unit : std::string());
 }
 
 }  // namespace
 
+std::string HelicopterParameters::Range::str(bool integer) const {
+  const auto v = [integer](double x) { return integer ? std::to_string(static_cast<long long>(x)) : format_value(x); };
+  return std::string(min_open ? "(" : "[") + v(min) + ", " + v(max) + (max_open ? ")" : "]");
+}
+
 const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
-  // Declaration order of parameters.hpp.
+  // Declaration order of parameters.hpp. The ranges are physical (model-scale rotorcraft up
+  // to small full-size UAVs, ~500 kg), wide enough for any real airframe and narrow enough
+  // that the model's arithmetic stays finite; they are not the validity of the model's
+  // assumptions. Angles beyond pi/2 and lengths beyond tens of metres are refused.
   static const std::vector<Field> f = {
-      {"mass", &HelicopterParameters::mass, "kg", "total mass"},
-      {"Ixx", &HelicopterParameters::Ixx, "kg m^2", "roll moment of inertia about the centre of mass, body axes"},
-      {"Iyy", &HelicopterParameters::Iyy, "kg m^2", "pitch moment of inertia"},
-      {"Izz", &HelicopterParameters::Izz, "kg m^2", "yaw moment of inertia"},
-      {"Ixz", &HelicopterParameters::Ixz, "kg m^2", "product of inertia, I = [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]]"},
-      {"gravity", &HelicopterParameters::gravity, "m/s^2", "gravitational acceleration"},
-      {"sea_level_density", &HelicopterParameters::sea_level_density, "kg/m^3", "ISA sea-level air density"},
-      {"sea_level_temperature", &HelicopterParameters::sea_level_temperature, "K", "ISA sea-level temperature"},
-      {"mr_blades", &HelicopterParameters::mr_blades, "", "main rotor: number of blades (>= 2)"},
-      {"mr_rotation", &HelicopterParameters::mr_rotation, "", "main rotor sense: +1 anticlockwise seen from above, -1 clockwise"},
-      {"mr_radius", &HelicopterParameters::mr_radius, "m", "main rotor radius R"},
-      {"mr_chord", &HelicopterParameters::mr_chord, "m", "main rotor blade chord c"},
-      {"mr_lift_slope", &HelicopterParameters::mr_lift_slope, "1/rad", "main rotor blade lift-curve slope a"},
-      {"mr_profile_drag", &HelicopterParameters::mr_profile_drag, "", "main rotor blade profile drag coefficient C_D0"},
-      {"mr_twist", &HelicopterParameters::mr_twist, "rad", "main rotor linear blade twist, tip minus root"},
-      {"mr_omega", &HelicopterParameters::mr_omega, "rad/s", "main rotor speed Omega"},
-      {"mr_flap_inertia", &HelicopterParameters::mr_flap_inertia, "kg m^2", "flapping inertia I_beta of one blade about the hinge"},
-      {"mr_hinge_stiffness", &HelicopterParameters::mr_hinge_stiffness, "N m/rad", "flap spring k_beta (0 = articulated)"},
-      {"mr_hub_x", &HelicopterParameters::mr_hub_x, "m", "main rotor hub position from the centre of mass, body x"},
-      {"mr_hub_y", &HelicopterParameters::mr_hub_y, "m", "main rotor hub position, body y"},
-      {"mr_hub_z", &HelicopterParameters::mr_hub_z, "m", "main rotor hub position, body z (negative: above the c.m.)"},
+      {"mass", &HelicopterParameters::mass, "kg", "total mass", R::above(0.0, 500.0)},
+      {"Ixx", &HelicopterParameters::Ixx, "kg m^2", "roll moment of inertia about the centre of mass, body axes", R::above(0.0, 1000.0)},
+      {"Iyy", &HelicopterParameters::Iyy, "kg m^2", "pitch moment of inertia", R::above(0.0, 1000.0)},
+      {"Izz", &HelicopterParameters::Izz, "kg m^2", "yaw moment of inertia", R::above(0.0, 1000.0)},
+      {"Ixz", &HelicopterParameters::Ixz, "kg m^2", "product of inertia, I = [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]]", R::closed(-1000.0, 1000.0)},
+      {"gravity", &HelicopterParameters::gravity, "m/s^2", "gravitational acceleration", R::closed(0.0, 30.0)},
+      {"sea_level_density", &HelicopterParameters::sea_level_density, "kg/m^3", "ISA sea-level air density", R::closed(0.1, 2.0)},
+      {"sea_level_temperature", &HelicopterParameters::sea_level_temperature, "K", "ISA sea-level temperature", R::closed(180.0, 340.0)},
+      {"mr_blades", &HelicopterParameters::mr_blades, "", "main rotor: number of blades (>= 2)", R::closed(2, 12)},
+      {"mr_rotation", &HelicopterParameters::mr_rotation, "", "main rotor sense: +1 anticlockwise seen from above, -1 clockwise", R::closed(-1, 1)},
+      {"mr_radius", &HelicopterParameters::mr_radius, "m", "main rotor radius R", R::above(0.0, 10.0)},
+      {"mr_chord", &HelicopterParameters::mr_chord, "m", "main rotor blade chord c", R::above(0.0, 1.0)},
+      {"mr_lift_slope", &HelicopterParameters::mr_lift_slope, "1/rad", "main rotor blade lift-curve slope a", R::above(0.0, 10.0)},
+      {"mr_profile_drag", &HelicopterParameters::mr_profile_drag, "", "main rotor blade profile drag coefficient C_D0", R::closed(0.0, 0.5)},
+      {"mr_twist", &HelicopterParameters::mr_twist, "rad", "main rotor linear blade twist, tip minus root", R::closed(-0.5, 0.5)},
+      {"mr_omega", &HelicopterParameters::mr_omega, "rad/s", "main rotor speed Omega", R::above(0.0, 1000.0)},
+      {"mr_flap_inertia", &HelicopterParameters::mr_flap_inertia, "kg m^2", "flapping inertia I_beta of one blade about the hinge", R::above(0.0, 1000.0)},
+      {"mr_hinge_stiffness", &HelicopterParameters::mr_hinge_stiffness, "N m/rad", "flap spring k_beta (0 = articulated)", R::closed(0.0, 1e6)},
+      {"mr_hub_x", &HelicopterParameters::mr_hub_x, "m", "main rotor hub position from the centre of mass, body x", R::closed(-5.0, 5.0)},
+      {"mr_hub_y", &HelicopterParameters::mr_hub_y, "m", "main rotor hub position, body y", R::closed(-5.0, 5.0)},
+      {"mr_hub_z", &HelicopterParameters::mr_hub_z, "m", "main rotor hub position, body z (negative: above the c.m.)", R::closed(-5.0, 5.0)},
       {"mr_shaft_tilt_lon", &HelicopterParameters::mr_shaft_tilt_lon, "rad",
-       "main rotor shaft tilt forward (positive: the top of the shaft leans forward)"},
+       "main rotor shaft tilt forward (positive: the top of the shaft leans forward)", R::closed(-15 * kDeg, 15 * kDeg)},
       {"mr_shaft_tilt_lat", &HelicopterParameters::mr_shaft_tilt_lat, "rad",
-       "main rotor shaft tilt sideways (positive: the top of the shaft leans to starboard)"},
-      {"flybar_R1", &HelicopterParameters::flybar_R1, "m", "flybar paddles' inner radius R1"},
-      {"flybar_R2", &HelicopterParameters::flybar_R2, "m", "flybar paddles' outer radius R2"},
-      {"flybar_paddle_chord", &HelicopterParameters::flybar_paddle_chord, "m", "flybar paddle chord c_f"},
-      {"flybar_lift_slope", &HelicopterParameters::flybar_lift_slope, "1/rad", "flybar paddle lift-curve slope a_0f"},
+       "main rotor shaft tilt sideways (positive: the top of the shaft leans to starboard)", R::closed(-15 * kDeg, 15 * kDeg)},
+      {"flybar_R1", &HelicopterParameters::flybar_R1, "m", "flybar paddles' inner radius R1", R::closed(0.0, 5.0)},
+      {"flybar_R2", &HelicopterParameters::flybar_R2, "m", "flybar paddles' outer radius R2", R::above(0.0, 5.0)},
+      {"flybar_paddle_chord", &HelicopterParameters::flybar_paddle_chord, "m", "flybar paddle chord c_f", R::above(0.0, 0.5)},
+      {"flybar_lift_slope", &HelicopterParameters::flybar_lift_slope, "1/rad", "flybar paddle lift-curve slope a_0f", R::above(0.0, 10.0)},
       {"flybar_paddle_mass", &HelicopterParameters::flybar_paddle_mass, "kg",
-       "mass m_f of one paddle; I_beta_f = m_f (R1^2 + R1 R2 + R2^2)/3 + flybar_rod_inertia/2 per paddle"},
-      {"flybar_rod_inertia", &HelicopterParameters::flybar_rod_inertia, "kg m^2", "bar rod and hub inertia about the teeter axis"},
+       "mass m_f of one paddle; I_beta_f = m_f (R1^2 + R1 R2 + R2^2)/3 + flybar_rod_inertia/2 per paddle", R::above(0.0, 10.0)},
+      {"flybar_rod_inertia", &HelicopterParameters::flybar_rod_inertia, "kg m^2", "bar rod and hub inertia about the teeter axis", R::closed(0.0, 10.0)},
       {"mixer_l1", &HelicopterParameters::mixer_l1, "m",
-       "mixer lever arm l1; c1 = l1/(l1+l2), the swashplate share; 0 = pure Hiller"},
+       "mixer lever arm l1; c1 = l1/(l1+l2), the swashplate share; 0 = pure Hiller", R::closed(0.0, 1.0)},
       {"mixer_l2", &HelicopterParameters::mixer_l2, "m",
-       "mixer lever arm l2; c2 = l2/(l1+l2) * mixer_flybar_arm/mixer_pitch_horn, the flybar share"},
-      {"mixer_flybar_arm", &HelicopterParameters::mixer_flybar_arm, "m", "flybar control arm l_beta_f, teeter axis to mixer link"},
-      {"mixer_pitch_horn", &HelicopterParameters::mixer_pitch_horn, "m", "blade pitch horn l_theta, feathering axis to pitch link"},
-      {"flybar_paddle_gain", &HelicopterParameters::flybar_paddle_gain, "", "paddle cyclic pitch per unit swashplate cyclic command"},
-      {"tr_blades", &HelicopterParameters::tr_blades, "", "tail rotor: number of blades (>= 2)"},
-      {"tr_radius", &HelicopterParameters::tr_radius, "m", "tail rotor radius"},
-      {"tr_chord", &HelicopterParameters::tr_chord, "m", "tail rotor blade chord"},
-      {"tr_lift_slope", &HelicopterParameters::tr_lift_slope, "1/rad", "tail rotor blade lift-curve slope"},
-      {"tr_profile_drag", &HelicopterParameters::tr_profile_drag, "", "tail rotor blade profile drag coefficient"},
-      {"tr_twist", &HelicopterParameters::tr_twist, "rad", "tail rotor linear blade twist, tip minus root"},
-      {"tr_gear_ratio", &HelicopterParameters::tr_gear_ratio, "", "tail rotor speed / main rotor speed"},
-      {"tr_x", &HelicopterParameters::tr_x, "m", "tail rotor hub position from the centre of mass, body x"},
-      {"tr_y", &HelicopterParameters::tr_y, "m", "tail rotor hub position, body y"},
-      {"tr_z", &HelicopterParameters::tr_z, "m", "tail rotor hub position, body z"},
-      {"tr_cant", &HelicopterParameters::tr_cant, "rad", "tail rotor cant about body x (positive: the thrust tilts up)"},
-      {"fus_area_x", &HelicopterParameters::fus_area_x, "m^2", "fuselage frontal drag area S_x (drag coefficient included)"},
-      {"fus_area_y", &HelicopterParameters::fus_area_y, "m^2", "fuselage side drag area S_y"},
-      {"fus_area_z", &HelicopterParameters::fus_area_z, "m^2", "fuselage vertical drag area S_z"},
-      {"fus_x", &HelicopterParameters::fus_x, "m", "fuselage centre of pressure from the centre of mass, body x"},
-      {"fus_y", &HelicopterParameters::fus_y, "m", "fuselage centre of pressure, body y"},
-      {"fus_z", &HelicopterParameters::fus_z, "m", "fuselage centre of pressure, body z"},
-      {"tp_area", &HelicopterParameters::tp_area, "m^2", "horizontal tailplane area"},
-      {"tp_lift_slope", &HelicopterParameters::tp_lift_slope, "1/rad", "tailplane lift-curve slope"},
-      {"tp_stall_angle", &HelicopterParameters::tp_stall_angle, "rad", "tailplane stall angle of attack"},
-      {"tp_incidence", &HelicopterParameters::tp_incidence, "rad", "tailplane incidence"},
-      {"tp_x", &HelicopterParameters::tp_x, "m", "tailplane position from the centre of mass, body x"},
-      {"tp_y", &HelicopterParameters::tp_y, "m", "tailplane position, body y"},
-      {"tp_z", &HelicopterParameters::tp_z, "m", "tailplane position, body z"},
-      {"tp_wash_fraction", &HelicopterParameters::tp_wash_fraction, "", "fraction of the main rotor downwash at the tailplane"},
-      {"fin_area", &HelicopterParameters::fin_area, "m^2", "vertical fin area"},
-      {"fin_lift_slope", &HelicopterParameters::fin_lift_slope, "1/rad", "fin lift-curve slope"},
-      {"fin_stall_angle", &HelicopterParameters::fin_stall_angle, "rad", "fin stall angle of attack"},
-      {"fin_incidence", &HelicopterParameters::fin_incidence, "rad", "fin incidence"},
-      {"fin_x", &HelicopterParameters::fin_x, "m", "fin position from the centre of mass, body x"},
-      {"fin_y", &HelicopterParameters::fin_y, "m", "fin position, body y"},
-      {"fin_z", &HelicopterParameters::fin_z, "m", "fin position, body z"},
-      {"fin_tr_wash_fraction", &HelicopterParameters::fin_tr_wash_fraction, "", "epsilon_vf: fraction of the fin in the tail rotor wash"},
-      {"limit_theta0", &HelicopterParameters::limit_theta0, "rad", "actuator limit +-: main collective (controller design)"},
-      {"limit_theta1c", &HelicopterParameters::limit_theta1c, "rad", "actuator limit +-: cyclic theta1c (controller design)"},
-      {"limit_theta1s", &HelicopterParameters::limit_theta1s, "rad", "actuator limit +-: cyclic theta1s (controller design)"},
-      {"limit_theta0t", &HelicopterParameters::limit_theta0t, "rad", "actuator limit +-: tail collective (controller design)"},
+       "mixer lever arm l2; c2 = l2/(l1+l2) * mixer_flybar_arm/mixer_pitch_horn, the flybar share", R::above(0.0, 1.0)},
+      {"mixer_flybar_arm", &HelicopterParameters::mixer_flybar_arm, "m", "flybar control arm l_beta_f, teeter axis to mixer link", R::above(0.0, 1.0)},
+      {"mixer_pitch_horn", &HelicopterParameters::mixer_pitch_horn, "m", "blade pitch horn l_theta, feathering axis to pitch link", R::above(0.0, 1.0)},
+      {"flybar_paddle_gain", &HelicopterParameters::flybar_paddle_gain, "", "paddle cyclic pitch per unit swashplate cyclic command", R::closed(0.0, 10.0)},
+      {"tr_blades", &HelicopterParameters::tr_blades, "", "tail rotor: number of blades (>= 2)", R::closed(2, 12)},
+      {"tr_radius", &HelicopterParameters::tr_radius, "m", "tail rotor radius", R::above(0.0, 5.0)},
+      {"tr_chord", &HelicopterParameters::tr_chord, "m", "tail rotor blade chord", R::above(0.0, 0.5)},
+      {"tr_lift_slope", &HelicopterParameters::tr_lift_slope, "1/rad", "tail rotor blade lift-curve slope", R::above(0.0, 10.0)},
+      {"tr_profile_drag", &HelicopterParameters::tr_profile_drag, "", "tail rotor blade profile drag coefficient", R::closed(0.0, 0.5)},
+      {"tr_twist", &HelicopterParameters::tr_twist, "rad", "tail rotor linear blade twist, tip minus root", R::closed(-0.5, 0.5)},
+      {"tr_gear_ratio", &HelicopterParameters::tr_gear_ratio, "", "tail rotor speed / main rotor speed", R::above(0.0, 20.0)},
+      {"tr_x", &HelicopterParameters::tr_x, "m", "tail rotor hub position from the centre of mass, body x", R::closed(-20.0, 20.0)},
+      {"tr_y", &HelicopterParameters::tr_y, "m", "tail rotor hub position, body y", R::closed(-20.0, 20.0)},
+      {"tr_z", &HelicopterParameters::tr_z, "m", "tail rotor hub position, body z", R::closed(-20.0, 20.0)},
+      {"tr_cant", &HelicopterParameters::tr_cant, "rad", "tail rotor cant about body x (positive: the thrust tilts up)",
+       R::closed(-30 * kDeg, 30 * kDeg)},
+      {"fus_area_x", &HelicopterParameters::fus_area_x, "m^2", "fuselage frontal drag area S_x (drag coefficient included)", R::closed(0.0, 20.0)},
+      {"fus_area_y", &HelicopterParameters::fus_area_y, "m^2", "fuselage side drag area S_y", R::closed(0.0, 20.0)},
+      {"fus_area_z", &HelicopterParameters::fus_area_z, "m^2", "fuselage vertical drag area S_z", R::closed(0.0, 20.0)},
+      {"fus_x", &HelicopterParameters::fus_x, "m", "fuselage centre of pressure from the centre of mass, body x", R::closed(-10.0, 10.0)},
+      {"fus_y", &HelicopterParameters::fus_y, "m", "fuselage centre of pressure, body y", R::closed(-10.0, 10.0)},
+      {"fus_z", &HelicopterParameters::fus_z, "m", "fuselage centre of pressure, body z", R::closed(-10.0, 10.0)},
+      {"tp_area", &HelicopterParameters::tp_area, "m^2", "horizontal tailplane area", R::closed(0.0, 10.0)},
+      {"tp_lift_slope", &HelicopterParameters::tp_lift_slope, "1/rad", "tailplane lift-curve slope", R::above(0.0, 10.0)},
+      {"tp_stall_angle", &HelicopterParameters::tp_stall_angle, "rad", "tailplane stall angle of attack", R::open(0.0, kHalfPi)},
+      {"tp_incidence", &HelicopterParameters::tp_incidence, "rad", "tailplane incidence", R::closed(-0.5, 0.5)},
+      {"tp_x", &HelicopterParameters::tp_x, "m", "tailplane position from the centre of mass, body x", R::closed(-20.0, 20.0)},
+      {"tp_y", &HelicopterParameters::tp_y, "m", "tailplane position, body y", R::closed(-20.0, 20.0)},
+      {"tp_z", &HelicopterParameters::tp_z, "m", "tailplane position, body z", R::closed(-20.0, 20.0)},
+      {"tp_wash_fraction", &HelicopterParameters::tp_wash_fraction, "", "fraction of the main rotor downwash at the tailplane", R::closed(0.0, 1.0)},
+      {"fin_area", &HelicopterParameters::fin_area, "m^2", "vertical fin area", R::closed(0.0, 10.0)},
+      {"fin_lift_slope", &HelicopterParameters::fin_lift_slope, "1/rad", "fin lift-curve slope", R::above(0.0, 10.0)},
+      {"fin_stall_angle", &HelicopterParameters::fin_stall_angle, "rad", "fin stall angle of attack", R::open(0.0, kHalfPi)},
+      {"fin_incidence", &HelicopterParameters::fin_incidence, "rad", "fin incidence", R::closed(-0.5, 0.5)},
+      {"fin_x", &HelicopterParameters::fin_x, "m", "fin position from the centre of mass, body x", R::closed(-20.0, 20.0)},
+      {"fin_y", &HelicopterParameters::fin_y, "m", "fin position, body y", R::closed(-20.0, 20.0)},
+      {"fin_z", &HelicopterParameters::fin_z, "m", "fin position, body z", R::closed(-20.0, 20.0)},
+      {"fin_tr_wash_fraction", &HelicopterParameters::fin_tr_wash_fraction, "", "epsilon_vf: fraction of the fin in the tail rotor wash", R::closed(0.0, 1.0)},
+      {"limit_theta0", &HelicopterParameters::limit_theta0, "rad", "actuator limit +-: main collective (controller design)", R::open(0.0, kHalfPi)},
+      {"limit_theta1c", &HelicopterParameters::limit_theta1c, "rad", "actuator limit +-: cyclic theta1c (controller design)", R::open(0.0, kHalfPi)},
+      {"limit_theta1s", &HelicopterParameters::limit_theta1s, "rad", "actuator limit +-: cyclic theta1s (controller design)", R::open(0.0, kHalfPi)},
+      {"limit_theta0t", &HelicopterParameters::limit_theta0t, "rad", "actuator limit +-: tail collective (controller design)", R::open(0.0, kHalfPi)},
   };
   return f;
 }
@@ -200,8 +196,8 @@ void HelicopterParameters::set(const std::string& key, double value) {
     this->*(f->real) = value;
     return;
   }
-  if (!(std::isfinite(value) && value == std::floor(value) && std::abs(value) < 2147483647.0))
-    fail(key, value, "must be an integer");
+  if (!(std::isfinite(value) && value == std::floor(value) && f->range.contains(value)))
+    fail(key, value, "must be an integer in " + range_text(*f));
   this->*(f->integer) = static_cast<int>(value);
 }
 
@@ -210,11 +206,21 @@ void HelicopterParameters::validate() const {
   for (const Field& f : fields())
     if (f.real) finite(f.key, this->*(f.real));
 
-  // 2. Rigid body: mass and a physically realisable inertia tensor.
-  positive("mass", mass);
-  positive("Ixx", Ixx);
-  positive("Iyy", Iyy);
-  positive("Izz", Izz);
+  // 2. Every value inside its physical range (in key order).
+  for (const Field& f : fields()) {
+    const double v = f.real ? this->*(f.real) : static_cast<double>(this->*(f.integer));
+    if (!f.range.contains(v)) {
+      const std::string rule = "must lie in its physical range " + range_text(f);
+      if (f.real)
+        fail(f.key, v, rule);
+      else
+        fail(f.key, this->*(f.integer), rule);
+    }
+  }
+  if (mr_rotation == 0)
+    fail("mr_rotation", mr_rotation, "must be +1 (anticlockwise seen from above) or -1 (clockwise)");
+
+  // 3. Rules between fields. Rigid body: a physically realisable inertia tensor.
   // I = [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]] is positive definite iff the diagonal is
   // positive and the x-z block has a positive determinant.
   if (!(Ixx * Izz - Ixz * Ixz > 0.0))
@@ -235,72 +241,17 @@ void HelicopterParameters::validate() const {
                            format_value(Iyy) + ", " + format_value(i_max) +
                            ") violate the triangle inequality");
   }
-  non_negative("gravity", gravity);
-
-  // 3. Atmosphere.
-  positive("sea_level_density", sea_level_density);
-  positive("sea_level_temperature", sea_level_temperature);
-
-  // 4. Main rotor.
-  blades("mr_blades", mr_blades);
-  if (mr_rotation != 1 && mr_rotation != -1)
-    fail("mr_rotation", mr_rotation, "must be +1 (anticlockwise seen from above) or -1 (clockwise)");
-  positive("mr_radius", mr_radius);
-  positive("mr_chord", mr_chord);
-  positive("mr_lift_slope", mr_lift_slope);
-  non_negative("mr_profile_drag", mr_profile_drag);
-  twist("mr_twist", mr_twist);
-  positive("mr_omega", mr_omega);
-  positive("mr_flap_inertia", mr_flap_inertia);
-  non_negative("mr_hinge_stiffness", mr_hinge_stiffness);
-  tilt_angle("mr_shaft_tilt_lon", mr_shaft_tilt_lon, 15.0);
-  tilt_angle("mr_shaft_tilt_lat", mr_shaft_tilt_lat, 15.0);
-
-  // 5. Flybar and mixer.
-  non_negative("flybar_R1", flybar_R1);
+  // Rotor geometry: the blade chord within the radius, the paddles within the rotor.
+  if (!(mr_chord < mr_radius))
+    fail("mr_chord", mr_chord, "the blade chord must be smaller than mr_radius = " + format_value(mr_radius));
+  if (!(tr_chord < tr_radius))
+    fail("tr_chord", tr_chord, "the blade chord must be smaller than tr_radius = " + format_value(tr_radius));
   if (!(flybar_R1 < flybar_R2))
     fail("flybar_R1", flybar_R1, "the paddles' inner radius must be smaller than flybar_R2 = " +
                                      format_value(flybar_R2));
   if (!(flybar_R2 <= mr_radius))
     fail("flybar_R2", flybar_R2, "the paddles must not reach beyond the main rotor radius mr_radius = " +
                                      format_value(mr_radius));
-  positive("flybar_paddle_chord", flybar_paddle_chord);
-  positive("flybar_lift_slope", flybar_lift_slope);
-  positive("flybar_paddle_mass", flybar_paddle_mass);
-  non_negative("flybar_rod_inertia", flybar_rod_inertia);
-  non_negative("mixer_l1", mixer_l1);
-  positive("mixer_l2", mixer_l2);
-  positive("mixer_flybar_arm", mixer_flybar_arm);
-  positive("mixer_pitch_horn", mixer_pitch_horn);
-
-  // 6. Tail rotor.
-  blades("tr_blades", tr_blades);
-  positive("tr_radius", tr_radius);
-  positive("tr_chord", tr_chord);
-  positive("tr_lift_slope", tr_lift_slope);
-  non_negative("tr_profile_drag", tr_profile_drag);
-  twist("tr_twist", tr_twist);
-  positive("tr_gear_ratio", tr_gear_ratio);
-  tilt_angle("tr_cant", tr_cant, 30.0);
-
-  // 7. Fuselage, tailplane, fin.
-  non_negative("fus_area_x", fus_area_x);
-  non_negative("fus_area_y", fus_area_y);
-  non_negative("fus_area_z", fus_area_z);
-  non_negative("tp_area", tp_area);
-  positive("tp_lift_slope", tp_lift_slope);
-  stall_angle("tp_stall_angle", tp_stall_angle);
-  fraction("tp_wash_fraction", tp_wash_fraction);
-  non_negative("fin_area", fin_area);
-  positive("fin_lift_slope", fin_lift_slope);
-  stall_angle("fin_stall_angle", fin_stall_angle);
-  fraction("fin_tr_wash_fraction", fin_tr_wash_fraction);
-
-  // 8. Actuator limits.
-  stall_angle("limit_theta0", limit_theta0);  // (0, pi/2), the same rule
-  stall_angle("limit_theta1c", limit_theta1c);
-  stall_angle("limit_theta1s", limit_theta1s);
-  stall_angle("limit_theta0t", limit_theta0t);
 }
 
 }  // namespace simmodheli

@@ -24,11 +24,13 @@ Eigen::Vector4d HelicopterInputOde::input(double t, const Eigen::VectorXd& x) co
 }
 
 void HelicopterInputOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) {
+  if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
   model_->derivatives<double>(x, input(t, x), xdot, nullptr, calm_ ? nullptr : &wind_);
 }
 
 void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                   Eigen::Ref<Eigen::MatrixXd> J) {
+  if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
   B_.resize(model_->n_states(), kInputs);
   model_->jacobian(x, input(t, x), J, B_, calm_ ? nullptr : &wind_);
 }

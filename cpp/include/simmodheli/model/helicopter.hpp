@@ -8,6 +8,7 @@
 // bar's flapping beta1c_flybar beta1s_flybar beta1c_flybar_dot beta1s_flybar_dot
 // (first-order bar: the first two only). Inputs: theta0 theta1c theta1s theta0t [rad].
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@
 #include "simmodheli/components/rigid_body.hpp"
 #include "simmodheli/components/tail_rotor.hpp"
 #include "simmodheli/components/tailplane.hpp"
+#include "simmodheli/errors.hpp"
 
 namespace simmodheli {
 
@@ -30,6 +32,12 @@ struct ModelOptions {
   FlybarModel flybar = FlybarModel::SecondOrder;
 };
 
+/// Bound on the flapping angles (beta0, beta1c, beta1s) and the bar's (beta1c_flybar,
+/// beta1s_flybar) [rad]. The rotor and bar theory of eqs. (4)-(24) is small-angle (sin b ~ b,
+/// cos b ~ 1: 16 % off at 1 rad) and real rotors hit their stops at a few tenths of a radian,
+/// so a state beyond it is outside the model: refused by name (check_state), and inside the
+/// integrator a recoverable failure (CVODE retries with a smaller step, then reports it).
+inline constexpr double kMaxRotorAngle = 1.0;
 inline constexpr int kMaxStates = 22;
 inline constexpr int kInputs = 4;
 template <class S>
@@ -72,17 +80,35 @@ class Helicopter {
   void derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase<DU>& u, Eigen::MatrixBase<DO>& xdot,
                    ComponentLoads<S>* loads = nullptr, const Eigen::Vector3d* wind_ned = nullptr) const;
 
-  /// Checked double entry points (sizes and finiteness, naming the bad entry).
+  /// Checked double entry points: sizes, finiteness and the rotor angle bound of x and u,
+  /// then the output, naming the first non-finite derivative (a parameter set or a state
+  /// far outside the model's domain) in a std::invalid_argument.
   void derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                   Eigen::Ref<Eigen::VectorXd> xdot) const;
+                   Eigen::Ref<Eigen::VectorXd> xdot, const Eigen::Vector3d* wind_ned = nullptr) const;
   ComponentLoads<double> component_loads(const Eigen::Ref<const Eigen::VectorXd>& x,
                                          const Eigen::Ref<const Eigen::VectorXd>& u) const;
-  /// Exact Jacobians (forward-mode automatic differentiation): A = df/dx, B = df/du.
+  /// Exact Jacobians (forward-mode automatic differentiation): A = df/dx, B = df/du;
+  /// checked as derivatives() is, a non-finite entry named as A[row, column].
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                 Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
                 const Eigen::Vector3d* wind_ned = nullptr) const;
+  /// Sizes, finiteness and the rotor angle bound (kMaxRotorAngle); std::invalid_argument
+  /// naming the state and its value.
   void check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   void check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const;
+  /// The index of the first flapping or bar angle beyond kMaxRotorAngle (or NaN), -1 if none.
+  /// Cheap: the integrator's right-hand side calls it at every evaluation.
+  template <class D>
+  int rotor_angle_violation(const Eigen::MatrixBase<D>& x) const {
+    const int fo = flapping_offset(), fb = flybar_offset();
+    for (int i = fo; i < fo + (n_flap_ ? 3 : 0); ++i)
+      if (!(std::abs(x[i]) <= kMaxRotorAngle)) return i;
+    for (int i = fb; i < fb + (n_bar_ ? 2 : 0); ++i)
+      if (!(std::abs(x[i]) <= kMaxRotorAngle)) return i;
+    return -1;
+  }
+  /// "Helicopter: state beta1c = 1.2 rad is beyond the bound ..." for rotor_angle_violation(x) = i.
+  std::string rotor_angle_message(const Eigen::Ref<const Eigen::VectorXd>& x, int i) const;
 
  private:
   HelicopterParameters p_;
@@ -208,6 +234,8 @@ class HelicopterOde final : public OdeSystem {
   HelicopterOde(std::shared_ptr<const Helicopter> model, const Eigen::Vector4d& u) : model_(std::move(model)), u_(u) {}
   int size() const override { return model_->n_states(); }
   void rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
+    if (const int i = model_->rotor_angle_violation(x); i >= 0)
+      throw RecoverableError(model_->rotor_angle_message(x, i));
     model_->derivatives<double>(x, u_, xdot, nullptr, calm_ ? nullptr : &wind_);
   }
   bool has_jacobian() const override { return true; }

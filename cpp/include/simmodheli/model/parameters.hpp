@@ -98,31 +98,54 @@ struct HelicopterParameters {
   double limit_theta1s = 0.096;  ///< longitudinal cyclic, +-
   double limit_theta0t = 0.35;   ///< tail collective, +-
 
-  /// Throws std::invalid_argument "<key> = <value> is invalid: <rule>".
+  /// Throws std::invalid_argument "HelicopterParameters: <key> = <value> is invalid: <rule>"
+  /// for the first bad value: not finite, outside the field's physical range (Field::range),
+  /// or breaking a rule between fields (inertia tensor, paddle radii).
   void validate() const;
   /// The keys, in declaration order.
   static const std::vector<std::string>& keys();
 
-  /// One field: its key, its member (real or integer; the other pointer is null), unit and
-  /// meaning. The single table behind keys(), validate(), get/set and the Python bindings.
+  /// The physical range of a field, in its unit: min <= v <= max, with min < v where
+  /// min_open (and v < max where max_open). Every field has one; validate() refuses a
+  /// value outside it by key, value and range. Build one with closed(), above() or open().
+  struct Range {
+    double min, max;
+    bool min_open, max_open;
+    static constexpr Range closed(double lo, double hi) { return {lo, hi, false, false}; }  ///< [lo, hi]
+    static constexpr Range above(double lo, double hi) { return {lo, hi, true, false}; }    ///< (lo, hi]
+    static constexpr Range open(double lo, double hi) { return {lo, hi, true, true}; }      ///< (lo, hi)
+    bool contains(double v) const {
+      return (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);
+    }
+    /// "(0.0, 500.0]" (interval notation, values as Python's repr spells them; "[2, 12]"
+    /// with integer = true).
+    std::string str(bool integer = false) const;
+  };
+
+  /// One field: its key, its member (real or integer; the other pointer is null), unit,
+  /// meaning and physical range. The single table behind keys(), validate(), get/set and
+  /// the Python bindings. A new field is one line of this table in parameters.cpp; the
+  /// range is not optional (see NOTES: how a new field declares its range).
   struct Field {
     const char* key;
     double HelicopterParameters::*real;
     int HelicopterParameters::*integer;
     const char* unit;  ///< "" for dimensionless
     const char* doc;
-    Field(const char* k, double HelicopterParameters::*m, const char* u, const char* d)
-        : key(k), real(m), integer(nullptr), unit(u), doc(d) {}
-    Field(const char* k, int HelicopterParameters::*m, const char* u, const char* d)
-        : key(k), real(nullptr), integer(m), unit(u), doc(d) {}
+    Range range;
+    Field(const char* k, double HelicopterParameters::*m, const char* u, const char* d, Range r)
+        : key(k), real(m), integer(nullptr), unit(u), doc(d), range(r) {}
+    Field(const char* k, int HelicopterParameters::*m, const char* u, const char* d, Range r)
+        : key(k), real(nullptr), integer(m), unit(u), doc(d), range(r) {}
   };
   static const std::vector<Field>& fields();
   /// The field of that key, or nullptr.
   static const Field* find(const std::string& key);
   /// Value by key (integers as doubles); std::invalid_argument for an unknown key.
   double get(const std::string& key) const;
-  /// Set by key; std::invalid_argument for an unknown key or a non-integral value of an
-  /// integer field. Does not validate: call validate() when the set is complete.
+  /// Set by key; std::invalid_argument for an unknown key or, for an integer field, a value
+  /// that is not an integer within the field's range. Does not validate: call validate()
+  /// when the set is complete.
   void set(const std::string& key, double value);
 };
 
