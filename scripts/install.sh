@@ -35,8 +35,21 @@ if [ ! -x "$venv/bin/python" ]; then
   echo "install.sh: creating the virtual environment $venv with $("$python" --version)"
   "$python" -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install -q --upgrade pip
 if [ "$want_test" -eq 1 ]; then target=".[test]"; else target="."; fi
+# Rebuild only when a file the package is built from changed: a stamp of their contents
+# (and of the target) in the venv. The build directory (build/{wheel_tag}) persists, so
+# a rebuild is incremental.
+stamp_file="$venv/.simmodheli-build-stamp"
+stamp="$( { echo "$target"; "$venv/bin/python" --version;
+            find cpp bindings python cmake CMakeLists.txt pyproject.toml -type f \
+                 -not -path '*/__pycache__/*' -not -name '*.pyc' | LC_ALL=C sort | xargs sha1sum; } | sha1sum)"
+if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] && "$venv/bin/python" -c "import simmodheli" 2>/dev/null; then
+  echo "install.sh: $target is up to date in $venv (nothing changed since the last build)"
+  exit 0
+fi
+rm -f "$stamp_file"
+"$venv/bin/python" -m pip install -q --upgrade pip
 echo "install.sh: pip install $target into $venv (compiles the C++ core)"
 "$venv/bin/python" -m pip install -q "$target"
+echo "$stamp" > "$stamp_file"
 echo "install.sh: done; the command line is $venv/bin/simmodheli"

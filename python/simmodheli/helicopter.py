@@ -13,7 +13,7 @@ from typing import Callable, Dict, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _core
+from . import _check, _core
 from .integrate import _options, _times
 from .parameters import Parameters, load_preset
 from .results import SimulationResult
@@ -29,15 +29,7 @@ INPUT_NAMES = ("theta0", "theta1c", "theta1s", "theta0t")
 
 def _named_vector(what: str, values, names) -> np.ndarray:
     """A 1-D float vector of len(names) entries; errors name the offending entry."""
-    arr = np.asarray(values, dtype=float)
-    if arr.ndim != 1:
-        raise ValueError(f"{what} vector must be one-dimensional, got shape {arr.shape}")
-    if arr.size != len(names):
-        raise ValueError(f"{what} size: expected {len(names)}, got {arr.size}")
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise ValueError(f"{what} {names[bad[0]]} = {arr[bad[0]]} is not finite")
-    return arr
+    return _check.vector(what, values, names=names)
 
 
 def _choice(name: str, value: str, options: Dict[str, object]):
@@ -180,13 +172,16 @@ class Helicopter:
 
     def trim(self, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: float = 0.0,
              sideslip: float = 0.0, altitude: float = 0.0, guess=None, tolerance: float = 1e-10,
-             max_evaluations: int = 2000):
+             max_evaluations: int = 2000, allow_beyond_limits: bool = False):
         """Trim on a helix, eqs. (25)-(28): speed [m/s], flight_path_angle [rad, climb
         positive], turn_rate [rad/s], sideslip [rad], altitude [m]. Returns a TrimPoint;
-        raises simmodheli.TrimError with the last iterate and the residuals on failure."""
+        raises simmodheli.TrimError with the last iterate and the residuals on failure,
+        and for a trim whose inputs lie beyond the airframe's actuator limits
+        (``limit_theta0`` ...), naming the input and its limit, unless
+        ``allow_beyond_limits=True`` (then a TrimLimitWarning)."""
         from .trim import trim
         return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
-                    max_evaluations)
+                    max_evaluations, allow_beyond_limits)
 
     def linearize(self, trim_point, drop=("psi", "x", "y", "z")):
         """The exact linear model (A, B from the AD Jacobian) at a trim point, every rotor
@@ -228,9 +223,7 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     if not isinstance(heli, Helicopter):
         raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
     x0 = heli._x(x0)
-    t_final = float(t_final)
-    if not np.isfinite(t_final) or t_final < 0:
-        raise ValueError(f"t_final = {t_final} must be finite and >= 0")
+    t_final = _check.real("t_final", t_final, non_negative=True)
     te = np.zeros(0) if t_eval is None else _times(t_eval)
     opts = _options(rtol, atol, max_steps, max_step)
     wind = np.zeros(3) if wind_ned is None else Helicopter._wind(wind_ned)
@@ -288,8 +281,10 @@ class Simulator:
         self._sim.set_wind(Helicopter._wind(wind_ned))
 
     def step(self, u, dt: float) -> np.ndarray:
-        """Hold u over [t, t + dt]; return the state at t + dt."""
-        return np.array(self._sim.step(self.heli._u(u), float(dt)))
+        """Hold u over [t, t + dt]; return the state at t + dt. A failed step raises
+        :class:`simmodheli.SolverError` and leaves the Simulator at the start of the step
+        (``t`` and ``x`` as before the call), ready for another step or a reset."""
+        return np.array(self._sim.step(self.heli._u(u), _check.real("dt", dt, positive=True)))
 
     def reset(self, t: float, x) -> None:
         self._sim.reset(float(t), self.heli._x(x))

@@ -5,20 +5,12 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from . import _core
+from . import _check, _core
 from .results import SimulationResult
 
 
 def _vector(name: str, value, size: Optional[int] = None) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape {arr.shape}")
-    if size is not None and arr.size != size:
-        raise ValueError(f"{name} size: expected {size}, got {arr.size}")
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise ValueError(f"{name}[{bad[0]}] = {arr[bad[0]]} is not finite")
-    return arr
+    return _check.vector(name, value, size)
 
 
 def _times(t_eval) -> np.ndarray:
@@ -32,9 +24,15 @@ def _times(t_eval) -> np.ndarray:
 
 
 def _options(rtol: float, atol, max_steps: int, max_step: float) -> "_core.IntegratorOptions":
-    atol_arr = np.asarray(atol, dtype=float)
+    """IntegratorOptions from checked arguments (each refusal names the argument)."""
+    rtol = _check.real("rtol", rtol, positive=True)
+    max_steps = _check.integer("max_steps", max_steps, minimum=1)
+    max_step = _check.real("max_step", max_step, non_negative=True)
+    atol_arr = _check.array("atol", atol)
     if atol_arr.ndim == 0:
-        return _core.IntegratorOptions(rtol=rtol, atol=float(atol_arr), max_steps=max_steps, max_step=max_step)
+        atol_value = _check.real("atol", float(atol_arr), non_negative=True)
+        return _core.IntegratorOptions(rtol=rtol, atol=atol_value, max_steps=max_steps, max_step=max_step)
+    atol_arr = _check.vector("atol", atol_arr)  # the signs: IntegratorOptions ("atol_vector[k] = ...")
     return _core.IntegratorOptions(rtol=rtol, atol_vector=atol_arr, max_steps=max_steps, max_step=max_step)
 
 

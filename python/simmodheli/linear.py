@@ -195,6 +195,13 @@ def _make_unique(modes: List["Mode"]) -> None:
 
 def modes_of(A: np.ndarray, names: Sequence[str], rotor_speed: float, n_dominant: int = 3) -> List[Mode]:
     """The modes of x' = A x, sorted by real part (most unstable first), named uniquely."""
+    A = np.asarray(A)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] != len(names):
+        raise ValueError(f"modes: A must be square with one row per state ({len(names)}), got shape {A.shape}")
+    bad = np.argwhere(~np.isfinite(A))
+    if bad.size:
+        i, j = bad[0]
+        raise ValueError(f"modes: A[{names[i]}, {names[j]}] = {A[i, j]} is not finite")
     lam, vl, vr = scipy.linalg.eig(A, left=True, right=True)
     out = []
     for k, l in enumerate(lam):
@@ -250,6 +257,12 @@ class LinearModel:
     def select(self, states: Sequence[str]) -> "LinearModel":
         """The partition on these states (e.g. Fig. 11's longitudinal and lateral models):
         the rows and columns of A, the rows of B."""
+        unknown = [s for s in states if s not in self.state_names]
+        if unknown:
+            raise ValueError(f"select: no state named {', '.join(map(repr, unknown))} in this model; "
+                             f"states are {self.state_names}")
+        if not list(states):
+            raise ValueError("select: no state given")
         idx = [self.state_names.index(s) for s in states]
         return LinearModel(self.A[np.ix_(idx, idx)], self.B[idx], [self.state_names[i] for i in idx],
                            list(self.input_names), self.trim_point, self.rotor_speed)
@@ -257,9 +270,25 @@ class LinearModel:
 
 def linearize(heli, trim_point, drop: Sequence[str] = KINEMATIC_STATES) -> LinearModel:
     """The exact linear model at the trim point, without the states in ``drop`` (by default
-    the heading and the position)."""
+    the heading and the position). ValueError for a trim point that is not a TrimPoint of
+    this model's states, an unknown name in ``drop`` or a ``drop`` that leaves no state."""
+    from .trim import TrimPoint
+
+    if not isinstance(trim_point, TrimPoint):
+        raise ValueError(f"trim_point = {trim_point!r} is not a TrimPoint (from Helicopter.trim)")
+    if trim_point.x.size != heli.n_states:
+        raise ValueError(f"trim_point has {trim_point.x.size} states, this model {heli.n_states}: "
+                         "trim this Helicopter")
+    if isinstance(drop, str):
+        drop = (drop,)
+    drop = list(drop)
+    unknown = [d for d in drop if d not in heli.state_names]
+    if unknown:
+        raise ValueError(f"drop: no state named {', '.join(map(repr, unknown))}; states are {list(heli.state_names)}")
     A, B = heli.jacobian(trim_point.x, trim_point.u)
     keep = [i for i, n in enumerate(heli.state_names) if n not in set(drop)]
+    if not keep:
+        raise ValueError(f"drop = {drop} leaves no state")
     names = [heli.state_names[i] for i in keep]
     return LinearModel(np.array(A[np.ix_(keep, keep)]), np.array(B[keep]), names, list(heli.input_names),
                        trim_point, float(heli.params.mr_omega))

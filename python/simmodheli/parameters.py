@@ -12,7 +12,15 @@ change is made with :meth:`Parameters.replace`::
 
 TOML format: each key either plain, ``mass = 8.2``, or as an inline table
 ``mass = { value = 8.2, unit = "kg", source = "published", note = "..." }`` where source is
-one of :data:`SOURCES`.
+one of :data:`SOURCES`. A partial file starts from a preset (or another file, relative to
+this one) and changes some keys::
+
+    base = "xtreme"
+    mass = 9.0
+    mr_omega = { value = 150.0, note = "slowed down" }
+
+Every error names the file; files over 1 MiB (:data:`MAX_TOML_BYTES`), text that is not
+UTF-8, duplicate keys and values of the wrong type are refused.
 
 Mixer semantics: the blade cyclic pitch is theta1 = c1*sigma + c2*(flybar flapping rotated
 90 deg), c1 = mixer_l1/(mixer_l1+mixer_l2), c2 = mixer_l2/(mixer_l1+mixer_l2) *
@@ -25,6 +33,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
 
@@ -38,7 +47,7 @@ except ModuleNotFoundError:  # Python < 3.11
 
 from . import _core
 
-__all__ = ["Parameters", "Range", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
+__all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
 
 #: The allowed values of ``source`` in a TOML file.
 SOURCES = ("published", "public-spec", "implied-by-paper", "estimated", "calibrated")
@@ -76,6 +85,9 @@ RANGES: Dict[str, Range] = {
     k: Range(int(lo), int(hi), a, b) if k in _INT_KEYS else Range(lo, hi, a, b)
     for k, (lo, hi, a, b) in _core.HelicopterParameters.ranges().items()}
 _DIMENSIONLESS = ("", "-", "1")
+#: Largest parameter file read (a real one is ~15 kB): /dev/zero or a 50 MB file fails fast.
+MAX_TOML_BYTES = 1 << 20
+_MAX_BASE_DEPTH = 8
 _PRESET_DIR = Path(__file__).resolve().parent / "presets"
 
 
@@ -148,48 +160,41 @@ class Parameters(Mapping[str, Any]):
     def from_toml(cls, path) -> "Parameters":
         """Read a complete set from a TOML file (plain ``key = value`` or inline tables
         ``key = { value = ..., unit = "...", source = "...", note = "..." }``)."""
-        if _toml is None:  # pragma: no cover
-            raise RuntimeError("reading TOML needs Python >= 3.11 (tomllib) or the tomli package")
-        path = Path(path)
-        with open(path, "rb") as fh:
-            try:
-                data = _toml.load(fh)
-            except _toml.TOMLDecodeError as exc:
-                raise ValueError(f"{path}: not valid TOML: {exc}") from None
-        return cls._from_mapping(data, where=f" in {path}")
+        return cls._from_file(Path(path), 0)
+
+    @classmethod
+    def _from_file(cls, path: Path, depth: int) -> "Parameters":
+        data = _read_toml(path)
+        where = f" in {path}"
+        base = data.pop("base", None)
+        if base is None:
+            return cls._from_mapping(data, where=where)
+        if not isinstance(base, str):
+            raise ValueError(f"{path}: base = {base!r} must be a preset name ({', '.join(available_presets())}) "
+                             "or the path of a parameter file")
+        if depth >= _MAX_BASE_DEPTH:
+            raise ValueError(f"{path}: base = {base!r}: more than {_MAX_BASE_DEPTH} levels of base files")
+        if base.strip().lower() in available_presets():
+            start = load_preset(base)
+        else:
+            base_path = (path.parent / base) if not Path(base).is_absolute() else Path(base)
+            if not base_path.is_file():
+                raise ValueError(f"{path}: base = {base!r} is neither a preset ({', '.join(available_presets())}) "
+                                 f"nor a file")
+            start = cls._from_file(base_path, depth + 1)
+        values, notes, sources = _parse_entries(data, where)
+        merged = dict(start._values)
+        merged.update(values)
+        notes = {**{k: v for k, v in start._notes.items() if k not in values}, **notes}
+        sources = {**{k: v for k, v in start._sources.items() if k not in values}, **sources}
+        try:
+            return cls(_notes=notes, _sources=sources, **merged)
+        except ValueError as exc:
+            raise ValueError(f"{exc}{where}") from None
 
     @classmethod
     def _from_mapping(cls, data: Mapping[str, Any], where: str = "") -> "Parameters":
-        values: Dict[str, Any] = {}
-        notes: Dict[str, str] = {}
-        sources: Dict[str, str] = {}
-        _check_keys(data, where)
-        for key, entry in data.items():
-            if isinstance(entry, Mapping):
-                extra = set(entry) - {"value", "unit", "source", "note"}
-                if extra:
-                    raise ValueError(f"parameter {key!r}{where}: unknown field(s) {sorted(extra)} "
-                                     "(allowed: value, unit, source, note)")
-                if "value" not in entry:
-                    raise ValueError(f"parameter {key!r}{where}: the table has no 'value'")
-                unit = entry.get("unit")
-                if unit is not None:
-                    expected = UNITS[key]
-                    ok = (unit in _DIMENSIONLESS) if expected == "" else (unit == expected)
-                    if not ok:
-                        raise ValueError(f"parameter {key!r}{where}: unit {unit!r} is not the "
-                                         f"expected {expected or '-'!r} (values are SI, radians)")
-                source = entry.get("source")
-                if source is not None:
-                    if source not in SOURCES:
-                        raise ValueError(f"parameter {key!r}{where}: source {source!r} is not one "
-                                         f"of {', '.join(SOURCES)}")
-                    sources[key] = source
-                if "note" in entry:
-                    notes[key] = str(entry["note"])
-                values[key] = entry["value"]
-            else:
-                values[key] = entry
+        values, notes, sources = _parse_entries(data, where)
         try:
             return cls(_notes=notes, _sources=sources, **values)
         except ValueError as exc:
@@ -299,6 +304,76 @@ class Parameters(Mapping[str, Any]):
 
     def __reduce__(self):
         return (_rebuild, (self._values, self._notes, self._sources))
+
+
+def _read_toml(path: Path) -> Dict[str, Any]:
+    """The TOML table of a parameter file; every error a ValueError naming the file (an
+    OSError, e.g. a missing file, is raised as it is: it names the file)."""
+    if _toml is None:  # pragma: no cover
+        raise RuntimeError("reading TOML needs Python >= 3.11 (tomllib) or the tomli package")
+    with open(path, "rb") as fh:
+        raw = fh.read(MAX_TOML_BYTES + 1)
+    if len(raw) > MAX_TOML_BYTES:
+        raise ValueError(f"{path}: larger than {MAX_TOML_BYTES // 1024} KiB, not a parameter file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r})") from None
+    try:
+        return _toml.loads(text)
+    except _toml.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = re.search(r"at line (\d+)", msg)
+        if m and ("overwrite" in msg or "declare" in msg):
+            line = text.splitlines()[int(m.group(1)) - 1] if int(m.group(1)) <= len(text.splitlines()) else ""
+            km = re.match(r"\s*\[*\s*[\"']?([^\"'=\]\s]+)", line)
+            key = km.group(1) if km else "?"
+            raise ValueError(f"{path}: duplicate key {key!r} at line {m.group(1)} ({msg})") from None
+        raise ValueError(f"{path}: not valid TOML: {msg}") from None
+    except RecursionError:
+        raise ValueError(f"{path}: nested too deeply to be a parameter file") from None
+
+
+def _parse_entries(data: Mapping[str, Any], where: str) -> Tuple[Dict[str, Any], Dict[str, str], Dict[str, str]]:
+    """(values, notes, sources) of the entries of a parameter table; ValueError naming the
+    key, the field and ``where`` (" in <file>")."""
+    values: Dict[str, Any] = {}
+    notes: Dict[str, str] = {}
+    sources: Dict[str, str] = {}
+    _check_keys(data, where)
+    for key, entry in data.items():
+        if isinstance(entry, Mapping):
+            extra = set(entry) - {"value", "unit", "source", "note"}
+            if extra:
+                raise ValueError(f"parameter {key!r}{where}: unknown field(s) {sorted(extra)} "
+                                 "(allowed: value, unit, source, note)")
+            if "value" not in entry:
+                raise ValueError(f"parameter {key!r}{where}: the table has no 'value'")
+            for name in ("unit", "source", "note"):
+                if name in entry and not isinstance(entry[name], str):
+                    raise ValueError(f"parameter {key!r}{where}: {name} = {entry[name]!r} must be a string")
+            unit = entry.get("unit")
+            if unit is not None:
+                expected = UNITS[key]
+                ok = (unit in _DIMENSIONLESS) if expected == "" else (unit == expected)
+                if not ok:
+                    raise ValueError(f"parameter {key!r}{where}: unit {unit!r} is not the "
+                                     f"expected {expected or '-'!r} (values are SI, radians)")
+            source = entry.get("source")
+            if source is not None:
+                if source not in SOURCES:
+                    raise ValueError(f"parameter {key!r}{where}: source {source!r} is not one "
+                                     f"of {', '.join(SOURCES)}")
+                sources[key] = source
+            if "note" in entry:
+                notes[key] = entry["note"]
+            values[key] = entry["value"]
+        else:
+            values[key] = entry
+        if key in _INT_KEYS and isinstance(values[key], float):
+            raise ValueError(f"HelicopterParameters: {key} = {values[key]!r} is invalid: must be an integer "
+                             f"in {RANGES[key]} (write it without a decimal point){where}")
+    return values, notes, sources
 
 
 def _rebuild(values, notes, sources) -> Parameters:

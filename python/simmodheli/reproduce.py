@@ -17,6 +17,7 @@ from .parameters import Parameters, load_preset
 DEG = 180.0 / math.pi
 SPEEDS = np.arange(0.0, 15.0)  # Figs. 6-8: 0..14 m/s
 LOCUS_SPEEDS = np.arange(0.0, 9.0)  # Fig. 9: hover to 8 m/s
+FIG9_CUTOFF = 80.0  # Fig. 9 and its summary row: the body modes, |lambda| < 80 1/s (the rotor and bar beyond)
 LON = ["u", "w", "q", "theta"]
 LAT = ["v", "p", "r", "phi"]
 # Fig. 12 sweeps (MODEL.md section 6)
@@ -68,12 +69,14 @@ def body_eigenvalues(lm, max_abs: float = 100.0) -> np.ndarray:
     return lam[np.abs(lam) < max_abs]
 
 
-def run(out: Path, params: Parameters = None) -> Dict[str, object]:
+def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[str, object]:
+    """Write the figures, their CSV files and summary.md into ``out`` for the airframe
+    ``params`` (default: the xtreme preset), named ``airframe`` in the summary."""
     out.mkdir(parents=True, exist_ok=True)
     plt = _plt()
     params = params or load_preset("xtreme")
     heli = Helicopter(params)
-    report: Dict[str, object] = {}
+    report: Dict[str, object] = {"airframe": airframe}
 
     # --- Figs. 6-8: trim curves -------------------------------------------------------
     pts = heli.trim_sweep(SPEEDS, progress=False)
@@ -107,10 +110,10 @@ def run(out: Path, params: Parameters = None) -> Dict[str, object]:
     heli9 = heli.with_options(flapping="quasi_steady", flybar="none")
     for v, p in zip(LOCUS_SPEEDS, heli9.trim_sweep(LOCUS_SPEEDS, progress=False)):
         lm = heli9.linearize(p)
-        lam = body_eigenvalues(lm)
+        lam = body_eigenvalues(lm, FIG9_CUTOFF)
         rows += [[float(v), float(l.real), float(l.imag)] for l in lam]
         for m in lm.modes():
-            if abs(m.eigenvalue) < 80.0:
+            if abs(m.eigenvalue) < FIG9_CUTOFF:
                 fig9_names.setdefault(m.motion, set()).add(m.name)
         ax.scatter(lam.real, lam.imag, s=10, color=plt.cm.viridis(v / LOCUS_SPEEDS[-1]))
     _write_csv(out / "fig09_eigenvalue_loci.csv", ["V_mps", "real", "imag"], rows)
@@ -119,7 +122,7 @@ def run(out: Path, params: Parameters = None) -> Dict[str, object]:
     ax.set_ylim(-40, 40)
     ax.set_xlabel("Re [1/s]")
     ax.set_ylabel("Im [rad/s]")
-    ax.set_title("Fig. 9: eigenvalues, 6-DoF without bar, hover to 8 m/s (|λ| < 100)")
+    ax.set_title(f"Fig. 9: eigenvalues, 6-DoF without bar, hover to 8 m/s (|λ| < {FIG9_CUTOFF:g} 1/s)")
     ax.grid(True)
     fig.tight_layout()
     fig.savefig(out / "fig09_eigenvalue_loci.png", dpi=120)
@@ -237,7 +240,7 @@ def _zeta_wn(mode):
 
 def summary(r: Dict[str, object]) -> str:
     t = r["trim"]
-    lines = ["# SimModHeli reproduction of Cunha & Silvestre (2003), default airframe (xtreme preset)", "",
+    lines = [f"# SimModHeli reproduction of Cunha & Silvestre (2003), airframe {r.get('airframe', 'xtreme')}", "",
              "The xtreme preset is an estimate (its table is not public), built from components and",
              "calibrated with tools/calibrate_xtreme.py; docs/airframes.md says what is given up and why.", "",
              "| what | paper | model | difference |", "|---|---|---|---|"]
@@ -271,7 +274,7 @@ def summary(r: Dict[str, object]) -> str:
     missing = [m for m, motion in PAPER_FIG9.items() if motion not in found]
     model9 = "; ".join(f"{m}: {', '.join(sorted(found[motion]))}" for m, motion in PAPER_FIG9.items()
                        if motion in found)
-    lines.append(f"| Fig. 9: body modes, 6-DoF without bar, hover to 8 m/s (abs(lambda) < 80) | {', '.join(PAPER_FIG9)} | "
+    lines.append(f"| Fig. 9: body modes, 6-DoF without bar, hover to 8 m/s (abs(lambda) < {FIG9_CUTOFF:g} 1/s) | {', '.join(PAPER_FIG9)} | "
                  f"{model9} | {'all found' if not missing else 'missing: ' + ', '.join(missing)} |")
     for label, (full, lon, lat) in r["fig11"].items():
         lines.append(f"| Fig. 11 ({label}): partitions stable, 6-DoF unstable | yes | max Re: 6-DoF {full:.3f}, "

@@ -175,7 +175,7 @@ def summary_lines(report: Dict[str, object]) -> List[str]:
                  f"{abs(e[2, -1]):.4f} | |")
     lines.append(f"| solver | | {res.stats['steps']} CVODE steps for {res.t[-1]:.0f} s | |")
     for stem, r in report["extra"].items():
-        lines.append(f"| {stem}: max altitude error [m], max |v| [m/s], commands [deg] | (beyond the paper) | "
+        lines.append(f"| {stem}: max altitude error [m], max \\|v\\| [m/s], commands [deg] | (beyond the paper) | "
                      f"{np.abs(r.error[0]).max():.3f}, {np.abs(r['v']).max():.3f}, "
                      f"{np.degrees(r.u.min()):.2f}..{np.degrees(r.u.max()):.2f} | {'ok' if r.success else 'failed'} |")
     lines += ["", "Figs. 21-22 use the gain-scheduled controller (designs at 0, 2, ..., 14 m/s) with the reference "

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional
 
@@ -37,6 +38,21 @@ class TrimError(SolverError):
 
     def __reduce__(self):  # picklable (process pools, Dask): rebuilt from its arguments
         return (TrimError, (self.reason, self.condition, self.x, self.u, self.residuals))
+
+
+class TrimLimitWarning(UserWarning):
+    """A trim was accepted beyond the airframe's actuator limits (allow_beyond_limits=True)."""
+
+
+def _beyond_limits(heli, u) -> List[str]:
+    """One sentence per input of u beyond its actuator limit (the airframe's limit_<input>)."""
+    out = []
+    for name, value in zip(heli.input_names, u):
+        limit = float(heli.params[f"limit_{name}"])
+        if abs(value) > limit:
+            out.append(f"{name} = {math.degrees(value):.3g} deg is beyond its actuator limit "
+                       f"+-{math.degrees(limit):.3g} deg (limit_{name} = {limit:.4g} rad)")
+    return out
 
 
 @dataclass
@@ -87,9 +103,15 @@ class TrimPoint:
 
 def trim(heli, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: float = 0.0,
          sideslip: float = 0.0, altitude: float = 0.0, guess: Optional[TrimPoint] = None,
-         tolerance: float = 1e-10, max_evaluations: int = 2000) -> TrimPoint:
-    condition = {"speed": float(speed), "flight_path_angle": float(flight_path_angle),
-                 "turn_rate": float(turn_rate), "sideslip": float(sideslip), "altitude": float(altitude)}
+         tolerance: float = 1e-10, max_evaluations: int = 2000,
+         allow_beyond_limits: bool = False) -> TrimPoint:
+    from . import _check
+
+    condition = {k: _check.real(k, v) for k, v in (
+        ("speed", speed), ("flight_path_angle", flight_path_angle), ("turn_rate", turn_rate),
+        ("sideslip", sideslip), ("altitude", altitude))}
+    tolerance = _check.real("tolerance", tolerance, positive=True)
+    max_evaluations = _check.integer("max_evaluations", max_evaluations, minimum=1)
     raw_guess = None
     if guess is not None:
         if not isinstance(guess, TrimPoint) or guess.x.size != heli.n_states:
@@ -102,6 +124,13 @@ def trim(heli, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: fl
     residuals = dict(zip(r.residual_names, map(float, r.residuals)))
     if not r.success:
         raise TrimError(r.message, condition, r.x, r.u, residuals)
+    beyond = _beyond_limits(heli, r.u)
+    if beyond:
+        if not allow_beyond_limits:
+            raise TrimError("; ".join(beyond) + " (pass allow_beyond_limits=True to accept it)",
+                            condition, r.x, r.u, residuals)
+        warnings.warn(f"trim for {condition} accepted beyond the actuator limits: {'; '.join(beyond)}",
+                      TrimLimitWarning, stacklevel=3)
     return TrimPoint(heli, condition, np.array(r.x), np.array(r.u), float(r.residual_norm), residuals,
                      int(r.iterations), int(r.function_evaluations), int(r.jacobian_evaluations), r.message)
 

@@ -1,4 +1,8 @@
-find_package(GTest REQUIRED)
+find_package(GTest)
+if(NOT GTest_FOUND)
+  message(FATAL_ERROR "SIMMODHELI_BUILD_TESTS=ON needs GoogleTest (Debian: libgtest-dev); "
+                      "configure with -DSIMMODHELI_BUILD_TESTS=OFF to build without the tests")
+endif()
 include(GoogleTest)
 
 add_executable(simmodheli_cpp_tests

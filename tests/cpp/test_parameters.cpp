@@ -47,9 +47,9 @@ TEST(Parameters, KeysAreUniqueAndComplete) {
 }
 
 TEST(Parameters, RefusesShaftTiltBeyondItsRange) {
-  expect_refused([](auto& p) { p.mr_shaft_tilt_lon = 0.3; }, "mr_shaft_tilt_lon", "0.3", "15 deg");
-  expect_refused([](auto& p) { p.mr_shaft_tilt_lat = -0.3; }, "mr_shaft_tilt_lat", "-0.3", "15 deg");
-  expect_refused([](auto& p) { p.tr_cant = 0.6; }, "tr_cant", "0.6", "30 deg");
+  expect_refused([](auto& p) { p.mr_shaft_tilt_lon = 0.3; }, "mr_shaft_tilt_lon", "0.3", "physical range");
+  expect_refused([](auto& p) { p.mr_shaft_tilt_lat = -0.3; }, "mr_shaft_tilt_lat", "-0.3", "physical range");
+  expect_refused([](auto& p) { p.tr_cant = 0.6; }, "tr_cant", "0.6", "physical range");
   HelicopterParameters p;
   p.mr_shaft_tilt_lon = 0.2;
   p.mr_shaft_tilt_lat = -0.2;

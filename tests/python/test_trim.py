@@ -133,3 +133,42 @@ def test_reproduce_command(tmp_path):
     assert man[-1, 4] == pytest.approx(2.0, abs=0.02)  # altitude climbed 2 m
     assert "Closed loop: the paper's manoeuvre" in text and "collectives [deg] (Fig. 16)" in text
     assert "| Fig. 9: body modes" in text and "all found |" in text
+    check_summary_markdown(text)  # valid Markdown: every row has its header's cells
+    # the Fig. 9 cut-off is the same in the figure's data and in the summary
+    from simmodheli.reproduce import FIG9_CUTOFF
+
+    loci = np.loadtxt(out / "fig09_eigenvalue_loci.csv", delimiter=",", skiprows=1)
+    assert np.all(np.hypot(loci[:, 1], loci[:, 2]) < FIG9_CUTOFF)
+    assert f"abs(lambda) < {FIG9_CUTOFF:g} 1/s" in text
+    assert "wrote " in proc.stdout and not list(out.glob(".simmodheli-*"))  # staging folder gone
+
+
+def _markdown_tables(text):
+    """Each table of a Markdown text, parsed by markdown-it (GFM tables): a list of
+    (header cells, [row cells]) with every row checked against the raw line (a stray
+    '|' inside a cell gives the line more cells than its header: markdown-it drops them)."""
+    import re
+
+    from markdown_it import MarkdownIt
+
+    lines = text.splitlines()
+    tokens = MarkdownIt("commonmark").enable("table").parse(text)
+    tables, i = [], 0
+    while i < len(tokens):
+        if tokens[i].type == "table_open":
+            start, end = tokens[i].map
+            raw = [re.split(r"(?<!\\)\|", ln.strip().strip("|")) for ln in lines[start:end]]
+            tables.append((raw[0], [r for k, r in enumerate(raw[1:]) if k != 0]))  # skip the |---| row
+        i += 1
+    return tables
+
+
+def check_summary_markdown(text):
+    tables = _markdown_tables(text)
+    assert len(tables) >= 3  # the trim/stability table, the model options, the closed loop
+    table_lines = sum(1 + 1 + len(rows) for _, rows in tables)
+    assert table_lines == sum(1 for ln in text.splitlines() if ln.startswith("|")), \
+        "a line starting with '|' is not inside a parsed table"
+    for header, rows in tables:
+        for row in rows:
+            assert len(row) == len(header), f"{len(row)} cells under a {len(header)}-column header: {row}"

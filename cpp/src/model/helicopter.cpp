@@ -68,6 +68,13 @@ void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
 
 void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
   check_finite("input", input_names_, u);
+  for (Eigen::Index i = 0; i < u.size(); ++i)
+    if (!(std::abs(u[i]) < kMaxInputAngle)) {
+      std::ostringstream os;
+      os << "Helicopter: input " << input_names_[i] << " = " << u[i]
+         << " rad is beyond the bound |pitch| < pi/2 rad of the blade pitch inputs";
+      throw std::invalid_argument(os.str());
+    }
 }
 
 void Helicopter::derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,

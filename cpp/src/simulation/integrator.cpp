@@ -479,6 +479,7 @@ struct CvodeIntegrator::Impl {
   // What went wrong inside a callback, rethrown after CVode returns.
   std::exception_ptr callback_exception;
   std::string callback_message;
+  double callback_t = 0.0;  // the time the failing callback was called at
   // CVODE's own error messages (from its error handler instead of stderr).
   std::string last_error;
   std::vector<std::string> warnings;
@@ -521,10 +522,12 @@ int CvodeIntegrator::Impl::rhs(realtype t, N_Vector y, N_Vector ydot, void* user
   } catch (const std::exception& e) {
     self->callback_exception = std::current_exception();
     self->callback_message = e.what();
+    self->callback_t = t;
     return -1;
   } catch (...) {
     self->callback_exception = std::current_exception();
     self->callback_message = "unknown exception in the right-hand side";
+    self->callback_t = t;
     return -1;
   }
 }
@@ -545,10 +548,12 @@ int CvodeIntegrator::Impl::jac(realtype t, N_Vector y, N_Vector, SUNMatrix J, vo
   } catch (const std::exception& e) {
     self->callback_exception = std::current_exception();
     self->callback_message = std::string("Jacobian: ") + e.what();
+    self->callback_t = t;
     return -1;
   } catch (...) {
     self->callback_exception = std::current_exception();
     self->callback_message = "unknown exception in the Jacobian";
+    self->callback_t = t;
     return -1;
   }
 }
@@ -590,6 +595,9 @@ IntegratorStats CvodeIntegrator::Impl::current_counts() const {
 void CvodeIntegrator::Impl::fail(const char* function, int flag) {
   realtype tcur = t;
   if (mem) CVodeGetCurrentTime(mem.get(), &tcur);
+  // A callback that threw: report the time it was called at (CVODE's current time is
+  // its last good step, before the trial step that called it).
+  if (callback_exception) tcur = callback_t;
   std::string message = last_error.empty() ? std::string("(no message from CVODE)") : last_error;
   std::string cause = callback_message;
   std::exception_ptr inner = callback_exception;

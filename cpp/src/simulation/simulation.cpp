@@ -15,9 +15,10 @@ HelicopterInputOde::HelicopterInputOde(std::shared_ptr<const Helicopter> model, 
 Eigen::Vector4d HelicopterInputOde::input(double t, const Eigen::VectorXd& x) const {
   const Eigen::Vector4d u = u_(t, x);
   for (int i = 0; i < 4; ++i)
-    if (!std::isfinite(u[i])) {
+    if (!(std::abs(u[i]) < kMaxInputAngle)) {  // also NaN
       std::ostringstream os;
-      os << "the input function returned " << model_->input_names()[i] << " = " << u[i] << " at t = " << t;
+      os << "the input function returned " << model_->input_names()[i] << " = " << u[i] << " at t = " << t
+         << (std::isfinite(u[i]) ? " (beyond the bound |pitch| < pi/2 rad)" : "");
       throw std::invalid_argument(os.str());
     }
   return u;
@@ -121,19 +122,25 @@ const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& 
     held_ = true;
     changed_ = false;
   }
-  // Stop exactly at the sample: the next input (or wind) may differ.
+  // Stop exactly at the sample: the next input (or wind) may differ. A step that fails
+  // leaves the Simulator at the start of the step (time and state), then rethrows.
   const double t0 = integ_.time(), t1 = t0 + dt;
-  if (policy_ != InputChange::Continue) return integ_.advance_to(t1, /*stop=*/true);
-  // Without a restart a large jump of the input can leave CVODE's history too far from
-  // the new solution for the error test (it then fails at the minimum step): retry the
-  // sample once from its start with a restart, the robust treatment.
   x_start_ = integ_.state();
   try {
     return integ_.advance_to(t1, /*stop=*/true);
   } catch (const SolverError&) {
-    ++restarts_after_failure_;
     integ_.reinit(t0, x_start_);
+    if (policy_ != InputChange::Continue) throw;
+  }
+  // Without a restart a large jump of the input can leave CVODE's history too far from
+  // the new solution for the error test (it then fails at the minimum step): retry the
+  // sample once from its start with a restart, the robust treatment.
+  ++restarts_after_failure_;
+  try {
     return integ_.advance_to(t1, /*stop=*/true);
+  } catch (const SolverError&) {
+    integ_.reinit(t0, x_start_);
+    throw;
   }
 }
 

@@ -6,7 +6,7 @@ from typing import Optional
 
 import numpy as np
 
-from .. import _core
+from .. import _check, _core
 from ..results import SimulationResult
 from .design import UNFED_STATES, Controller, LQController, ScheduledController
 
@@ -117,8 +117,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     if list(controller.feedback_states) != [s for s in heli.state_names if s not in UNFED_STATES]:
         raise ValueError("the controller was designed for a model with other states "
                          f"({len(controller.feedback_states)} fed back); design it for this Helicopter")
-    if not (t_final > 0 and np.isfinite(t_final)):
-        raise ValueError(f"t_final = {t_final} must be positive and finite")
+    t_final = _check.real("t_final", t_final, positive=True)
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
     T = controller.sample_time
@@ -130,16 +129,24 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
 
     def eval_refs(z0, psi0):
         if isinstance(references, Maneuver):
-            return references(times, z0, psi0)
+            return checked_refs(references(times, z0, psi0))
         if not callable(references):
             raise ValueError(f"references must be a Maneuver or a callable r(t), got {type(references).__name__}")
         try:
             r = np.asarray(references(times), dtype=float)
-            if r.shape == (4, times.size):
-                return r
         except Exception:  # a scalar-only callable: call it per sample below
-            pass
-        r = np.stack([np.asarray(references(float(t)), dtype=float).reshape(4) for t in times], axis=1)
+            r = None
+        if r is not None and r.shape == (4, times.size):
+            return checked_refs(r)
+        r = np.stack([_check.vector(f"references(t = {t:g})", references(float(t)), 4) for t in times], axis=1)
+        return checked_refs(r)
+
+    def checked_refs(r):
+        bad = np.argwhere(~np.isfinite(r))
+        if bad.size:
+            i, k = bad[0]
+            raise ValueError(f"references: {('z_c', 'psi_c', 'u_c', 'v_c')[i]} = {r[i, k]} at t = {times[k]:g} s "
+                             f"(sample {k}) is not finite")
         return r
 
     if x0 is None:
@@ -154,8 +161,6 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     u0 = heli._u(u0)
     names = list(heli.state_names)
     refs = eval_refs(float(x0[names.index("z")]), float(x0[names.index("psi")]))
-    if not np.all(np.isfinite(refs)):
-        raise ValueError("the references are not all finite")
     nz = np.zeros((0, 0))
     noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
     if wind is None:

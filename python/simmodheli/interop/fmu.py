@@ -169,8 +169,10 @@ def add_parser(sub) -> None:
                                    "modelDescription.xml whose start values are the chosen preset's (docs/fmu.md).")
     p.add_argument("--preset", default="xtreme", metavar="NAME|FILE.toml",
                    help=f"airframe: a preset ({', '.join(available_presets())}) or a TOML file (default: xtreme)")
-    p.add_argument("--flapping", choices=tuple(FLAPPING_MODELS), default="dynamic")
-    p.add_argument("--flybar", choices=tuple(FLYBAR_MODELS), default="second_order")
+    p.add_argument("--flapping", choices=tuple(FLAPPING_MODELS), default="dynamic",
+                   help="flapping model (default: dynamic)")
+    p.add_argument("--flybar", choices=tuple(FLYBAR_MODELS), default="second_order",
+                   help="flybar model (default: second_order)")
     p.add_argument("--trim-speed", type=float, default=0.0, metavar="M_S",
                    help="start at the trim of this speed [m/s] (default 0: hover)")
     p.add_argument("--trim-gamma-deg", type=float, default=0.0, metavar="DEG",

@@ -38,6 +38,9 @@ struct ModelOptions {
 /// so a state beyond it is outside the model: refused by name (check_state), and inside the
 /// integrator a recoverable failure (CVODE retries with a smaller step, then reports it).
 inline constexpr double kMaxRotorAngle = 1.0;
+/// Bound on the blade pitch inputs theta0 theta1c theta1s theta0t [rad]: a pitch of 90 deg
+/// or more is no blade pitch (check_input refuses it by name).
+inline constexpr double kMaxInputAngle = 1.5707963267948966;
 inline constexpr int kMaxStates = 22;
 inline constexpr int kInputs = 4;
 template <class S>
