@@ -256,7 +256,9 @@ def input_change_policy(name: str) -> "_core.InputChange":
 
 
 class Simulator:
-    """Fixed-rate stepping with a zero-order hold, for sampled-data loops::
+    """Fixed-rate stepping with a zero-order hold, for sampled-data loops.
+
+    Example::
 
         sim = Simulator(heli, x0)
         for k in range(500):

@@ -34,13 +34,14 @@ def _noise_matrix(heli, noise, n_samples, rng):
 #: closed_loop_atol or None for a flat 1e-9, atol of the flapping and bar rates or None).
 #: Measured on the paper's manoeuvre against an rtol 1e-9 run (bench/bench_closed_loop.py,
 #: 2-core machine; spans: w 1 m/s, z 2 m, commands 1.1 deg):
-#:   "fast":     ~1.6 CVODE steps per 20 ms sample: the rotor's coning (160 rad/s) and the
-#:               bar's fast mode (322 rad/s) are not followed step by step but damped by
-#:               the BDF formulas; ~2900x real time; errors w 1e-3 m/s, z 2e-4 m,
-#:               commands 8e-3 deg (0.7 % of their span).
-#:   "balanced": (default) ~600x real time; w 3e-4 m/s, z 4e-5 m, commands 1.2e-3 deg.
-#:   "accurate": rtol 1e-7, atol 1e-9, CVODE restarted at each sample; ~110x real time;
-#:               errors below 1e-8.
+#:
+#: - "fast": ~1.6 CVODE steps per 20 ms sample: the rotor's coning (160 rad/s) and the
+#:   bar's fast mode (322 rad/s) are not followed step by step but damped by the BDF
+#:   formulas; ~2900x real time; errors w 1e-3 m/s, z 2e-4 m, commands 8e-3 deg (0.7 %
+#:   of their span).
+#: - "balanced": (default) ~600x real time; w 3e-4 m/s, z 4e-5 m, commands 1.2e-3 deg.
+#: - "accurate": rtol 1e-7, atol 1e-9, CVODE restarted at each sample; ~110x real time;
+#:   errors below 1e-8.
 ACCURACY_PRESETS = {
     "fast": (1e-4, 1.0, 1e-2),
     "balanced": (1e-4, 0.1, None),
@@ -84,6 +85,8 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     the controller's samples (zero-order hold), the D-methodology controller at each
     sample, entirely in C++.
 
+    Parameters
+    ----------
     references : a :class:`simmodheli.maneuvers.Maneuver` (altitude and heading relative
         to the start) or a callable ``r(t) -> (z_c, psi_c, u_c, v_c)`` (absolute), called
         once with the array of sample times (it must accept an array and return (4, n))
@@ -102,10 +105,13 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         history across samples; a sample on which that fails is redone with a restart),
         "restart" or "restart_keep_step" (see :class:`simmodheli.Simulator`).
 
-    Returns a :class:`ClosedLoopResult` (a SimulationResult at the samples): ``t``,
-    ``x`` (n_states, n_samples + 1), extras ``inputs`` (the commands, 4 rows, also by
-    name ``theta0``...), ``references`` (and ``z_c``, ``psi_c``, ``u_c``, ``v_c``),
-    ``error`` and ``saturated``, with ``success``, ``message`` and the solver counters.
+    Returns
+    -------
+    ClosedLoopResult
+        A SimulationResult at the samples: ``t``, ``x`` (n_states, n_samples + 1), extras
+        ``inputs`` (the commands, 4 rows, also by name ``theta0``...), ``references`` (and
+        ``z_c``, ``psi_c``, ``u_c``, ``v_c``), ``error`` and ``saturated``, with
+        ``success``, ``message`` and the solver counters.
     """
     from ..helicopter import Helicopter, _options, input_change_policy
     from ..maneuvers import Maneuver

@@ -367,8 +367,8 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         discretised by zero-order hold with the integrators xi_k = xi_{k-1} + T e_k,
         scipy's ``solve_discrete_are``, weights Q T and R T; the gains are exactly optimal
         for the sampled loop).
-    reference_feedforward : feed the tracked states back as their errors, u = -Kx (x - C^T r)
-        - Ki xi: reference ramps (a climb, an acceleration, a turn) are then followed
+    reference_feedforward : feed the tracked states back as their errors,
+        u = -Kx (x - C^T r) - Ki xi: reference ramps (a climb, an acceleration, a turn) are then followed
         without a steady error; the closed-loop eigenvalues are the same either way.
     """
     _check_trim_point(heli, trim_point)
