@@ -222,7 +222,11 @@ def test_solver_failure_is_discarded_with_cvode_message(fmu_path, md, unzipped):
         assert "discard" in str(e.value)
         assert "CVODE" in log.text() and "CV_TOO_MUCH_WORK" in log.text()
         assert s.getBooleanStatus(fmi2Terminated)
-        assert 0.0 < s.getRealStatus(fmi2LastSuccessfulTime) < 1.0
+        # Left at the start of the failed step (the end of the last completed one), not
+        # mid-step: outputs and time agree with each other.
+        assert s.getRealStatus(fmi2LastSuccessfulTime) == 0.0
+        assert s.getReal([_vr(md, "time")])[0] == 0.0
+        assert "failed in " in log.text() and " at t = " in log.text()  # where CVODE stopped
         s.setFMUstate(state)  # restoring the saved state lets the master retry (with smaller steps)
         assert s.getReal([_vr(md, "time")])[0] == 0.0
         s.freeFMUstate(state)

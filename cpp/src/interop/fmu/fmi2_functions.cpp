@@ -399,8 +399,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     try {
       comp.slave.do_step(currentCommunicationPoint, communicationStepSize);
     } catch (const simmodheli::SolverError& e) {
-      // CVODE could not complete the step: the master may restore a saved state and retry
-      // with a smaller step, or stop. The outputs hold the last point CVODE reached.
+      // CVODE could not complete the step: the Simulator is back at the start of the step
+      // (Simulator::step rolls back), so the outputs and fmi2LastSuccessfulTime are those of
+      // the end of the last completed communication step; the log says where CVODE stopped.
+      // The master may restore a saved state and retry with a smaller step, or stop.
       comp.last_successful_time = comp.slave.time();
       comp.last_step = fmi2Discard;
       comp.phase = StepFailed;
