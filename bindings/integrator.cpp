@@ -119,7 +119,7 @@ void bind_integrator(py::module_& m) {
              auto sys = std::make_shared<PythonOdeSystem>(static_cast<int>(x0.size()), fun, jac);
              return std::make_unique<BoundCvodeIntegrator>(sys, t0, x0, options);
            }),
-           "fun"_a, "x0"_a, "t0"_a = 0.0, "jac"_a = py::none(), "options"_a = IntegratorOptions(),
+           "fun"_a, "x0"_a, "t0"_a = 0.0, "jac"_a = py::none(), py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
            "fun(t, x) -> dx/dt of shape (n,); x0: initial state (n,); t0: initial time; "
            "jac(t, x) -> (n, n) Jacobian d(dx/dt)/dx, or None for CVODE's difference "
            "quotients; options: IntegratorOptions.")

@@ -147,7 +147,13 @@ void bind_parameters(py::module_& m) {
                   "Build from a dict of (some of the) keys over the defaults. Raises ValueError for "
                   "an unknown key, a non-integer for an integer field, a non-number, and (with "
                   "validate=True) any value that validate() refuses.")
-      .def("__eq__", [](const P& a, const P& b) { return as_dict(a).equal(as_dict(b)); })
+      .def(
+          "__eq__",
+          [](const P& a, const py::object& other) -> py::object {
+            if (!py::isinstance<P>(other)) return py::reinterpret_borrow<py::object>(Py_NotImplemented);
+            return py::bool_(as_dict(a).equal(as_dict(other.cast<const P&>())));
+          },
+          "other"_a, "Equal values of every field (NotImplemented for another type).")
       .def("__repr__", [](const P& p) {
         std::string s = "HelicopterParameters(";
         bool first = true;

@@ -95,7 +95,7 @@ void bind_rigid_body(py::module_& m) {
         return integ.solve(t_eval, raise_on_failure);
       },
       "body"_a, "x0"_a, "t_eval"_a, "force"_a = Eigen::Vector3d::Zero(),
-      "moment"_a = Eigen::Vector3d::Zero(), "options"_a = IntegratorOptions(),
+      "moment"_a = Eigen::Vector3d::Zero(), py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
       "raise_on_failure"_a = true,
       "Integrate the rigid body under a constant body-axes force and moment with CVODE BDF and "
       "the exact Jacobian, from t_eval[0], with output at t_eval.");

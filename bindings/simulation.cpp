@@ -55,7 +55,7 @@ void bind_simulation(py::module_& m) {
                        const IntegratorOptions& options, InputChange on_input_change) {
              return std::make_unique<BoundSimulator>(model, x0, t0, options, on_input_change);
            }),
-           "model"_a, "x0"_a, "t0"_a = 0.0, "options"_a = IntegratorOptions(),
+           "model"_a, "x0"_a, "t0"_a = 0.0, py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
            "on_input_change"_a = InputChange::Restart,
            "model: HelicopterModel; x0: initial state; t0: initial time; options: IntegratorOptions; "
            "on_input_change: InputChange policy at a changed input.")

@@ -36,7 +36,7 @@ void bind_simulator_batch(py::module_& m) {
              if (rk4_substeps != 0) return std::make_unique<SimulatorBatch>(std::move(cm), x0, RungeKutta4{rk4_substeps});
              return std::make_unique<SimulatorBatch>(std::move(cm), x0, options, on_input_change);
            }),
-           "models"_a, "x0"_a, "options"_a = IntegratorOptions(), "on_input_change"_a = InputChange::Continue,
+           "models"_a, "x0"_a, py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"), "on_input_change"_a = InputChange::Continue,
            "rk4_substeps"_a = 0,
            "models: one HelicopterModel per member (same model options); x0: (N, n_states) initial states at "
            "t = 0; options: IntegratorOptions of every member's CVODE; on_input_change: InputChange policy; "
@@ -71,11 +71,12 @@ void bind_simulator_batch(py::module_& m) {
           "(N, n_states), failed (N,) booleans).")
       .def(
           "reset",
-          [](SimulatorBatch& b, int i, const Eigen::VectorXd& x, double t, std::shared_ptr<Helicopter> model) {
-            if (model) b.reset(i, model, x, t);
+          [](SimulatorBatch& b, int i, const Eigen::VectorXd& x, double t,
+             std::optional<std::shared_ptr<Helicopter>> model) {
+            if (model && *model) b.reset(i, *model, x, t);
             else b.reset(i, x, t);
           },
-          "i"_a, "x"_a, "t"_a = 0.0, "model"_a = nullptr,
+          "i"_a, "x"_a, "t"_a = 0.0, "model"_a = py::none(),
           "Restart member i at (t, x) in calm air, clearing its failure; with a model, on a new Simulator of "
           "that model.")
       .def_property_readonly("states", &SimulatorBatch::states, "The members' states, (N, n_states).")

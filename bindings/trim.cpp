@@ -29,15 +29,15 @@ void bind_trim(py::module_& m) {
   m.def(
       "trim",
       [](std::shared_ptr<Helicopter> model, double speed, double flight_path_angle, double turn_rate,
-         double sideslip, double altitude, const TrimResult* guess, double tolerance, long max_evaluations) {
+         double sideslip, double altitude, std::optional<TrimResult> guess, double tolerance,
+         long max_evaluations) {
         TrimCondition c{speed, flight_path_angle, turn_rate, sideslip, altitude};
-        std::optional<TrimResult> start;  // a copy: the Python object may change meanwhile
-        if (guess) start = *guess;
+        // guess is a copy: the Python object may change while the GIL is released.
         py::gil_scoped_release release;
-        return trim(*model, c, start ? &*start : nullptr, tolerance, max_evaluations);
+        return trim(*model, c, guess ? &*guess : nullptr, tolerance, max_evaluations);
       },
       "model"_a, "speed"_a, "flight_path_angle"_a, "turn_rate"_a, "sideslip"_a, "altitude"_a,
-      "guess"_a = nullptr, "tolerance"_a = 1e-10, "max_evaluations"_a = 2000,
+      "guess"_a = py::none(), "tolerance"_a = 1e-10, "max_evaluations"_a = 2000,
       "Trim on a helix (eqs. 25-28) by Powell's hybrid method with the exact Jacobian, the GIL "
       "released; never raises for a solver failure (success False), ValueError for bad conditions.");
 }
