@@ -118,3 +118,18 @@ def test_help_everywhere_and_no_rst():
     for name, p in sub.choices.items():
         for action in p._actions:
             assert action.help and action.help != argparse.SUPPRESS, (name, action.dest)
+
+
+def test_fmu_output_is_checked_before_the_work(capsys, tmp_path, monkeypatch):
+    from simmodheli.interop import fmu
+
+    def no_work(*a, **k):
+        raise AssertionError("the FMU was built before --out was checked")
+
+    monkeypatch.setattr(fmu, "build_fmu", no_work)
+    one_line_error(capsys, "fmu", "--out", str(tmp_path / "heli.zip"), needle="must end in .fmu")
+    one_line_error(capsys, "fmu", "--out", "/proc/simmodheli/heli.fmu", needle="/proc/simmodheli")
+    (tmp_path / "d.fmu").mkdir()
+    one_line_error(capsys, "fmu", "--out", str(tmp_path / "d.fmu"), needle="is a folder")
+    one_line_error(capsys, "fmu", "--preset", str(tmp_path / "none.toml"), "--out", str(tmp_path / "h.fmu"),
+                   needle="no such file")

@@ -106,6 +106,9 @@ def test_model_description_comes_from_the_parameter_table(md):
         assert (v.causality, v.variability) == ("parameter", "tunable")
         assert v.valueReference == table[key]["value_reference"]
         assert float(v.start) == pytest.approx(p[key], rel=0, abs=0)
+        # min/max: the physical range of the parameter table (an open end as given)
+        r = smh.parameters.RANGES[key]
+        assert (float(v.min), float(v.max)) == (r.min, r.max)
     for s in STATES:
         assert variables[s].causality == "output"
         assert variables[s + "_0"].causality == "parameter"

@@ -144,8 +144,11 @@ std::vector<Variable> build_table() {
   const HelicopterParameters defaults;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const auto& f = fields[i];
-    add(Group::Airframe, static_cast<int>(i), f.key, f.integer ? Type::Integer : Type::Real, Causality::Parameter,
-        Variability::Tunable, f.unit, f.doc, defaults.get(f.key));
+    // min/max: the field's physical range (an open end as given: the model refuses the
+    // bound itself when the FMU is initialised or the parameter is set).
+    range(add(Group::Airframe, static_cast<int>(i), f.key, f.integer ? Type::Integer : Type::Real,
+              Causality::Parameter, Variability::Tunable, f.unit, f.doc, defaults.get(f.key)),
+          f.range.min, f.range.max);
   }
 
   add(Group::Option, 0, "flapping", Type::Enumeration, Causality::Parameter, Variability::Fixed, "",

@@ -21,7 +21,7 @@ from typing import Dict, Mapping, Optional, Tuple, Union
 
 from .. import _core
 from ..helicopter import FLAPPING_MODELS, FLYBAR_MODELS
-from ..parameters import Parameters, available_presets, load_preset
+from ..parameters import Parameters, available_presets
 
 __all__ = ["build_fmu", "binary_path", "variables", "describe"]
 
@@ -57,12 +57,9 @@ def _enum_value(variable: str, name: str) -> int:
 def _parameters(preset: Union[str, os.PathLike, Parameters]) -> Parameters:
     if isinstance(preset, Parameters):
         return preset
-    text = os.fspath(preset)
-    if text.endswith(".toml") or os.sep in text or Path(text).is_file():
-        return Parameters.from_toml(text)
-    if text.strip().lower() not in available_presets():
-        raise ValueError(f"--preset {text!r} is neither a preset ({', '.join(available_presets())}) nor a .toml file")
-    return load_preset(text)
+    from ..cli import load_airframe  # a preset name or a TOML file, as every command takes it
+
+    return load_airframe(os.fspath(preset))
 
 
 def describe(preset: Union[str, os.PathLike, Parameters] = "xtreme", flapping: str = "dynamic",
@@ -119,14 +116,14 @@ def build_fmu(out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Para
     Every value is checked as the FMU checks it at initialisation (ValueError naming a
     bad one; SolverError if the trim fails). The file is written atomically.
     """
+    out = Path(out)
+    if out.suffix != ".fmu":
+        raise ValueError(f"--out {str(out)!r}: an FMU file name must end in .fmu")
     params = _parameters(preset)
     xml, start_values = describe(preset, flapping, flybar, start_at_trim, trim_speed, trim_flight_path_angle,
                             trim_turn_rate, trim_altitude, starts, model_name,
                             inputs_relative_to_trim=inputs_relative_to_trim)
     binary = binary_path()
-    out = Path(out)
-    if out.suffix != ".fmu":
-        raise ValueError(f"--out {str(out)!r}: an FMU file name must end in .fmu")
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
     os.close(fd)
@@ -191,6 +188,16 @@ def add_parser(sub) -> None:
 
 
 def cmd_fmu(args: argparse.Namespace) -> int:
+    from .._io import check_folder
+
+    # Before the work (the trim): a bad name or an unwritable folder is one line, exit 2.
+    if Path(args.out).suffix != ".fmu":
+        raise ValueError(f"--out {args.out!r}: an FMU file name must end in .fmu")
+    if Path(args.out).is_dir():
+        raise ValueError(f"--out {args.out}: is a folder, not an FMU file name")
+    check_folder(Path(args.out).parent)
+    binary_path()
+    _parameters(args.preset)  # a bad name or file, before the trim
     starts = dict(args.set)
     path = build_fmu(args.out, args.preset, args.flapping, args.flybar, start_at_trim=not args.no_trim,
                      trim_speed=args.trim_speed, trim_flight_path_angle=math.radians(args.trim_gamma_deg),
