@@ -133,7 +133,7 @@ def cmd_fly(args: argparse.Namespace) -> int:
                                            wind=wind, raise_on_failure=False)
         stem = f"fly_{args.maneuver}"
         _write(out, stem, res)
-        _overview(_plt(), out, stem, f"{man.description} ({args.preset})", res)
+        _overview(_plt(), out, stem, f"{man.description} ({args.preset})", res, ground_track=args.maneuver == "turn")
         e = np.abs(res.error)
         gusts = f", Dryden gusts {args.gusts:g} m/s at 20 ft (seed {args.seed})" if args.gusts is not None else ""
         lines = [f"SimModHeli {__version__}: {man.description}, preset {args.preset}, accuracy {args.accuracy}{gusts}",

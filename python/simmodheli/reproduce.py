@@ -69,6 +69,62 @@ def body_eigenvalues(lm, max_abs: float = 100.0) -> np.ndarray:
     return lam[np.abs(lam) < max_abs]
 
 
+#: Fig. 9's second panel: the slow body modes near the origin [1/s].
+FIG9_ZOOM = (-4.0, 1.5, -7.0, 7.0)
+
+
+def _fig9(plt, out: Path, loci) -> None:
+    """Fig. 9: the body eigenvalues coloured by speed (colour bar), all of them up to the
+    cut-off on the left and the slow modes on the right, each mode labelled at 8 m/s (and
+    at hover where its name differs there)."""
+    import matplotlib.colors as mcolors
+
+    norm = mcolors.Normalize(LOCUS_SPEEDS[0], LOCUS_SPEEDS[-1])
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 4.4), gridspec_kw={"width_ratios": (1.2, 1)})
+    x0, x1, y0, y1 = FIG9_ZOOM
+    for a in (ax, zoom):
+        for v, lam, _ in loci:
+            sc = a.scatter(lam.real, lam.imag, s=12, c=np.full(lam.size, v), cmap="viridis", norm=norm)
+        a.axvline(0.0, color="k", lw=0.6)
+        a.grid(True)
+        a.set_xlabel("Re [1/s]")
+    ax.set_xlim(-FIG9_CUTOFF - 2.0, 5.0)
+    ax.set_ylim(-40.0, 40.0)
+    ax.set_ylabel("Im [rad/s]")
+    ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", lw=0.8))
+    arc = np.linspace(0.5 * np.pi, 1.5 * np.pi, 200)
+    ax.plot(FIG9_CUTOFF * np.cos(arc), FIG9_CUTOFF * np.sin(arc), ":", color="0.5", lw=0.8)
+    ax.set_title(f"all body modes, |λ| < {FIG9_CUTOFF:g} 1/s (dotted)")
+    zoom.set_xlim(x0, x1)
+    zoom.set_ylim(y0, y1)
+    zoom.set_title("slow modes (dashed box)")
+    labels = {ax: [], zoom: []}
+    for (v, _, modes), where in ((loci[-1], "8 m/s"), (loci[0], "hover")):
+        for m in modes:
+            if any(m.name == name for items in labels.values() for _, name, _ in items):
+                continue
+            lam = complex(m.eigenvalue.real, abs(m.eigenvalue.imag))
+            inside = x0 <= lam.real <= x1 and y0 <= lam.imag <= y1
+            labels[zoom if inside else ax].append((lam, m.name, where))
+    for a, items in labels.items():
+        # Real modes: labels staggered above and below the axis; oscillations: to the right.
+        real = sorted((it for it in items if it[0].imag == 0.0), key=lambda it: it[0].real)
+        for k, (lam, name, where) in enumerate(real):
+            dy = (14 + 14 * (k // 2)) * (1 if k % 2 == 0 else -1)
+            a.annotate(f"{name} ({where})", (lam.real, 0.0), xytext=(0, dy), textcoords="offset points",
+                       ha="center", va="center", fontsize=7, arrowprops=dict(arrowstyle="-", lw=0.5, color="0.4"))
+        # Oscillations: labels in a column at the top right, highest first.
+        osc = sorted((it for it in items if it[0].imag != 0.0), key=lambda it: -it[0].imag)
+        for k, (lam, name, where) in enumerate(osc):
+            a.annotate(f"{name} ({where})", (lam.real, lam.imag), xytext=(0.3, 0.95 - 0.07 * k),
+                       textcoords="axes fraction", fontsize=7, va="center",
+                       arrowprops=dict(arrowstyle="-", lw=0.5, color="0.4"))
+    fig.colorbar(sc, ax=[ax, zoom], label="V [m/s]", pad=0.02)
+    fig.suptitle("Fig. 9: eigenvalues of the 6-DoF model without bar, hover to 8 m/s")
+    fig.savefig(out / "fig09_eigenvalue_loci.png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
 def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[str, object]:
     """Write the figures, their CSV files and summary.md into ``out`` for the airframe
     ``params`` (default: the xtreme preset), named ``airframe`` in the summary."""
@@ -85,9 +141,9 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
     _write_csv(out / "fig06_08_trim.csv", ["V_mps", "theta0_deg", "theta0t_deg", "theta1c_deg", "theta1s_deg",
                                            "phi_deg", "theta_deg"], rows)
     t = np.array(rows)
-    for fig_no, cols, labels, name in [(6, (1, 2), ("θ0", "θ0t"), "collectives"),
-                                       (7, (3, 4), ("θ1c", "θ1s"), "cyclics"),
-                                       (8, (5, 6), ("φ", "θ"), "attitude")]:
+    for fig_no, cols, labels, name in [(6, (1, 2), (r"$\theta_0$", r"$\theta_{0t}$"), "collectives"),
+                                       (7, (3, 4), (r"$\theta_{1c}$", r"$\theta_{1s}$"), "cyclics"),
+                                       (8, (5, 6), (r"$\phi$", r"$\theta$"), "attitude")]:
         fig, ax = plt.subplots(figsize=(5, 3.5))
         for c, lab in zip(cols, labels):
             ax.plot(t[:, 0], t[:, c], marker="o", label=lab)
@@ -106,27 +162,19 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
     # quasi-steady flapping (12 states), whose roll and pitch modes are subsidences.
     rows = []
     fig9_names: Dict[str, set] = {}
-    fig, ax = plt.subplots(figsize=(5, 4))
     heli9 = heli.with_options(flapping="quasi_steady", flybar="none")
+    loci = []  # (speed, eigenvalues, modes) per speed
     for v, p in zip(LOCUS_SPEEDS, heli9.trim_sweep(LOCUS_SPEEDS, progress=False)):
         lm = heli9.linearize(p)
         lam = body_eigenvalues(lm, FIG9_CUTOFF)
         rows += [[float(v), float(l.real), float(l.imag)] for l in lam]
-        for m in lm.modes():
-            if abs(m.eigenvalue) < FIG9_CUTOFF:
-                fig9_names.setdefault(m.motion, set()).add(m.name)
-        ax.scatter(lam.real, lam.imag, s=10, color=plt.cm.viridis(v / LOCUS_SPEEDS[-1]))
+        modes = [m for m in lm.modes() if abs(m.eigenvalue) < FIG9_CUTOFF]
+        for m in modes:
+            fig9_names.setdefault(m.motion, set()).add(m.name)
+        loci.append((float(v), lam, modes))
     _write_csv(out / "fig09_eigenvalue_loci.csv", ["V_mps", "real", "imag"], rows)
     report["fig9_modes"] = fig9_names
-    ax.set_xlim(-80, 5)
-    ax.set_ylim(-40, 40)
-    ax.set_xlabel("Re [1/s]")
-    ax.set_ylabel("Im [rad/s]")
-    ax.set_title(f"Fig. 9: eigenvalues, 6-DoF without bar, hover to 8 m/s (|λ| < {FIG9_CUTOFF:g} 1/s)")
-    ax.grid(True)
-    fig.tight_layout()
-    fig.savefig(out / "fig09_eigenvalue_loci.png", dpi=120)
-    plt.close(fig)
+    _fig9(plt, out, loci)
 
     # --- Fig. 10: flybarless, first-order and second-order bar at hover ------------------
     rows = []

@@ -67,34 +67,85 @@ def _write(out: Path, stem: str, res) -> None:
             w.writerow([f"{res.t[k]:.4f}"] + [f"{c[k]:.8g}" for c in cols])
 
 
-def _figure(plt, out: Path, name: str, title: str, res, series: List[Tuple[str, str]], ylabel: str) -> None:
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    for key, label in series:
-        ax.plot(res.t, _series(res, key), label=label)
+#: Legend symbols (mathtext) of the plotted signals.
+SYMBOLS = {"u_c": r"$u_c$", "u": r"$u$", "altitude_c": r"$h_c$", "altitude": r"$h$", "theta0": r"$\theta_0$",
+           "theta0t": r"$\theta_{0t}$", "theta1c": r"$\theta_{1c}$", "theta1s": r"$\theta_{1s}$", "v": r"$v$",
+           "w": r"$w$", "p": r"$p$", "q": r"$q$", "r": r"$r$", "r_c": r"$r_c = \dot\psi_c$", "phi": r"$\phi$",
+           "theta": r"$\theta$", "psi": r"$\psi - \psi_0$", "psi_c": r"$\psi_c - \psi_0$"}
+
+
+def _signal(res, key: str) -> np.ndarray:
+    """_series and the references only the figures show: the heading reference from the
+    start heading [deg] and the turn-rate reference (its derivative) [rad/s]."""
+    if key == "psi_c":
+        return (res["psi_c"] - res["psi"][0]) * DEG
+    if key == "r_c":
+        return np.gradient(res["psi_c"], res.t)
+    return _series(res, key)
+
+
+def _legend(ax, fontsize=None) -> None:
+    # Outside the axes, on the right: a legend never covers a curve.
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=fontsize)
+
+
+def _plot(ax, res, keys) -> None:
+    for key in keys:
+        reference = key.endswith("_c")
+        ax.plot(res.t, _signal(res, key), "--" if reference else "-", label=SYMBOLS[key],
+                lw=1.0 if reference else 1.5)
+
+
+def _figure(plt, out: Path, name: str, title: str, res, keys: List[str], ylabel: str) -> None:
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    _plot(ax, res, keys)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True)
-    ax.legend()
+    _legend(ax)
     fig.tight_layout()
     fig.savefig(out / f"{name}.png", dpi=120)
     plt.close(fig)
 
 
-def _overview(plt, out: Path, name: str, title: str, res) -> None:
-    fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
-    panels = [([("u_c", "u_c"), ("u", "u")], "[m/s]"), ([("altitude_c", "h_c"), ("altitude", "h")], "[m]"),
-              ([("theta0", "θ0"), ("theta0t", "θ0t"), ("theta1c", "θ1c"), ("theta1s", "θ1s")], "[deg]"),
-              ([("v", "v"), ("w", "w")], "[m/s]"), ([("p", "p"), ("q", "q"), ("r", "r")], "[rad/s]"),
-              ([("phi", "φ"), ("theta", "θ"), ("psi", "ψ - ψ0")], "[deg]")]
-    for ax, (series, unit) in zip(axes.flat, panels):
-        for key, label in series:
-            ax.plot(res.t, _series(res, key), label=label)
-        ax.set_ylabel(unit)
+#: The panels of an overview: signals and the axis label.
+PANELS = [(["u_c", "u"], "speed [m/s]"), (["altitude_c", "altitude"], "altitude [m]"),
+          (["theta0", "theta0t", "theta1c", "theta1s"], "commands [deg]"), (["v", "w"], "velocity [m/s]"),
+          (["p", "q", "r_c", "r"], "rates [rad/s]"), (["phi", "theta", "psi_c", "psi"], "attitude [deg]")]
+
+
+def _overview(plt, out: Path, name: str, title: str, res, ground_track: bool = False) -> None:
+    """Six panels of a closed-loop run (references dashed; legends beside the panels) and,
+    with ``ground_track``, the ground track (north against east) beside them."""
+    if ground_track:
+        fig = plt.figure(figsize=(15, 8))
+        grid = fig.add_gridspec(3, 3, width_ratios=(1, 1, 1.1))
+        axes = [fig.add_subplot(grid[i, j]) for i in range(3) for j in range(2)]
+        for ax in axes[1:]:
+            ax.sharex(axes[0])
+        track = fig.add_subplot(grid[:, 2])
+    else:
+        fig, grid_axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+        axes = list(grid_axes.flat)
+    for ax, (keys, label) in zip(axes, PANELS):
+        _plot(ax, res, keys)
+        ax.set_ylabel(label)
         ax.grid(True)
-        ax.legend(fontsize=8)
-    for ax in axes[-1]:
+        _legend(ax, fontsize=8)
+    for ax in axes[-2:]:
         ax.set_xlabel("time [s]")
+    if ground_track:
+        north, east = res["x"], res["y"]
+        track.plot(east, north, label="flown")
+        track.plot(east[0], north[0], "o", color="k", label="start")
+        track.plot(east[-1], north[-1], "s", color="k", label="end")
+        track.set_xlabel("east [m]")
+        track.set_ylabel("north [m]")
+        track.set_aspect("equal", adjustable="datalim")
+        track.set_title("ground track")
+        track.grid(True)
+        track.legend(loc="best", fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out / f"{name}.png", dpi=110)
@@ -114,30 +165,31 @@ def run(out: Path, heli: Helicopter) -> Tuple[Dict[str, object], List[str]]:
     report["design"] = design
     _write(out, "fig14_20_paper_maneuver", res)
     figs = [
-        ("fig14_forward_velocity", "Fig. 14: forward velocity", [("u_c", "u_c"), ("u", "u")], "[m/s]"),
-        ("fig15_altitude", "Fig. 15: altitude (up, from the start)", [("altitude_c", "h_c"), ("altitude", "h")], "[m]"),
-        ("fig16_collectives", "Fig. 16: collective commands", [("theta0", "θ0"), ("theta0t", "θ0t")], "[deg]"),
-        ("fig17_cyclics", "Fig. 17: cyclic commands", [("theta1c", "θ1c"), ("theta1s", "θ1s")], "[deg]"),
-        ("fig18_linear_velocities", "Fig. 18: linear velocities", [("v", "v"), ("w", "w")], "[m/s]"),
-        ("fig19_angular_velocities", "Fig. 19: angular velocities", [("p", "p"), ("q", "q"), ("r", "r")], "[rad/s]"),
-        ("fig20_euler_angles", "Fig. 20: Euler angles", [("phi", "φ"), ("theta", "θ"), ("psi", "ψ - ψ0")], "[deg]"),
+        ("fig14_forward_velocity", "Fig. 14: forward velocity", ["u_c", "u"], "[m/s]"),
+        ("fig15_altitude", "Fig. 15: altitude (up, from the start)", ["altitude_c", "altitude"], "[m]"),
+        ("fig16_collectives", "Fig. 16: collective commands", ["theta0", "theta0t"], "[deg]"),
+        ("fig17_cyclics", "Fig. 17: cyclic commands", ["theta1c", "theta1s"], "[deg]"),
+        ("fig18_linear_velocities", "Fig. 18: linear velocities", ["v", "w"], "[m/s]"),
+        ("fig19_angular_velocities", "Fig. 19: angular velocities", ["p", "q", "r"], "[rad/s]"),
+        ("fig20_euler_angles", "Fig. 20: Euler angles", ["phi", "theta", "psi"], "[deg]"),
     ]
-    for name, title, series, ylabel in figs:
-        _figure(plt, out, name, title, res, series, ylabel)
+    for name, title, keys, ylabel in figs:
+        _figure(plt, out, name, title, res, keys, ylabel)
 
     # --- Beyond the paper: the scheduled controller -----------------------------------
     # Beyond the paper the reference feedforward is on: ramps and turns without steady error.
     sched = control.design_scheduled(heli, SCHEDULE_SPEEDS, reference_feedforward=True)
     report["scheduled"] = sched
     extra = {}
-    for stem, title, m in (("fig21_speed_sweep", "Scheduled LQ: hover to 10 m/s and back",
-                            maneuvers.speed_sweep(top_speed=10.0, acceleration=1.0)),
-                           ("fig22_coordinated_turn", "Scheduled LQ: coordinated turn, 5 m/s, 0.2 rad/s",
-                            maneuvers.coordinated_turn(speed=5.0, turn_rate=0.2, t_turn=10.0))):
+    for stem, title, m, track in (
+            ("fig21_speed_sweep", "Fig. 21 (beyond the paper): scheduled LQ, hover to 10 m/s and back",
+             maneuvers.speed_sweep(top_speed=10.0, acceleration=1.0), False),
+            ("fig22_coordinated_turn", "Fig. 22 (beyond the paper): scheduled LQ, coordinated turn at 5 m/s, 0.2 rad/s",
+             maneuvers.coordinated_turn(speed=5.0, turn_rate=0.2, t_turn=10.0), True)):
         r = control.simulate_closed_loop(heli, sched, m, m.t_final)
         extra[stem] = r
         _write(out, stem, r)
-        _overview(plt, out, stem, title, r)
+        _overview(plt, out, stem, title, r, ground_track=track)
     report["extra"] = extra
     return report, summary_lines(report)
 
