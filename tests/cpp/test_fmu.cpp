@@ -83,7 +83,8 @@ TEST(FmuVariables, ModelDescriptionListsEveryVariableWithItsStart) {
     EXPECT_NE(xml.find("name=\"" + v.name + "\" valueReference=\"" + std::to_string(v.value_reference) + "\""),
               std::string::npos)
         << v.name;
-  EXPECT_NE(xml.find("<Real unit=\"kg\" start=\"9.5\"/>"), std::string::npos);
+  // min/max: the physical range of the parameter table, (0, 500] kg (the open end as given)
+  EXPECT_NE(xml.find("<Real unit=\"kg\" min=\"0\" max=\"500\" start=\"9.5\"/>"), std::string::npos);
   EXPECT_NE(xml.find("<Unit name=\"kg.m2\">"), std::string::npos);
   // A bad start value is refused as the FMU would refuse it, by name.
   try {

@@ -401,8 +401,7 @@ def test_wake_skew_inflow_in_body_axes(sense):
         assert abs(cl["main_rotor_lambda1s"] - l1s) <= 1e-13 * scale + 1e-300
 
 
-def test_zz_report_worst_errors(capsys):
-    """Prints the worst relative errors seen (run with -s to see them)."""
-    with capsys.disabled():
-        print("\nblade-element worst relative errors:",
-              ", ".join(f"{k} {v:.1e}" for k, v in sorted(WORST.items())))
+def test_zz_report_worst_errors():
+    """Prints the worst relative errors seen (run with -s to see them: captured otherwise,
+    so that the suite's output has no stray lines)."""
+    print("\nblade-element worst relative errors:", ", ".join(f"{k} {v:.1e}" for k, v in sorted(WORST.items())))
