@@ -125,6 +125,32 @@ def _fig9(plt, out: Path, loci) -> None:
     plt.close(fig)
 
 
+#: Fig. 12's legend: each swept parameter as its symbol, with its unit for the range.
+FIG12_SYMBOLS = {"mixer_l1": (r"mixer $l_1$", 1e3, "mm"), "flybar_R2": (r"paddle tip $R_2$", 1e3, "mm"),
+                 "flybar_paddle_mass": (r"paddle mass $m_p$", 1e3, "g"),
+                 "flybar_R2, paddle moved": (r"$R_2$, paddle moved ($R_2 - R_1$ fixed)", 1e3, "mm")}
+
+
+def _fig12_directions(ax, rows) -> None:
+    """Fig. 12: an arrowhead at the end of each locus in the direction the parameter grows,
+    the last value beside it, and the parameter's symbol and range in the legend (the loci
+    start together, at the preset's values)."""
+    for line in ax.get_lines():
+        key = line.get_label()
+        pts = [(v, complex(re, im)) for k, v, re, im in rows if k == key]
+        if key not in FIG12_SYMBOLS or len(pts) < 2:
+            continue
+        symbol, scale, unit = FIG12_SYMBOLS[key]
+        (v0, a), (v1, b) = pts[0], pts[-1]
+        line.set_label(f"{symbol}: {v0 * scale:.0f} → {v1 * scale:.0f} {unit}")
+        prev = pts[-2][1]
+        ax.annotate("", (b.real, b.imag), xytext=(prev.real, prev.imag),
+                    arrowprops=dict(arrowstyle="-|>", color=line.get_color(), lw=1.5, mutation_scale=14))
+        ax.annotate(f"{v1 * scale:.0f} {unit}", (b.real, b.imag), xytext=(-6, 6), textcoords="offset points",
+                    ha="right", fontsize=7, color=line.get_color())
+    ax.margins(0.08)
+
+
 def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[str, object]:
     """Write the figures, their CSV files and summary.md into ``out`` for the airframe
     ``params`` (default: the xtreme preset), named ``airframe`` in the summary."""
@@ -262,13 +288,13 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
         ax.plot(lam.real, lam.imag, marker="o", label=key)
         fig12[key] = (locus[0][1], locus[-1][1]) if locus else None
     _write_csv(out / "fig12_bar_parameters.csv", ["parameter", "value", "real", "imag"], rows)
+    _fig12_directions(ax, rows)
     ax.set_xlabel("Re [1/s]")
     ax.set_ylabel("Im [rad/s]")
     ax.set_title("Fig. 12: hover phugoid vs bar parameters")
     ax.grid(True)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "fig12_bar_parameters.png", dpi=120)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    fig.savefig(out / "fig12_bar_parameters.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
     report["fig12"] = fig12
 
