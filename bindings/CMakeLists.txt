@@ -15,6 +15,7 @@ pybind11_add_module(_core
   simulator_batch.cpp
   wind.cpp
   fmu.cpp
+  run_batch.cpp
 )
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)
 target_compile_definitions(_core PRIVATE SIMMODHELI_VERSION_INFO="${PROJECT_VERSION}")

@@ -15,4 +15,5 @@ void bind_control(pybind11::module_& m);
 void bind_simulator_batch(pybind11::module_& m);
 void bind_wind(pybind11::module_& m);
 void bind_fmu(pybind11::module_& m);
+void bind_run_batch(pybind11::module_& m);
 }  // namespace simmodheli::bindings

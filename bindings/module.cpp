@@ -18,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   simmodheli::bindings::bind_simulator_batch(m);
   simmodheli::bindings::bind_wind(m);
   simmodheli::bindings::bind_fmu(m);
+  simmodheli::bindings::bind_run_batch(m);
 }

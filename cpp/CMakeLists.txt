@@ -19,6 +19,8 @@ add_library(simmodheli_objects OBJECT
   src/analysis/trim.cpp
   src/control/controller.cpp
   src/batch/simulator_batch.cpp
+  src/batch/thread_pool.cpp
+  src/batch/run_batch.cpp
   src/interop/fmu_variables.cpp
   src/interop/fmu_slave.cpp
 )
@@ -26,7 +28,8 @@ set_target_properties(simmodheli_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
 target_include_directories(simmodheli_objects PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_compile_features(simmodheli_objects PUBLIC cxx_std_17)
-target_link_libraries(simmodheli_objects PUBLIC Eigen3::Eigen PRIVATE SUNDIALS::cvode)
+find_package(Threads REQUIRED)  # the batch runner's thread pool
+target_link_libraries(simmodheli_objects PUBLIC Eigen3::Eigen Threads::Threads PRIVATE SUNDIALS::cvode)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(simmodheli_objects PRIVATE -Wall -Wextra -Wpedantic)
 endif()
@@ -43,7 +46,7 @@ target_include_directories(simmodheli PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(simmodheli PUBLIC cxx_std_17)
 target_link_libraries(simmodheli
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 
 if(SIMMODHELI_BUILD_FMU)

@@ -5,3 +5,6 @@ project(simmodheli_example LANGUAGES CXX)
 find_package(simmodheli CONFIG REQUIRED)
 add_executable(simmodheli_example main.cpp)
 target_link_libraries(simmodheli_example PRIVATE simmodheli::simmodheli)
+# A Monte Carlo batch on the thread pool (simmodheli::run_batch), bit-identical to serial.
+add_executable(simmodheli_monte_carlo monte_carlo.cpp)
+target_link_libraries(simmodheli_monte_carlo PRIVATE simmodheli::simmodheli)

@@ -6,6 +6,7 @@ endif()
 include(GoogleTest)
 
 add_executable(simmodheli_cpp_tests
+  test_batch.cpp
   test_controller.cpp
   test_dryden.cpp
   test_helicopter.cpp

@@ -19,3 +19,4 @@ run(${CMAKE_COMMAND} --build "${WORK_DIR}/build" --config ${BUILD_TYPE})
 # The consumer must find the installed shared library, not the build tree's.
 set(ENV{LD_LIBRARY_PATH} "${prefix}/lib:${prefix}/lib64:$ENV{LD_LIBRARY_PATH}")
 run("${WORK_DIR}/build/simmodheli_example")
+run("${WORK_DIR}/build/simmodheli_monte_carlo" - 8)
