@@ -22,6 +22,7 @@ from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
 from .trim import TrimError, TrimPoint
 from . import control, maneuvers, wind  # noqa: E402  (the control design and closed loop)
+from . import batch, montecarlo, sweep  # noqa: E402  (many runs: Monte Carlo, sweeps)
 
 try:
     __version__ = _metadata.version("simmodheli")
@@ -30,8 +31,11 @@ except _metadata.PackageNotFoundError:  # running from a build tree
 
 __all__ = [
     "__version__",
+    "batch",
     "control",
     "maneuvers",
+    "montecarlo",
+    "sweep",
     "wind",
     "Helicopter",
     "Simulator",

@@ -186,6 +186,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .interop import fmu as _fmu
 
     _fmu.add_parser(sub)
+    from .montecarlo_cli import add_parser as add_montecarlo
+
+    add_montecarlo(sub)
     return parser
 
 

@@ -11,6 +11,7 @@ from typing import Dict, Sequence
 
 import numpy as np
 
+from . import sweep
 from .helicopter import Helicopter
 from .parameters import Parameters, load_preset
 
@@ -62,6 +63,13 @@ def hover_phugoid(heli: Helicopter):
     if not ph:
         return None
     return max(ph, key=lambda m: m.eigenvalue.real)
+
+
+def _hover_phugoids(ds):
+    """The hover phugoid (the oscillatory "phugoid" mode with the largest real part) at
+    each point of a one-axis "modes" sweep, None where there is none."""
+    ph = ds.eigenvalue.where((ds.mode_name == "phugoid") & (ds.eigenvalue.imag > 0)).values
+    return [None if np.all(np.isnan(row)) else complex(row[np.nanargmax(row.real)]) for row in ph]
 
 
 def body_eigenvalues(lm, max_abs: float = 100.0) -> np.ndarray:
@@ -272,18 +280,18 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
     # fixed), since the printed locus is tighter than R2 alone can give (docs/model.md).
     sweeps["flybar_R2, paddle moved"] = SWEEPS["flybar_R2"]
 
-    def varied(key, value):
-        if key == "flybar_R2, paddle moved":
-            return params.replace(flybar_R2=float(value), flybar_R1=float(value - span))
-        return params.replace(**{key: float(value)})
-
     for key, (lo, hi) in sweeps.items():
+        values = np.linspace(lo, hi, 7)
+        if key == "flybar_R2, paddle moved":
+            axes = {("flybar_R2", "flybar_R1"): np.column_stack([values, values - span])}
+        else:
+            axes = {key: values}
         locus = []
-        for value in np.linspace(lo, hi, 7):
-            ph = hover_phugoid(Helicopter(varied(key, value)))
-            if ph is not None:
-                locus.append((float(value), ph.eigenvalue))
-                rows.append([key, float(value), ph.eigenvalue.real, ph.eigenvalue.imag])
+        # One sweep per locus: the modes at the hover trim of each airframe.
+        for value, lam in zip(values, _hover_phugoids(sweep.grid(params, axes, "modes"))):
+            if lam is not None:
+                locus.append((float(value), lam))
+                rows.append([key, float(value), lam.real, lam.imag])
         lam = np.array([l for _, l in locus])
         ax.plot(lam.real, lam.imag, marker="o", label=key)
         fig12[key] = (locus[0][1], locus[-1][1]) if locus else None

@@ -137,6 +137,16 @@ def test_closed_loop_and_trim_sweep_release_the_gil(hover_case):
     assert stall < STALL_LIMIT, f"trim_sweep stalled another thread: {stalls}"
 
 
+def test_the_batch_runner_releases_the_gil(hover_case):
+    from simmodheli import batch
+
+    heli, tp, u = hover_case
+    for threads in (1, 2):
+        stall, _, stalls = _best_stall(lambda: batch.simulate(heli, tp.x, 0.5, u, np.linspace(0.0, 0.5, 11), n=4,
+                                                              rtol=1e-8, atol=1e-10, threads=threads))
+        assert stall < STALL_LIMIT, f"the batch runner ({threads} threads) stalled another thread: {stalls}"
+
+
 def test_threads_give_the_serial_results(hover_case):
     """Runs in parallel threads (the GIL released) equal the serial ones, bit for bit,
     also with a Python input law that takes the GIL back at every call."""

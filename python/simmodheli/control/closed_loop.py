@@ -113,50 +113,13 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         ``z_c``, ``psi_c``, ``u_c``, ``v_c``), ``error`` and ``saturated``, with
         ``success``, ``message`` and the solver counters.
     """
-    from ..helicopter import Helicopter, _options, input_change_policy
-    from ..maneuvers import Maneuver
-
-    if not isinstance(heli, Helicopter):
-        raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
-    if not isinstance(controller, (LQController, ScheduledController)):
-        raise ValueError(f"controller must come from design_lq or design_scheduled, got {type(controller).__name__}")
-    if list(controller.feedback_states) != [s for s in heli.state_names if s not in UNFED_STATES]:
-        raise ValueError("the controller was designed for a model with other states "
-                         f"({len(controller.feedback_states)} fed back); design it for this Helicopter")
-    t_final = _check.real("t_final", t_final, positive=True)
+    times = _sample_times(heli, controller, t_final)
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
-    T = controller.sample_time
-    n_samples = int(round(t_final / T))
-    if abs(n_samples * T - t_final) > 1e-9 * max(1.0, t_final):
-        raise ValueError(f"t_final = {t_final} is not a whole number of samples of {T} s")
-    times = np.arange(n_samples + 1) * T
     rng = np.random.default_rng(seed)
 
-    def eval_refs(z0, psi0):
-        if isinstance(references, Maneuver):
-            return checked_refs(references(times, z0, psi0))
-        if not callable(references):
-            raise ValueError(f"references must be a Maneuver or a callable r(t), got {type(references).__name__}")
-        try:
-            r = np.asarray(references(times), dtype=float)
-        except Exception:  # a scalar-only callable: call it per sample below
-            r = None
-        if r is not None and r.shape == (4, times.size):
-            return checked_refs(r)
-        r = np.stack([_check.vector(f"references(t = {t:g})", references(float(t)), 4) for t in times], axis=1)
-        return checked_refs(r)
-
-    def checked_refs(r):
-        bad = np.argwhere(~np.isfinite(r))
-        if bad.size:
-            i, k = bad[0]
-            raise ValueError(f"references: {('z_c', 'psi_c', 'u_c', 'v_c')[i]} = {r[i, k]} at t = {times[k]:g} s "
-                             f"(sample {k}) is not finite")
-        return r
-
     if x0 is None:
-        r0 = eval_refs(0.0, 0.0)[:, 0]
+        r0 = _reference_array(references, times, 0.0, 0.0)[:, 0]
         tp = heli.trim(speed=float(np.hypot(r0[2], r0[3])))
         x0 = np.array(tp.x)
         if u0 is None:
@@ -166,28 +129,10 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         raise ValueError("u0 is needed with x0 (e.g. the trim point's u)")
     u0 = heli._u(u0)
     names = list(heli.state_names)
-    refs = eval_refs(float(x0[names.index("z")]), float(x0[names.index("psi")]))
-    nz = np.zeros((0, 0))
-    noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
-    if wind is None:
-        wind_m = nz
-    elif hasattr(wind, "sample"):
-        wind_m = np.asarray(wind.sample(times[:-1], rng), dtype=float)
-    else:
-        w = np.asarray(wind, dtype=float)
-        if w.shape != (3,):
-            raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
-        wind_m = np.repeat(w[:, None], n_samples, axis=1)
+    refs = _reference_array(references, times, float(x0[names.index("z")]), float(x0[names.index("psi")]))
+    noise_m, wind_m = _disturbances(heli, noise, wind, times, rng)
     core = controller.to_core(schedule_on)
-    p_rtol, p_scale, p_rate = ACCURACY_PRESETS[accuracy]
-    if rtol is None:
-        rtol = p_rtol
-    if atol is None:
-        atol = 1e-9 if p_scale is None else closed_loop_atol(names, p_scale, p_rate)
-    if on_input_change is None:
-        on_input_change = "restart" if accuracy == "accurate" else "continue"
-    policy = input_change_policy(on_input_change)
-    opts = _options(rtol, atol, max_steps, 0.0)
+    opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
                                      policy, raise_on_failure)
     m = np.asarray(sol.t).size
@@ -205,6 +150,91 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     res = ClosedLoopResult(t=np.asarray(sol.t), x=np.asarray(sol.x), state_names=names, success=bool(sol.success),
                            message=str(sol.message), stats=stats, extras=extras)
     return res
+
+
+def _sample_times(heli, controller, t_final: float) -> np.ndarray:
+    """The controller's sample times 0, T, ..., t_final, after checking that the controller
+    is a design for this helicopter and t_final a whole number of samples."""
+    from ..helicopter import Helicopter
+
+    if not isinstance(heli, Helicopter):
+        raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+    if not isinstance(controller, (LQController, ScheduledController)):
+        raise ValueError(f"controller must come from design_lq or design_scheduled, got {type(controller).__name__}")
+    if list(controller.feedback_states) != [s for s in heli.state_names if s not in UNFED_STATES]:
+        raise ValueError("the controller was designed for a model with other states "
+                         f"({len(controller.feedback_states)} fed back); design it for this Helicopter")
+    t_final = _check.real("t_final", t_final, positive=True)
+    T = controller.sample_time
+    n_samples = int(round(t_final / T))
+    if abs(n_samples * T - t_final) > 1e-9 * max(1.0, t_final):
+        raise ValueError(f"t_final = {t_final} is not a whole number of samples of {T} s")
+    return np.arange(n_samples + 1) * T
+
+
+def _reference_array(references, times, z0: float, psi0: float) -> np.ndarray:
+    """The references (4, n) at the sample times: a Maneuver (relative to z0 and psi0), or a
+    callable r(t) called with the array of times or, failing that, once per time."""
+    from ..maneuvers import Maneuver
+
+    if isinstance(references, Maneuver):
+        return _checked_references(references(times, z0, psi0), times)
+    if not callable(references):
+        raise ValueError(f"references must be a Maneuver or a callable r(t), got {type(references).__name__}")
+    try:
+        r = np.asarray(references(times), dtype=float)
+    except Exception:  # a scalar-only callable: call it per sample below
+        r = None
+    if r is not None and r.shape == (4, times.size):
+        return _checked_references(r, times)
+    r = np.stack([_check.vector(f"references(t = {t:g})", references(float(t)), 4) for t in times], axis=1)
+    return _checked_references(r, times)
+
+
+def _checked_references(r, times) -> np.ndarray:
+    """The references unchanged if finite; else a ValueError naming the first bad one."""
+    r = np.asarray(r, dtype=float)
+    bad = np.argwhere(~np.isfinite(r))
+    if bad.size:
+        i, k = bad[0]
+        raise ValueError(f"references: {('z_c', 'psi_c', 'u_c', 'v_c')[i]} = {r[i, k]} at t = {times[k]:g} s "
+                         f"(sample {k}) is not finite")
+    return r
+
+
+def _disturbances(heli, noise, wind, times, rng):
+    """The sensor noise (n_states, N) and the wind (3, N) of a run over the sample times
+    (N + 1 of them), drawn from ``rng`` in that order (empty arrays for none)."""
+    n_samples = times.size - 1
+    nz = np.zeros((0, 0))
+    noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
+    if wind is None:
+        wind_m = nz
+    elif hasattr(wind, "sample"):
+        wind_m = np.asarray(wind.sample(times[:-1], rng), dtype=float)
+    else:
+        w = np.asarray(wind, dtype=float)
+        if w.shape != (3,):
+            raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
+        wind_m = np.repeat(w[:, None], n_samples, axis=1)
+    return noise_m, wind_m
+
+
+def _solver_settings(state_names, accuracy: str, rtol=None, atol=None, on_input_change=None,
+                     max_steps: int = 100000):
+    """(IntegratorOptions, InputChange) of an accuracy preset with the overrides."""
+    from ..helicopter import _options, input_change_policy
+
+    if accuracy not in ACCURACY_PRESETS:
+        raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
+    p_rtol, p_scale, p_rate = ACCURACY_PRESETS[accuracy]
+    if rtol is None:
+        rtol = p_rtol
+    if atol is None:
+        atol = 1e-9 if p_scale is None else closed_loop_atol(list(state_names), p_scale, p_rate)
+    if on_input_change is None:
+        on_input_change = "restart" if accuracy == "accurate" else "continue"
+    return _options(rtol, atol, max_steps, 0.0), input_change_policy(on_input_change)
 
 
 class ClosedLoopResult(SimulationResult):

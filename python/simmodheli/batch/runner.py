@@ -1,0 +1,246 @@
+"""Many runs in one call of the C++ batch runner (``simmodheli::run_batch``), the GIL
+released while they run: closed-loop runs (:func:`closed_loop`), open-loop runs
+(:func:`simulate`) and trims (:func:`trim`). The cases share a helicopter's model options
+and differ in its parameters (``parameters``: name -> one value per case), their start
+and their disturbances. A case that fails is marked (``success``, ``message``) and the
+others complete. Results are stacked arrays, cases first.
+
+``threads``: 0 one C++ worker per core, 1 every case in the calling thread, or a
+``simmodheli._core.ThreadPool`` to reuse between calls.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from .. import _core
+from .._equality import dataclass_eq
+
+Threads = Union[int, "_core.ThreadPool"]
+
+
+def _threads(threads: Threads):
+    """(threads, pool) arguments of the bindings."""
+    if isinstance(threads, _core.ThreadPool):
+        return 0, threads
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+        raise ValueError(f"threads = {threads!r} must be an integer >= 0 (0: one per core) or a ThreadPool")
+    return int(threads), None
+
+
+def _model_options(heli):
+    """The bound enums of heli's model options (flapping, flybar)."""
+    from ..helicopter import FLAPPING_MODELS, FLYBAR_MODELS, Helicopter
+
+    if not isinstance(heli, Helicopter):
+        raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+    return FLAPPING_MODELS[heli.flapping], FLYBAR_MODELS[heli.flybar]
+
+
+def _parameter_matrix(heli, parameters: Optional[Mapping[str, Sequence[float]]], n: Optional[int]):
+    """(keys, values (n, len(keys)), n) for the bindings, with the parameter names checked."""
+    from ..parameters import _INT_KEYS, KEYS, _unknown_key_message
+
+    parameters = dict(parameters or {})
+    keys = list(parameters)
+    for k in keys:
+        if k not in KEYS:
+            raise ValueError(_unknown_key_message(k, " in parameters"))
+        if k in _INT_KEYS:
+            raise ValueError(f"parameters: {k} is an integer parameter; vary it with separate batches")
+    cols = [np.asarray(parameters[k], dtype=float).reshape(-1) for k in keys]
+    sizes = {c.size for c in cols}
+    if n is None:
+        if len(sizes) != 1:
+            raise ValueError("give the number of cases n, or parameters with one value per case")
+        n = sizes.pop()
+    elif sizes and sizes != {n}:
+        raise ValueError(f"parameters: expected {n} values per parameter, got {sorted(sizes)}")
+    values = np.column_stack(cols) if cols else np.zeros((n, 0))
+    return keys, np.ascontiguousarray(values), int(n)
+
+
+def _stack(name: str, a, n: int, shape) -> np.ndarray:
+    """An array of n slabs of `shape` (a single slab is repeated)."""
+    a = np.asarray(a, dtype=float)
+    if a.shape == tuple(shape):
+        a = np.broadcast_to(a, (n,) + tuple(shape))
+    if a.shape[1:] != tuple(shape) or a.shape[0] != n:
+        raise ValueError(f"{name}: expected shape ({n}, {', '.join(map(str, shape))}) or {tuple(shape)}, "
+                         f"got {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+def _cases_of(a, n: int, name: str, rows: int, samples: Optional[int] = None) -> np.ndarray:
+    """(n, rows, samples) disturbance slabs (an empty array for None)."""
+    if a is None:
+        return np.zeros((0, 0, 0))
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 3 or a.shape[0] != n or a.shape[1] != rows or (samples is not None and a.shape[2] != samples):
+        raise ValueError(f"{name}: expected shape ({n}, {rows}, {samples or 'samples'}), got {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+@dataclass(eq=False)
+class ClosedLoopBatch:
+    """The runs of :func:`closed_loop`, stacked (cases first; NaN after a case's failure).
+
+    t (T,), the sample times; x (cases, len(state_names), T), the states chosen; u, error
+    (the controller's e = r - y, with the noise) and references (cases, 4, T); saturated
+    (cases, 4, T); x0 (cases, n_states) and u0 (cases, 4), the start used (the trim);
+    success, message, samples (completed) and stats (dict of (cases,) counters)."""
+
+    t: np.ndarray
+    state_names: List[str]
+    x: np.ndarray
+    u: np.ndarray
+    error: np.ndarray
+    references: np.ndarray
+    saturated: np.ndarray
+    x0: np.ndarray
+    u0: np.ndarray
+    success: np.ndarray
+    message: List[str]
+    samples: np.ndarray
+    stats: Dict[str, np.ndarray] = field(default_factory=dict)
+
+    __eq__ = dataclass_eq
+
+    def __len__(self) -> int:
+        return len(self.message)
+
+
+def closed_loop(heli, controller, references, t_final: float, n: Optional[int] = None,
+                parameters: Optional[Mapping[str, Sequence[float]]] = None, x0=None, u0=None, noise=None,
+                wind=None, accuracy: str = "balanced", rtol=None, atol=None, on_input_change: Optional[str] = None,
+                schedule_on: str = "reference", max_steps: int = 100000, states: Optional[Sequence[str]] = None,
+                threads: Threads = 0, progress=None) -> ClosedLoopBatch:
+    """n closed-loop runs of ``controller`` on ``heli`` (the model options and the nominal
+    parameters), like :func:`simmodheli.control.simulate_closed_loop` for each case.
+
+    parameters : name -> n values, the parameters that differ between cases.
+    x0, u0 : the start, one for all or one row per case; None: each case from its own trim
+        in level flight at the initial reference speed (as simulate_closed_loop).
+    noise : (n, n_states, N) sensor noise per sample, or None; wind : (n, 3, N) NED per
+        sample, or None (N = t_final / sample time).
+    states : the states to return (default all).
+    progress : progress(done, n), called on this thread; False from it cancels the rest.
+    """
+    from ..control.closed_loop import _reference_array, _sample_times, _solver_settings
+    from ..maneuvers import Maneuver
+
+    times = _sample_times(heli, controller, t_final)
+    keys, values, n = _parameter_matrix(heli, parameters, n)
+    names = list(heli.state_names)
+    states = names if states is None else list(states)
+    idx = [heli.state_index(s) for s in states]
+    relative = isinstance(references, Maneuver)
+    refs = _reference_array(references, times, 0.0, 0.0)  # relative: the start's z and psi added in C++
+    if refs.shape != (4, times.size) or not np.all(np.isfinite(refs)):
+        raise ValueError(f"the references must be finite, shape (4, {times.size}), got {refs.shape}")
+    trim = None
+    if x0 is None:
+        if u0 is not None:
+            raise ValueError("u0 needs x0")
+        trim = [float(np.hypot(refs[2, 0], refs[3, 0])), 0.0, 0.0, 0.0, 0.0]
+        x0s = u0s = np.zeros((0, 0))
+    else:
+        if u0 is None:
+            raise ValueError("u0 is needed with x0 (e.g. the trim point's u)")
+        x0s = _stack("x0", x0, n, (len(names),))
+        u0s = _stack("u0", u0, n, (4,))
+    opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps)
+    nthreads, pool = _threads(threads)
+    raw = _core.run_closed_loop_batch(
+        heli.params.to_core(), keys, values, *_model_options(heli),
+        controller.to_core(schedule_on), np.ascontiguousarray(refs[:, :-1]), relative,
+        _cases_of(noise, n, "noise", len(names), times.size - 1), _cases_of(wind, n, "wind", 3), trim, x0s, u0s,
+        opts, policy, idx,
+        threads=nthreads, pool=pool, progress=progress)
+    x0_out = raw["x0"]
+    full_refs = np.empty((n, 4, times.size))
+    for i in range(n):
+        z0, psi0 = (x0_out[i, names.index("z")], x0_out[i, names.index("psi")]) if relative else (0.0, 0.0)
+        full_refs[i] = _reference_array(references, times, z0, psi0) if relative else refs
+    return ClosedLoopBatch(t=times, state_names=states, x=raw["x"], u=raw["u"], error=raw["error"],
+                           references=full_refs, saturated=raw["saturated"], x0=x0_out, u0=raw["u0"],
+                           success=raw["success"], message=list(raw["message"]), samples=raw["samples"],
+                           stats=dict(raw["stats"]))
+
+
+@dataclass(eq=False)
+class TrimBatch:
+    """The trims of :func:`trim`: x (cases, n_states), u (cases, 4) (NaN where no trim was
+    found), residual_norm, iterations, success, message; with jacobians A (cases, n, n)
+    and B (cases, n, 4)."""
+
+    x: np.ndarray
+    u: np.ndarray
+    residual_norm: np.ndarray
+    iterations: np.ndarray
+    success: np.ndarray
+    message: List[str]
+    A: Optional[np.ndarray] = None
+    B: Optional[np.ndarray] = None
+
+    __eq__ = dataclass_eq
+
+
+CONDITION_KEYS = ("speed", "flight_path_angle", "turn_rate", "sideslip", "altitude")
+
+
+def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = None,
+         parameters: Optional[Mapping[str, Sequence[float]]] = None, guess=None, jacobians: bool = False,
+         tolerance: float = 1e-10, max_evaluations: int = 2000, threads: Threads = 0, progress=None) -> TrimBatch:
+    """n trims of ``heli`` (options, nominal parameters) on the helices ``conditions``
+    (speed, flight_path_angle, turn_rate, sideslip, altitude: each a scalar or n values;
+    missing ones 0), with ``parameters`` varying; guess: a TrimPoint (for all) or
+    (x (n, n_states), u (n, 4)) first guesses. jacobians: also the exact A and B there."""
+    for k in conditions:
+        if k not in CONDITION_KEYS:
+            raise ValueError(f"conditions: unknown key {k!r}; expected some of {CONDITION_KEYS}")
+    if n is None and not parameters:
+        sizes = {np.size(v) for v in conditions.values() if np.ndim(v) > 0}
+        if len(sizes) != 1:
+            raise ValueError("give the number of cases n, or conditions with one value per case")
+        n = sizes.pop()
+    keys, values, n = _parameter_matrix(heli, parameters, n)
+    cond = np.column_stack([np.broadcast_to(np.asarray(conditions.get(k, 0.0), dtype=float), (n,))
+                            for k in CONDITION_KEYS])
+    if guess is None:
+        gx = gu = np.zeros((0, 0))
+    else:
+        gx, gu = (guess.x, guess.u) if hasattr(guess, "x") and hasattr(guess, "u") else guess
+        gx = _stack("guess x", gx, n, (heli.n_states,))
+        gu = _stack("guess u", gu, n, (4,))
+    nthreads, pool = _threads(threads)
+    raw = _core.run_trim_batch(heli.params.to_core(), keys, values, *_model_options(heli),
+                               np.ascontiguousarray(cond), gx, gu, jacobians, tolerance, max_evaluations,
+                               threads=nthreads, pool=pool, progress=progress)
+    return TrimBatch(x=raw["x"], u=raw["u"], residual_norm=raw["residual_norm"], iterations=raw["iterations"],
+                     success=raw["success"], message=list(raw["message"]),
+                     A=raw["A"] if jacobians else None, B=raw["B"] if jacobians else None)
+
+
+def simulate(heli, x0, t_final: float, u, t_eval, n: Optional[int] = None,
+             parameters: Optional[Mapping[str, Sequence[float]]] = None, rtol: float = 1e-6, atol=1e-8,
+             max_steps: int = 100000, max_step: float = 0.0, wind_ned=None, threads: Threads = 0, progress=None):
+    """n open-loop runs under constant inputs (like :func:`simmodheli.simulate`): x0 (n,
+    n_states) or one state, u (n, 4) or one input, output at t_eval (shared), wind_ned (n,
+    3), one wind or None. Returns a dict: x (n, n_states, len(t_eval)), NaN after a failure,
+    success, message, stats."""
+    from ..integrate import _options, _times
+
+    keys, values, n = _parameter_matrix(heli, parameters, n)
+    te = _times(t_eval)
+    nthreads, pool = _threads(threads)
+    raw = _core.run_open_loop_batch(
+        heli.params.to_core(), keys, values, *_model_options(heli),
+        _stack("x0", x0, n, (heli.n_states,)), float(t_final), _stack("u", u, n, (4,)), te,
+        _options(rtol, atol, max_steps, max_step), np.zeros((0, 0)) if wind_ned is None else
+        _stack("wind_ned", wind_ned, n, (3,)), threads=nthreads, pool=pool, progress=progress)
+    raw["t"] = te
+    raw["message"] = list(raw["message"])
+    return raw
