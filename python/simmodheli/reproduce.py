@@ -66,9 +66,9 @@ def hover_phugoid(heli: Helicopter):
 
 
 def _hover_phugoids(ds):
-    """The hover phugoid (the oscillatory "phugoid" mode with the largest real part) at
-    each point of a one-axis "modes" sweep, None where there is none."""
-    ph = ds.eigenvalue.where((ds.mode_name == "phugoid") & (ds.eigenvalue.imag > 0)).values
+    """The hover phugoid (as hover_phugoid: the phugoid with the largest real part) at each
+    point of a one-axis "modes" sweep, None where there is none."""
+    ph = ds.eigenvalue.where((ds.mode_motion == "phugoid") & (ds.eigenvalue.imag >= 0)).values
     return [None if np.all(np.isnan(row)) else complex(row[np.nanargmax(row.real)]) for row in ph]
 
 

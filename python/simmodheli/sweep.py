@@ -4,7 +4,7 @@ grid: trims, modes (the eigenvalues of the linear model at each trim) or any ana
     from simmodheli import sweep
     p = load_preset("xtreme")
     ds = sweep.grid(p, {"flybar_R2": np.linspace(0.365, 0.620, 7), "speed": [0.0, 4.0, 8.0]}, "modes")
-    ds.eigenvalue.where(ds.mode_name == "phugoid")            # (flybar_R2, speed, mode)
+    ds.eigenvalue.where(ds.mode_motion == "phugoid")          # (flybar_R2, speed, mode)
 
 ``axes`` maps names to values: parameter names (:data:`simmodheli.parameters.KEYS`) and
 trim conditions (``speed``, ``flight_path_angle``, ``turn_rate``, ``sideslip``,
@@ -18,9 +18,11 @@ the dimension takes the first name, the others are coordinates along it).
 * ``"trim"``: each point's trim (every state and input, ``residual_norm``,
   ``iterations``), as ``Helicopter(params_at_point).trim(**condition)`` gives it;
 * ``"modes"``: the trim and every eigenvalue of the linear model there (``linearize``
-  without psi and the position): ``eigenvalue`` (complex), ``mode_name``,
-  ``damping_ratio`` and ``natural_frequency`` along a ``mode`` dimension, sorted by real
-  part (most unstable first), each complex pair named once per eigenvalue;
+  without psi and the position): ``eigenvalue`` (complex), its mode's ``mode_name``,
+  ``mode_motion``, ``mode_kind`` and ``mode_coupling`` (as :class:`simmodheli.linear.Mode`
+  gives them; both eigenvalues of a pair carry them), ``damping_ratio`` and
+  ``natural_frequency``, along a ``mode`` dimension sorted by real part (most unstable
+  first);
 * a callable ``analysis(heli, point) -> dict`` of numbers or arrays (``heli`` the
   Helicopter at the point, ``point`` the dict of the axis values there).
 
@@ -100,13 +102,18 @@ def _points(vals, names) -> Dict[str, np.ndarray]:
     return out
 
 
+MODE_FIELDS = ("name", "motion", "kind", "coupling")
+
+
 def _sorted_eigen(A, names, rotor_speed):
     """Every eigenvalue of A, sorted by real part then imaginary part (descending), with
-    the name, damping and natural frequency of its mode."""
+    its mode's name, motion, kind and coupling (joined by "+"), damping and natural
+    frequency."""
     rows = []
     for m in modes_of(A, names, rotor_speed):
         lams = [m.eigenvalue, m.eigenvalue.conjugate()] if m.oscillatory else [m.eigenvalue]
-        rows += [(lam, m.name, m.damping_ratio, m.natural_frequency) for lam in lams]
+        rows += [(lam, m.name, m.motion, m.kind, "+".join(m.coupling), m.damping_ratio, m.natural_frequency)
+                 for lam in lams]
     rows.sort(key=lambda r: (-r[0].real, -r[0].imag))
     return rows
 
@@ -128,17 +135,19 @@ def _run_chunk(spec: _Spec, start: int, stop: int, threads=1, progress=None) -> 
         kept = [heli.state_names[i] for i in keep]
         nm = len(keep)
         lam = np.full((m, nm), np.nan + 1j * np.nan)
-        name = np.full((m, nm), "", dtype=object)
+        labels = {f: np.full((m, nm), "", dtype=object) for f in MODE_FIELDS}
         zeta = np.full((m, nm), np.nan)
         wn = np.full((m, nm), np.nan)
         omega = params.get("mr_omega", np.full(m, heli.params.mr_omega))
         for i in range(m):
             if not tb.success[i]:
                 continue
-            rows = _sorted_eigen(tb.A[i][np.ix_(keep, keep)], kept, float(omega[i]))
-            lam[i], name[i], zeta[i], wn[i] = zip(*rows)
-        out.update({"eigenvalue": lam, "mode_name": name.astype(str), "damping_ratio": zeta,
-                    "natural_frequency": wn})
+            cols = list(zip(*_sorted_eigen(tb.A[i][np.ix_(keep, keep)], kept, float(omega[i]))))
+            lam[i], zeta[i], wn[i] = cols[0], cols[5], cols[6]
+            for k, f in enumerate(MODE_FIELDS):
+                labels[f][i] = cols[1 + k]
+        out.update({"eigenvalue": lam, "damping_ratio": zeta, "natural_frequency": wn})
+        out.update({f"mode_{f}": v.astype(str) for f, v in labels.items()})
     return out
 
 
@@ -241,7 +250,8 @@ def _trim_data(heli, r, shape, dims, analysis) -> Dict[str, Any]:
     if analysis == "modes":
         md = dims + ["mode"]
         data["eigenvalue"] = (md, g(r["eigenvalue"]), {"units": "1/s"})
-        data["mode_name"] = (md, g(r["mode_name"]))
+        for f in MODE_FIELDS:
+            data[f"mode_{f}"] = (md, g(r[f"mode_{f}"]), {"long_name": f"the mode's {f} (LinearModel.modes())"})
         data["damping_ratio"] = (md, g(r["damping_ratio"]))
         data["natural_frequency"] = (md, g(r["natural_frequency"]), {"units": "rad/s"})
     return data

@@ -173,7 +173,8 @@ def test_sweep_trim_and_modes_equal_the_single_analyses(setup, dask_client):
             assert np.all(np.diff(lam.real) <= 0)  # most unstable first
             for m in modes:
                 k = int(np.flatnonzero(lam == m.eigenvalue)[0])
-                assert ds.mode_name[i, j, k].item() == m.name
+                assert ds.mode_name[i, j, k].item() == m.name and ds.mode_motion[i, j, k].item() == m.motion
+                assert ds.mode_kind[i, j, k].item() == m.kind
     for executor in ("serial", dask_client):
         assert sweep.grid(p, axes, "modes", executor=executor, chunk_size=1).identical(ds)
 
@@ -186,7 +187,7 @@ def test_fig12_is_one_call(setup):
     p = setup[0].params
     values = np.linspace(*reproduce.SWEEPS["flybar_R2"], 3)
     ds = sweep.grid(p, {"flybar_R2": values}, "modes")
-    phugoid = ds.eigenvalue.where((ds.mode_name == "phugoid") & (ds.eigenvalue.imag > 0))
+    phugoid = ds.eigenvalue.where((ds.mode_motion == "phugoid") & (ds.eigenvalue.imag >= 0))
     best = phugoid.isel(mode=phugoid.real.fillna(-np.inf).argmax("mode"))
     for k, v in enumerate(values):
         assert best.values[k] == reproduce.hover_phugoid(smh.Helicopter(p.replace(flybar_R2=float(v)))).eigenvalue
