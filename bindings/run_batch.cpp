@@ -138,7 +138,7 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
                            const Array& references, bool relative_references, const Array& noise, const Array& wind,
                            std::optional<std::vector<double>> trim_condition, const Array& x0, const Array& u0,
                            const IntegratorOptions& options, InputChange on_input_change,
-                           const std::vector<int>& states, int threads, ThreadPool* pool, const py::object& progress) {
+                           const std::vector<int>& states, int threads, std::optional<ThreadPool*> pool, const py::object& progress) {
   const auto controller = std::make_shared<const DController>(design);  // shared by the cases, copied per run
   expect_shape("values", values, {-1, static_cast<py::ssize_t>(keys.size())});
   const auto n_cases = static_cast<std::size_t>(values.shape(0));
@@ -184,7 +184,7 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
     c.options = options;
     c.on_input_change = on_input_change;
   }
-  const auto out = run_released(cases, threads, pool, progress);
+  const auto out = run_released(cases, threads, pool.value_or(nullptr), progress);
   // Stack the results: (cases, rows, samples + 1), NaN after a failure.
   const auto C = static_cast<py::ssize_t>(n_cases), S = static_cast<py::ssize_t>(states.size()), T = N + 1;
   auto X = zeros<double>({C, S, T}, kNaN), U = zeros<double>({C, 4, T}, kNaN), E = zeros<double>({C, 4, T}, kNaN);
@@ -230,7 +230,7 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
 py::dict trim_batch(const P& nominal, const std::vector<std::string>& keys, const Array& values,
                     FlappingModel flapping, FlybarModel flybar, const Array& conditions, const Array& guess_x,
                     const Array& guess_u, bool jacobians, double tolerance, long max_evaluations, int threads,
-                    ThreadPool* pool, const py::object& progress) {
+                    std::optional<ThreadPool*> pool, const py::object& progress) {
   expect_shape("conditions", conditions, {-1, 5});
   const auto n_cases = static_cast<std::size_t>(conditions.shape(0));
   std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases, flapping, flybar);
@@ -255,7 +255,7 @@ py::dict trim_batch(const P& nominal, const std::vector<std::string>& keys, cons
     c.max_evaluations = max_evaluations;
     c.jacobians = jacobians;
   }
-  const auto out = run_released(cases, threads, pool, progress);
+  const auto out = run_released(cases, threads, pool.value_or(nullptr), progress);
   const auto C = static_cast<py::ssize_t>(n_cases);
   auto X = zeros<double>({C, n}, kNaN), U = zeros<double>({C, 4}, kNaN), RN = zeros<double>({C}, kNaN);
   auto A = zeros<double>({jacobians ? C : 0, n, n}, kNaN), B = zeros<double>({jacobians ? C : 0, n, 4}, kNaN);
@@ -286,7 +286,7 @@ py::dict trim_batch(const P& nominal, const std::vector<std::string>& keys, cons
 py::dict open_loop_batch(const P& nominal, const std::vector<std::string>& keys, const Array& values,
                          FlappingModel flapping, FlybarModel flybar, const Array& x0, double t_final, const Array& u,
                          const Eigen::VectorXd& t_eval, const IntegratorOptions& options, const Array& wind_ned,
-                         int threads, ThreadPool* pool, const py::object& progress) {
+                         int threads, std::optional<ThreadPool*> pool, const py::object& progress) {
   const int n = Helicopter(nominal, ModelOptions{flapping, flybar}).n_states();
   expect_shape("x0", x0, {-1, n});
   const auto n_cases = static_cast<std::size_t>(x0.shape(0));
@@ -306,7 +306,7 @@ py::dict open_loop_batch(const P& nominal, const std::vector<std::string>& keys,
     c.options = options;
     if (windy) c.wind_ned = row(wind_ned, i);
   }
-  const auto out = run_released(cases, threads, pool, progress);
+  const auto out = run_released(cases, threads, pool.value_or(nullptr), progress);
   const auto C = static_cast<py::ssize_t>(n_cases), T = t_eval.size();
   auto X = zeros<double>({C, n, T}, kNaN);
   py::array_t<bool> success(C);
@@ -339,7 +339,7 @@ void bind_run_batch(py::module_& m) {
       "while the cases run; a failed case is marked (success False, message) and the others complete.";
   m.def("run_closed_loop_batch", &closed_loop_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a,
         "controller"_a, "references"_a, "relative_references"_a, "noise"_a, "wind"_a, "trim"_a, "x0"_a, "u0"_a,
-        "options"_a, "on_input_change"_a, "states"_a, "threads"_a = 0, "pool"_a = nullptr,
+        "options"_a, "on_input_change"_a, "states"_a, "threads"_a = 0, "pool"_a = py::none(),
         "progress"_a = py::none(),
         (std::string("Closed-loop cases (simmodheli::run_batch): references (4, N) shared, with "
                      "relative_references the start's z and psi added; noise (cases, n_states, N) and wind "
@@ -351,14 +351,14 @@ void bind_run_batch(py::module_& m) {
             .c_str());
   m.def("run_trim_batch", &trim_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a, "conditions"_a,
         "guess_x"_a, "guess_u"_a, "jacobians"_a = false, "tolerance"_a = 1e-10, "max_evaluations"_a = 2000,
-        "threads"_a = 0, "pool"_a = nullptr, "progress"_a = py::none(),
+        "threads"_a = 0, "pool"_a = py::none(), "progress"_a = py::none(),
         (std::string("Trims: conditions (cases, 5) rows (speed, flight_path_angle, turn_rate, sideslip, altitude); "
                      "guess_x (cases, n), guess_u (cases, 4) or empty; jacobians: also A (cases, n, n) and B "
                      "(cases, n, 4) at each trim.") +
          common)
             .c_str());
   m.def("run_open_loop_batch", &open_loop_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a,
-        "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "wind_ned"_a, "threads"_a = 0, "pool"_a = nullptr,
+        "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "wind_ned"_a, "threads"_a = 0, "pool"_a = py::none(),
         "progress"_a = py::none(),
         (std::string("Open-loop runs under constant inputs: x0 (cases, n), u (cases, 4), output at t_eval (shared), "
                      "wind_ned (cases, 3) or empty. Returns x (cases, n, len(t_eval)), NaN after a failure.") +

@@ -218,7 +218,10 @@ def _on_futures(task, spec, parts, pool: cf.Executor, bar) -> List[Dict[str, Any
 def _on_dask(task, spec, parts, client, bar) -> List[Dict[str, Any]]:
     from distributed import as_completed
 
-    remote = client.scatter(spec, broadcast=True)
+    # hash=False: a content-hashed key would be shared with an earlier call's scatter of the
+    # same batch, whose release can then remove the data under this call's tasks ("lost
+    # dependencies": dask/distributed#4612, stumpy-dev/stumpy#289).
+    remote = client.scatter(spec, broadcast=True, hash=False)
     futures = [client.submit(task, remote, start, stop, pure=False) for start, stop in parts]
     index = {f.key: k for k, f in enumerate(futures)}
     out: List[Optional[Dict[str, Any]]] = [None] * len(parts)

@@ -163,7 +163,10 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     full_refs = np.empty((n, 4, times.size))
     for i in range(n):
         z0, psi0 = (x0_out[i, names.index("z")], x0_out[i, names.index("psi")]) if relative else (0.0, 0.0)
-        full_refs[i] = _reference_array(references, times, z0, psi0) if relative else refs
+        if not (np.isfinite(z0) and np.isfinite(psi0)):
+            full_refs[i] = np.nan  # a case that failed before its start (no model or no trim): no references
+        else:
+            full_refs[i] = _reference_array(references, times, z0, psi0) if relative else refs
     return ClosedLoopBatch(t=times, state_names=states, x=raw["x"], u=raw["u"], error=raw["error"],
                            references=full_refs, saturated=raw["saturated"], x0=x0_out, u0=raw["u0"],
                            success=raw["success"], message=list(raw["message"]), samples=raw["samples"],
