@@ -94,3 +94,17 @@ def test_paddle_lift_slope_follows_its_aspect_ratio(cal, preset):
     span = preset.flybar_R2 - preset.flybar_R1
     assert preset.flybar_lift_slope == pytest.approx(cal.paddle_lift_slope(span, preset.flybar_paddle_chord), rel=1e-5)
     assert cal.paddle_lift_slope(1e3, 1.0) == pytest.approx(2 * math.pi, rel=1e-2)  # the 2-D limit
+
+
+def test_report_command():
+    """`python tools/calibrate_xtreme.py --report` prints the identifiability report (the same
+    numbers as the report above: docs/airframes.md's generated block holds them) and every
+    check passes."""
+    import subprocess
+
+    out = subprocess.run([sys.executable, str(TOOL), "--report"], capture_output=True, text=True, check=True).stdout
+    for heading in ("Targets (paper, model", "Free values (bounds; standard error from the Gauss-Newton covariance)",
+                    "Singular values (fitted targets):", "Correlations above 0.9: none",
+                    "Values set to satisfy a qualitative result", "Checks:"):
+        assert heading in out, heading
+    assert "[FAIL]" not in out and out.count("[pass]") >= 11
