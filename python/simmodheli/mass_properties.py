@@ -141,7 +141,7 @@ class Component:
 class MassProperties:
     """The result: ``mass`` [kg], ``cg`` (the centre of mass in the layout frame [m]) and
     ``inertia``, the inertia tensor about the centre of mass in body axes [kg m^2]
-    (I = sum over the parts of I_own + m (|d|^2 E - d d^T), d from the c.g.)."""
+    (I = sum over the parts of I_own + m (d.d E - d d^T), d from the c.g.)."""
 
     mass: float
     cg: np.ndarray
@@ -178,8 +178,8 @@ class MassProperties:
 
     def parameters(self) -> Dict[str, float]:
         """The model's rigid-body keys: mass, Ixx, Iyy, Izz, Ixz. The model has no Ixy, Iyz:
-        ValueError if the airframe is not symmetric enough for that (|Ixy|, |Iyz| above
-        1e-9 of the trace)."""
+        ValueError if the airframe is not symmetric enough for that (Ixy or Iyz above
+        1e-9 of the trace in magnitude)."""
         tol = 1e-9 * np.trace(self.inertia)
         if abs(self.inertia[0, 1]) > tol or abs(self.inertia[1, 2]) > tol:
             raise ValueError(f"the inertia tensor has Ixy = {-self.inertia[0, 1]:.3g}, Iyz = {-self.inertia[1, 2]:.3g} "
