@@ -12,10 +12,11 @@ repr: bind it with ``py::arg_v(name, value, "Python expression")``; a C++ type i
 signature), or, with ``--compare DIR``, if the stubs installed in DIR differ from the
 module's. tests/python/test_stubs.py runs that and mypy's stubtest.
 
-Three facts of pybind11 that pybind11-stubgen does not write are added, from the module
+Four facts of pybind11 that pybind11-stubgen does not write are added, from the module
 itself: a bound class has the metaclass ``pybind11_type``; a class bound without a
 constructor accepts any arguments and raises TypeError; a class with ``__eq__`` and no
-``__hash__`` has ``__hash__ = None`` (unhashable, as in typeshed). The runtime module has
+``__hash__`` has ``__hash__ = None`` (unhashable, as in typeshed); an argument whose
+default is None accepts None (``T | None``, which PEP 484 no longer implies). The runtime module has
 no ``__all__``, so neither have the stubs.
 """
 from __future__ import annotations
@@ -45,6 +46,39 @@ _HASH_NONE = re.compile(r"^(\s*__hash__: typing\.ClassVar\[None\] = None)\s*$")
 _ALL = re.compile(r"^__all__: list\[str\] = \[.*\]\s*$")
 
 
+def _optional_defaults(line: str) -> str:
+    """``name: T = None`` -> ``name: T | None = None`` in a signature: pybind11 accepts None
+    for an argument whose default is None (a pointer or holder bound with ``= nullptr`` or
+    ``= py::none()``), which PEP 484 no longer implies."""
+    out, pos = line, 0
+    while True:
+        k = out.find(" = None", pos)
+        if k < 0:
+            return out
+        pos = k + 7
+        if pos < len(out) and out[pos] not in ",)":
+            continue
+        depth, j = 0, k - 1
+        while j > 0:  # back to the ": " that starts the annotation, outside brackets
+            c = out[j]
+            if c in ")]":
+                depth += 1
+            elif c in "([":
+                if depth == 0:
+                    break
+                depth -= 1
+            elif c == ":" and depth == 0:
+                break
+            j -= 1
+        if out[j] != ":":
+            continue
+        annotation = out[j + 1:k].strip()
+        if "None" in annotation or annotation in ("typing.Any", "object"):
+            continue
+        out = out[:k] + " | None" + out[k:]
+        pos = k + 7 + 7
+
+
 def _postprocess(text: str, module) -> str:
     """Add what pybind11-stubgen leaves out (see the module docstring) to one stub file."""
     lines = text.splitlines()
@@ -57,6 +91,8 @@ def _postprocess(text: str, module) -> str:
         if _ALL.match(line):
             i += 1
             continue
+        if line.lstrip().startswith("def "):
+            line = _optional_defaults(line)
         m = _CLASS.match(line)
         if not m:
             h = _HASH_NONE.match(line)
