@@ -48,7 +48,8 @@ def add_parser(sub) -> None:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on the Dask cluster whose scheduler is at ADDRESS (e.g. tcp://10.0.0.5:8786); "
                         "needs simmodheli[dask]")
-    p.add_argument("--preset", default="xtreme", help="airframe preset (default: xtreme)")
+    p.add_argument("--preset", default="xtreme",
+                   help="airframe: a preset name (xtreme, xcell60) or a TOML file (default: xtreme)")
     p.add_argument("--executor", choices=("serial", "threads", "processes"), default="threads",
                    help="where the flights run without --scheduler (default: threads, the C++ pool)")
     p.add_argument("--accuracy", choices=("fast", "balanced", "accurate"), default=None,
@@ -183,20 +184,40 @@ def plot_histograms(ds, path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from . import __version__, control, maneuvers, montecarlo, wind
+    """``simmodheli montecarlo``: its files are whole or absent (written aside and moved into
+    --out when the run succeeds); bad options and OS errors are one line, exit code 2."""
     from .helicopter import Helicopter
-    from .parameters import load_preset
 
+    from ._io import output_folder
+    from .cli import load_airframe
+
+    # Every option and the output folder before the work: one line and exit code 2.
     if args.n < 1:
         raise ValueError(f"--n {args.n}: expected a positive number of flights")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    heli = Helicopter(load_preset(args.preset))
+    for name in ("chunk_size", "workers", "threads"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise ValueError(f"--{name.replace('_', '-')} {value}: expected a positive number")
+    if not (np.isfinite(args.wind_20ft) and 0 <= args.wind_20ft <= 30):
+        raise ValueError(f"--wind-20ft {args.wind_20ft:g}: the wind at 20 ft must lie in [0, 30] m/s")
+    uncertain = _uncertainty(args.uncertainty)
+    heli = Helicopter(load_airframe(args.preset))
+    with output_folder(args.out, "montecarlo") as folder:
+        args._folder = folder
+        lines = _run(args, heli, uncertain, folder.staging)
+    print("\n".join(lines))
+    print(folder.report())
+    sys.stdout.flush()
+    return 0 if args._all_ok else 1
+
+
+def _run(args: argparse.Namespace, heli, uncertain, out: Path):
+    """The flights, their files written into ``out`` (the staging folder); the summary lines."""
+    from . import __version__, control, maneuvers, montecarlo, wind
+
     man = maneuvers.paper_maneuver()
     ctl = control.design_lq(heli, heli.trim(speed=man.initial_speed))
     gust = None
-    if args.wind_20ft < 0:
-        raise ValueError(f"--wind-20ft {args.wind_20ft}: must be >= 0")
     if args.wind_20ft > 0:
         gust = wind.DrydenTurbulence.low_altitude(airspeed=man.initial_speed, altitude=10.0, wind_20ft=args.wind_20ft)
     client = None
@@ -212,7 +233,7 @@ def run(args: argparse.Namespace) -> int:
         list(montecarlo.REFERENCE_NAMES) + list(montecarlo.ERROR_NAMES) + ["saturated"]
     t0 = time.perf_counter()
     try:
-        ds = montecarlo.closed_loop(heli, ctl, man, args.n, uncertain=_uncertainty(args.uncertainty),
+        ds = montecarlo.closed_loop(heli, ctl, man, args.n, uncertain=uncertain,
                                     noise=None if args.no_noise else DEFAULT_NOISE, wind=gust, seed=args.seed,
                                     accuracy=args.accuracy, executor=executor, outputs=outputs,
                                     chunk_size=args.chunk_size, threads=args.threads, workers=args.workers,
@@ -240,8 +261,5 @@ def run(args: argparse.Namespace) -> int:
             lines.append(f"  max |e_{ch}|: median {q[0]:.4g} {unit}, 95 % {q[1]:.4g} {unit}")
     for i in np.flatnonzero(~ok)[:5]:
         lines.append(f"  case {i} failed: {ds.message.values[i]}")
-    lines.append(f"  wrote {nc}, montecarlo_metrics.csv, montecarlo_envelopes.png and montecarlo_histograms.png "
-                 f"in {out}")
-    print("\n".join(lines))
-    sys.stdout.flush()
-    return 0 if ok.all() else 1
+    args._all_ok = bool(ok.all())
+    return lines

@@ -133,3 +133,26 @@ def test_fmu_output_is_checked_before_the_work(capsys, tmp_path, monkeypatch):
     one_line_error(capsys, "fmu", "--out", str(tmp_path / "d.fmu"), needle="is a folder")
     one_line_error(capsys, "fmu", "--preset", str(tmp_path / "none.toml"), "--out", str(tmp_path / "h.fmu"),
                    needle="no such file")
+
+
+def test_montecarlo_errors_before_the_work_and_nothing_half_written(capsys, tmp_path, monkeypatch):
+    from simmodheli import montecarlo
+
+    def no_work(*a, **k):
+        raise AssertionError("the flights started before the options were checked")
+
+    monkeypatch.setattr(montecarlo, "closed_loop", no_work)
+    out = tmp_path / "mc"
+    one_line_error(capsys, "montecarlo", "--n", "2", "--out", "/proc/simmodheli/mc", needle="/proc/simmodheli")
+    one_line_error(capsys, "montecarlo", "--n", "2", "--wind-20ft", "-1", "--out", str(out), needle="--wind-20ft -1")
+    one_line_error(capsys, "montecarlo", "--n", "2", "--threads", "0", "--out", str(out), needle="--threads 0")
+    one_line_error(capsys, "montecarlo", "--n", "2", "--uncertainty", str(tmp_path / "none.toml"), "--out", str(out),
+                   needle="--uncertainty")
+    one_line_error(capsys, "montecarlo", "--n", "2", "--preset", "nosuch", "--out", str(out), needle="nosuch")
+
+    def fails(*a, **k):
+        raise ValueError("a flight could not start")
+
+    monkeypatch.setattr(montecarlo, "closed_loop", fails)
+    err = one_line_error(capsys, "montecarlo", "--n", "2", "--out", str(out), needle="a flight could not start")
+    assert "wrote nothing" in err and list(out.iterdir()) == []  # no staging folder, no half file
