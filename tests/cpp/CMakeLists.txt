@@ -22,10 +22,14 @@ target_link_libraries(simmodheli_cpp_tests PRIVATE simmodheli::simmodheli GTest:
 gtest_discover_tests(simmodheli_cpp_tests DISCOVERY_TIMEOUT 60)
 
 # Its own executable: it replaces the global operator new/delete and the malloc family
-# to count allocations, which must not leak into the other tests.
-add_executable(simmodheli_no_allocation_tests test_no_allocation.cpp)
-target_link_libraries(simmodheli_no_allocation_tests PRIVATE simmodheli::simmodheli GTest::gtest GTest::gtest_main)
-gtest_discover_tests(simmodheli_no_allocation_tests DISCOVERY_TIMEOUT 60)
+# to count allocations, which must not leak into the other tests. Off in the sanitizer
+# build (CMakePresets.json "sanitize"), whose runtime replaces malloc itself.
+option(SIMMODHELI_BUILD_ALLOCATION_TESTS "Build the allocation-counting test (not with sanitizers)" ON)
+if(SIMMODHELI_BUILD_ALLOCATION_TESTS)
+  add_executable(simmodheli_no_allocation_tests test_no_allocation.cpp)
+  target_link_libraries(simmodheli_no_allocation_tests PRIVATE simmodheli::simmodheli GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(simmodheli_no_allocation_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 # A separate CMake project links the installed library through find_package.
 add_test(NAME installed_package_consumer
