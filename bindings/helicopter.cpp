@@ -26,25 +26,45 @@ void bind_helicopter(py::module_& m) {
       .value("second_order", FlybarModel::SecondOrder)
       .value("first_order", FlybarModel::FirstOrder)
       .value("none", FlybarModel::None);
+  py::enum_<RotorSpeedModel>(m, "RotorSpeedModel")
+      .value("constant", RotorSpeedModel::Constant, "Omega = mr_omega (the paper's model)")
+      .value("governed", RotorSpeedModel::Governed, "states omega, governor_integral; the governor holds mr_omega")
+      .value("throttle", RotorSpeedModel::Throttle, "state omega and a fifth input throttle (no governor)")
+      .value("free", RotorSpeedModel::Free, "state omega; the engine disengaged (freewheel, autorotation)");
   py::class_<Helicopter, std::shared_ptr<Helicopter>>(m, "HelicopterModel",
                                                        "The stateless C++ helicopter model.")
-      .def(py::init([](const HelicopterParameters& p, FlappingModel f, FlybarModel b) {
-             return std::make_shared<Helicopter>(p, ModelOptions{f, b});
+      .def(py::init([](const HelicopterParameters& p, FlappingModel f, FlybarModel b, RotorSpeedModel rs) {
+             ModelOptions o;
+             o.flapping = f;
+             o.flybar = b;
+             o.rotor_speed = rs;
+             return std::make_shared<Helicopter>(p, o);
            }),
            "params"_a, "flapping"_a = FlappingModel::Dynamic, "flybar"_a = FlybarModel::SecondOrder,
+           "rotor_speed"_a = RotorSpeedModel::Constant,
            "params: HelicopterParameters; flapping: dynamic or quasi_steady; flybar: second_order, "
-           "first_order or none.")
+           "first_order or none; rotor_speed: constant, governed, throttle or free.")
       // Pickled as its construction arguments (the model is stateless).
       .def(py::pickle(
           [](const Helicopter& h) {
-            return py::make_tuple(h.parameters(), h.options().flapping, h.options().flybar);
+            return py::make_tuple(h.parameters(), h.options().flapping, h.options().flybar,
+                                  h.options().rotor_speed);
           },
           [](const py::tuple& t) {
-            if (t.size() != 3) throw std::invalid_argument("HelicopterModel: bad pickled state");
-            return std::make_shared<Helicopter>(t[0].cast<HelicopterParameters>(),
-                                                ModelOptions{t[1].cast<FlappingModel>(), t[2].cast<FlybarModel>()});
+            if (t.size() != 4) throw std::invalid_argument("HelicopterModel: bad pickled state");
+            ModelOptions o;
+            o.flapping = t[1].cast<FlappingModel>();
+            o.flybar = t[2].cast<FlybarModel>();
+            o.rotor_speed = t[3].cast<RotorSpeedModel>();
+            return std::make_shared<Helicopter>(t[0].cast<HelicopterParameters>(), o);
           }))
       .def_property_readonly("n_states", &Helicopter::n_states)
+      .def_property_readonly("n_inputs", &Helicopter::n_inputs)
+      .def_property_readonly("rotor_speed_offset", &Helicopter::rotor_speed_offset,
+                             "Index of the state omega (variable rotor speed).")
+      .def_property_readonly("drivetrain_inertia",
+                             [](const Helicopter& h) { return h.drivetrain().effective_inertia(); },
+                             "I_eff: the drivetrain inertia reflected to the main shaft [kg m^2].")
       .def_property_readonly("state_names", &Helicopter::state_names)
       .def_property_readonly("input_names", &Helicopter::input_names)
       .def(
@@ -81,7 +101,7 @@ void bind_helicopter(py::module_& m) {
           "jacobian",
           [](const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
              std::optional<Eigen::Vector3d> wind_ned) {
-            Eigen::MatrixXd A(h.n_states(), h.n_states()), B(h.n_states(), kInputs);
+            Eigen::MatrixXd A(h.n_states(), h.n_states()), B(h.n_states(), h.n_inputs());
             h.jacobian(x, u, A, B, wind_ned ? &*wind_ned : nullptr);
             return py::make_tuple(A, B);
           },
@@ -107,6 +127,11 @@ void bind_helicopter(py::module_& m) {
             out["tail_rotor_lambda0"] = c.tr_lambda0;
             out["tail_rotor_torque"] = c.tr_torque;
             out["density"] = c.density;
+            out["rotor_speed"] = c.rotor_speed;
+            out["rotor_speed_dot"] = c.rotor_speed_dot;
+            out["throttle"] = c.throttle;
+            out["engine_torque"] = c.engine_torque;
+            out["engine_power"] = c.engine_torque * c.rotor_speed;
             out["beta"] = Eigen::Vector3d(c.beta);
             out["blade_cyclic"] = Eigen::Vector2d(c.blade_cyclic);
             return out;

@@ -24,7 +24,7 @@ struct BoundSimulator : Simulator {
 void bind_simulation(py::module_& m) {
   m.def(
       "simulate_constant",
-      [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, const Eigen::Vector4d& u,
+      [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, const Eigen::VectorXd& u,
          const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure,
          const Eigen::Vector3d& wind_ned) {
         return simulate(model, x0, t_final, u, t_eval, options, raise_on_failure, wind_ned);
@@ -35,16 +35,25 @@ void bind_simulation(py::module_& m) {
       "output at t_eval (empty: every CVODE step).");
   m.def(
       "simulate_function",
-      [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final, InputFunction u,
-         const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure,
-         const Eigen::Vector3d& wind_ned) {
-        // The GIL is released; pybind11's wrapper of the Python law takes it back for each
-        // call of u(t, x) (and to copy or drop the callable).
-        return simulate(model, x0, t_final, std::move(u), t_eval, options, raise_on_failure, wind_ned);
+      [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final,
+         std::function<Eigen::VectorXd(double, const Eigen::VectorXd&)> u, const Eigen::VectorXd& t_eval,
+         const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
+        if (!u) throw std::invalid_argument("simulate: the input function is empty");
+        // Through a dynamic vector: a wrong size is then an error message, not a fixed-capacity
+        // overflow. The GIL is released; pybind11's wrapper of the Python law takes it back for
+        // each call of u(t, x) (and to copy or drop the callable).
+        InputFunction law = [u = std::move(u), n = model->n_inputs()](double t, const Eigen::VectorXd& x) {
+          const Eigen::VectorXd v = u(t, x);
+          if (v.size() != n)
+            throw std::invalid_argument("the input function returned " + std::to_string(v.size()) +
+                                        " inputs, expected " + std::to_string(n));
+          return InputVector<double>(v);
+        };
+        return simulate(model, x0, t_final, std::move(law), t_eval, options, raise_on_failure, wind_ned);
       },
       py::call_guard<py::gil_scoped_release>(), "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a,
       "raise_on_failure"_a = true, "wind_ned"_a = Eigen::Vector3d::Zero().eval(),
-      "As simulate_constant, with the input law u(t, x) -> 4 inputs, called in every right-hand side.");
+      "As simulate_constant, with the input law u(t, x) -> the model's inputs, called in every right-hand side.");
   py::enum_<InputChange>(m, "InputChange", "What the Simulator does with CVODE when the held input changes.")
       .value("restart", InputChange::Restart, "CVodeReInit at the sample, CVODE's first-step estimate.")
       .value("restart_keep_step", InputChange::RestartKeepStep, "CVodeReInit with the last step as the first.")
@@ -86,7 +95,7 @@ void bind_simulation(py::module_& m) {
           "t"_a, "x"_a, "Restart at (t, x).")
       .def_property_readonly("t", &BoundSimulator::time, "Current time [s].")
       .def_property_readonly("x", &BoundSimulator::state, "Current state.")
-      .def_property_readonly("u", &BoundSimulator::input, "The input held now.")
+      .def_property_readonly("u", [](const BoundSimulator& s) { return Eigen::VectorXd(s.input()); }, "The input held now.")
       .def_property_readonly("stats", &BoundSimulator::stats, "CVODE's counters.")
       .def_property_readonly("restarts_after_failure", &BoundSimulator::restarts_after_failure,
                              "Samples the continue policy redid with a restart after a solver failure.");

@@ -5,7 +5,9 @@ model options; states, inputs and the integrator live elsewhere. State vector (S
 radians): ``u v w p q r phi theta psi x y z`` (body velocities and rates, Z-Y-X Euler
 angles, north-east-down position), then ``beta0 beta1c beta1s`` and their rates
 (dynamic flapping), then ``beta1c_flybar beta1s_flybar`` (the bar's flapping; and their rates for the
-second-order bar). Inputs ``theta0 theta1c theta1s theta0t`` [rad].
+second-order bar), then ``omega`` (a variable rotor speed) and ``governor_integral`` (the
+governor's). Inputs ``theta0 theta1c theta1s theta0t`` [rad], and ``throttle`` (0..1) for
+``rotor_speed="throttle"``.
 """
 from __future__ import annotations
 
@@ -24,6 +26,13 @@ FLYBAR_MODELS = {
     "first_order": _core.FlybarModel.first_order,
     "none": _core.FlybarModel.none,
 }
+ROTOR_SPEED_MODELS = {
+    "constant": _core.RotorSpeedModel.constant,
+    "governed": _core.RotorSpeedModel.governed,
+    "throttle": _core.RotorSpeedModel.throttle,
+    "free": _core.RotorSpeedModel.free,
+}
+#: The blade-pitch inputs, the controllers' actuators (a "throttle" model adds ``throttle``).
 INPUT_NAMES = ("theta0", "theta1c", "theta1s", "theta0t")
 
 
@@ -48,10 +57,15 @@ class Helicopter:
     flapping : "dynamic" (eq. 4, six states) or "quasi_steady" (eq. 5, no states).
     flybar : "second_order" (eq. 16, four states), "first_order" (two states) or "none"
         (flybarless: the cyclic inputs are the blade cyclic pitch).
+    rotor_speed : "constant" (the paper's: Omega = ``mr_omega``), "governed" (states
+        ``omega`` and ``governor_integral``: engine and PI governor holding ``mr_omega``),
+        "throttle" (state ``omega``, a fifth input ``throttle`` in [0, 1]: the engine without
+        governor) or "free" (state ``omega``: the engine disengaged, the rotor driven by the
+        air, for autorotation). See docs/rotor_speed.md.
     """
 
     def __init__(self, params: Optional[Parameters] = None, flapping: str = "dynamic",
-                 flybar: str = "second_order"):
+                 flybar: str = "second_order", rotor_speed: str = "constant"):
         if params is None:
             params = load_preset("xtreme")
         if not isinstance(params, Parameters):
@@ -59,9 +73,12 @@ class Helicopter:
         self._params = params
         self._flapping = flapping
         self._flybar = flybar
+        self._rotor_speed = rotor_speed
         self._model = _core.HelicopterModel(params.to_core(), _choice("flapping", flapping, FLAPPING_MODELS),
-                                            _choice("flybar", flybar, FLYBAR_MODELS))
+                                            _choice("flybar", flybar, FLYBAR_MODELS),
+                                            _choice("rotor_speed", rotor_speed, ROTOR_SPEED_MODELS))
         self._state_names = tuple(self._model.state_names)
+        self._input_names = tuple(self._model.input_names)
 
     # --- description -------------------------------------------------------------------
     @property
@@ -77,12 +94,25 @@ class Helicopter:
         return self._flybar
 
     @property
+    def rotor_speed(self) -> str:
+        return self._rotor_speed
+
+    @property
+    def options(self) -> dict:
+        """The model options, as keyword arguments of ``Helicopter`` (and ``with_options``)."""
+        return {"flapping": self._flapping, "flybar": self._flybar, "rotor_speed": self._rotor_speed}
+
+    @property
     def state_names(self) -> tuple:
         return self._state_names
 
     @property
     def input_names(self) -> tuple:
-        return INPUT_NAMES
+        return self._input_names
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self._input_names)
 
     @property
     def n_states(self) -> int:
@@ -108,35 +138,43 @@ class Helicopter:
 
     def replace(self, **changes) -> "Helicopter":
         """The same model with some parameters changed."""
-        return Helicopter(self._params.replace(**changes), self._flapping, self._flybar)
+        return Helicopter(self._params.replace(**changes), **self.options)
 
-    def with_options(self, flapping: Optional[str] = None, flybar: Optional[str] = None) -> "Helicopter":
-        """The same airframe with other model options (a reduced or a fuller model)."""
-        return Helicopter(self._params, flapping or self._flapping, flybar or self._flybar)
+    def with_options(self, **options) -> "Helicopter":
+        """The same airframe with other model options (a reduced or a fuller model), e.g.
+        ``heli.with_options(flybar="none")`` or ``heli.with_options(rotor_speed="governed")``."""
+        unknown = sorted(set(options) - set(self.options))
+        if unknown:
+            raise ValueError(f"with_options: unknown option {unknown[0]!r}; options are {sorted(self.options)}")
+        merged = dict(self.options)
+        merged.update({k: v for k, v in options.items() if v is not None})
+        return Helicopter(self._params, **merged)
 
     def __repr__(self) -> str:
-        return f"Helicopter(flapping={self._flapping!r}, flybar={self._flybar!r}, {self.n_states} states)"
+        extra = "".join(f", {k}={v!r}" for k, v in self.options.items() if k not in ("flapping", "flybar")
+                        and v != "constant")
+        return (f"Helicopter(flapping={self._flapping!r}, flybar={self._flybar!r}{extra}, "
+                f"{self.n_states} states, {self.n_inputs} inputs)")
 
     # A value: equal when the parameters and the model options are; pickled as them (the
     # compiled model is rebuilt on unpickling, e.g. in a worker process).
     def __eq__(self, other):
         if not isinstance(other, Helicopter):
             return NotImplemented
-        return (self._params, self._flapping, self._flybar) == (other._params, other._flapping, other._flybar)
+        return (self._params, self.options) == (other._params, other.options)
 
     def __hash__(self) -> int:
-        return hash((self._params, self._flapping, self._flybar))
+        return hash((self._params, tuple(sorted(self.options.items()))))
 
     def __reduce__(self):
-        return (Helicopter, (self._params, self._flapping, self._flybar))
+        return (_rebuild_helicopter, (self._params, self.options))
 
     # --- evaluation --------------------------------------------------------------------
     def _x(self, x) -> np.ndarray:
         return _named_vector("state", x, self._state_names)
 
-    @staticmethod
-    def _u(u) -> np.ndarray:
-        return _named_vector("input", u, INPUT_NAMES)
+    def _u(self, u) -> np.ndarray:
+        return _named_vector("input", u, self._input_names)
 
     def derivatives(self, x, u, wind_ned=None) -> np.ndarray:
         """dx/dt at the state x and the inputs u; ``wind_ned``: a uniform wind (north, east,
@@ -161,7 +199,9 @@ class Helicopter:
 
     def component_loads(self, x, u) -> dict:
         """Force and moment of each component (main_rotor, tail_rotor, fuselage, tailplane,
-        fin, total) at the centre of mass in body axes, and the rotor quantities."""
+        fin, total) at the centre of mass in body axes, and the rotor quantities (with the
+        drivetrain's ``rotor_speed``, ``rotor_speed_dot``, ``throttle``, ``engine_torque`` at
+        the main shaft and ``engine_power``)."""
         return self._model.component_loads(self._x(x), self._u(u))
 
     @property
@@ -201,6 +241,11 @@ class Helicopter:
         return {"main_rotor": self._model.main_rotor_lock_number(rho), "flybar": self._model.flybar_lock_number(rho)}
 
 
+def _rebuild_helicopter(params, options):
+    """Unpickling: the model from its parameters and options."""
+    return Helicopter(params, **options)
+
+
 InputLaw = Union[Sequence[float], np.ndarray, Callable[[float, np.ndarray], Sequence[float]]]
 
 
@@ -214,9 +259,10 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     :meth:`Simulator.set_wind`).
 
     ``u`` is a constant input vector (the run is then entirely in C++) or a callable
-    ``u(t, x)`` returning the 4 inputs, called at every right-hand-side evaluation. Output
+    ``u(t, x)`` returning the model's inputs (``heli.input_names``), called at every
+    right-hand-side evaluation. Output
     at ``t_eval`` or, if None, at every internal step of the solver. The result has ``t``,
-    ``x`` (n_states, n_times), ``res["theta"]`` by name, ``res["inputs"]`` (4, n_times) the
+    ``x`` (n_states, n_times), ``res["theta"]`` by name, ``res["inputs"]`` (n_inputs, n_times) the
     inputs at the output times (and ``res["theta0"]`` etc. by name), ``success``, ``message`` and the solver counters. A solver failure
     raises :class:`simmodheli.SolverError` unless ``raise_on_failure=False``.
     """
@@ -227,20 +273,21 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     te = np.zeros(0) if t_eval is None else _times(t_eval)
     opts = _options(rtol, atol, max_steps, max_step)
     wind = np.zeros(3) if wind_ned is None else Helicopter._wind(wind_ned)
+    m = heli.n_inputs
     if callable(u):
         law = u
 
         def u_fn(t, x):
-            return np.asarray(law(t, x), dtype=float).reshape(4)
+            return np.asarray(law(t, x), dtype=float).reshape(m)
 
         sol = _core.simulate_function(heli.core, x0, t_final, u_fn, te, opts, raise_on_failure, wind)
-        inputs = np.column_stack([u_fn(t, sol.x[:, k]) for k, t in enumerate(sol.t)]) if sol.t.size else np.zeros((4, 0))
+        inputs = np.column_stack([u_fn(t, sol.x[:, k]) for k, t in enumerate(sol.t)]) if sol.t.size else np.zeros((m, 0))
     else:
         uv = heli._u(u)
         sol = _core.simulate_constant(heli.core, x0, t_final, uv, te, opts, raise_on_failure, wind)
         inputs = np.repeat(uv[:, None], sol.t.size, axis=1)
     res = SimulationResult.from_solution(sol, heli.state_names)
-    res.extras.update({name: inputs[i] for i, name in enumerate(INPUT_NAMES)})
+    res.extras.update({name: inputs[i] for i, name in enumerate(heli.input_names)})
     res.extras["inputs"] = inputs
     return res
 

@@ -27,6 +27,7 @@ LATERAL = ("v", "p", "r", "phi", "psi")
 FLAP_CONING = ("beta0", "beta0_dot")
 FLAP_CYCLIC = ("beta1c", "beta1s", "beta1c_dot", "beta1s_dot")
 FLYBAR = ("beta1c_flybar", "beta1s_flybar", "beta1c_flybar_dot", "beta1s_flybar_dot")
+DRIVETRAIN = ("omega", "governor_integral")
 
 
 @dataclass
@@ -134,12 +135,18 @@ def classify_mode(eigenvalue: complex, participation: dict, rotor_speed: float) 
       and the phugoids (translation with attitude): "phugoid" (longitudinal), "lateral
       phugoid", or "coupled phugoid" where both axes take part (as in hover). An oscillation
       with a positive real part is called "unstable ...".
+    * With a variable rotor speed (``rotor_speed`` options), the mode dominated by the
+      drivetrain states (omega, governor_integral): "rotor speed" (real: the drivetrain's
+      torque balance) or, with the governor, "governor" (the PI loop's oscillation).
     * Coupling: a body mode in which the main rotor's flapping or the bar has a share of 10 %
       or more is called "... (rotor-coupled)", "(bar-coupled)" or "(rotor- and bar-coupled)".
     """
     kind = _kind(eigenvalue)
     groups = {"bar": _group(participation, FLYBAR), "coning": _group(participation, FLAP_CONING),
               "flap": _group(participation, FLAP_CYCLIC)}
+    drivetrain = _group(participation, DRIVETRAIN)
+    if drivetrain > max(_group(participation, LONGITUDINAL + LATERAL), *groups.values()):
+        return ModeClass(kind, "rotor speed", (), "governor" if kind == "oscillatory" else "rotor speed")
     if _group(participation, LONGITUDINAL + LATERAL) < ROTOR_MODE_BODY_SHARE:
         return _rotor_mode(kind, eigenvalue, groups, rotor_speed)
     coupling = tuple(g for g, share in (("rotor", groups["flap"] + groups["coning"]), ("bar", groups["bar"]))

@@ -83,6 +83,21 @@ class TrimPoint:
             return self.inputs[name]
         return float(self.x[self.heli.state_index(name)])
 
+    @property
+    def rotor_speed(self) -> float:
+        """The main rotor speed [rad/s]: the state ``omega``, or ``mr_omega`` when constant."""
+        if "omega" in self.heli.state_names:
+            return float(self["omega"])
+        return float(self.heli.params.mr_omega)
+
+    @property
+    def throttle(self) -> float:
+        """The engine throttle (0..1) that holds the trim: the governor's output, the input
+        ``throttle``, or nan for a constant rotor speed or a freewheeling rotor (no engine)."""
+        if self.heli.rotor_speed in ("constant", "free"):
+            return float("nan")
+        return float(self.heli.component_loads(self.x, self.u)["throttle"])
+
     def path(self, t) -> np.ndarray:
         """Earth-frame (NED) position along the helix at times t, eq. (28): shape (3, n)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -97,7 +112,8 @@ class TrimPoint:
         return np.vstack([xy, z])
 
     def __repr__(self) -> str:
-        u = ", ".join(f"{k}={math.degrees(v):.3f} deg" for k, v in self.inputs.items())
+        u = ", ".join(f"{k}={v:.3f}" if k == "throttle" else f"{k}={math.degrees(v):.3f} deg"
+                      for k, v in self.inputs.items())
         return f"TrimPoint({self.condition}, {u}, residual {self.residual_norm:.2e})"
 
 
@@ -114,7 +130,7 @@ def trim(heli, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: fl
     max_evaluations = _check.integer("max_evaluations", max_evaluations, minimum=1)
     raw_guess = None
     if guess is not None:
-        if not isinstance(guess, TrimPoint) or guess.x.size != heli.n_states:
+        if not isinstance(guess, TrimPoint) or guess.x.size != heli.n_states or guess.u.size != heli.n_inputs:
             raise ValueError("guess must be a TrimPoint of a model with the same states")
         raw_guess = _core.TrimResult()
         raw_guess.x = guess.x

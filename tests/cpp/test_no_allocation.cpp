@@ -1,5 +1,5 @@
 // The right-hand side Helicopter::derivatives<double> does not allocate: 100 calls for
-// each of the 6 model-option combinations, at a hover-like and a forward-flight state,
+// each of the 6 flapping/bar combinations and with a variable rotor speed, at a hover-like and a forward-flight state,
 // with exactly 0 heap allocations. Deterministic and untimed.
 //
 // This is its own executable (simmodheli_no_allocation_tests): it replaces operator
@@ -50,17 +50,22 @@ TEST(AllocationCounter, SeesOperatorNewAndMalloc) {
   EXPECT_GT(in_library, 0);
 }
 
-class NoAllocation : public ::testing::TestWithParam<std::tuple<FlappingModel, FlybarModel>> {};
+class NoAllocation
+    : public ::testing::TestWithParam<std::tuple<FlappingModel, FlybarModel, RotorSpeedModel>> {};
 
 std::string option_name(const ::testing::TestParamInfo<NoAllocation::ParamType>& info) {
   static const char* const flap[] = {"DynamicFlapping", "QuasiSteadyFlapping"};
   static const char* const bar[] = {"SecondOrderBar", "FirstOrderBar", "NoBar"};
+  static const char* const speed[] = {"", "_Governed", "_Throttle", "_Free"};
   return std::string(flap[static_cast<int>(std::get<0>(info.param))]) + "_" +
-         bar[static_cast<int>(std::get<1>(info.param))];
+         bar[static_cast<int>(std::get<1>(info.param))] + speed[static_cast<int>(std::get<2>(info.param))];
 }
 
 TEST_P(NoAllocation, DerivativesDoNotAllocate) {
-  const ModelOptions opt{std::get<0>(GetParam()), std::get<1>(GetParam())};
+  ModelOptions opt;
+  opt.flapping = std::get<0>(GetParam());
+  opt.flybar = std::get<1>(GetParam());
+  opt.rotor_speed = std::get<2>(GetParam());
   const Helicopter h(HelicopterParameters{}, opt);
   const int n = h.n_states();
 
@@ -69,7 +74,11 @@ TEST_P(NoAllocation, DerivativesDoNotAllocate) {
   Eigen::VectorXd forward = Eigen::VectorXd::Zero(n);
   forward.head(12) << 10.0, 0.2, 0.5, 0.02, 0.03, -0.01, -0.03, -0.05, 0.3, 50.0, 3.0, -50.0;
   for (int i = 12; i < n; ++i) forward[i] = 0.01 * ((i % 3) - 1) + 0.005;
-  const Eigen::Vector4d u_hover(0.09, 0.0, 0.0, 0.05), u_forward(0.08, 0.01, -0.02, 0.06);
+  if (h.variable_rotor_speed()) hover[h.rotor_speed_offset()] = forward[h.rotor_speed_offset()] = 160.0;
+  Eigen::VectorXd u_hover(h.n_inputs()), u_forward(h.n_inputs());
+  u_hover.head(4) << 0.09, 0.0, 0.0, 0.05;
+  u_forward.head(4) << 0.08, 0.01, -0.02, 0.06;
+  if (h.n_inputs() > 4) u_hover[4] = u_forward[4] = 0.6;
 
   Eigen::VectorXd xdot = Eigen::VectorXd::Zero(n);
   StateVector<double> xdot_fixed(n);
@@ -96,5 +105,12 @@ TEST_P(NoAllocation, DerivativesDoNotAllocate) {
 INSTANTIATE_TEST_SUITE_P(AllOptions, NoAllocation,
                          ::testing::Combine(::testing::Values(FlappingModel::Dynamic, FlappingModel::QuasiSteady),
                                             ::testing::Values(FlybarModel::SecondOrder, FlybarModel::FirstOrder,
-                                                              FlybarModel::None)),
+                                                              FlybarModel::None),
+                                            ::testing::Values(RotorSpeedModel::Constant)),
+                         option_name);
+INSTANTIATE_TEST_SUITE_P(RotorSpeed, NoAllocation,
+                         ::testing::Combine(::testing::Values(FlappingModel::Dynamic, FlappingModel::QuasiSteady),
+                                            ::testing::Values(FlybarModel::SecondOrder, FlybarModel::None),
+                                            ::testing::Values(RotorSpeedModel::Governed, RotorSpeedModel::Throttle,
+                                                              RotorSpeedModel::Free)),
                          option_name);

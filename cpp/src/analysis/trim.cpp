@@ -26,27 +26,41 @@ void TrimCondition::validate() const {
 
 namespace {
 
-using TrimScalar = AutoDiff<kMaxStates + kInputs>;
+// The heading relative to the track is an unknown only with a horizontal speed: in a
+// vertical climb or descent (an autorotation straight down) it is undetermined.
+bool has_heading(const TrimCondition& c) { return c.speed * std::cos(c.flight_path_angle) > 1e-9; }
 
-// The trim problem: z = (theta0, theta1c, theta1s, theta0t, phi, theta, [psi], rotor states).
+// The trim unknowns: at most the inputs, two or three attitude angles and the rotor states.
+inline constexpr int kMaxUnknowns = kMaxInputs + 3 + kMaxStates - 12;
+template <class S>
+using TrimVector = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxUnknowns, 1>;
+
+// The trim problem: z = (inputs, phi, theta, [psi], rotor states but a held rotor speed).
 struct TrimProblem {
   const Helicopter& model;
   TrimCondition c;
   bool with_heading;
-  int n, nz;
+  int n, m, nz;
+  int held = -1;                 // a state held at a given value (the rotor speed under a throttle input)
+  std::vector<int> free_states;  // the states beyond the rigid body that are unknowns
 
-  TrimProblem(const Helicopter& m, const TrimCondition& cond)
-      : model(m), c(cond), with_heading(cond.speed > 0.0), n(m.n_states()) {
-    nz = 4 + 2 + (with_heading ? 1 : 0) + (n - 12);
+  TrimProblem(const Helicopter& mod, const TrimCondition& cond)
+      : model(mod), c(cond), with_heading(has_heading(cond)), n(mod.n_states()), m(mod.n_inputs()) {
+    if (mod.options().rotor_speed == RotorSpeedModel::Throttle) held = mod.rotor_speed_offset();
+    for (int i = 12; i < n; ++i)
+      if (i != held) free_states.push_back(i);
+    nz = m + 2 + (with_heading ? 1 : 0) + static_cast<int>(free_states.size());
   }
+  int attitude() const { return m; }
+  int rotor() const { return m + 2 + (with_heading ? 1 : 0); }
 
   template <class S>
-  void assemble(const Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxStates, 1>& z, StateVector<S>& x,
-                Eigen::Matrix<S, 4, 1>& u) const {
+  void assemble(const TrimVector<S>& z, StateVector<S>& x, InputVector<S>& u) const {
     using std::cos;
     using std::sin;
-    u = z.template head<4>();
-    const S phi = z[4], theta = z[5], psi = with_heading ? z[6] : S(0.0);
+    u = z.head(m);
+    const int a = attitude();
+    const S phi = z[a], theta = z[a + 1], psi = with_heading ? z[a + 2] : S(0.0);
     x.setZero(n);
     const Matrix3<S> Rm = rotation_body_to_earth<S>(phi, theta, psi);
     const Vector3<S> ve(S(c.speed * std::cos(c.flight_path_angle)), S(0.0),
@@ -62,15 +76,15 @@ struct TrimProblem {
     x[rb::THETA] = theta;
     x[rb::PSI] = psi;
     x[rb::Z] = S(-c.altitude);
-    const int off = 6 + (with_heading ? 1 : 0);
-    for (int i = 12; i < n; ++i) x[i] = z[off + i - 12];
+    const int off = rotor();
+    for (std::size_t k = 0; k < free_states.size(); ++k) x[free_states[k]] = z[off + static_cast<int>(k)];
+    if (held >= 0) x[held] = S(model.parameters().mr_omega);
   }
 
   template <class S>
-  void residual(const Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxStates, 1>& z,
-                Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxStates, 1>& r) const {
+  void residual(const TrimVector<S>& z, TrimVector<S>& r) const {
     StateVector<S> x, xdot(n);
-    Eigen::Matrix<S, 4, 1> u;
+    InputVector<S> u;
     assemble<S>(z, x, u);
     model.derivatives<S>(x, u, xdot);
     r.resize(nz);
@@ -78,6 +92,22 @@ struct TrimProblem {
     int k = 6;
     if (with_heading) r[k++] = x[rb::V] / S(c.speed) - S(std::sin(c.sideslip));
     for (int i = 12; i < n; ++i) r[k++] = xdot[i];
+  }
+
+  /// The starting point without a guess: a hover-like collective and tail collective, level
+  /// attitude, the rotor at mr_omega, half throttle (held by the governor's integral).
+  Eigen::VectorXd start() const {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(nz);
+    z[0] = 0.08;
+    z[3] = 0.08;
+    if (m > kInputs) z[kInputs] = 0.5;
+    const HelicopterParameters& p = model.parameters();
+    for (std::size_t k = 0; k < free_states.size(); ++k) {
+      const std::string& name = model.state_names()[free_states[k]];
+      if (name == "omega") z[rotor() + static_cast<int>(k)] = p.mr_omega;
+      if (name == "governor_integral") z[rotor() + static_cast<int>(k)] = 0.5 / p.governor_ki;
+    }
+    return z;
   }
 
   std::vector<std::string> names() const {
@@ -94,7 +124,7 @@ struct Functor {
   mutable std::string error;
   int operator()(const Eigen::VectorXd& z, Eigen::VectorXd& f) const {
     try {
-      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1> zz = z, r;
+      TrimVector<double> zz = z, r;
       p.residual<double>(zz, r);
       f = r;
       for (int i = 0; i < f.size(); ++i)
@@ -106,8 +136,15 @@ struct Functor {
     }
   }
   int df(const Eigen::VectorXd& z, Eigen::MatrixXd& J) const {
+    // As Helicopter::jacobian: the paper's models keep their number of AD directions.
+    if (z.size() <= kPaperDirections) return df_ad<kPaperDirections>(z, J);
+    return df_ad<kMaxUnknowns>(z, J);
+  }
+  template <int N>
+  int df_ad(const Eigen::VectorXd& z, Eigen::MatrixXd& J) const {
+    using TrimScalar = AutoDiff<N>;
     try {
-      Eigen::Matrix<TrimScalar, Eigen::Dynamic, 1, 0, kMaxStates, 1> za(z.size()), ra;
+      TrimVector<TrimScalar> za(z.size()), ra;
       for (int i = 0; i < z.size(); ++i) {
         za[i].value() = z[i];
         za[i].derivatives().setZero();
@@ -153,17 +190,15 @@ TrimResult trim(const Helicopter& model, const TrimCondition& condition, const T
   if (max_evaluations <= 0)
     throw std::invalid_argument("trim: max_evaluations = " + std::to_string(max_evaluations) + " must be positive");
   const TrimProblem prob(model, condition);
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(prob.nz);
-  if (guess && guess->x.size() == prob.n) {
-    z.head<4>() = guess->u;
-    z[4] = guess->x[rb::PHI];
-    z[5] = guess->x[rb::THETA];
-    if (prob.with_heading) z[6] = guess->x[rb::PSI];
-    z.tail(prob.n - 12) = guess->x.tail(prob.n - 12);
-  } else {
-    // A hover-like start: some collective and tail collective, level attitude.
-    z[0] = 0.08;
-    z[3] = 0.08;
+  Eigen::VectorXd z = prob.start();
+  if (guess && guess->x.size() == prob.n && guess->u.size() == prob.m) {
+    z.head(prob.m) = guess->u;
+    const int a = prob.attitude();
+    z[a] = guess->x[rb::PHI];
+    z[a + 1] = guess->x[rb::THETA];
+    if (prob.with_heading) z[a + 2] = guess->x[rb::PSI];
+    for (std::size_t k = 0; k < prob.free_states.size(); ++k)
+      z[prob.rotor() + static_cast<int>(k)] = guess->x[prob.free_states[k]];
   }
   Functor f{prob, {}};
   Eigen::HybridNonLinearSolver<Functor> solver(f);
@@ -172,9 +207,9 @@ TrimResult trim(const Helicopter& model, const TrimCondition& condition, const T
   const int status = solver.solve(z);
 
   TrimResult out;
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1> zz = z, r;
+  TrimVector<double> zz = z, r;
   StateVector<double> x;
-  Eigen::Matrix<double, 4, 1> u;
+  InputVector<double> u;
   prob.assemble<double>(zz, x, u);
   out.x = x;
   out.u = u;
@@ -196,11 +231,17 @@ TrimResult trim(const Helicopter& model, const TrimCondition& condition, const T
   const double scale = model.parameters().gravity;
   out.success = status == Eigen::HybridNonLinearSolverSpace::RelativeErrorTooSmall &&
                 std::isfinite(out.residual_norm) && out.residual_norm <= 1e-8 * std::max(1.0, scale);
+  // The engine's throttle must lie in its range: above full throttle there is no trim.
+  const bool throttle_bad = prob.m > kInputs && !(out.u[kInputs] >= 0.0 && out.u[kInputs] <= 1.0);
   std::ostringstream os;
   os << "Powell hybrid method: " << status_text(status);
   if (!f.error.empty()) os << " (model error: " << f.error << ")";
   if (!out.success && status == Eigen::HybridNonLinearSolverSpace::RelativeErrorTooSmall)
     os << "; but the residual norm " << out.residual_norm << " is not small: no trim found from this start";
+  if (out.success && throttle_bad) {
+    out.success = false;
+    os << "; but the throttle " << out.u[kInputs] << " is outside [0, 1]: the engine cannot hold this trim";
+  }
   out.message = os.str();
   return out;
 }

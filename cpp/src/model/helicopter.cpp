@@ -6,12 +6,6 @@
 
 namespace simmodheli {
 
-namespace {
-// Forward-mode AD scalar with a fixed n_states_max + n_inputs directions (unused ones
-// stay zero). Fixed size matters: constants then carry zero derivative vectors of the
-// same size, where a dynamic size would mix empty and full vectors. No heap allocation.
-using JacScalar = AutoDiff<kMaxStates + kInputs>;
-}  // namespace
 
 Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& options)
     : p_((params.validate(), params)),
@@ -23,10 +17,15 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
       tr_(params),
       fus_(params),
       tp_(params),
-      fin_(params) {
+      fin_(params),
+      drive_(params, options.rotor_speed != RotorSpeedModel::Free) {
   n_flap_ = opt_.flapping == FlappingModel::Dynamic ? 6 : 0;
   n_bar_ = opt_.flybar == FlybarModel::SecondOrder ? 4 : (opt_.flybar == FlybarModel::FirstOrder ? 2 : 0);
-  n_states_ = 12 + n_flap_ + n_bar_;
+  n_speed_ = opt_.rotor_speed == RotorSpeedModel::Governed ? 2 : (opt_.rotor_speed == RotorSpeedModel::Constant ? 0 : 1);
+  n_states_ = 12 + n_flap_ + n_bar_ + n_speed_;
+  n_inputs_ = opt_.rotor_speed == RotorSpeedModel::Throttle ? kInputs + 1 : kInputs;
+  inv_inertia_z_ = body_.inertia_inverse().col(2);
+  if (n_speed_) drive_.check(inv_inertia_z_[2]);
   for (const char* s : rb::state_names()) state_names_.emplace_back(s);
   if (n_flap_)
     for (const char* s : {"beta0", "beta1c", "beta1s", "beta0_dot", "beta1c_dot", "beta1s_dot"})
@@ -35,7 +34,10 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
     for (const char* s : {"beta1c_flybar", "beta1s_flybar"}) state_names_.emplace_back(s);
   if (n_bar_ == 4)
     for (const char* s : {"beta1c_flybar_dot", "beta1s_flybar_dot"}) state_names_.emplace_back(s);
+  if (n_speed_) state_names_.emplace_back("omega");
+  if (n_speed_ == 2) state_names_.emplace_back("governor_integral");
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
+  if (n_inputs_ > kInputs) input_names_.emplace_back("throttle");
 }
 
 namespace {
@@ -68,13 +70,18 @@ void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
 
 void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
   check_finite("input", input_names_, u);
-  for (Eigen::Index i = 0; i < u.size(); ++i)
+  for (Eigen::Index i = 0; i < kInputs; ++i)
     if (!(std::abs(u[i]) < kMaxInputAngle)) {
       std::ostringstream os;
       os << "Helicopter: input " << input_names_[i] << " = " << u[i]
          << " rad is beyond the bound |pitch| < pi/2 rad of the blade pitch inputs";
       throw std::invalid_argument(os.str());
     }
+  if (n_inputs_ > kInputs && !(u[kInputs] >= 0.0 && u[kInputs] <= 1.0)) {
+    std::ostringstream os;
+    os << "Helicopter: input throttle = " << u[kInputs] << " is outside [0, 1]";
+    throw std::invalid_argument(os.str());
+  }
 }
 
 void Helicopter::derivatives(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -103,9 +110,28 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
   check_state(x);
   check_input(u);
   if (wind_ned && !wind_ned->allFinite()) throw std::invalid_argument("Helicopter: wind_ned is not finite");
-  const int n = n_states_, m = kInputs;
+  check_size("Helicopter::jacobian: A rows", n_states_, A.rows());
+  check_size("Helicopter::jacobian: A columns", n_states_, A.cols());
+  check_size("Helicopter::jacobian: B rows", n_states_, B.rows());
+  check_size("Helicopter::jacobian: B columns", n_inputs_, B.cols());
+  // Forward-mode AD with a fixed number of directions (unused ones stay zero). Fixed size
+  // matters: constants then carry zero derivative vectors of the same size, where a dynamic
+  // size would mix empty and full vectors; no heap allocation. The paper's models keep
+  // their 26 directions; the extended ones take the most any option needs.
+  if (n_states_ + n_inputs_ <= kPaperDirections)
+    jacobian_ad<kPaperDirections>(x, u, A, B, wind_ned);
+  else
+    jacobian_ad<kMaxStates + kMaxInputs>(x, u, A, B, wind_ned);
+}
+
+template <int N>
+void Helicopter::jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                             Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
+                             const Eigen::Vector3d* wind_ned) const {
+  using JacScalar = AutoDiff<N>;
+  const int n = n_states_, m = n_inputs_;
   StateVector<JacScalar> xa(n), da(n);
-  Eigen::Matrix<JacScalar, kInputs, 1> ua;
+  InputVector<JacScalar> ua(m);
   for (int i = 0; i < n; ++i) {
     xa[i].value() = x[i];
     xa[i].derivatives().setZero();
@@ -130,7 +156,7 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
 
 void HelicopterOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
   if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
-  B_.resize(model_->n_states(), kInputs);
+  B_.resize(model_->n_states(), model_->n_inputs());
   model_->jacobian(x, u_, J, B_, calm_ ? nullptr : &wind_);
 }
 

@@ -164,6 +164,17 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
       {"limit_theta1c", &HelicopterParameters::limit_theta1c, "rad", "actuator limit +-: cyclic theta1c (controller design)", R::open(0.0, kHalfPi)},
       {"limit_theta1s", &HelicopterParameters::limit_theta1s, "rad", "actuator limit +-: cyclic theta1s (controller design)", R::open(0.0, kHalfPi)},
       {"limit_theta0t", &HelicopterParameters::limit_theta0t, "rad", "actuator limit +-: tail collective (controller design)", R::open(0.0, kHalfPi)},
+      {"mr_polar_inertia", &HelicopterParameters::mr_polar_inertia, "kg m^2",
+       "main rotor polar inertia about the shaft (blades, hub, bar), variable rotor speed", R::above(0.0, 1000.0)},
+      {"tr_polar_inertia", &HelicopterParameters::tr_polar_inertia, "kg m^2", "tail rotor polar inertia about its shaft", R::closed(0.0, 100.0)},
+      {"engine_inertia", &HelicopterParameters::engine_inertia, "kg m^2", "engine rotating parts, at engine speed", R::closed(0.0, 100.0)},
+      {"engine_gear_ratio", &HelicopterParameters::engine_gear_ratio, "", "n_es: engine speed / main rotor speed", R::above(0.0, 100.0)},
+      {"engine_max_power", &HelicopterParameters::engine_max_power, "W", "engine maximum power P_max (full throttle)", R::above(0.0, 1.0e6)},
+      {"engine_peak_speed", &HelicopterParameters::engine_peak_speed, "rad/s", "engine speed of maximum power", R::above(0.0, 10000.0)},
+      {"governor_kp", &HelicopterParameters::governor_kp, "s/rad", "governor proportional gain: throttle per rad/s of head-speed error", R::closed(0.0, 10.0)},
+      {"governor_ki", &HelicopterParameters::governor_ki, "1/rad", "governor integral gain: throttle per rad of integrated error", R::above(0.0, 100.0)},
+      {"governor_tracking_time", &HelicopterParameters::governor_tracking_time, "s",
+       "governor anti-windup (back-calculation) time constant", R::above(0.0, 100.0)},
   };
   return f;
 }

@@ -12,6 +12,13 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
                                         const ClosedLoopInputs& in, const IntegratorOptions& options,
                                         InputChange on_input_change, bool raise_on_failure) {
   if (!model) throw std::invalid_argument("simulate_closed_loop: the model is null");
+  if (model->n_inputs() != kInputs) {
+    std::ostringstream os;
+    os << "simulate_closed_loop: the model has " << model->n_inputs()
+       << " inputs (a throttle input); the controller commands the 4 blade-pitch inputs: fly "
+          "rotor_speed = Governed (the governor holds the throttle) or Constant";
+    throw std::invalid_argument(os.str());
+  }
   model->check_state(x0);
   model->check_input(u0);
   const int n = model->n_states();

@@ -12,10 +12,16 @@ HelicopterInputOde::HelicopterInputOde(std::shared_ptr<const Helicopter> model, 
   if (!u_) throw std::invalid_argument("simulate: the input function is empty");
 }
 
-Eigen::Vector4d HelicopterInputOde::input(double t, const Eigen::VectorXd& x) const {
-  const Eigen::Vector4d u = u_(t, x);
-  for (int i = 0; i < 4; ++i)
-    if (!(std::abs(u[i]) < kMaxInputAngle)) {  // also NaN
+InputVector<double> HelicopterInputOde::input(double t, const Eigen::VectorXd& x) const {
+  const InputVector<double> u = u_(t, x);
+  if (u.size() != model_->n_inputs()) {
+    std::ostringstream os;
+    os << "the input function returned " << u.size() << " inputs at t = " << t << ", expected "
+       << model_->n_inputs();
+    throw std::invalid_argument(os.str());
+  }
+  for (int i = 0; i < u.size(); ++i)
+    if (i < kInputs ? !(std::abs(u[i]) < kMaxInputAngle) : !std::isfinite(u[i])) {  // also NaN
       std::ostringstream os;
       os << "the input function returned " << model_->input_names()[i] << " = " << u[i] << " at t = " << t
          << (std::isfinite(u[i]) ? " (beyond the bound |pitch| < pi/2 rad)" : "");
@@ -32,7 +38,7 @@ void HelicopterInputOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& 
 void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                   Eigen::Ref<Eigen::MatrixXd> J) {
   if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
-  B_.resize(model_->n_states(), kInputs);
+  B_.resize(model_->n_states(), model_->n_inputs());
   model_->jacobian(x, input(t, x), J, B_, calm_ ? nullptr : &wind_);
 }
 
@@ -66,9 +72,10 @@ void check_wind(const char* who, const Eigen::Vector3d& w) {
 }
 }  // namespace
 
-Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  double t_final, const Eigen::Vector4d& u, const Eigen::VectorXd& t_eval,
-                  const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
+Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                 double t_final, const Eigen::Ref<const Eigen::VectorXd>& u,
+                                 const Eigen::VectorXd& t_eval, const IntegratorOptions& options,
+                                 bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
   model->check_state(x0);
   model->check_input(u);
   check_wind("simulate", wind_ned);
@@ -89,7 +96,7 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
 Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                      double t0, const IntegratorOptions& options, InputChange on_input_change)
     : model_((model->check_state(x0), model)),
-      ode_(std::make_shared<HelicopterOde>(model_, Eigen::Vector4d::Zero())),
+      ode_(std::make_shared<HelicopterOde>(model_, Eigen::VectorXd::Zero(model_->n_inputs()))),
       integ_(ode_, t0, x0, options),
       policy_(on_input_change) {}
 

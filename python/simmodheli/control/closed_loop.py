@@ -68,6 +68,10 @@ def closed_loop_atol(state_names, scale: float = 1.0, rotor_rate_atol: Optional[
             atol.append(1e-3)
         elif name.startswith("beta"):
             atol.append(1e-5)  # rotor and bar flapping angles [rad]: 6e-4 deg
+        elif name == "omega":
+            atol.append(1e-3)  # rotor speed [rad/s]: 1e-5 of the head speed
+        elif name == "governor_integral":
+            atol.append(1e-4)  # the governor's integral [rad]: a throttle of 2e-6
         else:
             raise ValueError(f"closed_loop_atol: no tolerance rule for state {name!r}")
     atol = np.array(atol) * scale

@@ -372,6 +372,9 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         without a steady error; the closed-loop eigenvalues are the same either way.
     """
     _check_trim_point(heli, trim_point)
+    if heli.n_inputs != 4:
+        raise ValueError(f"design_lq: the model has the inputs {list(heli.input_names)}; the LQ design commands the "
+                         "4 blade-pitch inputs: use rotor_speed='governed' (the governor holds the throttle)")
     if not (rate_hz > 0 and np.isfinite(rate_hz)):
         raise ValueError(f"rate_hz = {rate_hz} must be positive and finite")
     if not (max_bandwidth > 0 and np.isfinite(max_bandwidth)):

@@ -6,7 +6,10 @@
 //   v = R(lambda)^T V (cos gamma, 0, -sin gamma)   (track along north at t = 0, NED)
 //   w = Q(lambda)^-1 (0, 0, psi_dot)
 // Equations: the derivatives of u v w p q r and of the rotor states vanish, and (V > 0)
-// the sideslip asin(v/V) equals the requested one. Solved by Powell's hybrid method
+// the sideslip asin(v/V) equals the requested one. With a variable rotor speed the rotor
+// speed and the governor's integral are unknowns too (their derivatives vanish: the
+// governor holds mr_omega); with the throttle input the throttle is the unknown and the
+// rotor speed is held at mr_omega. Solved by Powell's hybrid method
 // (Eigen's HybridNonLinearSolver, MINPACK's hybrj) with the exact Jacobian from
 // automatic differentiation.
 #include <Eigen/Core>
@@ -31,7 +34,7 @@ struct TrimResult {
   bool success = false;
   std::string message;          ///< the solver's verdict
   Eigen::VectorXd x;            ///< the full state at t = 0 (psi = heading, position (0, 0, -altitude))
-  Eigen::Vector4d u = Eigen::Vector4d::Zero();
+  Eigen::VectorXd u;            ///< the model's n_inputs() inputs
   Eigen::VectorXd residuals;    ///< one per equation, names in residual_names
   std::vector<std::string> residual_names;
   double residual_norm = 0.0;

@@ -61,13 +61,15 @@ class Flybar {
   }
 
   /// The bar's flapping dynamics in hub axes (anticlockwise-mirrored inputs, like the main
-  /// rotor's). b, db: flapping and its time rate; sigma: the swashplate commands.
-  /// Returns db/dt (first order) or d2b/dt2 (second order).
+  /// rotor's). b, db: flapping and its time rate; sigma: the swashplate commands; omega:
+  /// the rotor speed (null: the constant mr_omega). Returns db/dt (first order) or d2b/dt2
+  /// (second order).
   template <class S>
   Eigen::Matrix<S, 2, 1> dynamics(FlybarModel model, const Eigen::Matrix<S, 2, 1>& b,
                                   const Eigen::Matrix<S, 2, 1>& db, const Eigen::Matrix<S, 2, 1>& sigma,
                                   const S& mu_x, const S& mu_y, const S& mu_z, const S& pbar, const S& qbar,
-                                  const S& lambda0, const S& lambda1c, const S& lambda1s, const S& rho) const {
+                                  const S& lambda0, const S& lambda1c, const S& lambda1s, const S& rho,
+                                  const S* omega = nullptr) const {
     const S gf = rho * S(lock_per_density_);  // eq. (23)
     const closed_form::FlybarMatrices<S> fm =
         closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
@@ -76,12 +78,12 @@ class Flybar {
     const Eigen::Matrix<S, 2, 1> rhs =
         (gf / S(8.0)) * (fm.B_theta * (S(p_.flybar_paddle_gain) * sigma) + fm.B_omega * om + fm.B_lambda * la) -
         fm.K * b;
-    const double Om = p_.mr_omega;
+    const S Om = omega ? *omega : S(p_.mr_omega);
     if (model == FlybarModel::FirstOrder) {
       // Inertial terms dropped: C_f b' = rhs, ' = d/dpsi.
-      return (fm.C.inverse() * rhs) * S(Om);
+      return (fm.C.inverse() * rhs) * Om;
     }
-    return (rhs - fm.C * (db / S(Om))) * S(Om * Om);
+    return (rhs - fm.C * (db / Om)) * (Om * Om);
   }
 
  private:

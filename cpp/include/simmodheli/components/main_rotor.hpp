@@ -23,6 +23,7 @@
 #include "simmodheli/components/inflow.hpp"
 #include "simmodheli/components/loads.hpp"
 #include "simmodheli/components/shaft_tilt.hpp"
+#include "simmodheli/components/smooth.hpp"
 #include "simmodheli/model/parameters.hpp"
 
 namespace simmodheli {
@@ -41,7 +42,20 @@ struct MainRotorInput {
   S beta0, beta1c, beta1s;      // flapping (dynamic model only)
   S dbeta0, dbeta1c, dbeta1s;   // flapping rates / Omega (dynamic model only)
   S rho;
+  // The rotor speed and what follows from it (constants for the constant-speed model).
+  S omega, tip_speed, area_tip2, lambda_beta2;
+  S ground = S(0.0);  // ground effect (R / 4 h)^2 (Cheeseman & Bennett), 0 out of ground effect
 };
+
+/// Cheeseman & Bennett's ground effect on the uniform inflow (ARC R&M 3021, 1955), with
+/// their forward-flight form: lambda_IGE = lambda (1 - g lambda^2 / (lambda^2 + mu^2)),
+/// g = (R / 4h)^2, lambda the inflow out of ground effect (docs/ground.md).
+template <class T>
+T ground_effect_inflow(const T& lambda, const T& mu2, const T& g) {
+  const T l2 = lambda * lambda;
+  if (!(value_of(l2) + value_of(mu2) > 0.0)) return lambda * (T(1.0) - g);
+  return lambda * (T(1.0) - g * l2 / (l2 + mu2));
+}
 
 template <class S>
 struct MainRotorOutput {
@@ -56,8 +70,8 @@ struct MainRotorOutput {
 
 class MainRotor {
  public:
-  MainRotor(const HelicopterParameters& p, FlappingModel flapping)
-      : p_(p), flapping_(flapping) {
+  MainRotor(const HelicopterParameters& p, FlappingModel flapping, bool ground_effect = false)
+      : p_(p), flapping_(flapping), ground_effect_(ground_effect) {
     sense_ = p.mr_rotation >= 0 ? 1.0 : -1.0;
     area_ = M_PI * p.mr_radius * p.mr_radius;
     tip_speed_ = p.mr_omega * p.mr_radius;
@@ -78,17 +92,43 @@ class MainRotor {
   /// Lock number gamma = rho c a R^4 / I_beta at density rho.
   double lock_number(double rho) const { return rho * lock_per_density_; }
 
-  /// Normalised, mirrored hub kinematics from the body velocity v and rates w (air-relative).
+  /// Normalised, mirrored hub kinematics from the body velocity v and rates w (air-relative)
+  /// at the constant rotor speed mr_omega.
   template <class S>
   void kinematics(const Eigen::Matrix<S, 3, 1>& v, const Eigen::Matrix<S, 3, 1>& w, MainRotorInput<S>& in) const {
-    const Eigen::Matrix<S, 3, 1> vh = to_hub<S>(point_velocity<S>(v, w, hub_)), wh = to_hub<S>(w);
-    const S inv_vt = S(1.0 / tip_speed_), inv_om = S(1.0 / p_.mr_omega);
-    in.mu_x = vh.x() * inv_vt;
-    in.mu_y = S(sense_) * vh.y() * inv_vt;
-    in.mu_z = vh.z() * inv_vt;
-    in.pbar = S(sense_) * wh.x() * inv_om;
-    in.qbar = wh.y() * inv_om;
+    in.omega = S(p_.mr_omega);
+    in.tip_speed = S(tip_speed_);
+    in.area_tip2 = S(area_ * tip_speed_ * tip_speed_);
+    in.lambda_beta2 = S(lambda_beta2_);
+    hub_kinematics<S>(v, w, S(1.0 / tip_speed_), S(1.0 / p_.mr_omega), in);
   }
+
+  /// The same at the rotor speed omega of the state (variable rotor speed): tip speed, the
+  /// flap frequency lambda_beta^2 = 1 + k_beta / (I_beta Omega^2) and the normalisations follow it.
+  template <class S>
+  void kinematics(const Eigen::Matrix<S, 3, 1>& v, const Eigen::Matrix<S, 3, 1>& w, const S& omega,
+                  MainRotorInput<S>& in) const {
+    in.omega = omega;
+    in.tip_speed = omega * S(p_.mr_radius);
+    in.area_tip2 = S(area_) * in.tip_speed * in.tip_speed;
+    const S inv_om = S(1.0) / omega;
+    in.lambda_beta2 = S(1.0) + S(p_.mr_hinge_stiffness / p_.mr_flap_inertia) * inv_om * inv_om;
+    hub_kinematics<S>(v, w, inv_om * S(1.0 / p_.mr_radius), inv_om, in);
+  }
+
+  /// Ground effect on: the coefficient (R / 4h)^2 at the hub's height h above the ground,
+  /// with h held (C1) above 0.35 R, where Cheeseman & Bennett's image solution (singular at
+  /// h = R/4) is no longer meaningful; a skid-equipped model stands at h ~ 0.5-0.7 R.
+  template <class S>
+  S ground_coefficient(const S& height) const {
+    const double h_min = kGroundEffectMinHeight * p_.mr_radius;
+    const S h = S(h_min) + smooth_ramp<S>(height - S(h_min), 0.05 * p_.mr_radius);
+    const S r = S(0.25 * p_.mr_radius) / h;
+    return r * r;
+  }
+  bool ground_effect() const { return ground_effect_; }
+  /// The hub's height below which the ground-effect coefficient is held, in rotor radii.
+  static constexpr double kGroundEffectMinHeight = 0.35;
 
   /// Pitt-Peters first harmonic in hub axes: the inflow grows towards the downstream edge
   /// of the disc, lambda(r, psi) = lambda0 (1 + k r e_r . d), d the in-plane direction of
@@ -128,7 +168,7 @@ class MainRotor {
       out.beta << in.beta0, in.beta1c, in.beta1s;
       dbeta << in.dbeta0, in.dbeta1c, in.dbeta1s;
       // eq. (4): beta'' = forcing - C beta' - K beta, with ' = d/dpsi.
-      out.beta_accel = (f - fm.C * dbeta - fm.K * out.beta) * T(p_.mr_omega * p_.mr_omega);
+      out.beta_accel = (f - fm.C * dbeta - fm.K * out.beta) * (in.omega * in.omega);
     }
     const closed_form::HubLoadCoefficients<T> c =
         closed_form::hub_loads_hub<T>(hub_input<T>(in, lambda0, out.lambda1c, out.lambda1s, out.beta, dbeta));
@@ -168,12 +208,21 @@ class MainRotor {
     // Start from the thrust of a typical hover (sigma a / 2 * 0.02); the bracketed Newton
     // iteration does not depend on it for convergence.
     const double ct_guess = 0.01 * sigma_ * p_.mr_lift_slope;
-    const auto [CT, lambda0] =
-        solve_inflow<S>(thrust_values, thrust_s, in.mu_x * in.mu_x + in.mu_y * in.mu_y, in.mu_z,
-                        ct_guess, "main rotor inflow");
-    (void)CT;
+    const S mu2 = in.mu_x * in.mu_x + in.mu_y * in.mu_y;
+    S lambda0;
+    if (!ground_effect_) {
+      lambda0 = solve_inflow<S>(thrust_values, thrust_s, mu2, in.mu_z, ct_guess, "main rotor inflow").second;
+    } else {
+      // In ground effect the iteration runs on the inflow out of ground effect l (momentum
+      // theory unchanged); the blade element sees lambda_IGE(l).
+      const A m2v(value_of(mu2)), gv(value_of(in.ground));
+      auto ge_values = [&](const A& l) -> A { return thrust_coefficient<A>(iv, ground_effect_inflow<A>(l, m2v, gv)); };
+      auto ge_s = [&](const S& l) -> S { return thrust_coefficient<S>(in, ground_effect_inflow<S>(l, mu2, in.ground)); };
+      const S l_oge = solve_inflow<S>(ge_values, ge_s, mu2, in.mu_z, ct_guess, "main rotor inflow").second;
+      lambda0 = ground_effect_inflow<S>(l_oge, mu2, in.ground);
+    }
     MainRotorOutput<S> out = at_inflow<S>(in, lambda0);
-    const S q = in.rho * S(area_ * tip_speed_ * tip_speed_);
+    const S q = in.rho * in.area_tip2;
     // Hub loads, mirrored frame: thrust along -z, in-plane forces; spring moments (eq. 12)
     // roll -(n/2) k_beta beta1s and pitch -(n/2) k_beta beta1c; the reaction of the shaft
     // torque on the fuselage +Q about z for an anticlockwise rotor.
@@ -191,7 +240,7 @@ class MainRotor {
     }
     out.loads.force = f;
     out.loads.moment = m + hub_.cast<S>().cross(f);
-    out.induced_velocity = lambda0 * S(tip_speed_);
+    out.induced_velocity = lambda0 * in.tip_speed;
     return out;
   }
 
@@ -203,9 +252,20 @@ class MainRotor {
     return hub_to_body_.transpose().cast<S>() * b;
   }
 
+  template <class S>
+  void hub_kinematics(const Eigen::Matrix<S, 3, 1>& v, const Eigen::Matrix<S, 3, 1>& w, const S& inv_vt,
+                      const S& inv_om, MainRotorInput<S>& in) const {
+    const Eigen::Matrix<S, 3, 1> vh = to_hub<S>(point_velocity<S>(v, w, hub_)), wh = to_hub<S>(w);
+    in.mu_x = vh.x() * inv_vt;
+    in.mu_y = S(sense_) * vh.y() * inv_vt;
+    in.mu_z = vh.z() * inv_vt;
+    in.pbar = S(sense_) * wh.x() * inv_om;
+    in.qbar = wh.y() * inv_om;
+  }
+
   template <class T>
   closed_form::FlapMatrices<T> flap_matrices(const MainRotorInput<T>& in) const {
-    return closed_form::flap_matrices_hub<T>(in.mu_x, in.mu_y, in.rho * T(lock_per_density_), T(lambda_beta2_));
+    return closed_form::flap_matrices_hub<T>(in.mu_x, in.mu_y, in.rho * T(lock_per_density_), in.lambda_beta2);
   }
 
   /// (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], eq. (4)'s right side.
@@ -266,10 +326,13 @@ class MainRotor {
     out.dbeta1c = A(value_of(in.dbeta1c));
     out.dbeta1s = A(value_of(in.dbeta1s));
     out.rho = A(value_of(in.rho));
+    out.lambda_beta2 = A(value_of(in.lambda_beta2));
+    out.ground = A(value_of(in.ground));
   }
 
   HelicopterParameters p_;
   FlappingModel flapping_;
+  bool ground_effect_ = false;
   double sense_, area_, tip_speed_, sigma_, lambda_beta2_, lock_per_density_;
   Eigen::Vector3d hub_;
   bool tilted_ = false;

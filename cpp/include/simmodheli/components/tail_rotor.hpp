@@ -49,13 +49,19 @@ class TailRotor {
             (mu_z - lambda0) / T(2.0));
   }
 
+  /// main_rotor_speed: the main rotor speed of the state (variable rotor speed; the tail
+  /// rotor turns at tr_gear_ratio times it), or null for the constant mr_omega.
   template <class S>
   TailRotorOutput<S> evaluate(const Eigen::Matrix<S, 3, 1>& v, const Eigen::Matrix<S, 3, 1>& w, const S& theta0t,
-                              const S& rho) const {
+                              const S& rho, const S* main_rotor_speed = nullptr) const {
     using A = AutoDiff<1>;
     const Eigen::Matrix<S, 3, 1> vt = point_velocity<S>(v, w, pos_);
     const S va = vt.dot(axis_.cast<S>());
-    const S inv = S(1.0 / tip_speed_);
+    S tip = S(tip_speed_), inv = S(1.0 / tip_speed_);
+    if (main_rotor_speed) {
+      tip = *main_rotor_speed * S(p_.tr_gear_ratio * p_.tr_radius);
+      inv = S(1.0) / tip;
+    }
     const S mu_z = -va * inv;  // positive when the flow comes from the thrust side
     const S mu2 = (vt.squaredNorm() - va * va) * inv * inv;
     const A th(value_of(theta0t)), m2(value_of(mu2)), mz(value_of(mu_z));
@@ -69,10 +75,11 @@ class TailRotor {
     out.CQ = S(sigma_ / 2.0) * (S(p_.tr_profile_drag) * (S(1.0) + mu2) / S(4.0) -
                                 S(p_.tr_lift_slope) * lp * (theta0t / S(3.0) + S(p_.tr_twist / 4.0)) -
                                 S(p_.tr_lift_slope) * lp * lp / S(2.0));
-    const S q = rho * S(area_ * tip_speed_ * tip_speed_);
+    S q = rho * S(area_ * tip_speed_ * tip_speed_);
+    if (main_rotor_speed) q = rho * S(area_) * tip * tip;
     out.thrust = q * CT;
     out.torque = q * S(p_.tr_radius) * out.CQ;
-    out.induced_velocity = lambda0 * S(tip_speed_);
+    out.induced_velocity = lambda0 * tip;
     const Eigen::Matrix<S, 3, 1> f = axis_.cast<S>() * out.thrust;
     out.loads.add_force_at(f, pos_);
     // Shaft torque reaction about the rotation vector. Taken along the thrust for the

@@ -6,7 +6,9 @@
 // State vector: u v w p q r phi theta psi x y z (rigid body), then with dynamic flapping
 // beta0 beta1c beta1s beta0_dot beta1c_dot beta1s_dot, then with a second-order bar the
 // bar's flapping beta1c_flybar beta1s_flybar beta1c_flybar_dot beta1s_flybar_dot
-// (first-order bar: the first two only). Inputs: theta0 theta1c theta1s theta0t [rad].
+// (first-order bar: the first two only), then with a variable rotor speed omega (and for
+// the governor governor_integral). Inputs: theta0 theta1c theta1s theta0t [rad] (and
+// throttle for rotor_speed = Throttle).
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
@@ -14,6 +16,7 @@
 
 #include "simmodheli/components/atmosphere.hpp"
 #include "simmodheli/autodiff.hpp"
+#include "simmodheli/components/drivetrain.hpp"
 #include "simmodheli/components/fin.hpp"
 #include "simmodheli/components/flybar.hpp"
 #include "simmodheli/components/fuselage.hpp"
@@ -30,6 +33,7 @@ namespace simmodheli {
 struct ModelOptions {
   FlappingModel flapping = FlappingModel::Dynamic;
   FlybarModel flybar = FlybarModel::SecondOrder;
+  RotorSpeedModel rotor_speed = RotorSpeedModel::Constant;
 };
 
 /// Bound on the flapping angles (beta0, beta1c, beta1s) and the bar's (beta1c_flybar,
@@ -41,10 +45,19 @@ inline constexpr double kMaxRotorAngle = 1.0;
 /// Bound on the blade pitch inputs theta0 theta1c theta1s theta0t [rad]: a pitch of 90 deg
 /// or more is no blade pitch (check_input refuses it by name).
 inline constexpr double kMaxInputAngle = 1.5707963267948966;
-inline constexpr int kMaxStates = 22;
+/// The most states of any model option: rigid body 12, flapping 6, bar 4, rotor speed 2.
+inline constexpr int kMaxStates = 24;
+/// The blade-pitch inputs theta0 theta1c theta1s theta0t (the controllers' actuators).
 inline constexpr int kInputs = 4;
+/// The most inputs: the blade pitch and, for rotor_speed = Throttle, the throttle.
+inline constexpr int kMaxInputs = 5;
+/// Derivative directions of the exact Jacobian of the paper's models (22 states, 4
+/// inputs); the extended models use kMaxStates + kMaxInputs (Helicopter::jacobian picks).
+inline constexpr int kPaperDirections = 26;
 template <class S>
 using StateVector = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
+template <class S>
+using InputVector = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxInputs, 1>;
 
 /// Loads of each component and rotor quantities, for analysis.
 template <class S>
@@ -52,6 +65,8 @@ struct ComponentLoads {
   Loads<S> main_rotor, tail_rotor, fuselage, tailplane, fin, total;
   S mr_thrust_coefficient = S(0.0), mr_lambda0 = S(0.0), mr_lambda1c = S(0.0), mr_lambda1s = S(0.0);
   S mr_torque = S(0.0), tr_thrust = S(0.0), tr_lambda0 = S(0.0), tr_torque = S(0.0), density = S(0.0);
+  // Drivetrain (the constant-speed model: rotor speed mr_omega, no engine).
+  S rotor_speed = S(0.0), rotor_speed_dot = S(0.0), throttle = S(0.0), engine_torque = S(0.0);
   Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();
   Eigen::Matrix<S, 2, 1> blade_cyclic = Eigen::Matrix<S, 2, 1>::Zero();
 };
@@ -63,15 +78,20 @@ class Helicopter {
   const HelicopterParameters& parameters() const { return p_; }
   const ModelOptions& options() const { return opt_; }
   int n_states() const { return n_states_; }
-  int n_inputs() const { return kInputs; }
+  /// 4 (blade pitch) or 5 (and the throttle, rotor_speed = Throttle).
+  int n_inputs() const { return n_inputs_; }
   int flapping_offset() const { return 12; }
   int flybar_offset() const { return 12 + n_flap_; }
+  /// Index of the rotor-speed state omega (then governor_integral), if the speed varies.
+  int rotor_speed_offset() const { return 12 + n_flap_ + n_bar_; }
+  bool variable_rotor_speed() const { return opt_.rotor_speed != RotorSpeedModel::Constant; }
   const std::vector<std::string>& state_names() const { return state_names_; }
   const std::vector<std::string>& input_names() const { return input_names_; }
   const RigidBody& body() const { return body_; }
   const MainRotor& main_rotor() const { return mr_; }
   const Flybar& flybar() const { return bar_; }
   const TailRotor& tail_rotor() const { return tr_; }
+  const Drivetrain& drivetrain() const { return drive_; }
 
   /// dx/dt = f(x, u). Throws std::invalid_argument for a state outside the model's
   /// domain (Euler singularity, altitude outside the atmosphere model), SolverError if
@@ -124,7 +144,13 @@ class Helicopter {
   Fuselage fus_;
   Tailplane tp_;
   Fin fin_;
-  int n_flap_ = 0, n_bar_ = 0, n_states_ = 12;
+  Drivetrain drive_;
+  Eigen::Vector3d inv_inertia_z_;  // I^-1 e_z
+  int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_states_ = 12, n_inputs_ = kInputs;
+  template <int N>
+  void jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                   Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
+                   const Eigen::Vector3d* wind_ned) const;
   std::vector<std::string> state_names_, input_names_;
 };
 
@@ -139,10 +165,16 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   }
   const Eigen::Matrix<S, 3, 1> w(x[rb::P], x[rb::Q], x[rb::R]);
   const S rho = atm_.density<S>(-x[rb::Z]);
+  const bool variable = opt_.rotor_speed != RotorSpeedModel::Constant;
+  const int rs = rotor_speed_offset();
+  const S omega = variable ? S(x[rs]) : S(p_.mr_omega);
 
   // Main rotor, with the blade cyclic from the inputs (no bar) or the bar states.
   MainRotorInput<S> in;
-  mr_.kinematics<S>(v, w, in);
+  if (variable)
+    mr_.kinematics<S>(v, w, omega, in);
+  else
+    mr_.kinematics<S>(v, w, in);
   in.rho = rho;
   in.theta0 = S(u[0]);
   const int fb = flybar_offset();
@@ -159,7 +191,8 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   }
   const int fo = flapping_offset();
   if (opt_.flapping == FlappingModel::Dynamic) {
-    const S inv_om = S(1.0 / p_.mr_omega);
+    S inv_om = S(1.0 / p_.mr_omega);
+    if (variable) inv_om = S(1.0) / omega;
     in.beta0 = x[fo];
     in.beta1c = x[fo + 1];
     in.beta1s = x[fo + 2];
@@ -171,7 +204,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   }
   const MainRotorOutput<S> mr = mr_.evaluate<S>(in);
   const S theta0t = u[3];
-  const TailRotorOutput<S> tr = tr_.evaluate<S>(v, w, theta0t, rho);
+  const TailRotorOutput<S> tr = tr_.evaluate<S>(v, w, theta0t, rho, variable ? &omega : nullptr);
   const Loads<S> fus = fus_.evaluate<S>(v, w, mr.induced_velocity, rho);
   const Loads<S> tp = tp_.evaluate<S>(v, w, mr.induced_velocity, rho);
   const Loads<S> fin = fin_.evaluate<S>(v, w, tr.induced_velocity, tr_.thrust_axis(), rho);
@@ -181,12 +214,38 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const Eigen::Matrix<S, 3, 1> n = mr.loads.moment + tr.loads.moment + fus.moment + tp.moment + fin.moment;
   Eigen::Matrix<S, rb::kSize, 1> rbdot;
   body_.derivatives<S>(x.template head<rb::kSize>(), f, n, rbdot);  // inertial v, eq. (1)
+
+  // Drivetrain: the engine (throttle from the governor or the input, none in free
+  // flight) against the rotors' aerodynamic torques, coupled with the body yaw.
+  S omega_dot = S(0.0), throttle = S(0.0), q_engine = S(0.0);
+  if (variable) {
+    if (opt_.rotor_speed == RotorSpeedModel::Governed) {
+      S xi_dot;
+      throttle = drive_.governor<S>(omega, S(x[rs + 1]), xi_dot);
+      xdot[rs + 1] = xi_dot;
+    } else if (opt_.rotor_speed == RotorSpeedModel::Throttle) {
+      throttle = S(u[kInputs]);
+    }
+    if (opt_.rotor_speed != RotorSpeedModel::Free) q_engine = drive_.engine_torque<S>(throttle, omega);
+    const S q_omega = q_engine - mr.torque - S(p_.tr_gear_ratio) * tr.torque;
+    Eigen::Matrix<S, 3, 1> wdot = rbdot.template segment<3>(rb::P);
+    omega_dot = drive_.accelerations<S>(inv_inertia_z_, wdot, q_omega);
+    rbdot.template segment<3>(rb::P) = wdot;
+    xdot[rs] = omega_dot;
+  }
   xdot.template head<rb::kSize>() = rbdot;
 
   if (opt_.flapping == FlappingModel::Dynamic) {
     for (int i = 0; i < 3; ++i) {
       xdot[fo + i] = x[fo + 3 + i];
       xdot[fo + 3 + i] = mr.beta_accel[i];
+    }
+    if (variable) {
+      // The multiblade transformation at a varying rotor speed: d2/dt2 of
+      // beta1c cos(psi) + beta1s sin(psi) adds Omega' beta1s to the cosine row and
+      // -Omega' beta1c to the sine row of the blade's inertia.
+      xdot[fo + 4] -= omega_dot * x[fo + 2];
+      xdot[fo + 5] += omega_dot * x[fo + 1];
     }
   }
   if (opt_.flybar != FlybarModel::None) {
@@ -196,12 +255,16 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
                                           : Eigen::Matrix<S, 2, 1>::Zero();
     const Eigen::Matrix<S, 2, 1> d = bar_.dynamics<S>(opt_.flybar, b, db, sigma, in.mu_x, in.mu_y, in.mu_z,
                                                       in.pbar, in.qbar, mr.lambda0, mr.lambda1c,
-                                                      mr.lambda1s, rho);
+                                                      mr.lambda1s, rho, variable ? &omega : nullptr);
     if (opt_.flybar == FlybarModel::SecondOrder) {
       xdot[fb] = x[fb + 2];
       xdot[fb + 1] = x[fb + 3];
       xdot[fb + 2] = d[0];
       xdot[fb + 3] = d[1];
+      if (variable) {  // as for the blades: the bar turns with the rotor
+        xdot[fb + 2] -= omega_dot * x[fb + 1];
+        xdot[fb + 3] += omega_dot * x[fb];
+      }
     } else {
       xdot[fb] = d[0];
       xdot[fb + 1] = d[1];
@@ -227,6 +290,10 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     out->density = rho;
     out->beta = mr.beta;
     out->blade_cyclic << in.theta1c, in.theta1s;
+    out->rotor_speed = omega;
+    out->rotor_speed_dot = omega_dot;
+    out->throttle = throttle;
+    out->engine_torque = q_engine;
   }
 }
 
@@ -234,7 +301,8 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
 /// integrator, with the exact Jacobian.
 class HelicopterOde final : public OdeSystem {
  public:
-  HelicopterOde(std::shared_ptr<const Helicopter> model, const Eigen::Vector4d& u) : model_(std::move(model)), u_(u) {}
+  HelicopterOde(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& u)
+      : model_(std::move(model)), u_(u) {}
   int size() const override { return model_->n_states(); }
   void rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
     if (const int i = model_->rotor_angle_violation(x); i >= 0)
@@ -243,8 +311,8 @@ class HelicopterOde final : public OdeSystem {
   }
   bool has_jacobian() const override { return true; }
   void jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
-  void set_input(const Eigen::Vector4d& u) { u_ = u; }
-  const Eigen::Vector4d& input() const { return u_; }
+  void set_input(const Eigen::Ref<const Eigen::VectorXd>& u) { u_ = u; }
+  const InputVector<double>& input() const { return u_; }
   /// A uniform wind in earth axes (NED) [m/s], held constant.
   void set_wind(const Eigen::Vector3d& wind_ned) {
     wind_ = wind_ned;
@@ -254,7 +322,7 @@ class HelicopterOde final : public OdeSystem {
 
  private:
   std::shared_ptr<const Helicopter> model_;
-  Eigen::Vector4d u_;
+  InputVector<double> u_;
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
   bool calm_ = true;
   Eigen::MatrixXd B_;  // scratch

@@ -98,6 +98,17 @@ struct HelicopterParameters {
   double limit_theta1s = 0.096;  ///< longitudinal cyclic, +-
   double limit_theta0t = 0.35;   ///< tail collective, +-
 
+  // --- drivetrain, engine and governor (rotor_speed options; docs/rotor_speed.md) ---
+  double mr_polar_inertia = 0.084;     ///< main rotor (blades, hub, bar) about the shaft [kg m^2]
+  double tr_polar_inertia = 1.0e-4;    ///< tail rotor about its shaft [kg m^2]
+  double engine_inertia = 3.0e-4;      ///< engine rotating parts at engine speed [kg m^2]
+  double engine_gear_ratio = 9.0;      ///< n_es: engine speed / main rotor speed
+  double engine_max_power = 2000.0;    ///< P_max [W]
+  double engine_peak_speed = 1675.5;   ///< engine speed of maximum power [rad/s]
+  double governor_kp = 0.01;           ///< throttle per rad/s of head-speed error
+  double governor_ki = 0.02;           ///< throttle per rad of integrated head-speed error
+  double governor_tracking_time = 0.5; ///< anti-windup back-calculation time constant [s]
+
   /// Throws std::invalid_argument "HelicopterParameters: <key> = <value> is invalid: <rule>"
   /// for the first bad value: not finite, outside the field's physical range (Field::range),
   /// or breaking a rule between fields (inertia tensor, paddle radii).

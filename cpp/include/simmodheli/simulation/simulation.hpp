@@ -11,7 +11,9 @@
 
 namespace simmodheli {
 
-using InputFunction = std::function<Eigen::Vector4d(double, const Eigen::VectorXd&)>;
+/// An input law u(t, x) -> the model's n_inputs() inputs (a fixed-capacity vector: no heap
+/// allocation; a lambda returning Eigen::Vector4d converts to it).
+using InputFunction = std::function<InputVector<double>(double, const Eigen::VectorXd&)>;
 
 /// The helicopter under an input law u(t, x). The Jacobian given to CVODE is the plant's
 /// df/dx at u(t, x) (the law's own du/dx is not known); it only steers Newton's method,
@@ -24,7 +26,7 @@ class HelicopterInputOde final : public OdeSystem {
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override;
   bool has_jacobian() const override { return true; }
   void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
-  Eigen::Vector4d input(double t, const Eigen::VectorXd& x) const;
+  InputVector<double> input(double t, const Eigen::VectorXd& x) const;
 
  private:
   std::shared_ptr<const Helicopter> model_;
@@ -37,10 +39,22 @@ class HelicopterInputOde final : public OdeSystem {
 /// Integrate from (t0 = 0, x0) to t_final. Output at t_eval if it is not empty (from 0,
 /// non-decreasing, within [0, t_final]), else at every internal step of CVODE.
 /// wind_ned: a steady uniform wind in earth axes [m/s] (see Helicopter::derivatives).
+/// With the input u held constant (the model's n_inputs() values).
+Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                 double t_final, const Eigen::Ref<const Eigen::VectorXd>& u,
+                                 const Eigen::VectorXd& t_eval = {}, const IntegratorOptions& options = {},
+                                 bool raise_on_failure = true,
+                                 const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
+/// simulate with a constant input: any Eigen vector (a template, so that it is an exact
+/// match beside the InputFunction overload).
+template <class Derived>
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  double t_final, const Eigen::Vector4d& u, const Eigen::VectorXd& t_eval = {},
+                  double t_final, const Eigen::MatrixBase<Derived>& u, const Eigen::VectorXd& t_eval = {},
                   const IntegratorOptions& options = {}, bool raise_on_failure = true,
-                  const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
+                  const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero()) {
+  const Eigen::VectorXd uv = u;
+  return simulate_constant_input(std::move(model), x0, t_final, uv, t_eval, options, raise_on_failure, wind_ned);
+}
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                   double t_final, InputFunction u, const Eigen::VectorXd& t_eval = {},
                   const IntegratorOptions& options = {}, bool raise_on_failure = true,
@@ -70,7 +84,7 @@ class Simulator {
   const Eigen::VectorXd& step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt);
   double time() const { return integ_.time(); }
   const Eigen::VectorXd& state() const { return integ_.state(); }
-  const Eigen::Vector4d& input() const { return ode_->input(); }
+  const InputVector<double>& input() const { return ode_->input(); }
   IntegratorStats stats() const { return integ_.stats(); }
   /// Restart at (t, x), e.g. after a disturbance.
   void reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x);

@@ -1,0 +1,200 @@
+// Variable rotor speed (rotor_speed = Governed, Throttle, Free): states and inputs, the
+// exact Jacobian against central differences, the fuselage-rotor equations of motion, the
+// engine map, the freewheel and the governor's saturation.
+#include <gtest/gtest.h>
+
+#include <simmodheli/analysis/trim.hpp>
+#include <simmodheli/model/helicopter.hpp>
+
+#include <cmath>
+#include <tuple>
+
+using namespace simmodheli;
+
+namespace {
+
+ModelOptions options(RotorSpeedModel rs, FlappingModel f = FlappingModel::Dynamic,
+                     FlybarModel b = FlybarModel::SecondOrder) {
+  ModelOptions o;
+  o.flapping = f;
+  o.flybar = b;
+  o.rotor_speed = rs;
+  return o;
+}
+
+Eigen::VectorXd test_state(const Helicopter& h) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
+  x.head(12) << 3.0, 0.4, -0.3, 0.1, -0.05, 0.08, 0.03, -0.04, 0.5, 1.0, -2.0, -10.0;
+  for (int i = 12; i < h.n_states(); ++i) x[i] = 0.01 * ((i % 3) - 1) + 0.005;
+  if (h.variable_rotor_speed()) {
+    const int rs = h.rotor_speed_offset();
+    x[rs] = 0.97 * h.parameters().mr_omega;
+    if (h.options().rotor_speed == RotorSpeedModel::Governed) x[rs + 1] = 20.0;  // throttle ~0.6
+  }
+  return x;
+}
+
+Eigen::VectorXd test_input(const Helicopter& h) {
+  Eigen::VectorXd u(h.n_inputs());
+  u.head(4) << 0.09, 0.01, -0.015, 0.05;
+  if (h.n_inputs() > 4) u[4] = 0.6;
+  return u;
+}
+
+}  // namespace
+
+class RotorSpeedOptions
+    : public ::testing::TestWithParam<std::tuple<RotorSpeedModel, FlappingModel, FlybarModel>> {};
+
+TEST_P(RotorSpeedOptions, JacobianMatchesCentralDifferences) {
+  const auto [rs, f, b] = GetParam();
+  Helicopter h(HelicopterParameters{}, options(rs, f, b));
+  const int n = h.n_states(), m = h.n_inputs();
+  const Eigen::VectorXd x = test_state(h), u = test_input(h);
+  Eigen::VectorXd fx(n);
+  h.derivatives(x, u, fx);
+  ASSERT_TRUE(fx.allFinite());
+  Eigen::MatrixXd A(n, n), B(n, m);
+  h.jacobian(x, u, A, B);
+  for (int j = 0; j < n + m; ++j) {
+    const double step = 1e-6 * (j < n && h.state_names()[j] == "omega" ? 100.0 : 1.0);
+    Eigen::VectorXd xp = x, xm = x, up = u, um = u, fp(n), fm(n);
+    if (j < n) {
+      xp[j] += step;
+      xm[j] -= step;
+    } else {
+      up[j - n] += step;
+      um[j - n] -= step;
+    }
+    h.derivatives(xp, up, fp);
+    h.derivatives(xm, um, fm);
+    const Eigen::VectorXd fd = (fp - fm) / (2 * step);
+    const Eigen::VectorXd ad = j < n ? Eigen::VectorXd(A.col(j)) : Eigen::VectorXd(B.col(j - n));
+    for (int i = 0; i < n; ++i)
+      EXPECT_NEAR(ad[i], fd[i], 1e-5 * (1.0 + std::abs(fd[i])))
+          << "d " << h.state_names()[i] << " / d " << (j < n ? h.state_names()[j] : h.input_names()[j - n]);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Options, RotorSpeedOptions,
+    ::testing::Values(std::make_tuple(RotorSpeedModel::Governed, FlappingModel::Dynamic, FlybarModel::SecondOrder),
+                      std::make_tuple(RotorSpeedModel::Throttle, FlappingModel::Dynamic, FlybarModel::SecondOrder),
+                      std::make_tuple(RotorSpeedModel::Free, FlappingModel::Dynamic, FlybarModel::SecondOrder),
+                      std::make_tuple(RotorSpeedModel::Governed, FlappingModel::QuasiSteady, FlybarModel::FirstOrder),
+                      std::make_tuple(RotorSpeedModel::Free, FlappingModel::QuasiSteady, FlybarModel::None)));
+
+TEST(RotorSpeed, StatesAndInputs) {
+  const Helicopter gov(HelicopterParameters{}, options(RotorSpeedModel::Governed));
+  EXPECT_EQ(gov.n_states(), 24);
+  EXPECT_EQ(gov.n_inputs(), 4);
+  EXPECT_EQ(gov.state_names()[22], "omega");
+  EXPECT_EQ(gov.state_names()[23], "governor_integral");
+  EXPECT_EQ(gov.rotor_speed_offset(), 22);
+  const Helicopter thr(HelicopterParameters{}, options(RotorSpeedModel::Throttle, FlappingModel::QuasiSteady,
+                                                       FlybarModel::None));
+  EXPECT_EQ(thr.n_states(), 13);
+  EXPECT_EQ(thr.n_inputs(), 5);
+  EXPECT_EQ(thr.input_names()[4], "throttle");
+  Eigen::VectorXd x = test_state(thr), u = test_input(thr), f(13);
+  u[4] = 1.2;
+  EXPECT_THROW(thr.derivatives(x, u, f), std::invalid_argument);  // throttle outside [0, 1]
+  Eigen::VectorXd u4 = u.head(4);
+  EXPECT_THROW(thr.derivatives(x, u4, f), std::invalid_argument);  // 4 inputs for 5
+  const Helicopter fr(HelicopterParameters{}, options(RotorSpeedModel::Free));
+  EXPECT_EQ(fr.n_states(), 23);
+  // A rotor heavier about its shaft than the helicopter about its yaw axis is refused.
+  HelicopterParameters p;
+  p.mr_polar_inertia = 2.0 * p.Izz;
+  EXPECT_THROW(Helicopter(p, options(RotorSpeedModel::Free)), std::invalid_argument);
+  EXPECT_NO_THROW(Helicopter(p, ModelOptions{}));  // the constant-speed model does not need it
+}
+
+TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
+  // I w' - s I_c Omega' e_z = n - w x I w  and  I_eff Omega' - s I_c r' = Q_e - Q_mr - n_tr Q_tr,
+  // with the whole helicopter's inertia I and n the sum of the loads (main rotor reaction in it).
+  for (int sense : {1, -1}) {
+    HelicopterParameters p;
+    p.mr_rotation = sense;
+    p.Ixz = 0.02;
+    const Helicopter h(p, options(RotorSpeedModel::Throttle));
+    const Eigen::VectorXd x = test_state(h), u = test_input(h);
+    Eigen::VectorXd f(h.n_states());
+    h.derivatives(x, u, f);
+    const ComponentLoads<double> c = h.component_loads(x, u);
+    const Eigen::Vector3d w = x.segment<3>(rb::P), wdot = f.segment<3>(rb::P);
+    const double od = f[h.rotor_speed_offset()];
+    const Eigen::Matrix3d& I = h.body().inertia();
+    const double Ic = h.drivetrain().coupling_inertia(), Ie = h.drivetrain().effective_inertia();
+    const Eigen::Vector3d lhs = I * wdot - sense * Ic * od * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d rhs = c.total.moment - w.cross(I * w);
+    EXPECT_LT((lhs - rhs).norm(), 1e-9 * rhs.norm()) << "sense " << sense;
+    const double q_omega = c.engine_torque - c.mr_torque - p.tr_gear_ratio * c.tr_torque;
+    EXPECT_NEAR(Ie * od - sense * Ic * wdot[2], q_omega, 1e-9 * std::abs(q_omega));
+    EXPECT_NEAR(c.rotor_speed_dot, od, 1e-12);
+  }
+}
+
+TEST(RotorSpeed, EngineMapAndFreewheel) {
+  const HelicopterParameters p;
+  const Drivetrain d(p);
+  const double x1 = p.engine_peak_speed / p.engine_gear_ratio;  // rotor speed of peak power
+  // Full throttle at the peak-power speed: P_max; P = throttle P_max (x + x^2 - x^3).
+  EXPECT_NEAR(d.engine_torque(1.0, x1) * x1, p.engine_max_power, 1e-9);
+  EXPECT_NEAR(d.engine_torque(0.5, 0.5 * x1) * 0.5 * x1, 0.5 * p.engine_max_power * (0.5 + 0.25 - 0.125), 1e-9);
+  EXPECT_EQ(d.engine_torque(0.0, x1), 0.0);        // a cut throttle gives no torque at all
+  EXPECT_EQ(d.engine_torque(1.0, 1.7 * x1), 0.0);  // overrun beyond the curve: the freewheel opens
+  EXPECT_GT(d.engine_torque(1.0, 0.0), 0.0);       // finite torque at rest
+}
+
+TEST(RotorSpeed, GovernorSaturatesWithoutWindup) {
+  const HelicopterParameters p;
+  const Drivetrain d(p);
+  double xi_dot = 0.0;
+  // Inside the range: the plain PI law, xi' = e.
+  const double thr = d.governor(p.mr_omega - 5.0, 10.0, xi_dot);
+  EXPECT_NEAR(thr, p.governor_kp * 5.0 + p.governor_ki * 10.0, 1e-15);
+  EXPECT_NEAR(xi_dot, 5.0, 1e-15);
+  // A large droop saturates the throttle at 1 and the back-calculation stops the integral:
+  // xi' = 0 where Kp e + Ki xi = 1 + Ki T_t e.
+  const double e = 40.0, xi_eq = (1.0 + p.governor_ki * p.governor_tracking_time * e - p.governor_kp * e) / p.governor_ki;
+  EXPECT_EQ(d.governor(p.mr_omega - e, xi_eq, xi_dot), 1.0);
+  EXPECT_NEAR(xi_dot, 0.0, 1e-12);
+}
+
+TEST(RotorSpeed, ConstantModelUnchangedByTheParameters) {
+  // The drivetrain parameters do not enter the paper's model.
+  HelicopterParameters p, q;
+  q.mr_polar_inertia = 0.2;
+  q.engine_max_power = 500.0;
+  q.governor_kp = 0.5;
+  const Helicopter a(p), b(q);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(22), fa(22), fb(22);
+  x.head(12) << 3.0, 0.4, -0.3, 0.1, -0.05, 0.08, 0.03, -0.04, 0.5, 1.0, -2.0, -10.0;
+  const Eigen::Vector4d u(0.09, 0.01, -0.015, 0.05);
+  a.derivatives(x, u, fa);
+  b.derivatives(x, u, fb);
+  EXPECT_EQ(fa, fb);
+}
+
+TEST(RotorSpeed, GovernedTrimHoldsTheSetPoint) {
+  const Helicopter h(HelicopterParameters{}, options(RotorSpeedModel::Governed));
+  TrimCondition c;
+  c.altitude = 10.0;
+  const TrimResult r = trim(h, c);
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_NEAR(r.x[h.rotor_speed_offset()], h.parameters().mr_omega, 1e-8);
+  const ComponentLoads<double> loads = h.component_loads(r.x, r.u);
+  EXPECT_GT(loads.throttle, 0.2);
+  EXPECT_LT(loads.throttle, 0.95);
+  // The same inputs and attitude as the constant-speed trim at that speed.
+  const Helicopter k(HelicopterParameters{});
+  const TrimResult rk = trim(k, c);
+  ASSERT_TRUE(rk.success);
+  EXPECT_LT((r.u - rk.u).norm(), 1e-8);
+  // With the throttle input the throttle is the unknown, the rotor speed held at mr_omega.
+  const Helicopter t(HelicopterParameters{}, options(RotorSpeedModel::Throttle));
+  const TrimResult rt = trim(t, c);
+  ASSERT_TRUE(rt.success) << rt.message;
+  EXPECT_NEAR(rt.u[4], loads.throttle, 1e-8);
+}
