@@ -12,8 +12,13 @@ void SimulatorBatch::init(std::vector<std::shared_ptr<const Helicopter>>& models
                           const Eigen::Ref<const RowMatrix>& x0) {
   if (models.empty()) throw std::invalid_argument("SimulatorBatch: no models (expected at least one member)");
   check_size("SimulatorBatch: rows of x0 (one per model)", static_cast<long>(models.size()), x0.rows());
-  for (std::size_t i = 0; i < models.size(); ++i)
+  for (std::size_t i = 0; i < models.size(); ++i) {
     if (!models[i]) throw std::invalid_argument("SimulatorBatch: model " + std::to_string(i) + " is null");
+    if (models[i]->n_inputs() != kInputs)
+      throw std::invalid_argument("SimulatorBatch: model " + std::to_string(i) + " has " +
+                                  std::to_string(models[i]->n_inputs()) +
+                                  " inputs; the batch steps the 4 blade-pitch inputs");
+  }
   n_ = models[0]->n_states();
   for (std::size_t i = 1; i < models.size(); ++i)
     if (models[i]->n_states() != n_) {
