@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <simmodheli/analysis/trim.hpp>
+#include <simmodheli/components/shaft_tilt.hpp>
 #include <simmodheli/model/helicopter.hpp>
 
 #include <cmath>
@@ -113,10 +114,15 @@ TEST(RotorSpeed, StatesAndInputs) {
 TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
   // I w' - s I_c Omega' e_z = n - w x I w  and  I_eff Omega' - s I_c r' = Q_e - Q_mr - n_tr Q_tr,
   // with the whole helicopter's inertia I and n the sum of the loads (main rotor reaction in it).
-  for (int sense : {1, -1}) {
+  // e_z is the shaft axis: tilted, the coupling follows it.
+  for (int sense : {1, -1})
+   for (double tilt : {0.0, 0.1}) {
     HelicopterParameters p;
     p.mr_rotation = sense;
     p.Ixz = 0.02;
+    p.mr_shaft_tilt_lon = tilt;
+    p.mr_shaft_tilt_lat = -0.5 * tilt;
+    const Eigen::Vector3d e = shaft_axis(p.mr_shaft_tilt_lon, p.mr_shaft_tilt_lat);
     const Helicopter h(p, options(RotorSpeedModel::Throttle));
     const Eigen::VectorXd x = test_state(h), u = test_input(h);
     Eigen::VectorXd f(h.n_states());
@@ -126,11 +132,11 @@ TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
     const double od = f[h.rotor_speed_offset()];
     const Eigen::Matrix3d& I = h.body().inertia();
     const double Ic = h.drivetrain().coupling_inertia(), Ie = h.drivetrain().effective_inertia();
-    const Eigen::Vector3d lhs = I * wdot - sense * Ic * od * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d lhs = I * wdot - sense * Ic * od * e;
     const Eigen::Vector3d rhs = c.total.moment - w.cross(I * w);
-    EXPECT_LT((lhs - rhs).norm(), 1e-9 * rhs.norm()) << "sense " << sense;
+    EXPECT_LT((lhs - rhs).norm(), 1e-9 * rhs.norm()) << "sense " << sense << " tilt " << tilt;
     const double q_omega = c.engine_torque - c.mr_torque - p.tr_gear_ratio * c.tr_torque;
-    EXPECT_NEAR(Ie * od - sense * Ic * wdot[2], q_omega, 1e-9 * std::abs(q_omega));
+    EXPECT_NEAR(Ie * od - sense * Ic * wdot.dot(e), q_omega, 1e-9 * std::abs(q_omega));
     EXPECT_NEAR(c.rotor_speed_dot, od, 1e-12);
   }
 }

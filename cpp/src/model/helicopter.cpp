@@ -24,8 +24,9 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
   n_speed_ = opt_.rotor_speed == RotorSpeedModel::Governed ? 2 : (opt_.rotor_speed == RotorSpeedModel::Constant ? 0 : 1);
   n_states_ = 12 + n_flap_ + n_bar_ + n_speed_;
   n_inputs_ = opt_.rotor_speed == RotorSpeedModel::Throttle ? kInputs + 1 : kInputs;
-  inv_inertia_z_ = body_.inertia_inverse().col(2);
-  if (n_speed_) drive_.check(inv_inertia_z_[2]);
+  shaft_ = mr_.hub_axes().col(2);  // the shaft axis (e_z untilted) couples Omega with the body rates
+  inv_inertia_shaft_ = body_.inertia_inverse() * shaft_;
+  if (n_speed_) drive_.check(shaft_.dot(inv_inertia_shaft_));
   for (const char* s : rb::state_names()) state_names_.emplace_back(s);
   if (n_flap_)
     for (const char* s : {"beta0", "beta1c", "beta1s", "beta0_dot", "beta1c_dot", "beta1s_dot"})

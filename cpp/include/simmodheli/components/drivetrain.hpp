@@ -10,7 +10,7 @@
 // I_c = I_mr the main rotor's polar inertia, s = mr_rotation: the rotor's absolute spin
 // is Omega - s r) give
 //   I_eff Omega' - s I_c r' = Q_Omega = Q_e - Q_mr - n_tr Q_tr
-//   I w' - s I_c Omega' e_z = n - w x I w
+//   I w' - s I_c Omega' e_z = n - w x I w   (e_z: the shaft axis, tilted or not)
 // with Q_mr, Q_tr the aerodynamic torques of the rotors (the main rotor's reaction s Q_mr
 // is in n already) and Q_e the engine torque at the main shaft. The rotor's gyroscopic
 // moments about x and y are carried by the flapping equations, as in the constant-speed
@@ -88,20 +88,21 @@ class Drivetrain {
 
   /// Body angular acceleration and rotor-speed acceleration from the rigid body's
   /// w' = I^-1 (n - w x I w) (wdot, corrected in place) and the torque balance Q_Omega,
-  /// by the equations above (Sherman-Morrison on I' = I - (I_c^2/I_eff) e_z e_z^T).
-  /// g = I^-1 e_z (the third column of the inverse inertia).
+  /// by the equations above with e_z the shaft axis e (body axes; e_z for an untilted
+  /// shaft), by Sherman-Morrison on I' = I - (I_c^2/I_eff) e e^T; g = I^-1 e.
   template <class S>
-  S accelerations(const Eigen::Vector3d& g, Eigen::Matrix<S, 3, 1>& wdot, const S& q_omega) const {
+  S accelerations(const Eigen::Vector3d& e, const Eigen::Vector3d& g, Eigen::Matrix<S, 3, 1>& wdot,
+                  const S& q_omega) const {
     const double c = i_c_ * i_c_ / i_eff_, k = sense_ * i_c_ / i_eff_;
-    const S corr = (S(c) * wdot[2] + S(k) * q_omega) / S(1.0 - c * g[2]);
+    const S corr = (S(c) * wdot.dot(e.cast<S>()) + S(k) * q_omega) / S(1.0 - c * e.dot(g));
     wdot += g.cast<S>() * corr;
-    return (q_omega + S(sense_ * i_c_) * wdot[2]) / S(i_eff_);
+    return (q_omega + S(sense_ * i_c_) * wdot.dot(e.cast<S>())) / S(i_eff_);
   }
 
   /// Throws std::invalid_argument if the fuselage without the spinning rotor would have
-  /// no positive yaw inertia (I_c^2/I_eff (I^-1)_zz must be < 1).
-  void check(double inverse_inertia_zz) const {
-    if (!(i_c_ * i_c_ / i_eff_ * inverse_inertia_zz < 1.0))
+  /// no positive inertia about the shaft axis e (I_c^2/I_eff e.I^-1 e must be < 1).
+  void check(double inverse_inertia_ee) const {
+    if (!(i_c_ * i_c_ / i_eff_ * inverse_inertia_ee < 1.0))
       throw std::invalid_argument(
           "HelicopterParameters: mr_polar_inertia = " + std::to_string(p_.mr_polar_inertia) +
           " is invalid: the main rotor's polar inertia must be smaller than the helicopter's yaw "

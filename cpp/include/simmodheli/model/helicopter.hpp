@@ -145,7 +145,7 @@ class Helicopter {
   Tailplane tp_;
   Fin fin_;
   Drivetrain drive_;
-  Eigen::Vector3d inv_inertia_z_;  // I^-1 e_z
+  Eigen::Vector3d shaft_, inv_inertia_shaft_;  // the shaft axis e in body axes, I^-1 e
   int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_states_ = 12, n_inputs_ = kInputs;
   template <int N>
   void jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -229,7 +229,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     if (opt_.rotor_speed != RotorSpeedModel::Free) q_engine = drive_.engine_torque<S>(throttle, omega);
     const S q_omega = q_engine - mr.torque - S(p_.tr_gear_ratio) * tr.torque;
     Eigen::Matrix<S, 3, 1> wdot = rbdot.template segment<3>(rb::P);
-    omega_dot = drive_.accelerations<S>(inv_inertia_z_, wdot, q_omega);
+    omega_dot = drive_.accelerations<S>(shaft_, inv_inertia_shaft_, wdot, q_omega);
     rbdot.template segment<3>(rb::P) = wdot;
     xdot[rs] = omega_dot;
   }
