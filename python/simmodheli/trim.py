@@ -48,6 +48,8 @@ def _beyond_limits(heli, u) -> List[str]:
     """One sentence per input of u beyond its actuator limit (the airframe's limit_<input>)."""
     out = []
     for name, value in zip(heli.input_names, u):
+        if name == "throttle":  # 0..1 by the model itself, no actuator limit
+            continue
         limit = float(heli.params[f"limit_{name}"])
         if abs(value) > limit:
             out.append(f"{name} = {math.degrees(value):.3g} deg is beyond its actuator limit "

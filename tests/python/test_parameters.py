@@ -79,7 +79,7 @@ def test_presets_are_inline_tables_with_value_unit_source_note():
 
 XCELL60_PUBLISHED = {  # Gavrilets 2015 Table 15.1 (MODEL.md section 7), SI, body axes
     "mass": 8.2, "Ixx": 0.18, "Iyy": 0.34, "Izz": 0.28, "Ixz": 0.0,
-    "mr_hinge_stiffness": 54.0, "mr_omega": 167.0, "mr_radius": 0.805, "mr_chord": 0.058,
+    "mr_hinge_stiffness": 54.0, "mr_omega": 167.0, "mr_radius": 0.775, "mr_chord": 0.058,
     "mr_lift_slope": 5.5, "mr_profile_drag": 0.024, "mr_flap_inertia": 0.038,
     "mr_blades": 2, "mr_twist": 0.0,
     "tr_radius": 0.13, "tr_chord": 0.029, "tr_lift_slope": 5.0, "tr_profile_drag": 0.024,

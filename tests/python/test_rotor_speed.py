@@ -95,9 +95,13 @@ def test_linearization_adds_the_governor_mode(hover, governed):
 
 
 def _test_stand(heli):
-    """The same helicopter on a test stand: the body held by a huge mass and inertia, no
-    gravity, so that only the drivetrain moves."""
-    return heli.replace(mass=1e4, Ixx=1e4, Iyy=1e4, Izz=1e4, gravity=0.0)
+    """The same helicopter on a test stand: the body held by the largest mass and inertias
+    the parameter ranges admit (61 and 3000-5500 times the X-Cell's), with the gravity
+    scaled to keep the weight (so the hover trim is still at rest), so that only the
+    drivetrain moves."""
+    p = heli.params
+    mass = 500.0
+    return heli.replace(mass=mass, Ixx=1000.0, Iyy=1000.0, Izz=1000.0, gravity=p.gravity * p.mass / mass)
 
 
 def test_collective_step_droops_and_recovers(hover, governed):
