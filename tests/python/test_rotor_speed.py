@@ -234,3 +234,12 @@ def test_closed_loop_paper_maneuver_with_the_governor():
     assert r["u"][-1] == pytest.approx(2.6, abs=0.05)
     om = r["omega"]
     assert np.max(np.abs(om - heli.params.mr_omega)) < 0.01 * heli.params.mr_omega
+
+
+def test_batch_runner_refuses_a_variable_rotor_speed():
+    """The C++ batch cases build constant-speed models: a governed helicopter is refused by
+    name rather than silently flown without its drivetrain."""
+    from simmodheli import batch
+    heli = sm.Helicopter(XCELL, rotor_speed="governed")
+    with pytest.raises(ValueError, match="rotor_speed='governed'"):
+        batch.trim(heli, {"speed": [0.0]})

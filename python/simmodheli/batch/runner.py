@@ -36,6 +36,9 @@ def _model_options(heli):
 
     if not isinstance(heli, Helicopter):
         raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
+    if heli.rotor_speed != "constant":  # the C++ cases build the paper's constant-speed model
+        raise ValueError(f"the batch runner builds constant-rotor-speed models; this helicopter has "
+                         f"rotor_speed={heli.rotor_speed!r} (run its cases one by one, or with rotor_speed='constant')")
     return FLAPPING_MODELS[heli.flapping], FLYBAR_MODELS[heli.flybar]
 
 
