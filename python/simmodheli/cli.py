@@ -5,6 +5,7 @@ Commands:
   fly         one closed-loop manoeuvre under the LQ controller (CSV and PNG)
   demo        a rigid-body demonstration (torque-free tumble, free fall)
   fmu         an FMI 2.0 Co-Simulation FMU of the helicopter
+  montecarlo  Monte Carlo flights of the paper's manoeuvre (NetCDF, CSV, figures)
 
 Each command writes into --out; its files are whole or absent (written aside and moved
 into place when the run succeeds, summary.md last). Bad input and OS errors are one line

@@ -42,7 +42,8 @@ KEPT_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "z")
 def add_parser(sub) -> None:
     """Register the command with the CLI's subparsers."""
     p = sub.add_parser("montecarlo", help="Monte Carlo runs of the closed-loop manoeuvre (NetCDF, CSV, figures)",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=__doc__.replace("``", ""),  # plain text in --help, no RST
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--n", type=int, required=True, help="number of flights")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",

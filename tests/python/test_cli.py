@@ -115,7 +115,12 @@ def test_help_everywhere_and_no_rst():
     for name in sub.choices:
         assert name in top
     assert "``" not in top and ":func:" not in top
+    listed = top[top.index("Commands:"):]
+    for name in sub.choices:  # the epilog's list of commands names every command
+        assert f"\n  {name} " in listed, name
     for name, p in sub.choices.items():
+        text = p.format_help()
+        assert "``" not in text and ":func:" not in text, name
         for action in p._actions:
             assert action.help and action.help != argparse.SUPPRESS, (name, action.dest)
 
