@@ -33,29 +33,33 @@ void bind_helicopter(py::module_& m) {
       .value("free", RotorSpeedModel::Free, "state omega; the engine disengaged (freewheel, autorotation)");
   py::class_<Helicopter, std::shared_ptr<Helicopter>>(m, "HelicopterModel",
                                                        "The stateless C++ helicopter model.")
-      .def(py::init([](const HelicopterParameters& p, FlappingModel f, FlybarModel b, RotorSpeedModel rs) {
+      .def(py::init([](const HelicopterParameters& p, FlappingModel f, FlybarModel b, RotorSpeedModel rs,
+                       bool ground) {
              ModelOptions o;
              o.flapping = f;
              o.flybar = b;
              o.rotor_speed = rs;
+             o.ground = ground;
              return std::make_shared<Helicopter>(p, o);
            }),
            "params"_a, "flapping"_a = FlappingModel::Dynamic, "flybar"_a = FlybarModel::SecondOrder,
-           "rotor_speed"_a = RotorSpeedModel::Constant,
+           "rotor_speed"_a = RotorSpeedModel::Constant, "ground"_a = false,
            "params: HelicopterParameters; flapping: dynamic or quasi_steady; flybar: second_order, "
-           "first_order or none; rotor_speed: constant, governed, throttle or free.")
+           "first_order or none; rotor_speed: constant, governed, throttle or free; ground: the skid "
+           "landing gear on flat terrain at ground_altitude and ground effect on the main rotor.")
       // Pickled as its construction arguments (the model is stateless).
       .def(py::pickle(
           [](const Helicopter& h) {
             return py::make_tuple(h.parameters(), h.options().flapping, h.options().flybar,
-                                  h.options().rotor_speed);
+                                  h.options().rotor_speed, h.options().ground);
           },
           [](const py::tuple& t) {
-            if (t.size() != 4) throw std::invalid_argument("HelicopterModel: bad pickled state");
+            if (t.size() != 5) throw std::invalid_argument("HelicopterModel: bad pickled state");
             ModelOptions o;
             o.flapping = t[1].cast<FlappingModel>();
             o.flybar = t[2].cast<FlybarModel>();
             o.rotor_speed = t[3].cast<RotorSpeedModel>();
+            o.ground = t[4].cast<bool>();
             return std::make_shared<Helicopter>(t[0].cast<HelicopterParameters>(), o);
           }))
       .def_property_readonly("n_states", &Helicopter::n_states)
@@ -65,6 +69,17 @@ void bind_helicopter(py::module_& m) {
       .def_property_readonly("drivetrain_inertia",
                              [](const Helicopter& h) { return h.drivetrain().effective_inertia(); },
                              "I_eff: the drivetrain inertia reflected to the main shaft [kg m^2].")
+      .def_property_readonly("ground", [](const Helicopter& h) { return h.options().ground; },
+                             "Whether the model has the ground (landing gear, ground effect).")
+      .def_property_readonly(
+          "gear_points",
+          [](const Helicopter& h) {
+            Eigen::Matrix<double, 3, LandingGear::kPoints> P;
+            for (int i = 0; i < LandingGear::kPoints; ++i) P.col(i) = h.landing_gear().points()[i];
+            return Eigen::MatrixXd(P);
+          },
+          "The skids' contact points from the centre of mass, body axes (3, 4): front left, front "
+          "right, rear left, rear right.")
       .def_property_readonly("state_names", &Helicopter::state_names)
       .def_property_readonly("input_names", &Helicopter::input_names)
       .def(
@@ -82,7 +97,7 @@ void bind_helicopter(py::module_& m) {
           "derivatives_columns",
           [](const Helicopter& h, const Eigen::MatrixXd& X, const Eigen::MatrixXd& U) {
             check_size("derivatives_columns: rows of X", h.n_states(), X.rows());
-            check_size("derivatives_columns: rows of U", kInputs, U.rows());
+            check_size("derivatives_columns: rows of U", h.n_inputs(), U.rows());
             check_size("derivatives_columns: columns of U (one per column of X)", X.cols(), U.cols());
             Eigen::MatrixXd D(h.n_states(), X.cols());
             {
@@ -95,7 +110,7 @@ void bind_helicopter(py::module_& m) {
             return D;
           },
           "X"_a, "U"_a,
-          "dx/dt for each column of X (n_states, m) under the matching column of U (4, m), in still air, "
+          "dx/dt for each column of X (n_states, m) under the matching column of U (n_inputs, m), in still air, "
           "in one C++ call (a vectorised derivatives; also how the benchmarks time the right-hand side).")
       .def(
           "jacobian",
@@ -134,11 +149,17 @@ void bind_helicopter(py::module_& m) {
             out["engine_power"] = c.engine_torque * c.rotor_speed;
             out["beta"] = Eigen::Vector3d(c.beta);
             out["blade_cyclic"] = Eigen::Vector2d(c.blade_cyclic);
+            out["landing_gear"] = loads_dict(c.landing_gear);
+            out["gear_penetration"] = c.gear_penetration;
+            out["rotor_height"] = c.rotor_height;
+            out["ground_effect"] = c.ground_effect;
             return out;
           },
           "x"_a, "u"_a,
           "Force [N] and moment [N m] of each component at the centre of mass in body axes "
-          "(main_rotor, tail_rotor, fuselage, tailplane, fin, total), and rotor quantities.")
+          "(main_rotor, tail_rotor, fuselage, tailplane, fin, landing_gear, total), rotor quantities and, "
+          "with the ground, gear_penetration [m] (the deepest contact point; negative: its height above "
+          "the ground), rotor_height [m] (the hub's) and ground_effect ((R/4h)^2).")
       .def_property_readonly("main_rotor_tip_speed", [](const Helicopter& h) { return h.main_rotor().tip_speed(); })
       .def("main_rotor_lock_number", [](const Helicopter& h, double rho) { return h.main_rotor().lock_number(rho); },
            "rho"_a, "gamma = rho c a R^4 / I_beta.")

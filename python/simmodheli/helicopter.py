@@ -62,10 +62,15 @@ class Helicopter:
         "throttle" (state ``omega``, a fifth input ``throttle`` in [0, 1]: the engine without
         governor) or "free" (state ``omega``: the engine disengaged, the rotor driven by the
         air, for autorotation). See docs/rotor_speed.md.
+    ground : False (default: the paper's model, no ground) or True: the skid landing gear on
+        flat terrain at ``ground_altitude`` (four spring-damper contact points with
+        regularised Coulomb friction) and ground effect on the main rotor's inflow
+        (Cheeseman & Bennett); no states added. See docs/ground.md and
+        :func:`simmodheli.ground.rest_on_ground`.
     """
 
     def __init__(self, params: Optional[Parameters] = None, flapping: str = "dynamic",
-                 flybar: str = "second_order", rotor_speed: str = "constant"):
+                 flybar: str = "second_order", rotor_speed: str = "constant", ground: bool = False):
         if params is None:
             params = load_preset("xtreme")
         if not isinstance(params, Parameters):
@@ -74,9 +79,13 @@ class Helicopter:
         self._flapping = flapping
         self._flybar = flybar
         self._rotor_speed = rotor_speed
+        if not isinstance(ground, (bool, np.bool_)):
+            raise ValueError(f"ground = {ground!r} must be True or False")
+        self._ground = bool(ground)
         self._model = _core.HelicopterModel(params.to_core(), _choice("flapping", flapping, FLAPPING_MODELS),
                                             _choice("flybar", flybar, FLYBAR_MODELS),
-                                            _choice("rotor_speed", rotor_speed, ROTOR_SPEED_MODELS))
+                                            _choice("rotor_speed", rotor_speed, ROTOR_SPEED_MODELS),
+                                            self._ground)
         self._state_names = tuple(self._model.state_names)
         self._input_names = tuple(self._model.input_names)
 
@@ -98,9 +107,14 @@ class Helicopter:
         return self._rotor_speed
 
     @property
+    def ground(self) -> bool:
+        return self._ground
+
+    @property
     def options(self) -> dict:
         """The model options, as keyword arguments of ``Helicopter`` (and ``with_options``)."""
-        return {"flapping": self._flapping, "flybar": self._flybar, "rotor_speed": self._rotor_speed}
+        return {"flapping": self._flapping, "flybar": self._flybar, "rotor_speed": self._rotor_speed,
+                "ground": self._ground}
 
     @property
     def state_names(self) -> tuple:
@@ -151,8 +165,8 @@ class Helicopter:
         return Helicopter(self._params, **merged)
 
     def __repr__(self) -> str:
-        extra = "".join(f", {k}={v!r}" for k, v in self.options.items() if k not in ("flapping", "flybar")
-                        and v != "constant")
+        defaults = {"rotor_speed": "constant", "ground": False}
+        extra = "".join(f", {k}={v!r}" for k, v in self.options.items() if k in defaults and v != defaults[k])
         return (f"Helicopter(flapping={self._flapping!r}, flybar={self._flybar!r}{extra}, "
                 f"{self.n_states} states, {self.n_inputs} inputs)")
 
@@ -199,9 +213,11 @@ class Helicopter:
 
     def component_loads(self, x, u) -> dict:
         """Force and moment of each component (main_rotor, tail_rotor, fuselage, tailplane,
-        fin, total) at the centre of mass in body axes, and the rotor quantities (with the
-        drivetrain's ``rotor_speed``, ``rotor_speed_dot``, ``throttle``, ``engine_torque`` at
-        the main shaft and ``engine_power``)."""
+        fin, landing_gear, total) at the centre of mass in body axes, and the rotor quantities
+        (with the drivetrain's ``rotor_speed``, ``rotor_speed_dot``, ``throttle``,
+        ``engine_torque`` at the main shaft and ``engine_power``; with the ground,
+        ``gear_penetration`` [m] of the deepest skid point (negative: its height above the
+        ground), ``rotor_height`` [m] of the hub and ``ground_effect`` (R/4h)^2)."""
         return self._model.component_loads(self._x(x), self._u(u))
 
     @property
@@ -222,6 +238,12 @@ class Helicopter:
         from .trim import trim
         return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
                     max_evaluations, allow_beyond_limits)
+
+    def rest_on_ground(self, collective: float = 0.0, heading: float = 0.0, **kwargs):
+        """The ground model at rest on its skids at a collective [rad] (a TrimPoint that
+        does not drift); see :func:`simmodheli.ground.rest_on_ground`."""
+        from .ground import rest_on_ground
+        return rest_on_ground(self, collective, heading, **kwargs)
 
     def linearize(self, trim_point, drop=("psi", "x", "y", "z")):
         """The exact linear model (A, B from the AD Jacobian) at a trim point, every rotor

@@ -9,6 +9,8 @@ array of times returns an array shaped (4, n_times).
   V_c = 2 m/s.
 * :func:`speed_sweep`: hover to a top speed and back (for the scheduled controller).
 * :func:`coordinated_turn`: a heading ramp at constant speed with zero sideslip velocity.
+* :func:`takeoff_and_landing`: from rest on the skids to a hover and back down (the
+  ``ground=True`` model, started from :func:`simmodheli.ground.rest_on_ground`).
 """
 from __future__ import annotations
 
@@ -68,6 +70,17 @@ def _int_ramp(tt, a, b):
         return np.maximum(tt - a, 0.0)
     s = np.clip(tt, a, b)
     return (s - a) ** 2 / (2 * (b - a)) + np.maximum(tt - b, 0.0)
+
+
+@dataclass(frozen=True)
+class PiecewiseLinear:
+    """t -> the piecewise-linear interpolation of (times, values), held at both ends."""
+
+    times: Tuple[float, ...]
+    values: Tuple[float, ...]
+
+    def __call__(self, t) -> np.ndarray:
+        return np.interp(np.asarray(t, dtype=float), self.times, self.values)
 
 
 @dataclass(frozen=True)
@@ -203,4 +216,41 @@ def coordinated_turn(speed: float = 5.0, turn_rate: float = 0.2, t_turn: float =
         v=_zero,
         phases=[(0, t1, "straight"), (t1, t4, "turn"), (t4, t4 + t_after, "straight")],
         description=f"{speed} m/s, turn at {turn_rate} rad/s for {t_turn} s",
+    )
+
+
+def takeoff_and_landing(height: float = 2.0, t_rest: float = 1.0, t_climb: float = 4.0, t_hover: float = 4.0,
+                        t_descend: float = 5.0, t_settle: float = 3.0, press: float = 0.05) -> Maneuver:
+    """Take-off from the skids to a hover ``height`` m above the start, hover, and land: at
+    rest for ``t_rest`` s, climb over ``t_climb`` s, hover ``t_hover`` s, descend over
+    ``t_descend`` s to ``press`` m below the start (so the controller keeps the skids
+    loaded after touchdown instead of hovering at the resting height) and hold that for
+    ``t_settle`` s. Heading held, no horizontal speed. Fly it on a ``ground=True`` model from
+    :func:`simmodheli.ground.rest_on_ground` (x0, u0 of the closed loop), with a controller
+    designed at a hover in the air; the climb and descent ramps are smoothed (cosine) so that
+    the touchdown is gentle."""
+    for name, v in (("height", height), ("press", press)):
+        if not (np.isfinite(v) and v >= 0):
+            raise ValueError(f"takeoff_and_landing: {name} = {v} must be finite and >= 0")
+    for name, v in (("t_rest", t_rest), ("t_climb", t_climb), ("t_hover", t_hover), ("t_descend", t_descend),
+                    ("t_settle", t_settle)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"takeoff_and_landing: {name} = {v} must be finite and > 0")
+    t1 = t_rest
+    t2 = t1 + t_climb
+    t3 = t2 + t_hover
+    t4 = t3 + t_descend
+    tf = t4 + t_settle
+    # Cosine-smoothed ramps as piecewise-linear samples (picklable values).
+    k = np.linspace(0.0, 1.0, 33)
+    s = 0.5 - 0.5 * np.cos(np.pi * k)
+    times = np.concatenate([[0.0], t1 + t_climb * k, t3 + t_descend * k, [tf]])
+    values = np.concatenate([[0.0], -height * s, -height + (height + press) * s, [press]])
+    return Maneuver(
+        name="take-off and landing", t_final=float(tf),
+        dz=PiecewiseLinear(tuple(map(float, times)), tuple(map(float, values))),
+        dpsi=_zero, u=_zero, v=_zero,
+        phases=[(0.0, t1, "on the skids"), (t1, t2, "take-off"), (t2, t3, "hover"), (t3, t4, "descend"),
+                (t4, tf, "landed")],
+        description=f"take-off to {height} m over {t_climb} s, hover {t_hover} s, land over {t_descend} s",
     )

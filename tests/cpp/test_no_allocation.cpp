@@ -114,3 +114,27 @@ INSTANTIATE_TEST_SUITE_P(RotorSpeed, NoAllocation,
                                             ::testing::Values(RotorSpeedModel::Governed, RotorSpeedModel::Throttle,
                                                               RotorSpeedModel::Free)),
                          option_name);
+
+TEST(NoAllocationGround, DerivativesInContactDoNotAllocate) {
+  // The ground option with every skid point pressed in and sliding, ground effect active.
+  for (RotorSpeedModel rs : {RotorSpeedModel::Constant, RotorSpeedModel::Governed}) {
+    ModelOptions opt;
+    opt.ground = true;
+    opt.rotor_speed = rs;
+    const HelicopterParameters p;
+    const Helicopter h(p, opt);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
+    x.head(12) << 0.3, -0.2, 0.05, 0.02, -0.03, 0.1, 0.01, -0.008, 0.4, 0.0, 0.0, -p.gear_z + 0.008;
+    if (h.variable_rotor_speed()) x[h.rotor_speed_offset()] = 160.0;
+    Eigen::VectorXd u(h.n_inputs());
+    u << 0.03, 0.01, -0.015, 0.05;
+    Eigen::VectorXd xdot = Eigen::VectorXd::Zero(h.n_states());
+    double sink = 0.0;
+    const long a = allocations([&] {
+      h.derivatives<double>(x, u, xdot);
+      sink += xdot[0];
+    });
+    EXPECT_TRUE(std::isfinite(sink));
+    EXPECT_EQ(a, 0) << "allocations in 100 calls on the ground";
+  }
+}

@@ -40,10 +40,10 @@ TEST(Parameters, DefaultsAreValid) { EXPECT_NO_THROW(HelicopterParameters{}.vali
 
 TEST(Parameters, KeysAreUniqueAndComplete) {
   const auto& k = HelicopterParameters::keys();
-  EXPECT_EQ(k.size(), 80u);  // every field of HelicopterParameters
+  EXPECT_EQ(k.size(), 89u);  // every field of HelicopterParameters
   EXPECT_EQ(std::set<std::string>(k.begin(), k.end()).size(), k.size());
   EXPECT_EQ(k.front(), "mass");
-  EXPECT_EQ(k.back(), "governor_tracking_time");
+  EXPECT_EQ(k.back(), "ground_altitude");
 }
 
 TEST(Parameters, RefusesShaftTiltBeyondItsRange) {

@@ -6,19 +6,19 @@
 
 namespace simmodheli {
 
-
 Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& options)
     : p_((params.validate(), params)),
       opt_(options),
       body_(RigidBody::from_moments(params.mass, params.Ixx, params.Iyy, params.Izz, params.Ixz, params.gravity)),
       atm_{params.sea_level_density, params.sea_level_temperature},
-      mr_(params, options.flapping),
+      mr_(params, options.flapping, options.ground),
       bar_(params),
       tr_(params),
       fus_(params),
       tp_(params),
       fin_(params),
-      drive_(params, options.rotor_speed != RotorSpeedModel::Free) {
+      drive_(params, options.rotor_speed != RotorSpeedModel::Free),
+      gear_(params) {
   n_flap_ = opt_.flapping == FlappingModel::Dynamic ? 6 : 0;
   n_bar_ = opt_.flybar == FlybarModel::SecondOrder ? 4 : (opt_.flybar == FlybarModel::FirstOrder ? 2 : 0);
   n_speed_ = opt_.rotor_speed == RotorSpeedModel::Governed ? 2 : (opt_.rotor_speed == RotorSpeedModel::Constant ? 0 : 1);

@@ -175,6 +175,16 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
       {"governor_ki", &HelicopterParameters::governor_ki, "1/rad", "governor integral gain: throttle per rad of integrated error", R::above(0.0, 100.0)},
       {"governor_tracking_time", &HelicopterParameters::governor_tracking_time, "s",
        "governor anti-windup (back-calculation) time constant", R::above(0.0, 100.0)},
+      {"gear_x_front", &HelicopterParameters::gear_x_front, "m", "skid landing gear: body x of the front contact points", R::closed(-10.0, 10.0)},
+      {"gear_x_rear", &HelicopterParameters::gear_x_rear, "m", "skid landing gear: body x of the rear contact points", R::closed(-10.0, 10.0)},
+      {"gear_y", &HelicopterParameters::gear_y, "m", "skid landing gear: half track (skids at body y = +-gear_y)", R::above(0.0, 10.0)},
+      {"gear_z", &HelicopterParameters::gear_z, "m", "skid landing gear: the skids' bottom below the c.g. (body z)", R::above(0.0, 10.0)},
+      {"gear_stiffness", &HelicopterParameters::gear_stiffness, "N/m", "skid landing gear: normal stiffness per contact point", R::above(0.0, 1.0e8)},
+      {"gear_damping", &HelicopterParameters::gear_damping, "N s/m", "skid landing gear: normal damping per contact point", R::closed(0.0, 1.0e6)},
+      {"gear_friction", &HelicopterParameters::gear_friction, "", "skid landing gear: Coulomb friction coefficient", R::closed(0.0, 2.0)},
+      {"gear_slip_velocity", &HelicopterParameters::gear_slip_velocity, "m/s",
+       "skid landing gear: friction regularisation, the slip speed at which friction is full", R::above(0.0, 10.0)},
+      {"ground_altitude", &HelicopterParameters::ground_altitude, "m", "altitude of the flat terrain (ground option)", R::closed(-500.0, 10000.0)},
   };
   return f;
 }
@@ -263,6 +273,10 @@ void HelicopterParameters::validate() const {
   if (!(flybar_R2 <= mr_radius))
     fail("flybar_R2", flybar_R2, "the paddles must not reach beyond the main rotor radius mr_radius = " +
                                      format_value(mr_radius));
+  // Landing gear: the skids have a length.
+  if (!(gear_x_rear < gear_x_front))
+    fail("gear_x_rear", gear_x_rear, "the rear contact points must lie behind the front ones, gear_x_front = " +
+                                         format_value(gear_x_front));
 }
 
 }  // namespace simmodheli

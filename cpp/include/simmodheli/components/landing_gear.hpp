@@ -5,18 +5,19 @@
 // At a point r_i of the body (from the centre of mass), earth height z_i = z + (R r_i)_z
 // (NED, down positive) and earth velocity v_i = R (v + w x r_i), the penetration into the
 // terrain at z_g is d = z_i - z_g. The normal force (up) is
-//   N = pos(k pos(d) + c d' s(d))
+//   N = pos(k pos(d) + c d' s(d / d_b))
 // with pos the C1 positive part (exactly zero for d <= 0: nothing acts above the ground;
-// components/smooth.hpp), s a C1 smoothstep fading the damper in over the first
-// millimetre (no force jump at touchdown) and the outer pos letting the skid leave the
-// ground without pulling it back (Hunt & Crossley, J. Appl. Mech. 1975, discuss the
-// spring-damper contact and its sticking artefact). Friction, in the ground plane, opposes
-// the slip velocity v_t of the point:
+// components/smooth.hpp), s the C1 smoothstep fading the damper in over the first
+// d_b = 1 mm (no force jump at touchdown, as Hunt & Crossley's penetration-proportional
+// damping, J. Appl. Mech. 42, 1975, avoids it) and the outer pos letting the skid leave the
+// ground without being pulled back (the spring-damper's sticking artefact). Friction, in
+// the ground plane, opposes the slip velocity v_t of the point:
 //   F_t = -mu N v_t / sqrt(|v_t|^2 + v_eps^2)
-// Coulomb's law regularised over the slip velocity v_eps (gear_slip_velocity): smooth for
-// CVODE (its slope mu N / v_eps at rest is a stiff but linear damper the BDF method handles
-// with the exact Jacobian); the price is creep: under a tangential load F < mu N the point
-// slides at about v_eps F / sqrt(mu^2 N^2 - F^2) instead of sticking.
+// Coulomb's law regularised over the slip velocity v_eps (gear_slip_velocity), one of the
+// smooth friction laws reviewed by Pennestri et al. (Nonlinear Dynamics 83, 2016): smooth
+// for CVODE (its slope mu N / v_eps at rest is a stiff but linear damper that
+// the BDF method handles with the exact Jacobian); the price is creep: under a tangential
+// load F < mu N the point slides at v_eps F / sqrt(mu^2 N^2 - F^2) instead of sticking.
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -29,14 +30,15 @@
 
 namespace simmodheli {
 
-/// The penetration over which the spring stiffens and the damper fades in [m].
+/// The penetration over which the spring rounds off and the damper fades in [m].
 inline constexpr double kContactBand = 1e-3;
 
 class LandingGear {
  public:
   static constexpr int kPoints = 4;
 
-  explicit LandingGear(const HelicopterParameters& p) : p_(p) {
+  explicit LandingGear(const HelicopterParameters& p)
+      : k_(p.gear_stiffness), c_(p.gear_damping), mu_(p.gear_friction), v_eps_(p.gear_slip_velocity) {
     points_ = {Eigen::Vector3d(p.gear_x_front, -p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_front, p.gear_y, p.gear_z),
                Eigen::Vector3d(p.gear_x_rear, -p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_rear, p.gear_y, p.gear_z)};
   }
@@ -63,11 +65,12 @@ class LandingGear {
       }
       if (!(value_of(d) > 0.0)) continue;  // above the ground: no force, no derivative
       const Eigen::Matrix<S, 3, 1> ve = Rm * point_velocity<S>(v, w, r);
-      const S spring = S(p_.gear_stiffness) * smooth_positive<S>(d, kContactBand);
-      const S damper = S(p_.gear_damping) * ve.z() * smoothstep<S>(d / S(kContactBand));
-      const S N = smooth_positive<S>(spring + damper, 1e-3 * p_.gear_stiffness * kContactBand);
-      const S slip = sqrt(ve.x() * ve.x() + ve.y() * ve.y() + S(p_.gear_slip_velocity * p_.gear_slip_velocity));
-      const S ft = S(-p_.gear_friction) * N / slip;
+      const S spring = S(k_) * smooth_positive<S>(d, kContactBand);
+      const S damper = S(c_) * ve.z() * smoothstep<S>(d / S(kContactBand));
+      const S N = smooth_positive<S>(spring + damper, 1e-3 * k_ * kContactBand);
+      const S slip2 = ve.x() * ve.x() + ve.y() * ve.y() + S(v_eps_ * v_eps_);
+      const S slip = sqrt(slip2);
+      const S ft = S(-mu_) * N / slip;
       const Eigen::Matrix<S, 3, 1> fe(ft * ve.x(), ft * ve.y(), -N);
       out.add_force_at(Rm.transpose() * fe, r);
     }
@@ -75,7 +78,7 @@ class LandingGear {
   }
 
  private:
-  HelicopterParameters p_;
+  double k_, c_, mu_, v_eps_;
   std::array<Eigen::Vector3d, kPoints> points_;
 };
 

@@ -17,6 +17,7 @@
 #include "simmodheli/components/atmosphere.hpp"
 #include "simmodheli/autodiff.hpp"
 #include "simmodheli/components/drivetrain.hpp"
+#include "simmodheli/components/landing_gear.hpp"
 #include "simmodheli/components/fin.hpp"
 #include "simmodheli/components/flybar.hpp"
 #include "simmodheli/components/fuselage.hpp"
@@ -34,6 +35,9 @@ struct ModelOptions {
   FlappingModel flapping = FlappingModel::Dynamic;
   FlybarModel flybar = FlybarModel::SecondOrder;
   RotorSpeedModel rotor_speed = RotorSpeedModel::Constant;
+  /// Skid landing gear on flat terrain at ground_altitude and ground effect on the main
+  /// rotor's inflow (docs/ground.md); no states added.
+  bool ground = false;
 };
 
 /// Bound on the flapping angles (beta0, beta1c, beta1s) and the bar's (beta1c_flybar,
@@ -69,6 +73,11 @@ struct ComponentLoads {
   S rotor_speed = S(0.0), rotor_speed_dot = S(0.0), throttle = S(0.0), engine_torque = S(0.0);
   Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();
   Eigen::Matrix<S, 2, 1> blade_cyclic = Eigen::Matrix<S, 2, 1>::Zero();
+  // Ground (the ground option; zero without it): the skids' contact loads, the deepest
+  // contact point's penetration (negative: the lowest point's height above the ground),
+  // the hub's height above the ground and the ground-effect coefficient (R / 4h)^2.
+  Loads<S> landing_gear;
+  S gear_penetration = S(0.0), rotor_height = S(0.0), ground_effect = S(0.0);
 };
 
 class Helicopter {
@@ -92,6 +101,7 @@ class Helicopter {
   const Flybar& flybar() const { return bar_; }
   const TailRotor& tail_rotor() const { return tr_; }
   const Drivetrain& drivetrain() const { return drive_; }
+  const LandingGear& landing_gear() const { return gear_; }
 
   /// dx/dt = f(x, u). Throws std::invalid_argument for a state outside the model's
   /// domain (Euler singularity, altitude outside the atmosphere model), SolverError if
@@ -145,6 +155,7 @@ class Helicopter {
   Tailplane tp_;
   Fin fin_;
   Drivetrain drive_;
+  LandingGear gear_;
   Eigen::Vector3d shaft_, inv_inertia_shaft_;  // the shaft axis e in body axes, I^-1 e
   int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_states_ = 12, n_inputs_ = kInputs;
   template <int N>
@@ -177,6 +188,17 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     mr_.kinematics<S>(v, w, in);
   in.rho = rho;
   in.theta0 = S(u[0]);
+  // Ground: the hub's height above the flat terrain (ground effect) and the skids' contact.
+  Loads<S> gear;
+  S penetration = S(0.0), hub_height = S(0.0);
+  if (opt_.ground) {
+    const Matrix3<S> Rg = rotation_body_to_earth<S>(x[rb::PHI], x[rb::THETA], x[rb::PSI]);
+    const Eigen::Matrix<S, 3, 1> pos(x[rb::X], x[rb::Y], x[rb::Z]), vb(x[rb::U], x[rb::V], x[rb::W]);
+    const double ground_z = -p_.ground_altitude;  // NED
+    hub_height = S(ground_z) - (pos.z() + (Rg * mr_.hub().cast<S>()).z());
+    in.ground = mr_.ground_coefficient<S>(hub_height);
+    gear = gear_.evaluate<S>(Rg, pos, vb, w, ground_z, &penetration);  // inertial velocity
+  }
   const int fb = flybar_offset();
   Eigen::Matrix<S, 2, 1> sigma;
   sigma << S(u[1]), S(u[2]);
@@ -210,8 +232,12 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const Loads<S> fin = fin_.evaluate<S>(v, w, tr.induced_velocity, tr_.thrust_axis(), rho);
 
   // Eq. (2): the sum of the forces and moments at the centre of mass.
-  const Eigen::Matrix<S, 3, 1> f = mr.loads.force + tr.loads.force + fus.force + tp.force + fin.force;
-  const Eigen::Matrix<S, 3, 1> n = mr.loads.moment + tr.loads.moment + fus.moment + tp.moment + fin.moment;
+  Eigen::Matrix<S, 3, 1> f = mr.loads.force + tr.loads.force + fus.force + tp.force + fin.force;
+  Eigen::Matrix<S, 3, 1> n = mr.loads.moment + tr.loads.moment + fus.moment + tp.moment + fin.moment;
+  if (opt_.ground) {
+    f += gear.force;
+    n += gear.moment;
+  }
   Eigen::Matrix<S, rb::kSize, 1> rbdot;
   body_.derivatives<S>(x.template head<rb::kSize>(), f, n, rbdot);  // inertial v, eq. (1)
 
@@ -294,6 +320,10 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     out->rotor_speed_dot = omega_dot;
     out->throttle = throttle;
     out->engine_torque = q_engine;
+    out->landing_gear = gear;
+    out->gear_penetration = penetration;
+    out->rotor_height = hub_height;
+    out->ground_effect = in.ground;
   }
 }
 

@@ -109,6 +109,17 @@ struct HelicopterParameters {
   double governor_ki = 0.02;           ///< throttle per rad of integrated head-speed error
   double governor_tracking_time = 0.5; ///< anti-windup back-calculation time constant [s]
 
+  // --- skid landing gear and terrain (ground option; docs/ground.md) ---
+  double gear_x_front = 0.215;      ///< body x of the skids' front contact points from the c.g. [m]
+  double gear_x_rear = -0.215;      ///< body x of the rear contact points [m]
+  double gear_y = 0.13;             ///< half track: the skids at body y = +-gear_y [m]
+  double gear_z = 0.153;            ///< the skids' bottom below the c.g., body z [m]
+  double gear_stiffness = 2011.0;   ///< normal stiffness per contact point: m g / (4 x 1 cm) [N/m]
+  double gear_damping = 64.2;       ///< normal damping per contact point: zeta 0.5 on m/4 [N s/m]
+  double gear_friction = 0.5;       ///< Coulomb friction coefficient, skid on the ground
+  double gear_slip_velocity = 0.01; ///< regularisation of the friction: the slip speed of full friction [m/s]
+  double ground_altitude = 0.0;     ///< altitude of the flat terrain (its NED z is -ground_altitude) [m]
+
   /// Throws std::invalid_argument "HelicopterParameters: <key> = <value> is invalid: <rule>"
   /// for the first bad value: not finite, outside the field's physical range (Field::range),
   /// or breaking a rule between fields (inertia tensor, paddle radii).
