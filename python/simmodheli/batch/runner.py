@@ -39,6 +39,8 @@ def _model_options(heli):
     if heli.rotor_speed != "constant":  # the C++ cases build the paper's constant-speed model
         raise ValueError(f"the batch runner builds constant-rotor-speed models; this helicopter has "
                          f"rotor_speed={heli.rotor_speed!r} (run its cases one by one, or with rotor_speed='constant')")
+    if heli.ground:  # nor the ground
+        raise ValueError("the batch runner builds models without the ground; this helicopter has ground=True")
     return FLAPPING_MODELS[heli.flapping], FLYBAR_MODELS[heli.flybar]
 
 
