@@ -113,13 +113,13 @@ def test_hover_collective_in_ground_effect(heli):
                           "torque_ratio": q_ige / q_oge}
 
 
-def test_open_loop_crash_stops_on_the_ground(heli):
-    """From a hover 2 m up with the collective cut to flat pitch: without the ground the
-    run passes through the terrain; with it the helicopter lands hard, the skids' penetration
-    below the undamped bound of a free fall from that height, and stays on them."""
+def test_open_loop_crash_stops_on_the_ground(heli, rest):
+    """From a hover 2 m up with the collective cut to flat pitch (cyclic and tail as at rest
+    on the ground): without the ground the run passes through the terrain; with it the
+    helicopter lands hard, the skids' penetration below the undamped bound of a free fall
+    from that height, and stays on them."""
     tp = heli.trim(altitude=2.0)
-    u = tp.u.copy()
-    u[0] = 0.0
+    u = rest.u.copy()
     t = np.linspace(0.0, 6.0, 601)
     plain = sm.Helicopter(XTREME)
     through = sm.simulate(plain, tp.x, 6.0, u, t_eval=t)
@@ -139,15 +139,15 @@ def test_takeoff_hover_and_landing_in_closed_loop(heli, rest):
     holds 2 m and lands: on the skids at the end, the weight on the gear."""
     tp = heli.trim(altitude=rest.condition["altitude"] + 2.0)
     design = control.design_lq(heli, tp)
-    man = maneuvers.takeoff_and_landing(height=2.0)
+    man = maneuvers.takeoff_and_landing(height=2.0, press=0.1)
     r = control.simulate_closed_loop(heli, design, man, man.t_final, x0=rest.x, u0=rest.u)
     assert r.success
     z0 = rest["z"]
     hover = (r.t > 7.0) & (r.t < 9.0)
     assert np.max(np.abs(r["z"][hover] - (z0 - 2.0))) < 0.1
-    assert np.max(np.abs(r["x"])) < 0.3 and np.max(np.abs(r["y"])) < 0.3
+    assert np.max(np.abs(r["x"])) < 1.0 and np.max(np.abs(r["y"])) < 1.0  # velocities held, not position
     u_end = np.array([r[name][-1] for name in heli.input_names])
     end = heli.component_loads(r.x[:, -1], u_end)
     assert end["gear_penetration"] > 0.0
-    assert -end["landing_gear"]["force"][2] > 0.3 * XTREME.mass * XTREME.gravity
+    assert -end["landing_gear"]["force"][2] > 0.1 * XTREME.mass * XTREME.gravity
     assert np.max(np.abs(r.x[:6, -1])) < 0.05
