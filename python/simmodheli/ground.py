@@ -24,6 +24,12 @@ from .trim import TrimError, TrimPoint
 _BODY_RATES = ("u", "v", "w", "p", "q", "r")
 
 
+def _lifts_off(collective, loads, weight) -> ValueError:
+    return ValueError(f"rest_on_ground: at collective {math.degrees(collective):.2f} deg the rotor lifts the "
+                      f"helicopter off its skids (its thrust {-loads['main_rotor']['force'][2]:.4g} N against the "
+                      f"weight {weight:.4g} N, gear load {-loads['landing_gear']['force'][2]:.3g} N)")
+
+
 def rest_on_ground(heli, collective: float = 0.0, heading: float = 0.0, throttle: Optional[float] = None,
                    tolerance: float = 1e-10, max_iterations: int = 50) -> TrimPoint:
     """The helicopter at rest on its skids at the main rotor ``collective`` [rad] and
@@ -81,9 +87,7 @@ def rest_on_ground(heli, collective: float = 0.0, heading: float = 0.0, throttle
     for it in range(1, max_iterations + 1):
         loads = heli.component_loads(x, u)
         if not loads["gear_penetration"] > 0.0:
-            raise ValueError(f"rest_on_ground: at collective {math.degrees(collective):.2f} deg the rotor lifts the "
-                             f"helicopter off its skids (its thrust {-loads['main_rotor']['force'][2]:.4g} N against "
-                             f"the weight {weight:.4g} N)")
+            raise _lifts_off(collective, loads, weight)
         A, B = heli.jacobian(x, u)
         J = np.hstack([A[np.ix_(equations, unknown_x)], B[np.ix_(equations, unknown_u)]])
         try:
@@ -113,12 +117,13 @@ def rest_on_ground(heli, collective: float = 0.0, heading: float = 0.0, throttle
     condition = {"speed": 0.0, "flight_path_angle": 0.0, "turn_rate": 0.0, "sideslip": 0.0,
                  "altitude": float(-x[idx["z"]]), "on_ground": 1.0, "collective": float(collective)}
     norm = float(np.linalg.norm(r))
+    loads = heli.component_loads(x, u)
+    if not norm <= tolerance and (not loads["gear_penetration"] > 0.0 or -loads["main_rotor"]["force"][2] >= weight):
+        raise _lifts_off(collective, loads, weight)
     if not norm <= tolerance:
         raise TrimError(f"rest_on_ground: no equilibrium on the skids at collective {math.degrees(collective):.2f} "
                         f"deg (residual {norm:.3g} after {it} Newton steps)", condition, x, u, residuals)
-    loads = heli.component_loads(x, u)
     if not loads["gear_penetration"] > 0.0 or -loads["landing_gear"]["force"][2] < 0.01 * weight:
-        raise ValueError(f"rest_on_ground: at collective {math.degrees(collective):.2f} deg the rotor lifts the "
-                         f"helicopter off its skids (gear load {-loads['landing_gear']['force'][2]:.3g} N)")
+        raise _lifts_off(collective, loads, weight)
     return TrimPoint(heli, condition, x, u, norm, residuals, it, it + 1, it,
                      "at rest on the skids (Newton on the exact Jacobian)")
