@@ -65,8 +65,7 @@ class Helicopter:
     ground : False (default: the paper's model, no ground) or True: the skid landing gear on
         flat terrain at ``ground_altitude`` (four spring-damper contact points with
         regularised Coulomb friction) and ground effect on the main rotor's inflow
-        (Cheeseman & Bennett); no states added. See docs/ground.md and
-        :func:`simmodheli.ground.rest_on_ground`.
+        (Cheeseman & Bennett); no states added. See docs/ground.md.
     """
 
     def __init__(self, params: Optional[Parameters] = None, flapping: str = "dynamic",
@@ -238,12 +237,6 @@ class Helicopter:
         from .trim import trim
         return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
                     max_evaluations, allow_beyond_limits)
-
-    def rest_on_ground(self, collective: float = 0.0, heading: float = 0.0, **kwargs):
-        """The ground model at rest on its skids at a collective [rad] (a TrimPoint that
-        does not drift); see :func:`simmodheli.ground.rest_on_ground`."""
-        from .ground import rest_on_ground
-        return rest_on_ground(self, collective, heading, **kwargs)
 
     def linearize(self, trim_point, drop=("psi", "x", "y", "z")):
         """The exact linear model (A, B from the AD Jacobian) at a trim point, every rotor

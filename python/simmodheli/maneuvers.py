@@ -9,8 +9,8 @@ array of times returns an array shaped (4, n_times).
   V_c = 2 m/s.
 * :func:`speed_sweep`: hover to a top speed and back (for the scheduled controller).
 * :func:`coordinated_turn`: a heading ramp at constant speed with zero sideslip velocity.
-* :func:`takeoff_and_landing`: from rest on the skids to a hover and back down (the
-  ``ground=True`` model, started from :func:`simmodheli.ground.rest_on_ground`).
+* :func:`takeoff_and_landing`: from the skids to a hover and back down (the
+  ``ground=True`` model, started on its skids).
 """
 from __future__ import annotations
 
@@ -226,9 +226,9 @@ def takeoff_and_landing(height: float = 2.0, t_rest: float = 1.0, t_climb: float
     ``t_descend`` s to ``press`` m below the start (so the controller keeps the skids
     loaded after touchdown instead of hovering at the resting height) and hold that for
     ``t_settle`` s. Heading held, no horizontal speed. Fly it on a ``ground=True`` model from
-    :func:`simmodheli.ground.rest_on_ground` (x0, u0 of the closed loop), with a controller
-    designed at a hover in the air; the climb and descent ramps are smoothed (cosine) so that
-    the touchdown is gentle."""
+    a state on the skids (x0, u0 of the closed loop; tests/python/test_ground.py settles one),
+    with a controller designed at a hover in the air; the climb and descent ramps are
+    smoothed (cosine) so that the touchdown is gentle."""
     for name, v in (("height", height), ("press", press)):
         if not (np.isfinite(v) and v >= 0):
             raise ValueError(f"takeoff_and_landing: {name} = {v} must be finite and >= 0")

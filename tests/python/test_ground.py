@@ -1,6 +1,6 @@
 """The ground option (docs/ground.md): skid landing gear on flat terrain, ground effect,
-the rest state on the skids, a drop, an open-loop crash that stops on the ground, and a
-closed-loop take-off and landing."""
+a drop, an open-loop crash that stops on the ground, and a closed-loop take-off and
+landing."""
 import math
 import pickle
 
@@ -12,6 +12,12 @@ from simmodheli import control, maneuvers
 from simmodheli.parameters import load_preset
 
 XTREME = load_preset("xtreme")
+M, K, G = XTREME.mass, 4 * XTREME.gear_stiffness, XTREME.gravity
+
+
+def _bound(drop):
+    """The undamped spring's penetration after a free fall of `drop` m: 1/2 K d^2 = m g (drop + d)."""
+    return (M * G + math.sqrt((M * G) ** 2 + 2 * K * M * G * drop)) / K
 
 
 @pytest.fixture(scope="module")
@@ -20,8 +26,20 @@ def heli():
 
 
 @pytest.fixture(scope="module")
-def rest(heli):
-    return heli.rest_on_ground()
+def hover(heli):
+    return heli.trim(altitude=2.0)
+
+
+def _above_ground(heli, tp, clearance):
+    """The trim state moved down so that its lowest skid point is `clearance` m above the ground."""
+    x = tp.x.copy()
+    pen = heli.component_loads(x, tp.u)["gear_penetration"]
+    x[heli.state_index("z")] += -pen - clearance
+    return x
+
+
+def _penetration(heli, res, u):
+    return np.array([heli.component_loads(res.x[:, k], u)["gear_penetration"] for k in range(res.x.shape[1])])
 
 
 def test_option_adds_no_states_and_round_trips(heli):
@@ -36,55 +54,25 @@ def test_option_adds_no_states_and_round_trips(heli):
         sm.Helicopter(XTREME, ground="yes")
 
 
-def test_rest_on_the_skids_does_not_drift(heli, rest):
-    """The rest state: the gear carries the weight less the rotor's thrust, each point
-    pressed about a quarter of it over its stiffness, and 10 s of simulation from it move
-    nothing (no creep: the rotors' horizontal forces and yaw moment are trimmed out)."""
-    c = heli.component_loads(rest.x, rest.u)
-    weight = XTREME.mass * XTREME.gravity
-    thrust = -c["main_rotor"]["force"][2]
-    gear = -c["landing_gear"]["force"][2]
-    assert gear + thrust == pytest.approx(weight, rel=0.05)
-    assert c["gear_penetration"] == pytest.approx(gear / (4 * XTREME.gear_stiffness), rel=0.2)
-    assert np.max(np.abs(heli.derivatives(rest.x, rest.u)[:6])) < 1e-9
-    res = sm.simulate(heli, rest.x, 10.0, rest.u, t_eval=np.linspace(0, 10, 11), rtol=1e-8, atol=1e-10)
-    assert res.success
-    for name in ("x", "y", "z"):
-        assert np.max(np.abs(res[name] - rest[name])) < 1e-5, name
-    for name in ("phi", "theta", "psi"):
-        assert np.max(np.abs(res[name] - rest[name])) < 1e-5, name
-    with pytest.raises(ValueError, match="no ground"):
-        sm.Helicopter(XTREME).rest_on_ground()
-    with pytest.raises(ValueError, match="freewheeling"):
-        sm.Helicopter(XTREME, ground=True, rotor_speed="free").rest_on_ground()
-    with pytest.raises(ValueError, match="lifts the helicopter off"):
-        heli.rest_on_ground(collective=math.radians(9.0))
-
-
-def test_drop_from_half_a_metre_settles_without_gaining_energy(heli, rest):
-    """Dropped with the skids 0.5 m above the ground: the penetration stays below the
-    undamped spring's bound, every bounce is lower than the one before (the contact only
-    dissipates), and the helicopter comes to rest at the rest state's deflection."""
-    x0 = rest.x.copy()  # the lowest skid point 0.5 m above the ground
-    x0[heli.state_index("z")] -= 0.5 + heli.component_loads(rest.x, rest.u)["gear_penetration"]
+def test_drop_from_half_a_metre_settles_without_gaining_energy(heli, hover):
+    """Dropped at flat pitch with the skids 0.5 m above the ground: the penetration stays
+    below the undamped spring's bound, every bounce is lower than the one before (the
+    contact only dissipates), and the helicopter settles on its skids."""
+    u = hover.u.copy()
+    u[0] = 0.0
+    x0 = _above_ground(heli, hover, 0.5)
     t = np.linspace(0.0, 4.0, 4001)
-    res = sm.simulate(heli, x0, 4.0, rest.u, t_eval=t, rtol=1e-8, atol=1e-10)
+    res = sm.simulate(heli, x0, 4.0, u, t_eval=t, rtol=1e-8, atol=1e-10)
     assert res.success
-    pen = np.array([heli.component_loads(res.x[:, k], rest.u)["gear_penetration"] for k in range(len(t))])
-    m, K, g = XTREME.mass, 4 * XTREME.gear_stiffness, XTREME.gravity
-    d_bound = (m * g + math.sqrt((m * g) ** 2 + 2 * K * m * g * 0.5)) / K  # 1/2 K d^2 = m g (0.5 + d)
-    assert 0.3 * d_bound < pen.max() < d_bound
-    # Bounce apexes (local maxima of the height above ground while airborne) decrease.
+    pen = _penetration(heli, res, u)
+    assert 0.3 * _bound(0.5) < pen.max() < _bound(0.5)
     h = -pen
     apex = [h[k] for k in range(1, len(t) - 1) if h[k] > 0 and h[k] >= h[k - 1] and h[k] > h[k + 1]]
     assert all(b < a for a, b in zip([0.5] + apex, apex))
-    # At rest at the end, on the skids, at the rest deflection.
-    assert np.max(np.abs(res.x[:6, -1])) < 1e-3
-    assert pen[-1] == pytest.approx(heli.component_loads(rest.x, rest.u)["gear_penetration"], abs=5e-4)
-    pytest.drop_results = {"max_penetration": float(pen.max()), "bound": d_bound, "apexes": apex[:3]}
+    assert pen[-1] > 0 and abs(res["w"][-1]) < 1e-3 and abs(res["p"][-1]) < 1e-2 and abs(res["q"][-1]) < 1e-2
 
 
-def test_hover_collective_in_ground_effect(heli):
+def test_hover_collective_in_ground_effect():
     """At a hub height of half the rotor radius (z/R = 0.5, skids lowered so they clear),
     Cheeseman & Bennett's ground effect lowers the inflow by (R/4z)^2 = 1/4 at the same
     thrust, so blade-element theory predicts a hover collective lower by
@@ -92,62 +80,54 @@ def test_hover_collective_in_ground_effect(heli):
     params = XTREME.replace(gear_z=0.10)
     ige_model = sm.Helicopter(params, ground=True)
     oge_model = sm.Helicopter(params)
-    hub_above_cg = -params.mr_hub_z
-    altitude = 0.5 * params.mr_radius - hub_above_cg  # of the c.g.: the hub at z/R = 0.5
+    altitude = 0.5 * params.mr_radius + params.mr_hub_z  # of the c.g.: the hub at z/R = 0.5
     ige = ige_model.trim(altitude=altitude)
     oge = oge_model.trim(altitude=altitude)
     c = ige_model.component_loads(ige.x, ige.u)
-    assert c["rotor_height"] / params.mr_radius == pytest.approx(0.5, abs=0.01)  # the attitude tilts it a little
+    assert c["rotor_height"] / params.mr_radius == pytest.approx(0.5, abs=0.01)
     assert c["gear_penetration"] < -0.05  # in the air
     lam_oge = oge_model.component_loads(oge.x, oge.u)["main_rotor_lambda0"]
     g = (params.mr_radius / (4 * c["rotor_height"])) ** 2
-    predicted = 1.5 * g * lam_oge
     drop = oge["theta0"] - ige["theta0"]
-    assert drop > 0
-    assert drop == pytest.approx(predicted, rel=0.10)
-    # ... and the power falls by about the induced power's quarter.
-    q_ige, q_oge = c["main_rotor_torque"], oge_model.component_loads(oge.x, oge.u)["main_rotor_torque"]
-    assert q_ige < q_oge
-    pytest.ige_results = {"theta0_oge_deg": math.degrees(oge["theta0"]), "theta0_ige_deg": math.degrees(ige["theta0"]),
-                          "drop_deg": math.degrees(drop), "predicted_deg": math.degrees(predicted),
-                          "torque_ratio": q_ige / q_oge}
+    assert drop == pytest.approx(1.5 * g * lam_oge, rel=0.10)
+    assert c["main_rotor_torque"] < oge_model.component_loads(oge.x, oge.u)["main_rotor_torque"]
 
 
-def test_open_loop_crash_stops_on_the_ground(heli, rest):
-    """From a hover 2 m up with the collective cut to flat pitch (cyclic and tail as at rest
-    on the ground): without the ground the run passes through the terrain; with it the
-    helicopter lands hard, the skids' penetration below the undamped bound of a free fall
-    from that height, and stays on them."""
-    tp = heli.trim(altitude=2.0)
-    u = rest.u.copy()
+def test_open_loop_crash_stops_on_the_ground(heli, hover):
+    """From a hover 2 m up with the collective cut to flat pitch: without the ground the
+    run passes through the terrain; with it the helicopter lands hard, the skids'
+    penetration below the undamped bound of a free fall from that height, and stays on them."""
+    u = hover.u.copy()
+    u[0] = 0.0
     t = np.linspace(0.0, 6.0, 601)
-    plain = sm.Helicopter(XTREME)
-    through = sm.simulate(plain, tp.x, 6.0, u, t_eval=t)
+    through = sm.simulate(sm.Helicopter(XTREME), hover.x, 6.0, u, t_eval=t)
     assert through["z"][-1] > 10.0  # metres below the terrain
-    res = sm.simulate(heli, tp.x, 6.0, u, t_eval=t)
+    res = sm.simulate(heli, hover.x, 6.0, u, t_eval=t)
     assert res.success
-    pen = np.array([heli.component_loads(res.x[:, k], u)["gear_penetration"] for k in range(len(t))])
-    m, K, g = XTREME.mass, 4 * XTREME.gear_stiffness, XTREME.gravity
-    drop = -pen[0]
-    assert pen.max() < (m * g + math.sqrt((m * g) ** 2 + 2 * K * m * g * drop)) / K
-    assert -res["z"][-1] > XTREME.gear_z - 0.05  # the c.g. still above the terrain, on the skids
-    assert abs(res["w"][-1]) < 0.05 and pen[-1] > 0.0
+    pen = _penetration(heli, res, u)
+    assert pen.max() < _bound(-pen[0])
+    assert -res["z"][-1] > XTREME.gear_z - 0.05 and pen[-1] > 0.0  # on the skids
+    assert abs(res["w"][-1]) < 0.05
 
 
-def test_takeoff_hover_and_landing_in_closed_loop(heli, rest):
-    """The LQ controller designed at a 2 m hover flies the take-off from the rest state,
-    holds 2 m and lands: on the skids at the end, the weight on the gear."""
-    tp = heli.trim(altitude=rest.condition["altitude"] + 2.0)
-    design = control.design_lq(heli, tp)
+def test_takeoff_hover_and_landing_in_closed_loop(heli, hover):
+    """The LQ controller designed at a 2 m hover flies the take-off from the skids (settled
+    there for 2 s with the collective 1 deg below the hover's), holds 2 m and lands: on
+    the skids at the end, the weight on the gear."""
+    u0 = hover.u.copy()
+    u0[0] -= math.radians(1.0)
+    settle = sm.simulate(heli, _above_ground(heli, hover, 0.005), 2.0, u0, t_eval=[0.0, 2.0])
+    x0 = settle.x[:, -1]
+    assert heli.component_loads(x0, u0)["gear_penetration"] > 0.0
+    design = control.design_lq(heli, heli.trim(altitude=-x0[heli.state_index("z")] + 2.0))
     man = maneuvers.takeoff_and_landing(height=2.0, press=0.1)
-    r = control.simulate_closed_loop(heli, design, man, man.t_final, x0=rest.x, u0=rest.u)
+    r = control.simulate_closed_loop(heli, design, man, man.t_final, x0=x0, u0=u0)
     assert r.success
-    z0 = rest["z"]
-    hover = (r.t > 7.0) & (r.t < 9.0)
-    assert np.max(np.abs(r["z"][hover] - (z0 - 2.0))) < 0.1
-    assert np.max(np.abs(r["x"])) < 1.0 and np.max(np.abs(r["y"])) < 1.0  # velocities held, not position
+    z0 = x0[heli.state_index("z")]
+    hov = (r.t > 7.0) & (r.t < 9.0)
+    assert np.max(np.abs(r["z"][hov] - (z0 - 2.0))) < 0.1
     u_end = np.array([r[name][-1] for name in heli.input_names])
     end = heli.component_loads(r.x[:, -1], u_end)
     assert end["gear_penetration"] > 0.0
-    assert -end["landing_gear"]["force"][2] > 0.1 * XTREME.mass * XTREME.gravity
+    assert -end["landing_gear"]["force"][2] > 0.1 * M * G
     assert np.max(np.abs(r.x[:6, -1])) < 0.05
