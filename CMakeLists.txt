@@ -49,10 +49,10 @@ option(BUILD_SHARED_LIBS "Build libsimmodheli as a shared library" ${_default_sh
 option(SIMMODHELI_BUILD_BENCH "Build the benchmarks in bench/ (bench/run.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode arkode sunnonlinsolfixedpoint nvecserial sunmatrixdense sunlinsoldense)
 
 # The FMU binary needs SUNDIALS' static archives and a linux64 target (ELF, x86_64).
-if(TARGET SUNDIALS::cvode_static AND CMAKE_SYSTEM_NAME STREQUAL "Linux"
+if(TARGET SUNDIALS::cvode_static AND TARGET SUNDIALS::arkode_static AND CMAKE_SYSTEM_NAME STREQUAL "Linux"
    AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(_default_fmu ON)
 else()

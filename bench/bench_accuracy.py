@@ -5,7 +5,9 @@ Cases (the default ``simmodheli.Helicopter()``: xtreme preset, 22 states):
 * ``paper``: the paper's 12 s closed-loop manoeuvre (trim at 2 m/s, ``control.design_lq``
   at 50 Hz, ``maneuvers.paper_maneuver()``), in C++ (``control.simulate_closed_loop``);
 * ``gusty``: the same with MIL-HDBK-1797 low-altitude Dryden turbulence (5 m/s at 20 ft,
-  10 m up, seed 1): its cost against ``paper``'s at the same configuration (target <= 2x);
+  10 m up, seed 1), continuous (linear between the exact samples, the default): its cost
+  against ``paper``'s at the same configuration (target <= 2x); ``gusty-hold`` (not run
+  by default) holds each sample's wind instead, as the closed loop did before;
 * ``doublet``: open loop from the hover trim, theta1c +0.5 deg over [0.5, 1.0) s and
   -0.5 deg over [1.0, 1.5) s, held at 50 Hz (zero-order hold), 3 s.
 
@@ -37,7 +39,20 @@ import numpy as np
 
 import simmodheli
 from simmodheli import control, maneuvers, wind
-from benchutil import best_time  # bench/ is the script's folder, on sys.path
+import time
+
+
+
+def best_times(fn, repeat):
+    """(best wall time, best CPU time of this process, last result) over repeat calls."""
+    wall = cpu = float("inf")
+    out = None
+    for _ in range(repeat):
+        w0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        wall = min(wall, time.perf_counter() - w0)
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu, out
 
 T_SAMPLE = 0.02
 DOUBLET_DEG = 0.5
@@ -54,7 +69,39 @@ TODAY = {
 def today_options(names, preset):
     rtol, scale, rate, policy = TODAY[preset]
     atol = 1e-9 if scale is None else control.closed_loop_atol(names, scale, rate)
-    return dict(rtol=rtol, atol=atol, on_input_change=policy)
+    return dict(rtol=rtol, atol=atol, on_input_change=policy, method="bdf", max_order=5,
+                stability_limit_detection=False)
+
+
+def explicit(names, rtol, scale=None, rate=None, policy="continue", method="bdf", **kw):
+    """A configuration spelled out: rtol, the per-state atol of closed_loop_atol(names, scale,
+    rate) (or, with rate="flat", the scalar atol scale), the input-change policy and the
+    integrator keywords (method, max_order, stability_limit_detection)."""
+    if isinstance(scale, float) and rate == "flat":
+        atol = scale
+    else:
+        atol = control.closed_loop_atol(names, 1.0 if scale is None else scale, rate)
+    return dict(rtol=rtol, atol=atol, on_input_change=policy, method=method, **kw)
+
+
+#: Configurations explored with --explore (name -> explicit(...) arguments after names):
+#: what the presets were chosen against (docs/integrators.md).
+EXPLORE = {
+    # CVODE BDF at the former fast and balanced tolerances: stability-limit detection, order caps.
+    "bdf-fast-sld": dict(rtol=1e-4, scale=1.0, rate=1e-2, stability_limit_detection=True),
+    "bdf-fast-q2": dict(rtol=1e-4, scale=1.0, rate=1e-2, max_order=2),
+    "bdf-fast-q3": dict(rtol=1e-4, scale=1.0, rate=1e-2, max_order=3),
+    "bdf-bal-sld": dict(rtol=1e-4, scale=0.1, stability_limit_detection=True),
+    "bdf-bal-q2": dict(rtol=1e-4, scale=0.1, max_order=2),
+    "bdf-bal-q3": dict(rtol=1e-4, scale=0.1, max_order=3),
+    "adams": dict(rtol=1e-4, scale=1.0, method="adams"),
+}
+for _table in ("bogacki_shampine_4_2_3", "ark324l2sa_erk_4_2_3", "zonneveld_5_3_4", "ark436l2sa_erk_6_3_4",
+               "cash_karp_6_4_5", "dormand_prince_7_4_5", "verner_8_5_6", "fehlberg_13_7_8"):
+    _short = _table.split("_")[0]
+    EXPLORE[f"{_short}-1e-3"] = dict(rtol=1e-3, scale=1.0, method=_table)   # loose: stability-bound
+    EXPLORE[f"{_short}-1e-5"] = dict(rtol=1e-5, scale=0.1, method=_table)   # the balanced tolerances
+    EXPLORE[f"{_short}-1e-8"] = dict(rtol=1e-8, scale=1e-10, rate="flat", method=_table)  # tight
 
 
 def groups(names):
@@ -87,15 +134,17 @@ class Case:
 
 
 class ClosedLoopCase(Case):
-    def __init__(self, name, heli, gusts=None):
+    def __init__(self, name, heli, gusts=None, wind_interpolation="linear"):
         super().__init__(name, heli, 12.0)
         self.tp = heli.trim(speed=2.0)
         self.ctl = control.design_lq(heli, self.tp)
         self.man = maneuvers.paper_maneuver()
         self.gusts = gusts
+        self.wind_interpolation = wind_interpolation
 
     def run(self, **kw):
-        extra = dict(wind=self.gusts, seed=1) if self.gusts is not None else {}
+        extra = (dict(wind=self.gusts, seed=1, wind_interpolation=self.wind_interpolation)
+                 if self.gusts is not None else {})
         r = control.simulate_closed_loop(self.heli, self.ctl, self.man, self.duration, x0=self.tp.x, u0=self.tp.u,
                                          max_steps=10 ** 6, **extra, **kw)
         if not r.success:
@@ -103,13 +152,16 @@ class ClosedLoopCase(Case):
         return r.t, r.x, r.u, r.stats
 
     def reference(self):
-        return self.run(accuracy="accurate", rtol=1e-10, atol=1e-12, on_input_change="restart")
+        return self.run(rtol=1e-10, atol=1e-12, on_input_change="restart", method="bdf", max_order=5)
 
     def preset(self, p):
         return self.run(accuracy=p)
 
     def today(self, p):
         return self.run(**today_options(list(self.heli.state_names), p))
+
+    def explicit(self, kw):
+        return self.run(**explicit(list(self.heli.state_names), **kw))
 
 
 class DoubletCase(Case):
@@ -122,9 +174,8 @@ class DoubletCase(Case):
         self.U = np.repeat(np.asarray(self.tp.u, dtype=float)[:, None], n, axis=1)
         self.U[1] += math.radians(DOUBLET_DEG) * d
 
-    def run(self, rtol, atol, on_input_change):
-        sim = simmodheli.Simulator(self.heli, self.tp.x, rtol=rtol, atol=atol, max_steps=10 ** 6,
-                                   on_input_change=on_input_change)
+    def run(self, **kw):
+        sim = simmodheli.Simulator(self.heli, self.tp.x, max_steps=10 ** 6, **kw)
         X = np.empty((self.heli.n_states, self.U.shape[1] + 1))
         X[:, 0] = sim.x
         for k in range(self.U.shape[1]):
@@ -132,25 +183,28 @@ class DoubletCase(Case):
         return np.arange(X.shape[1]) * T_SAMPLE, X, None, sim.stats
 
     def reference(self):
-        return self.run(1e-10, 1e-12, "restart")
+        return self.run(rtol=1e-10, atol=1e-12, on_input_change="restart", method="bdf", max_order=5)
 
     def preset(self, p):
-        rtol, scale, rate = control.ACCURACY_PRESETS[p]
-        names = list(self.heli.state_names)
-        atol = 1e-9 if scale is None else control.closed_loop_atol(names, scale, rate)
-        return self.run(rtol, atol, "restart" if p == "accurate" else "continue")
+        return self.run(accuracy=p)
 
     def today(self, p):
         return self.run(**today_options(list(self.heli.state_names), p))
 
+    def explicit(self, kw):
+        return self.run(**explicit(list(self.heli.state_names), **kw))
 
-def configs():
+
+def configs(explore=False):
     """name -> callable(case) -> run output."""
     out = {}
     for p in TODAY:
         out[f"today-{p}"] = (lambda p: lambda c: c.today(p))(p)
     for p in control.ACCURACY_PRESETS:
         out[p] = (lambda p: lambda c: c.preset(p))(p)
+    if explore:
+        for k, kw in EXPLORE.items():
+            out[k] = (lambda kw: lambda c: c.explicit(kw))(kw)
     return out
 
 
@@ -176,7 +230,7 @@ def rhs_cost(heli, x, u, m=20000):
     X = np.repeat(np.asarray(x, dtype=float)[:, None], m, axis=1)
     X += 1e-6 * np.random.default_rng(0).standard_normal(X.shape)  # not one cached point
     U = np.repeat(np.asarray(u, dtype=float)[:, None], m, axis=1)
-    t, _ = best_time(lambda: heli.core.derivatives_columns(X, U), 5)
+    _, t, _ = best_times(lambda: heli.core.derivatives_columns(X, U), 5)  # CPU time: robust to other load
     return t / m
 
 
@@ -194,18 +248,20 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="timed repetitions of each run, best taken (default 3)")
     ap.add_argument("--cases", default="paper,gusty,doublet", help="comma-separated cases (default all)")
     ap.add_argument("--configs", default="", help="comma-separated configurations (default all)")
+    ap.add_argument("--explore", action="store_true", help="also the configurations of EXPLORE")
     args = ap.parse_args(argv)
 
     heli = simmodheli.Helicopter()
     gust = wind.DrydenTurbulence.low_altitude(airspeed=2.0, altitude=10.0, wind_20ft=5.0)
     all_cases = {"paper": lambda: ClosedLoopCase("paper", heli),
                  "gusty": lambda: ClosedLoopCase("gusty", heli, gust),
+                 "gusty-hold": lambda: ClosedLoopCase("gusty-hold", heli, gust, wind_interpolation="hold"),
                  "doublet": lambda: DoubletCase(heli)}
-    cfgs = configs()
-    chosen = [c for c in args.configs.split(",") if c] or list(cfgs)
-    for c in chosen:
-        if c not in cfgs:
-            ap.error(f"unknown configuration {c!r}; known: {', '.join(cfgs)}")
+    cfgs = configs(args.explore)
+    import fnmatch
+    chosen = [k for pat in args.configs.split(",") if pat for k in cfgs if fnmatch.fnmatch(k, pat)] or list(cfgs)
+    if args.configs and not chosen:
+        ap.error(f"no configuration matches {args.configs!r}; known: {', '.join(cfgs)}")
     print(f"model: {heli!r}, xtreme preset; reference: rtol 1e-10, atol 1e-12, restart at every sample; "
           f"best of {args.repeat}")
 
@@ -213,6 +269,9 @@ def main(argv=None) -> int:
     for cname in args.cases.split(","):
         case = all_cases[cname]()
         ref = case.reference()
+        # The reference's own error: against ARKODE's Fehlberg 8(7) at rtol 1e-12.
+        tight = case.run(rtol=1e-12, atol=1e-14, on_input_change="continue", method="fehlberg_13_7_8")
+        ref_err = max(r for _, _, r, _, _ in group_errors(case, tight, ref))
         freq, lam = fastest_mode(heli, case.tp)
         c_rhs = rhs_cost(heli, case.tp.x, case.tp.u)
         nyq = 2.0 * freq * case.duration
@@ -223,30 +282,50 @@ def main(argv=None) -> int:
         print(f"    physical floor: {nyq:.0f} evaluations (2 per period) x rhs = {1e3 * nyq * c_rhs:.2f} ms "
               f"({case.duration / (nyq * c_rhs):.0f}x real time); RK4 at its stability limit: {rk4:.0f} "
               f"evaluations, {1e3 * rk4 * c_rhs:.2f} ms ({case.duration / (rk4 * c_rhs):.0f}x)")
+        print(f"    the reference's own largest error / peak (against Fehlberg 8(7) at rtol 1e-12): {ref_err:.1e}")
         best = {k: float("inf") for k in chosen}
+        best_cpu = dict(best)
         outs = {}
+        failed = {}
         for _ in range(args.repeat):  # interleaved, so that a change of load affects all alike
             for k in chosen:
-                t, outs[k] = best_time(lambda: cfgs[k](case), 1)
+                if k in failed:
+                    continue
+                try:
+                    t, c, outs[k] = best_times(lambda: cfgs[k](case), 1)
+                except Exception as e:  # a configuration the case defeats: say so, go on
+                    failed[k] = str(e).splitlines()[0][:150]
+                    continue
                 best[k] = min(best[k], t)
+                best_cpu[k] = min(best_cpu[k], c)
         glabels = [g[0] for g in group_errors(case, ref, ref)]
-        head = f"{'config':16s} {'x RT':>7s} {'steps':>6s} {'rhs':>6s} | " + " ".join(f"{g:>16s}" for g in glabels)
+        head = (f"{'config':20s} {'x RT':>6s} {'cpu':>6s} {'/bal':>5s} {'floor':>6s} {'steps':>6s} {'rhs':>6s} | "
+                + " ".join(f"{g:>16s}" for g in glabels))
         print(head)
-        print(f"{'':16s} {'':>7s} {'':>6s} {'':>6s} | " + " ".join(
+        print(f"{'':20s} {'':>6s} {'':>6s} {'':>5s} {'':>6s} {'':>6s} {'':>6s} | " + " ".join(
             f"{'peak ' + format(p, '.3g') + ' ' + u:>16s}" for _, _, _, p, u in group_errors(case, ref, ref)))
         for k in chosen:
+            if k in failed:
+                print(f"{k:20s} failed: {failed[k]}")
+                continue
             rows = group_errors(case, ref, outs[k])
             st = outs[k][3]
             rt = case.duration / best[k]
-            speed[(cname, k)] = rt
-            print(f"{k:16s} {rt:7.0f} {st['steps']:6d} {st['rhs_evals']:6d} | "
+            speed[(cname, k)] = case.duration / best_cpu[k]
+            base = best_cpu.get("today-balanced", float("nan"))
+            print(f"{k:20s} {rt:6.0f} {case.duration / best_cpu[k]:6.0f} {base / best_cpu[k]:5.2f} "
+                  f"{best_cpu[k] / (nyq * c_rhs):6.1f} {st['steps']:6d} {st['rhs_evals']:6d} | "
                   + " ".join(f"{e:8.1e} {100 * r:6.2g}%" for _, e, r, _, _ in rows))
         print("  each group: max |x - x_ref| over the samples [unit of its peak] and that over the group's peak "
-              "excursion |x_ref - x_ref(0)|; x RT = simulated time / wall time; rhs = evaluations by the integrator")
-    if ("paper", chosen[0]) in speed and ("gusty", chosen[0]) in speed:
-        print()
-        print("cost of the gusts (wall time gusty / calm, target <= 2): "
-              + ", ".join(f"{k} {speed[('paper', k)] / speed[('gusty', k)]:.2f}" for k in chosen))
+              "excursion |x_ref - x_ref(0)|; x RT = simulated time / wall time (cpu: / this process's CPU time); "
+              "/bal = speed (CPU) over today-balanced's in this run; floor = CPU time over the physical floor's; "
+              "rhs = evaluations by the integrator")
+    for gusty in ("gusty", "gusty-hold"):
+        if ("paper", chosen[0]) in speed and (gusty, chosen[0]) in speed:
+            print()
+            print(f"cost of the gusts ({gusty}: CPU time gusty / calm, target <= 2): "
+                  + ", ".join(f"{k} {speed[('paper', k)] / speed[(gusty, k)]:.2f}" for k in chosen
+                              if (gusty, k) in speed and ("paper", k) in speed))
     return 0
 
 

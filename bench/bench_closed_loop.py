@@ -9,11 +9,11 @@ LQ controller of ``control.design_lq`` at that trim (50 Hz), the manoeuvre of
 * ``simulate_closed_loop`` with each accuracy preset of ``control.ACCURACY_PRESETS``
   ("fast", "balanced", "accurate");
 * the baseline: the same loop in Python, one ``solve_ivp(method="BDF")`` per sample on
-  the bound ``heli.derivatives(x, u)`` with ``jac = heli.jacobian(x, u)[0]``, the same
-  tolerances, and the D controller in numpy:
+  the bound ``heli.derivatives(x, u)`` with ``jac = heli.jacobian(x, u)[0]``, the preset's
+  tolerances (whatever its method), and the D controller in numpy:
   ``u_k = clip(u_{k-1} - Kx (x_k - x_{k-1}) - T Ki e_k)``,
   ``e = (z_c - z, psi_c - psi, u_c - u, v_c - v)`` (heading wrapped);
-* the reference: ``simulate_closed_loop`` with rtol 1e-9, atol 1e-11, policy restart.
+* the reference: ``simulate_closed_loop`` with the accurate preset's method at rtol 1e-9, atol 1e-11.
 
 It prints the best wall time (time.perf_counter) of ``--repeat`` (5) interleaved
 repetitions (the Python baseline, which is slow, ``--baseline-repeat`` (1) times), the
@@ -131,8 +131,9 @@ def main(argv=None) -> int:
         for p in presets:
             if p == "accurate" and args.baseline_repeat < 2:
                 continue
-            rt, scale, rate = control.ACCURACY_PRESETS[p]
-            at = 1e-9 if scale is None else control.closed_loop_atol(names, scale, rate)
+            opts, _ = control.accuracy_options(heli, p)
+            rt = opts.rtol
+            at = np.asarray(opts.atol_vector) if np.asarray(opts.atol_vector).size else opts.atol
             base[p] = best_time(lambda: python_loop(heli, ctl, refs, x0, u0, ctl.sample_time, ref.t.size - 1, rt, at),
                                 max(1, args.baseline_repeat // 2 if p == "accurate" else args.baseline_repeat))
 
@@ -161,7 +162,7 @@ def main(argv=None) -> int:
                   + " ".join(f"{v:8.1e}" for v in dev[:4]) + f"  {dev[4]:8.1e}")
     print(f"  x RT = {t_final:g} s / wall time; py/this = wall time of the Python loop (solve_ivp BDF + exact "
           "Jacobian, one call per sample, the same tolerances) / this row's; us/step = wall / CVODE steps")
-    print(f"  reference: rtol 1e-9, atol 1e-11, restart: {ref.stats['steps']} steps; manoeuvre spans: "
+    print(f"  reference: the accurate preset at rtol 1e-9, atol 1e-11: {ref.stats['steps']} steps; manoeuvre spans: "
           + ", ".join(f"{s} {np.ptp(ref[s]):.3g}" for s in CHECKED)
           + f", commands {np.degrees(np.ptp(ref.u, axis=1)).max():.3g} deg")
 

@@ -111,20 +111,27 @@ void bind_control(py::module_& m) {
       .def_readonly("samples", &ClosedLoopSolution::samples)
       .def_readonly("restarts_after_failure", &ClosedLoopSolution::restarts_after_failure);
 
+  py::enum_<WindInterpolation>(m, "WindInterpolation", "How the closed loop's wind samples are seen between samples.")
+      .value("hold", WindInterpolation::Hold, "Held over each sample: wind (3, N).")
+      .value("linear", WindInterpolation::Linear,
+             "Linear between samples (continuous): wind (3, N + 1), the last at the end time.");
+
   m.def(
       "simulate_closed_loop",
       [](std::shared_ptr<Helicopter> model, const DController& controller, const Eigen::VectorXd& x0,
          const Eigen::Vector4d& u0, const Eigen::MatrixXd& references, const Eigen::MatrixXd& noise,
          const Eigen::MatrixXd& wind, const IntegratorOptions& options, InputChange on_input_change,
-         bool raise_on_failure) {
-        ClosedLoopInputs in{references, noise, wind};
+         bool raise_on_failure, WindInterpolation wind_interpolation) {
+        ClosedLoopInputs in{references, noise, wind, wind_interpolation};
         py::gil_scoped_release release;  // pure C++ from here
         return simulate_closed_loop(model, controller, x0, u0, in, options, on_input_change, raise_on_failure);
       },
       "model"_a, "controller"_a, "x0"_a, "u0"_a, "references"_a, "noise"_a, "wind"_a, "options"_a,
       "on_input_change"_a = InputChange::Continue, "raise_on_failure"_a = true,
-      "Sampled-data closed loop in C++: references (4, N) per sample, noise (n, N) or empty, wind (3, N) NED or "
-      "empty; the controller is copied and reset to (x0, u0).");
+      "wind_interpolation"_a = WindInterpolation::Hold,
+      "Sampled-data closed loop in C++: references (4, N) per sample, noise (n, N) or empty, wind NED or "
+      "empty: (3, N) held over each sample, or with wind_interpolation=linear (3, N + 1) interpolated "
+      "linearly (continuous); the controller is copied and reset to (x0, u0).");
 }
 
 }  // namespace simmodheli::bindings

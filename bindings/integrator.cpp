@@ -1,5 +1,5 @@
-// Bindings of the CVODE wrapper: options, counters, solutions, and an integrator for
-// systems written as Python callables.
+// Bindings of the integrators (CVODE BDF/Adams, ARKODE explicit Runge-Kutta): options,
+// counters, solutions, and an integrator for systems written as Python callables.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
@@ -48,20 +48,20 @@ class PythonOdeSystem final : public OdeSystem {
   py::object jac_;
 };
 
-// The bound integrator: solves release the GIL (the Python right-hand side takes it back
-// for each call), one thread at a time per object.
-struct BoundCvodeIntegrator : CvodeIntegrator {
-  using CvodeIntegrator::CvodeIntegrator;
+// The bound integrator (the one options.method names): solves release the GIL (the Python
+// right-hand side takes it back for each call), one thread at a time per object.
+struct BoundIntegrator {
+  std::unique_ptr<Integrator> integ;
   BusyFlag busy;
 };
 
 }  // namespace
 
 void bind_integrator(py::module_& m) {
-  py::class_<IntegratorOptions>(m, "IntegratorOptions",
-                                "Tolerances and limits of the CVODE BDF integrator.")
-      .def(py::init([](double rtol, double atol, std::optional<Eigen::VectorXd> atol_vector,
-                       long max_steps, double max_step, double initial_step, int max_order) {
+  py::class_<IntegratorOptions>(m, "IntegratorOptions", "Method, tolerances and limits of the integrator.")
+      .def(py::init([](double rtol, double atol, std::optional<Eigen::VectorXd> atol_vector, long max_steps,
+                       double max_step, double initial_step, int max_order, const std::string& method,
+                       const std::string& erk_table, bool stability_limit_detection) {
              IntegratorOptions o;
              o.rtol = rtol;
              o.atol = atol;
@@ -70,22 +70,36 @@ void bind_integrator(py::module_& m) {
              o.max_step = max_step;
              o.initial_step = initial_step;
              o.max_order = max_order;
+             o.method = method_from_string(method);
+             o.erk_table = erk_table_from_string(erk_table);
+             o.stability_limit_detection = stability_limit_detection;
              return o;
            }),
            "rtol"_a = 1e-8, "atol"_a = 1e-10, "atol_vector"_a = py::none(), "max_steps"_a = 100000,
-           "max_step"_a = 0.0, "initial_step"_a = 0.0, "max_order"_a = 5,
+           "max_step"_a = 0.0, "initial_step"_a = 0.0, "max_order"_a = 0, "method"_a = "bdf",
+           "erk_table"_a = "ark436l2sa_erk_6_3_4", "stability_limit_detection"_a = false,
            "rtol: relative tolerance; atol: scalar absolute tolerance (or atol_vector, one per "
            "state); max_steps: steps allowed between two output times; max_step: largest step "
-           "(0: unbounded); initial_step (0: CVODE's estimate); max_order: BDF order 1..5.")
+           "(0: unbounded); initial_step (0: the solver's estimate); max_order: BDF 1..5 or Adams "
+           "1..12 (0: the largest); method: 'bdf' (CVODE), 'adams' (CVODE) or 'erk' (ARKODE "
+           "explicit Runge-Kutta with erk_table, e.g. 'ark436l2sa_erk_6_3_4', 'dormand_prince_7_4_5'); "
+           "stability_limit_detection: CVODE's BDF stability-limit detection.")
       .def_readwrite("rtol", &IntegratorOptions::rtol)
       .def_readwrite("atol", &IntegratorOptions::atol)
       .def_readwrite("atol_vector", &IntegratorOptions::atol_vector)
       .def_readwrite("max_steps", &IntegratorOptions::max_steps)
       .def_readwrite("max_step", &IntegratorOptions::max_step)
       .def_readwrite("initial_step", &IntegratorOptions::initial_step)
-      .def_readwrite("max_order", &IntegratorOptions::max_order);
+      .def_readwrite("max_order", &IntegratorOptions::max_order)
+      .def_property(
+          "method", [](const IntegratorOptions& o) { return to_string(o.method); },
+          [](IntegratorOptions& o, const std::string& v) { o.method = method_from_string(v); })
+      .def_property(
+          "erk_table", [](const IntegratorOptions& o) { return to_string(o.erk_table); },
+          [](IntegratorOptions& o, const std::string& v) { o.erk_table = erk_table_from_string(v); })
+      .def_readwrite("stability_limit_detection", &IntegratorOptions::stability_limit_detection);
 
-  py::class_<IntegratorStats>(m, "IntegratorStats", "CVODE's counters, summed over re-initialisations.")
+  py::class_<IntegratorStats>(m, "IntegratorStats", "The solver's counters, summed over re-initialisations.")
       .def_readonly("steps", &IntegratorStats::steps)
       .def_readonly("rhs_evals", &IntegratorStats::rhs_evals)
       .def_readonly("jac_evals", &IntegratorStats::jac_evals)
@@ -94,6 +108,7 @@ void bind_integrator(py::module_& m) {
       .def_readonly("nonlinear_convergence_failures", &IntegratorStats::nonlinear_convergence_failures)
       .def_readonly("linear_solver_setups", &IntegratorStats::linear_solver_setups)
       .def_readonly("rhs_evals_for_jacobian", &IntegratorStats::rhs_evals_for_jacobian)
+      .def_readonly("stability_order_reductions", &IntegratorStats::stability_order_reductions)
       .def_readonly("last_step", &IntegratorStats::last_step)
       .def_readonly("last_order", &IntegratorStats::last_order)
       .def("as_dict", [](const IntegratorStats& s) {
@@ -102,60 +117,69 @@ void bind_integrator(py::module_& m) {
                         "nonlinear_iterations"_a = s.nonlinear_iterations,
                         "nonlinear_convergence_failures"_a = s.nonlinear_convergence_failures,
                         "linear_solver_setups"_a = s.linear_solver_setups,
-                        "rhs_evals_for_jacobian"_a = s.rhs_evals_for_jacobian);
+                        "rhs_evals_for_jacobian"_a = s.rhs_evals_for_jacobian,
+                        "stability_order_reductions"_a = s.stability_order_reductions);
       }, "The counters as a dict.");
 
-  py::class_<Solution>(m, "Solution", "Raw output of CvodeIntegrator.solve: t, x (n_states, n_times).")
+  py::class_<Solution>(m, "Solution", "Raw output of Integrator.solve: t, x (n_states, n_times).")
       .def_readonly("t", &Solution::t)
       .def_readonly("x", &Solution::x)
       .def_readonly("success", &Solution::success)
       .def_readonly("message", &Solution::message)
       .def_readonly("stats", &Solution::stats);
 
-  py::class_<BoundCvodeIntegrator>(m, "CvodeIntegrator",
-                              "CVODE BDF integrator (dense direct linear solver) of x' = fun(t, x).")
+  py::class_<BoundIntegrator>(m, "Integrator",
+                              "The integrator options.method names (CVODE BDF or Adams, ARKODE explicit "
+                              "Runge-Kutta) of x' = fun(t, x).")
       .def(py::init([](py::function fun, const Eigen::VectorXd& x0, double t0, py::object jac,
                        const IntegratorOptions& options) {
              auto sys = std::make_shared<PythonOdeSystem>(static_cast<int>(x0.size()), fun, jac);
-             return std::make_unique<BoundCvodeIntegrator>(sys, t0, x0, options);
+             auto out = std::make_unique<BoundIntegrator>();
+             out->integ = make_integrator(sys, t0, x0, options);
+             return out;
            }),
            "fun"_a, "x0"_a, "t0"_a = 0.0, "jac"_a = py::none(), py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
            "fun(t, x) -> dx/dt of shape (n,); x0: initial state (n,); t0: initial time; "
            "jac(t, x) -> (n, n) Jacobian d(dx/dt)/dx, or None for CVODE's difference "
-           "quotients; options: IntegratorOptions.")
+           "quotients (used by BDF only); options: IntegratorOptions.")
       .def(
           "advance_to",
-          [](BoundCvodeIntegrator& integ, double t_out, bool stop) {
-            BusyGuard guard(integ.busy, "CvodeIntegrator.advance_to");
+          [](BoundIntegrator& b, double t_out, bool stop) {
+            BusyGuard guard(b.busy, "Integrator.advance_to");
             py::gil_scoped_release release;
-            return Eigen::VectorXd(integ.advance_to(t_out, stop));
+            return Eigen::VectorXd(b.integ->advance_to(t_out, stop));
           },
           "t_out"_a, "stop"_a = false,
           "Integrate to t_out and return the state there. stop=True: never evaluate the "
-          "right-hand side beyond t_out (CVODE's stop time). Raises SolverError on failure.")
+          "right-hand side beyond t_out (a stop time). Raises SolverError on failure.")
       .def(
           "solve",
-          [](BoundCvodeIntegrator& integ, const Eigen::VectorXd& t_eval, bool raise_on_failure) {
-            BusyGuard guard(integ.busy, "CvodeIntegrator.solve");
+          [](BoundIntegrator& b, const Eigen::VectorXd& t_eval, bool raise_on_failure) {
+            BusyGuard guard(b.busy, "Integrator.solve");
             py::gil_scoped_release release;
-            return integ.solve(t_eval, raise_on_failure);
+            return b.integ->solve(t_eval, raise_on_failure);
           },
           "t_eval"_a, "raise_on_failure"_a = true,
           "Output at each time of t_eval (non-decreasing). With raise_on_failure=False a "
           "failure returns the partial solution with success=False.")
       .def(
           "reinit",
-          [](BoundCvodeIntegrator& integ, double t0, const Eigen::VectorXd& x0, double initial_step) {
-            BusyGuard guard(integ.busy, "CvodeIntegrator.reinit");
-            integ.reinit(t0, x0, initial_step);
+          [](BoundIntegrator& b, double t0, const Eigen::VectorXd& x0, double initial_step) {
+            BusyGuard guard(b.busy, "Integrator.reinit");
+            b.integ->reinit(t0, x0, initial_step);
           },
           "t0"_a, "x0"_a, "initial_step"_a = 0.0,
           "Restart at (t0, x0), e.g. after an input change; counters continue. "
           "initial_step > 0: the first step (0: the option given at construction).")
-      .def_property_readonly("t", &BoundCvodeIntegrator::time, "Current time.")
-      .def_property_readonly("x", &BoundCvodeIntegrator::state, "Current state.")
-      .def_property_readonly("stats", &BoundCvodeIntegrator::stats, "Solver counters.")
-      .def_property_readonly("warnings", &BoundCvodeIntegrator::warnings, "CVODE's warnings so far.");
+      .def_property_readonly("t", [](const BoundIntegrator& b) { return b.integ->time(); }, "Current time.")
+      .def_property_readonly("x", [](const BoundIntegrator& b) { return Eigen::VectorXd(b.integ->state()); },
+                             "Current state.")
+      .def_property_readonly("stats", [](const BoundIntegrator& b) { return b.integ->stats(); }, "Solver counters.")
+      .def_property_readonly("warnings", [](const BoundIntegrator& b) { return b.integ->warnings(); },
+                             "The solver's warnings so far.")
+      .def_property_readonly("solver", [](const BoundIntegrator& b) { return std::string(b.integ->solver_name()); },
+                             "'CVODE' or 'ARKODE'.");
+  m.attr("CvodeIntegrator") = m.attr("Integrator");  // its former name
 }
 
 }  // namespace simmodheli::bindings

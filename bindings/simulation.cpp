@@ -3,6 +3,7 @@
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <simmodheli/simulation/accuracy.hpp>
 #include <simmodheli/simulation/simulation.hpp>
 
 #include "bindings.hpp"
@@ -32,7 +33,7 @@ void bind_simulation(py::module_& m) {
       py::call_guard<py::gil_scoped_release>(), "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a,
       "raise_on_failure"_a = true, "wind_ned"_a = Eigen::Vector3d::Zero().eval(),
       "Integrate from (0, x0) to t_final under the constant input u, entirely in C++ with the GIL released; "
-      "output at t_eval (empty: every CVODE step).");
+      "output at t_eval (empty: every internal step of the integrator).");
   m.def(
       "simulate_function",
       [](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t_final,
@@ -54,11 +55,25 @@ void bind_simulation(py::module_& m) {
       py::call_guard<py::gil_scoped_release>(), "model"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a,
       "raise_on_failure"_a = true, "wind_ned"_a = Eigen::Vector3d::Zero().eval(),
       "As simulate_constant, with the input law u(t, x) -> the model's inputs, called in every right-hand side.");
-  py::enum_<InputChange>(m, "InputChange", "What the Simulator does with CVODE when the held input changes.")
-      .value("restart", InputChange::Restart, "CVodeReInit at the sample, CVODE's first-step estimate.")
-      .value("restart_keep_step", InputChange::RestartKeepStep, "CVodeReInit with the last step as the first.")
+  py::enum_<InputChange>(m, "InputChange", "What the Simulator does with the integrator when the held input changes.")
+      .value("restart", InputChange::Restart, "Restart at the sample with the solver's first-step estimate.")
+      .value("restart_keep_step", InputChange::RestartKeepStep, "Restart with the last step as the first.")
       .value("continue_", InputChange::Continue,
-             "No restart: stop exactly at each sample and go on with CVODE's history.");
+             "No restart: stop exactly at each sample and go on (CVODE with its history; an explicit "
+             "Runge-Kutta method evaluates f anew there and keeps its step).");
+  m.def(
+      "accuracy_preset",
+      [](const std::vector<std::string>& state_names, const std::string& name) {
+        const AccuracyPreset p = accuracy_preset(state_names, accuracy_from_string(name));
+        return py::make_tuple(p.options, p.on_input_change);
+      },
+      "state_names"_a, "accuracy"_a,
+      "(IntegratorOptions, InputChange) of the accuracy preset 'fast', 'balanced' or 'accurate' for a model "
+      "with these states (Helicopter.state_names: they set the absolute tolerances).");
+  m.def("state_atol", py::overload_cast<const std::vector<std::string>&, double, double>(&state_atol),
+        "state_names"_a, "scale"_a = 1.0, "rotor_rate_atol"_a = 0.0,
+        "Absolute tolerances by state name (for rtol 1e-4) times scale; rotor_rate_atol > 0 replaces "
+        "that of the flapping and bar rates.");
   py::class_<BoundSimulator>(m, "Simulator", "Fixed-rate stepping of the helicopter with a zero-order hold.")
       .def(py::init([](std::shared_ptr<Helicopter> model, const Eigen::VectorXd& x0, double t0,
                        const IntegratorOptions& options, InputChange on_input_change) {
@@ -95,8 +110,10 @@ void bind_simulation(py::module_& m) {
           "t"_a, "x"_a, "Restart at (t, x).")
       .def_property_readonly("t", &BoundSimulator::time, "Current time [s].")
       .def_property_readonly("x", &BoundSimulator::state, "Current state.")
-      .def_property_readonly("u", [](const BoundSimulator& s) { return Eigen::VectorXd(s.input()); }, "The input held now.")
-      .def_property_readonly("stats", &BoundSimulator::stats, "CVODE's counters.")
+      "As simulate_constant, with the input law u(t, x) -> the model's inputs, called in every right-hand side.");
+  py::enum_<InputChange>(m, "InputChange", "What the Simulator does with the integrator when the held input changes.")
+      .value("restart", InputChange::Restart, "Restart at the sample with the solver's first-step estimate.")
+      .value("restart_keep_step", InputChange::RestartKeepStep, "Restart with the last step as the first.")
       .def_property_readonly("restarts_after_failure", &BoundSimulator::restarts_after_failure,
                              "Samples the continue policy redid with a restart after a solver failure.");
 }

@@ -13,7 +13,11 @@ add_library(simmodheli_objects OBJECT
   src/components/rigid_body.cpp
   src/model/helicopter.cpp
   src/model/parameters.cpp
+  src/simulation/accuracy.cpp
   src/simulation/integrator.cpp
+  src/simulation/sundials_support.cpp
+  src/simulation/cvode_integrator.cpp
+  src/simulation/arkode_integrator.cpp
   src/simulation/simulation.cpp
   src/simulation/closed_loop.cpp
   src/analysis/trim.cpp
@@ -29,7 +33,7 @@ target_include_directories(simmodheli_objects PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_compile_features(simmodheli_objects PUBLIC cxx_std_17)
 find_package(Threads REQUIRED)  # the batch runner's thread pool
-target_link_libraries(simmodheli_objects PUBLIC Eigen3::Eigen Threads::Threads PRIVATE SUNDIALS::cvode)
+target_link_libraries(simmodheli_objects PUBLIC Eigen3::Eigen Threads::Threads PRIVATE SUNDIALS::cvode SUNDIALS::arkode)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(simmodheli_objects PRIVATE -Wall -Wextra -Wpedantic)
 endif()
@@ -47,7 +51,7 @@ target_include_directories(simmodheli PUBLIC
 target_compile_features(simmodheli PUBLIC cxx_std_17)
 target_link_libraries(simmodheli
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+  PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 
 if(SIMMODHELI_BUILD_FMU)
   add_subdirectory(src/interop/fmu)

@@ -415,15 +415,16 @@ def accuracy_presets() -> str:
 
     _, fly = _paper_loop()
     ref = fly("accurate", 1e-9, 1e-11)
-    text = {"fast": "rtol 1e-4, per-state atol, rotor rates 1e-2", "balanced": "rtol 1e-4, per-state atol / 10",
-            "accurate": "rtol 1e-7, atol 1e-9"}
-    rows = ["| preset | tolerances | CVODE | w error [m/s] | command error [deg] |", "|---|---|---|---|---|"]
+    h = smh.Helicopter()
+    rows = ["| preset | method | rtol | w error [m/s] | command error [deg] |", "|---|---|---|---|---|"]
     for name in control.ACCURACY_PRESETS:
         r = fly(name)
         ew = np.abs(r["w"] - ref["w"]).max()
         eu = np.degrees(np.abs(r.u - ref.u).max())
-        policy = "restart" if name == "accurate" else "continue"
-        rows.append(f"| `{name}`{' (default)' if name == 'balanced' else ''} | {text[name]} | {policy} | "
+        opts, _ = control.accuracy_options(h, name)
+        method = (f"CVODE BDF, order ≤ {opts.max_order}" if opts.method == "bdf" else
+                  f"ARKODE explicit `{opts.erk_table}`" if opts.method == "erk" else f"CVODE {opts.method}")
+        rows.append(f"| `{name}`{' (default)' if name == 'balanced' else ''} | {method} | {opts.rtol:.0e} | "
                     f"{_g(ew, 2)} | {_g(eu, 2)} |")
     span_w = np.ptp(ref["w"])
     span_u = np.degrees(np.ptp(ref.u, axis=1).max())

@@ -1,7 +1,7 @@
 """SimModHeli: first-principles flight dynamics of model-scale helicopters.
 
-The compiled core (``simmodheli._core``) holds the models and the CVODE integrator; the
-Python package holds the analyses.
+The compiled core (``simmodheli._core``) holds the models and the integrators (SUNDIALS
+CVODE and ARKODE); the Python package holds the analyses.
 """
 from importlib import metadata as _metadata
 
@@ -10,6 +10,7 @@ from ._core import (
     RIGID_BODY_STATE_NAMES,
     STANDARD_GRAVITY,
     CvodeIntegrator,
+    Integrator,
     IntegratorOptions,
     RigidBody,
     SolverError,
@@ -17,7 +18,7 @@ from ._core import (
     rotation_body_to_earth,
 )
 from .helicopter import Helicopter, Simulator, simulate
-from .integrate import integrate, simulate_rigid_body
+from .integrate import ERK_TABLES, METHODS, integrate, simulate_rigid_body
 from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
 from .trim import TrimError, TrimPoint
@@ -45,7 +46,10 @@ __all__ = [
     "RIGID_BODY_STATE_NAMES",
     "STANDARD_GRAVITY",
     "CvodeIntegrator",
+    "ERK_TABLES",
+    "Integrator",
     "IntegratorOptions",
+    "METHODS",
     "Parameters",
     "RigidBody",
     "SimulationResult",

@@ -16,7 +16,7 @@ from typing import Callable, Dict, Optional, Sequence, Union
 import numpy as np
 
 from . import _check, _core
-from .integrate import _options, _times
+from .integrate import _options, _set_atol, _set_method, _times
 from .parameters import Parameters, load_preset
 from .results import SimulationResult
 
@@ -266,8 +266,12 @@ InputLaw = Union[Sequence[float], np.ndarray, Callable[[float, np.ndarray], Sequ
 
 def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rtol: float = 1e-6,
              atol=1e-8, max_steps: int = 100000, max_step: float = 0.0,
-             raise_on_failure: bool = True, wind_ned=None) -> SimulationResult:
-    """Simulate the helicopter from (t = 0, x0) to t_final with CVODE (BDF, exact Jacobian).
+             raise_on_failure: bool = True, wind_ned=None, method: str = "bdf", max_order: int = 0,
+             stability_limit_detection: bool = False) -> SimulationResult:
+    """Simulate the helicopter from (t = 0, x0) to t_final, by default with CVODE (BDF, exact
+    Jacobian). ``method``: "bdf" (``max_order`` 1..5, ``stability_limit_detection``),
+    "adams", or one of ARKODE's explicit Runge-Kutta tables (``simmodheli.ERK_TABLES``,
+    e.g. "ark436l2sa_erk_6_3_4"); docs/integrators.md says which suits what.
 
     ``wind_ned``: a steady uniform wind (north, east, down) [m/s], or None for still air
     (time-varying wind: :func:`simmodheli.control.simulate_closed_loop` or
@@ -286,7 +290,7 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     x0 = heli._x(x0)
     t_final = _check.real("t_final", t_final, non_negative=True)
     te = np.zeros(0) if t_eval is None else _times(t_eval)
-    opts = _options(rtol, atol, max_steps, max_step)
+    opts = _options(rtol, atol, max_steps, max_step, method, max_order, stability_limit_detection)
     wind = np.zeros(3) if wind_ned is None else Helicopter._wind(wind_ned)
     m = heli.n_inputs
     if callable(u):
@@ -308,6 +312,30 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
 
 
 _INPUT_CHANGE = {"restart": "restart", "restart_keep_step": "restart_keep_step", "continue": "continue_"}
+ACCURACIES = ("fast", "balanced", "accurate")
+
+
+def _run_options(state_names, accuracy: Optional[str], rtol, atol, max_steps: int,
+                 on_input_change: Optional[str], method: Optional[str], max_order: Optional[int],
+                 stability_limit_detection: Optional[bool], default_policy: str):
+    """(IntegratorOptions, InputChange) of a sampled-data run: the accuracy preset's (or, with
+    accuracy None, BDF at rtol 1e-6, atol 1e-8 and default_policy), then the overrides."""
+    if accuracy is None:
+        opts = _options(1e-6 if rtol is None else rtol, 1e-8 if atol is None else atol, max_steps, 0.0)
+        policy = input_change_policy(on_input_change or default_policy)
+    else:
+        if accuracy not in ACCURACIES:
+            raise ValueError(f"accuracy = {accuracy!r}: expected one of {list(ACCURACIES)}")
+        opts, policy = _core.accuracy_preset(list(state_names), accuracy)
+        if rtol is not None:
+            opts.rtol = _check.real("rtol", rtol, positive=True)
+        if atol is not None:
+            _set_atol(opts, atol)
+        opts.max_steps = _check.integer("max_steps", max_steps, minimum=1)
+        if on_input_change is not None:
+            policy = input_change_policy(on_input_change)
+    _set_method(opts, method, max_order, stability_limit_detection)
+    return opts, policy
 
 
 def input_change_policy(name: str) -> "_core.InputChange":
@@ -327,18 +355,28 @@ class Simulator:
             x = sim.step(controller(x), 0.02)
     """
 
-    def __init__(self, heli: Helicopter, x0, t0: float = 0.0, rtol: float = 1e-6, atol=1e-8,
-                 max_steps: int = 100000, on_input_change: str = "restart"):
-        """on_input_change: what CVODE does when the held input (or wind) changes at a
+    def __init__(self, heli: Helicopter, x0, t0: float = 0.0, rtol: Optional[float] = None, atol=None,
+                 max_steps: int = 100000, on_input_change: Optional[str] = None, method: Optional[str] = None,
+                 max_order: Optional[int] = None, stability_limit_detection: Optional[bool] = None,
+                 accuracy: Optional[str] = None):
+        """accuracy: an accuracy preset ("fast", "balanced", "accurate"; see
+        :data:`simmodheli.control.ACCURACY_PRESETS`) for the method, tolerances and input-change
+        policy, which the other arguments then override; without one, CVODE's BDF with
+        rtol 1e-6, atol 1e-8 and "restart".
+
+        on_input_change: what the integrator does when the held input (or wind) changes at a
         sample: "restart" (CVodeReInit, the textbook treatment of a discontinuity),
-        "restart_keep_step" (CVodeReInit with the last step as the first) or "continue"
-        (no restart; CVODE stops exactly at each sample and keeps its history; every
-        step still passes the local error test, and it is several times cheaper)."""
+        "restart_keep_step" (restart with the last step as the first) or "continue" (no
+        restart; the integrator stops exactly at each sample and goes on: CVODE with its
+        history, every step still passing the local error test, several times cheaper; an
+        explicit Runge-Kutta method evaluates f anew at the sample, which is exact).
+        method, max_order, stability_limit_detection: as for :func:`simulate`."""
         if not isinstance(heli, Helicopter):
             raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
         self.heli = heli
-        self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), _options(rtol, atol, max_steps, 0.0),
-                                    input_change_policy(on_input_change))
+        opts, policy = _run_options(heli.state_names, accuracy, rtol, atol, max_steps, on_input_change, method,
+                                    max_order, stability_limit_detection, default_policy="restart")
+        self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), opts, policy)
 
     def set_wind(self, wind_ned) -> None:
         """Hold a uniform wind (north, east, down) [m/s] from the next step on."""

@@ -1,4 +1,4 @@
-"""Python front ends of the CVODE integrator."""
+"""Python front ends of the integrators (CVODE BDF and Adams, ARKODE explicit Runge-Kutta)."""
 from __future__ import annotations
 
 from typing import Callable, Optional, Sequence
@@ -23,17 +23,49 @@ def _times(t_eval) -> np.ndarray:
     return t
 
 
-def _options(rtol: float, atol, max_steps: int, max_step: float) -> "_core.IntegratorOptions":
-    """IntegratorOptions from checked arguments (each refusal names the argument)."""
+#: The methods by name: CVODE's "bdf" and "adams", and ARKODE's explicit Runge-Kutta tables.
+ERK_TABLES = ("heun_euler_2_1_2", "bogacki_shampine_4_2_3", "zonneveld_5_3_4", "cash_karp_6_4_5",
+              "fehlberg_6_4_5", "dormand_prince_7_4_5", "verner_8_5_6", "fehlberg_13_7_8",
+              "ark324l2sa_erk_4_2_3", "ark436l2sa_erk_6_3_4")
+METHODS = ("bdf", "adams") + ERK_TABLES
+
+
+def _set_method(opts, method: Optional[str] = None, max_order: Optional[int] = None,
+                stability_limit_detection: Optional[bool] = None) -> None:
+    """Set the method ("bdf", "adams" or a table of ERK_TABLES) and its options on opts."""
+    if method is not None:
+        if method not in METHODS:
+            raise ValueError(f"method = {method!r}: expected one of {list(METHODS)}")
+        if method in ERK_TABLES:
+            opts.method, opts.erk_table = "erk", method
+        else:
+            opts.method = method
+    if max_order is not None:
+        opts.max_order = _check.integer("max_order", max_order, minimum=0)
+    if stability_limit_detection is not None:
+        opts.stability_limit_detection = bool(stability_limit_detection)
+
+
+def _set_atol(opts, atol) -> None:
+    """The scalar or per-state absolute tolerance on opts (each refusal names the argument)."""
+    atol_arr = _check.array("atol", atol)
+    if atol_arr.ndim == 0:
+        opts.atol, opts.atol_vector = _check.real("atol", float(atol_arr), non_negative=True), np.zeros(0)
+    else:
+        opts.atol_vector = _check.vector("atol", atol_arr)  # the signs: IntegratorOptions ("atol_vector[k] = ...")
+
+
+def _options(rtol: float, atol, max_steps: int, max_step: float, method: str = "bdf", max_order: int = 0,
+             stability_limit_detection: bool = False) -> "_core.IntegratorOptions":
+    """IntegratorOptions from checked arguments (each refusal names the argument); ``method``:
+    "bdf", "adams" or an explicit Runge-Kutta table of ERK_TABLES."""
     rtol = _check.real("rtol", rtol, positive=True)
     max_steps = _check.integer("max_steps", max_steps, minimum=1)
     max_step = _check.real("max_step", max_step, non_negative=True)
-    atol_arr = _check.array("atol", atol)
-    if atol_arr.ndim == 0:
-        atol_value = _check.real("atol", float(atol_arr), non_negative=True)
-        return _core.IntegratorOptions(rtol=rtol, atol=atol_value, max_steps=max_steps, max_step=max_step)
-    atol_arr = _check.vector("atol", atol_arr)  # the signs: IntegratorOptions ("atol_vector[k] = ...")
-    return _core.IntegratorOptions(rtol=rtol, atol_vector=atol_arr, max_steps=max_steps, max_step=max_step)
+    opts = _core.IntegratorOptions(rtol=rtol, max_steps=max_steps, max_step=max_step)
+    _set_atol(opts, atol)
+    _set_method(opts, method, max_order, stability_limit_detection)
+    return opts
 
 
 def integrate(
@@ -47,17 +79,24 @@ def integrate(
     max_step: float = 0.0,
     state_names: Optional[Sequence[str]] = None,
     raise_on_failure: bool = True,
+    method: str = "bdf",
+    max_order: int = 0,
+    stability_limit_detection: bool = False,
 ) -> SimulationResult:
-    """Integrate ``x' = fun(t, x)`` with CVODE BDF from ``t_eval[0]``, output at ``t_eval``.
+    """Integrate ``x' = fun(t, x)`` from ``t_eval[0]``, output at ``t_eval``, with CVODE's BDF
+    (``method="bdf"``, the default; ``max_order`` 1..5, ``stability_limit_detection``),
+    CVODE's Adams-Moulton (``"adams"``) or one of ARKODE's explicit Runge-Kutta tables
+    (``ERK_TABLES``, e.g. ``"ark436l2sa_erk_6_3_4"``, ``"dormand_prince_7_4_5"``).
 
-    ``jac(t, x)`` gives the exact Jacobian; without it CVODE uses difference quotients.
+    ``jac(t, x)`` gives the exact Jacobian (used by BDF); without it CVODE uses difference quotients.
     A failure raises :class:`simmodheli.SolverError` (with CVODE's message; an exception
     raised by ``fun`` is its ``__cause__``), or with ``raise_on_failure=False`` returns the
     partial result with ``success=False``.
     """
     t = _times(t_eval)
     x0 = _vector("x0", x0)
-    integ = _core.CvodeIntegrator(fun, x0, float(t[0]), jac, _options(rtol, atol, max_steps, max_step))
+    integ = _core.Integrator(fun, x0, float(t[0]), jac,
+                             _options(rtol, atol, max_steps, max_step, method, max_order, stability_limit_detection))
     return SimulationResult.from_solution(integ.solve(t, raise_on_failure), state_names)
 
 

@@ -6,6 +6,7 @@ endif()
 include(GoogleTest)
 
 add_executable(simmodheli_cpp_tests
+  test_accuracy.cpp
   test_batch.cpp
   test_controller.cpp
   test_drivetrain.cpp

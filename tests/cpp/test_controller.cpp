@@ -205,3 +205,37 @@ TEST(DController, ReferenceFeedforwardActsOnReferenceChanges) {
   EXPECT_NEAR(u[0], 0.01 * 0.02, 1e-12);
   EXPECT_TRUE(c.reference_feedforward());
 }
+
+TEST(ClosedLoop, LinearWindInterpolation) {
+  TrimCondition cond;
+  const TrimResult tr = trim(*model(), cond);
+  ASSERT_TRUE(tr.success);
+  const DController c(feedback(), kTracked, {gains(0.0, 0.0, 0.0)}, 0.02, kWideMin, kWideMax);
+  ClosedLoopInputs hold;
+  hold.references = Eigen::MatrixXd::Zero(4, 10);
+  hold.references.row(0).setConstant(tr.x[rb::Z]);
+  hold.wind = Eigen::MatrixXd::Constant(3, 10, 0.7);
+  ClosedLoopInputs lin = hold;
+  lin.wind_interpolation = WindInterpolation::Linear;
+  // A constant wind is the same either way, bit for bit.
+  lin.wind = Eigen::MatrixXd::Constant(3, 11, 0.7);
+  const ClosedLoopSolution a = simulate_closed_loop(model(), c, tr.x, tr.u, hold);
+  const ClosedLoopSolution b = simulate_closed_loop(model(), c, tr.x, tr.u, lin);
+  ASSERT_TRUE(a.success && b.success);
+  EXPECT_EQ(a.x, b.x);
+  // A gust ramp: the run differs from the one holding the same samples.
+  for (int k = 0; k <= 10; ++k) lin.wind.col(k) << 0.2 * k, -0.1 * k, 0.05 * k;
+  hold.wind = lin.wind.leftCols(10);
+  const ClosedLoopSolution h = simulate_closed_loop(model(), c, tr.x, tr.u, hold);
+  const ClosedLoopSolution l = simulate_closed_loop(model(), c, tr.x, tr.u, lin);
+  ASSERT_TRUE(h.success && l.success);
+  EXPECT_GT((h.x - l.x).cwiseAbs().maxCoeff(), 1e-6);
+  // The shape: one sample more than the references with Linear.
+  lin.wind = Eigen::MatrixXd::Zero(3, 10);
+  try {
+    simulate_closed_loop(model(), c, tr.x, tr.u, lin);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("wind: expected shape (3, 11)"), std::string::npos) << e.what();
+  }
+}

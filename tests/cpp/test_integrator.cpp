@@ -1,4 +1,4 @@
-// The CVODE wrapper: accuracy on a stiff linear system, error propagation out of
+// The integrators (CVODE BDF and Adams, ARKODE explicit Runge-Kutta): accuracy, error propagation out of
 // callbacks, counters, re-initialisation, option validation.
 #include <gtest/gtest.h>
 
@@ -6,8 +6,10 @@
 #include <simmodheli/simulation/integrator.hpp>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 using namespace simmodheli;
 
@@ -183,4 +185,249 @@ TEST(Integrator, MaxStepsExceededIsASolverError) {
   EXPECT_FALSE(sol.success);
   EXPECT_EQ(sol.t.size(), 2);
   EXPECT_NE(sol.message.find("CV_TOO_MUCH_WORK"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------
+// The other methods behind the same interface: CVODE's Adams and BDF options, ARKODE's
+// explicit Runge-Kutta tables.
+
+namespace {
+
+// A lightly damped oscillator like the bar's mode (-5.5 +- 323j rad/s) beside a slow one.
+Eigen::Matrix4d oscillatory_matrix() {
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A.block<2, 2>(0, 0) << -5.5, 323.0, -323.0, -5.5;
+  A.block<2, 2>(2, 2) << -0.5, 2.0, -2.0, -0.5;
+  Eigen::Matrix4d V;
+  V << 1.0, 0.2, 0.0, 0.1, 0.0, 1.0, 0.3, 0.0, 0.1, 0.0, 1.0, 0.2, 0.0, 0.1, 0.0, 1.0;
+  return V * A * V.inverse();
+}
+
+std::shared_ptr<FunctionOdeSystem> linear4(const Eigen::Matrix4d& A) {
+  return std::make_shared<FunctionOdeSystem>(
+      4, [A](double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) { d = A * x; },
+      [A](double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::MatrixXd> J) { J = A; });
+}
+
+IntegratorOptions erk(ErkTable t, double rtol, double atol) {
+  IntegratorOptions o;
+  o.method = Method::Erk;
+  o.erk_table = t;
+  o.rtol = rtol;
+  o.atol = atol;
+  return o;
+}
+
+}  // namespace
+
+TEST(Integrator, EveryMethodMatchesTheMatrixExponential) {
+  const Eigen::Matrix4d A = oscillatory_matrix();
+  const Eigen::Vector4d x0(1.0, -0.5, 0.3, 2.0);
+  std::vector<IntegratorOptions> all;
+  for (ErkTable t : {ErkTable::HeunEuler_2_1_2, ErkTable::BogackiShampine_4_2_3, ErkTable::Zonneveld_5_3_4,
+                     ErkTable::CashKarp_6_4_5, ErkTable::Fehlberg_6_4_5, ErkTable::DormandPrince_7_4_5,
+                     ErkTable::Verner_8_5_6, ErkTable::Fehlberg_13_7_8, ErkTable::Ark324L2SA_4_2_3,
+                     ErkTable::Ark436L2SA_6_3_4})
+    // (Heun-Euler's error estimate is first order: (h w)^2 ~ rtol, so rtol 1e-9 would
+    // take millions of steps.)
+    all.push_back(erk(t, erk_order(t) <= 2 ? 1e-7 : erk_order(t) <= 3 ? 1e-9 : 1e-10, 1e-12));
+  IntegratorOptions adams;
+  adams.method = Method::Adams;
+  adams.rtol = 1e-10;
+  adams.atol = 1e-12;
+  all.push_back(adams);
+  IntegratorOptions bdf2;
+  bdf2.max_order = 2;
+  bdf2.rtol = 1e-10;
+  bdf2.atol = 1e-12;
+  all.push_back(bdf2);
+  IntegratorOptions sld;
+  sld.stability_limit_detection = true;
+  sld.rtol = 1e-10;
+  sld.atol = 1e-12;
+  all.push_back(sld);
+  for (const IntegratorOptions& o : all) {
+    const std::string what = to_string(o.method) + (o.method == Method::Erk ? " " + to_string(o.erk_table) : "") +
+                             " q<=" + std::to_string(o.max_order);
+    IntegratorOptions oo = o;
+    oo.max_steps = 1000000;  // the low orders need many steps at these tolerances
+    auto integ = make_integrator(linear4(A), 0.0, x0, oo);
+    EXPECT_STREQ(integ->solver_name(), o.method == Method::Erk ? "ARKODE" : "CVODE") << what;
+    const Eigen::VectorXd t_eval = Eigen::VectorXd::LinSpaced(11, 0.0, 0.5);
+    const Solution sol = integ->solve(t_eval);
+    ASSERT_TRUE(sol.success) << what;
+    // The low orders accumulate their local errors over the 80 periods of the fast mode.
+    const bool low = (o.method == Method::Erk && erk_order(o.erk_table) <= 3) || (o.max_order > 0 && o.max_order <= 3);
+    const double bound = low ? 3e4 * o.rtol : o.rtol > 1e-10 ? 2e-6 : 2e-7;
+    for (int k = 0; k < t_eval.size(); ++k)
+      EXPECT_NEAR((sol.x.col(k) - (A * t_eval[k]).exp() * x0).norm(), 0.0, bound)
+          << what << " t = " << t_eval[k];
+    if (o.method != Method::Bdf) {
+      EXPECT_EQ(sol.stats.jac_evals, 0) << what;
+      EXPECT_EQ(sol.stats.linear_solver_setups, 0) << what;
+    }
+    if (o.method == Method::Erk) EXPECT_EQ(sol.stats.last_order, erk_order(o.erk_table)) << what;
+    if (o.max_order > 0) EXPECT_LE(sol.stats.last_order, o.max_order) << what;
+    // solve_steps: every internal step, ending exactly at t_final.
+    auto again = make_integrator(linear4(A), 0.0, x0, oo);
+    const Solution steps = again->solve_steps(0.2);
+    ASSERT_TRUE(steps.success) << what;
+    EXPECT_DOUBLE_EQ(steps.t[steps.t.size() - 1], 0.2) << what;
+    EXPECT_EQ(steps.t.size(), steps.stats.steps + 1) << what;
+  }
+}
+
+TEST(Integrator, StabilityLimitDetectionLowersTheBdfOrderOnALightlyDampedMode) {
+  // BDF3..5 are unstable near the imaginary axis: on the 323 rad/s mode at loose tolerances
+  // CVODE's detection has to step in.
+  const Eigen::Matrix4d A = oscillatory_matrix();
+  IntegratorOptions o;
+  o.rtol = 1e-4;
+  o.atol = 1e-6;
+  o.stability_limit_detection = true;
+  auto integ = make_integrator(linear4(A), 0.0, Eigen::Vector4d(1.0, 0.0, 0.5, 0.0), o);
+  integ->advance_to(3.0);
+  EXPECT_GT(integ->stats().stability_order_reductions, 0);
+  IntegratorOptions plain = o;
+  plain.stability_limit_detection = false;
+  auto other = make_integrator(linear4(A), 0.0, Eigen::Vector4d(1.0, 0.0, 0.5, 0.0), plain);
+  other->advance_to(3.0);
+  EXPECT_EQ(other->stats().stability_order_reductions, 0);
+}
+
+TEST(Integrator, ErkFailuresAreSolverErrorsWithArkodesMessage) {
+  auto sys = std::make_shared<FunctionOdeSystem>(
+      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+        if (t > 0.5) throw std::runtime_error("rotor exploded");
+        d = -x;
+      });
+  ErkIntegrator integ(sys, 0.0, Eigen::VectorXd::Ones(1), erk(ErkTable::DormandPrince_7_4_5, 1e-8, 1e-10));
+  try {
+    integ.advance_to(1.0);
+    FAIL() << "expected SolverError";
+  } catch (const SolverError& e) {
+    EXPECT_EQ(e.solver(), "ARKODE");
+    EXPECT_EQ(e.function(), "ERKStepEvolve");
+    EXPECT_EQ(e.cause(), "rotor exploded");
+    EXPECT_NE(e.flag_name().find("RHSFUNC"), std::string::npos) << e.flag_name();
+    EXPECT_FALSE(e.solver_message().empty());
+    EXPECT_NE(e.solver_message(), "(no message from ARKODE)");
+    try {
+      std::rethrow_if_nested(e);
+      FAIL() << "no nested exception";
+    } catch (const std::runtime_error& inner) {
+      EXPECT_STREQ(inner.what(), "rotor exploded");
+    }
+  }
+  integ.reinit(0.0, Eigen::VectorXd::Ones(1));
+  EXPECT_NEAR(integ.advance_to(0.4)[0], std::exp(-0.4), 1e-7);
+
+  // A recoverable failure is retried with a smaller step (by the wrapper: ERKStep does not).
+  int failures_left = 3;
+  auto flaky = std::make_shared<FunctionOdeSystem>(
+      1, [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+        if (t > 0.3 && failures_left > 0) {
+          --failures_left;
+          throw RecoverableError("try again");
+        }
+        d = -x;
+      });
+  ErkIntegrator retry(flaky, 0.0, Eigen::VectorXd::Ones(1), erk(ErkTable::Ark436L2SA_6_3_4, 1e-9, 1e-12));
+  EXPECT_NEAR(retry.advance_to(1.0)[0], std::exp(-1.0), 1e-7);
+  EXPECT_EQ(failures_left, 0);
+
+  // Too many steps.
+  IntegratorOptions few = erk(ErkTable::Ark436L2SA_6_3_4, 1e-10, 1e-12);
+  few.max_steps = 5;
+  ErkIntegrator busy(linear4(oscillatory_matrix()), 0.0, Eigen::Vector4d::Ones(), few);
+  try {
+    busy.advance_to(10.0);
+    FAIL();
+  } catch (const SolverError& e) {
+    EXPECT_EQ(e.flag_name(), "ARK_TOO_MUCH_WORK");
+  }
+  ErkIntegrator busy2(linear4(oscillatory_matrix()), 0.0, Eigen::Vector4d::Ones(), few);
+  const Solution partial = busy2.solve_steps(10.0, false);
+  EXPECT_FALSE(partial.success);
+  EXPECT_NE(partial.message.find("ARK_TOO_MUCH_WORK"), std::string::npos) << partial.message;
+}
+
+TEST(Integrator, ErkGoesOnExactlyAcrossAJumpOfTheRightHandSide) {
+  // x' = -x + u with u jumping from 0 to 1 at t = 1 (a zero-order hold): stopping at the
+  // jump and calling rhs_changed() is exact and goes on with the step size, where a restart
+  // creeps up again from the solver's first-step estimate.
+  auto run = [](bool restart) {
+    auto u = std::make_shared<double>(0.0);
+    auto sys = std::make_shared<FunctionOdeSystem>(
+        1, [u](double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+          d[0] = -x[0] + *u;
+        });
+    auto integ = std::make_unique<ErkIntegrator>(sys, 0.0, Eigen::VectorXd::Ones(1),
+                                                 erk(ErkTable::Ark436L2SA_6_3_4, 1e-9, 1e-12));
+    integ->advance_to(1.0, /*stop=*/true);
+    EXPECT_DOUBLE_EQ(integ->time(), 1.0);
+    *u = 1.0;
+    if (restart)
+      integ->reinit(integ->time(), integ->state());
+    else
+      integ->rhs_changed();
+    const long before = integ->stats().steps;
+    const double x2 = integ->advance_to(2.0, true)[0];
+    EXPECT_NEAR(x2, 1.0 + (std::exp(-1.0) - 1.0) * std::exp(-1.0), 1e-8) << "restart " << restart;
+    return integ->stats().steps - before;
+  };
+  const long kept = run(false), restarted = run(true);
+  EXPECT_LT(kept, restarted);
+}
+
+TEST(Integrator, ErkRetriesARecoverableFailureWithASmallerStep) {
+  // ERKStep itself gives up on a recoverable failure; the wrapper retries like CVODE.
+  auto sys = std::make_shared<FunctionOdeSystem>(
+      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+        d[0] = t > 0.5 && x[0] < 0.55 ? std::nan("") : -x[0];  // undefined below x = 0.55 after t = 0.5
+      });
+  ErkIntegrator integ(sys, 0.0, Eigen::VectorXd::Ones(1), erk(ErkTable::DormandPrince_7_4_5, 1e-6, 1e-8));
+  try {
+    integ.advance_to(1.0);
+    FAIL() << "expected SolverError";
+  } catch (const SolverError& e) {
+    EXPECT_NE(e.cause().find("non-finite"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Integrator, MethodOptionsAreValidatedByName) {
+  auto sys = linear_system(stiff_matrix(), true);
+  auto message = [&](const IntegratorOptions& o) {
+    try {
+      make_integrator(sys, 0.0, Eigen::Vector2d(1.0, 0.0), o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  IntegratorOptions o;
+  o.max_order = 6;
+  EXPECT_NE(message(o).find("max_order = 6"), std::string::npos) << message(o);
+  o.max_order = 0;
+  o.method = Method::Adams;
+  o.stability_limit_detection = true;
+  EXPECT_NE(message(o).find("stability_limit_detection"), std::string::npos) << message(o);
+  o.stability_limit_detection = false;
+  o.max_order = 13;
+  EXPECT_NE(message(o).find("max_order = 13"), std::string::npos) << message(o);
+  EXPECT_THROW(method_from_string("rk45"), std::invalid_argument);
+  EXPECT_EQ(erk_table_from_string("dormand_prince_7_4_5"), ErkTable::DormandPrince_7_4_5);
+  EXPECT_NE(std::string([] {
+              try {
+                erk_table_from_string("dopri");
+              } catch (const std::invalid_argument& e) {
+                return std::string(e.what());
+              }
+              return std::string();
+            }()).find("ark436l2sa_erk_6_3_4"),
+            std::string::npos);
+  IntegratorOptions bdf;
+  EXPECT_THROW(ErkIntegrator(sys, 0.0, Eigen::Vector2d(1.0, 0.0), bdf), std::invalid_argument);
+  EXPECT_THROW(CvodeIntegrator(sys, 0.0, Eigen::Vector2d(1.0, 0.0), erk(ErkTable::Verner_8_5_6, 1e-6, 1e-8)),
+               std::invalid_argument);
 }

@@ -80,3 +80,49 @@ TEST(Simulation, BadArgumentsAndFailures) {
     EXPECT_NE(std::string(e.what()).find("servo jammed"), std::string::npos) << e.what();
   }
 }
+
+TEST(Simulation, LinearWindIsSeenAtEachTime) {
+  // HelicopterOde with a wind ramp: the right-hand side at t sees wind + rate (t - t_ref),
+  // and the Jacobian too; a held wind is the ramp of zero rate.
+  HelicopterOde ode(model(), kU);
+  const Eigen::Vector3d w0(1.0, -0.5, 0.2), rate(3.0, 2.0, -1.0);
+  ode.set_wind(w0, rate, 0.4);
+  const Eigen::VectorXd x = start();
+  const int n = model()->n_states();
+  Eigen::VectorXd f(n), g(n);
+  ode.rhs(0.43, x, f);
+  const Eigen::Vector3d w = w0 + rate * (0.43 - 0.4);
+  model()->derivatives<double>(x, kU, g, nullptr, &w);
+  EXPECT_EQ(f, g);
+  Eigen::MatrixXd J(n, n), A(n, n), B(n, 4);
+  ode.jacobian(0.43, x, J);
+  model()->jacobian(x, kU, A, B, &w);
+  EXPECT_EQ(J, A);
+  ode.set_wind(w0);
+  ode.rhs(0.9, x, f);
+  model()->derivatives<double>(x, kU, g, nullptr, &w0);
+  EXPECT_EQ(f, g);
+}
+
+TEST(Simulation, SimulatorFollowsALinearWind) {
+  // One 20 ms step under a wind ramp against the same step cut into 40 pieces with the
+  // wind held at each piece's midpoint (midpoint rule: O(h^2) apart).
+  const Eigen::Vector3d w0(0.5, 0.2, -0.1), rate(20.0, -15.0, 10.0);  // a 0.4 m/s gust over the step
+  Simulator a(model(), start(), 0.0, tight(), InputChange::Continue);
+  a.set_wind(w0, rate);
+  a.step(kU, 0.02);
+  EXPECT_LT((a.wind() - (w0 + 0.02 * rate)).norm(), 1e-12);
+  Simulator b(model(), start(), 0.0, tight(), InputChange::Continue);
+  for (int j = 0; j < 40; ++j) {
+    b.set_wind(w0 + (j + 0.5) * 0.0005 * rate);
+    b.step(kU, 0.0005);
+  }
+  Simulator held(model(), start(), 0.0, tight(), InputChange::Continue);
+  held.set_wind(w0);
+  held.step(kU, 0.02);
+  const double err = (a.state() - b.state()).cwiseAbs().maxCoeff();
+  const double effect = (held.state() - b.state()).cwiseAbs().maxCoeff();
+  EXPECT_GT(effect, 1e-4);  // the ramp matters ...
+  EXPECT_LT(err, 1e-3 * effect);  // ... and is followed
+  EXPECT_THROW(a.set_wind(w0, Eigen::Vector3d(0.0, NAN, 0.0)), std::invalid_argument);
+}

@@ -161,8 +161,9 @@ def test_solver_failure_terminates_with_info():
     obs, _ = env.reset(seed=1)  # a reset clears the failure
     assert np.all(np.isfinite(obs))
     # The vector environment flags the member, the others go on (at the trim CVODE needs
-    # fewer than 20 steps per sample, after a jump of the inputs more).
-    vec = HelicopterVectorEnv(2, "hover", integrator="cvode", max_solver_steps=20, gusts=None)
+    # fewer than 40 steps per sample, the first one from a restart included, after a jump
+    # of the inputs more).
+    vec = HelicopterVectorEnv(2, "hover", integrator="cvode", max_solver_steps=40, gusts=None)
     vec.reset(seed=0)
     a = np.zeros((2, 4), dtype=np.float32)
     for _ in range(200):

@@ -2,10 +2,13 @@
 them, and (below) the accuracy of each preset on short reference cases."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 import simmodheli as smh
+from simmodheli import control, maneuvers
 
 
 def test_derivatives_columns_match_derivatives():
@@ -21,3 +24,115 @@ def test_derivatives_columns_match_derivatives():
         heli.core.derivatives_columns(X, U[:, :4])
     with pytest.raises(ValueError, match="rows of X: expected 22, got 21"):
         heli.core.derivatives_columns(X[:21], U)
+
+
+# ------------------------------------------------------------------------------------------
+# The accuracy presets on short versions of bench/bench_accuracy.py's reference cases, per
+# state group: the error over the group's peak excursion, against a tight run.
+
+GROUPS = {
+    "body velocity": ("u", "v", "w"), "body rates": ("p", "q", "r"), "attitude": ("phi", "theta", "psi"),
+    "position": ("x", "y", "z"), "flapping": ("beta0", "beta1c", "beta1s"),
+    "flapping rates": ("beta0_dot", "beta1c_dot", "beta1s_dot"), "bar": ("beta1c_flybar", "beta1s_flybar"),
+    "bar rates": ("beta1c_flybar_dot", "beta1s_flybar_dot"),
+}
+TIGHT = dict(rtol=1e-11, atol=1e-13, on_input_change="continue", method="fehlberg_13_7_8")
+#: The former "balanced" preset (CVODE BDF up to order 5): the default must do no worse.
+FORMER_BALANCED = dict(rtol=1e-4, on_input_change="continue", method="bdf", max_order=5,
+                       stability_limit_detection=False)
+
+
+def relative_errors(names, x, ref, u=None, u_ref=None):
+    out = {}
+    for g, states in GROUPS.items():
+        idx = [names.index(s) for s in states]
+        peak = np.max(np.abs(ref[idx] - ref[idx, :1]))
+        out[g] = np.max(np.abs(x[idx] - ref[idx])) / peak
+    if u is not None:
+        out["commands"] = np.max(np.abs(u - u_ref)) / np.max(np.abs(u_ref - u_ref[:, :1]))
+    return out
+
+
+@pytest.fixture(scope="module")
+def heli():
+    return smh.Helicopter()
+
+
+@pytest.fixture(scope="module")
+def doublet(heli):
+    """bench/bench_accuracy.py's doublet: open loop from the hover trim, theta1c +0.5 deg
+    over [0.5, 1.0) s, -0.5 deg over [1.0, 1.5) s, 50 Hz zero-order hold, 3 s (about 0.1 s
+    of CPU per preset); run(**simulator kwargs) -> states (n, 151)."""
+    tp = heli.trim(speed=0.0)
+    U = np.repeat(np.asarray(tp.u)[:, None], 150, axis=1)
+    k = np.arange(150)
+    U[1] += math.radians(0.5) * (((k >= 25) & (k < 50)).astype(float) - ((k >= 50) & (k < 75)).astype(float))
+
+    def run(**kw):
+        sim = smh.Simulator(heli, tp.x, max_steps=10 ** 6, **kw)
+        X = [np.asarray(tp.x)]
+        for j in range(150):
+            X.append(sim.step(U[:, j], 0.02 * (j + 1) - sim.t))
+        return np.array(X).T
+
+    return run
+
+
+def test_presets_on_the_doublet(heli, doublet):
+    names = list(heli.state_names)
+    ref = doublet(**TIGHT)
+    former = relative_errors(names, doublet(atol=control.closed_loop_atol(names, 0.1), **FORMER_BALANCED), ref)
+    fast = relative_errors(names, doublet(accuracy="fast"), ref)
+    balanced = relative_errors(names, doublet(accuracy="balanced"), ref)
+    accurate = relative_errors(names, doublet(accuracy="accurate"), ref)
+    for g in GROUPS:
+        assert fast[g] < 0.25, (g, fast[g])
+        assert balanced[g] <= former[g], (g, balanced[g], former[g])
+        assert accurate[g] < 1e-6, (g, accurate[g])
+
+
+def test_presets_on_the_start_of_the_paper_manoeuvre(heli):
+    """The first 3 s (level flight, then the climb ramp) of the paper's closed loop."""
+    tp = heli.trim(speed=2.0)
+    ctl = control.design_lq(heli, tp)
+    man = maneuvers.paper_maneuver()
+    names = list(heli.state_names)
+
+    def run(**kw):
+        r = control.simulate_closed_loop(heli, ctl, man, 3.0, x0=tp.x, u0=tp.u, **kw)
+        assert r.success, r.message
+        return r
+
+    ref = run(**TIGHT)
+    former = run(atol=control.closed_loop_atol(names, 0.1), **FORMER_BALANCED)
+    balanced = run(accuracy="balanced")
+    accurate = run(accuracy="accurate")
+    e_former = relative_errors(names, former.x, ref.x, former.u, ref.u)
+    e_balanced = relative_errors(names, balanced.x, ref.x, balanced.u, ref.u)
+    e_accurate = relative_errors(names, accurate.x, ref.x, accurate.u, ref.u)
+    for g in e_former:
+        assert e_balanced[g] <= e_former[g], (g, e_balanced[g], e_former[g])
+        assert e_accurate[g] < 1e-6, (g, e_accurate[g])
+    assert balanced.stats["jac_evals"] == 0  # explicit: no Jacobian, no linear algebra
+    assert run(accuracy="fast").stats["jac_evals"] > 0  # BDF
+
+
+def test_method_options_reach_the_integrator(heli):
+    tp = heli.trim(speed=0.0)
+    for method in smh.ERK_TABLES + ("bdf", "adams"):
+        r = smh.simulate(heli, tp.x, 0.05, tp.u, rtol=1e-6, atol=1e-8, method=method)
+        assert r.success and np.allclose(r.x[:, -1], tp.x, atol=1e-6), method
+        assert (r.njev == 0) == (method != "bdf"), method
+    r = smh.simulate(heli, tp.x, 0.2, tp.u, method="bdf", max_order=2)
+    assert r.stats["steps"] > 0
+    with pytest.raises(ValueError, match="method = 'rk45'"):
+        smh.simulate(heli, tp.x, 0.1, tp.u, method="rk45")
+    with pytest.raises(ValueError, match="stability_limit_detection"):
+        smh.simulate(heli, tp.x, 0.1, tp.u, method="adams", stability_limit_detection=True)
+    with pytest.raises(ValueError, match="max_order = 7"):
+        smh.Simulator(heli, tp.x, method="bdf", max_order=7)
+    with pytest.raises(ValueError, match="accuracy = 'quick'"):
+        smh.Simulator(heli, tp.x, accuracy="quick")
+    opts, policy = control.accuracy_options(heli, "balanced")
+    assert opts.method == "erk" and opts.erk_table == "ark436l2sa_erk_6_3_4"
+    assert set(control.ACCURACY_PRESETS) == {"fast", "balanced", "accurate"}

@@ -155,10 +155,10 @@ void Helicopter::jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const E
   check_finite_output("Helicopter: Jacobian B", state_names_, input_names_, B);
 }
 
-void HelicopterOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
+void HelicopterOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
   if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
   B_.resize(model_->n_states(), model_->n_inputs());
-  model_->jacobian(x, u_, J, B_, calm_ ? nullptr : &wind_);
+  model_->jacobian(x, u_, J, B_, wind_at(t));
 }
 
 }  // namespace simmodheli

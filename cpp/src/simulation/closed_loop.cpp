@@ -43,10 +43,13 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
        << in.noise.cols() << ")";
     throw std::invalid_argument(os.str());
   }
-  if (windy && (in.wind.rows() != 3 || in.wind.cols() != N)) {
+  const bool linear = in.wind_interpolation == WindInterpolation::Linear;
+  const Eigen::Index n_wind = linear ? N + 1 : N;
+  if (windy && (in.wind.rows() != 3 || in.wind.cols() != n_wind)) {
     std::ostringstream os;
-    os << "simulate_closed_loop: wind: expected shape (3, " << N << "), got (" << in.wind.rows() << ", "
-       << in.wind.cols() << ")";
+    os << "simulate_closed_loop: wind: expected shape (3, " << n_wind << ")"
+       << (linear ? " (linear interpolation: one sample per sample time and the end time)" : "") << ", got ("
+       << in.wind.rows() << ", " << in.wind.cols() << ")";
     throw std::invalid_argument(os.str());
   }
   if ((noisy && !in.noise.allFinite()) || (windy && !in.wind.allFinite()))
@@ -75,7 +78,10 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
   try {
     measure(0, x0);
     for (k = 0; k < N; ++k) {
-      if (windy) sim.set_wind(in.wind.col(k));
+      if (windy && linear)
+        sim.set_wind(in.wind.col(k), (in.wind.col(k + 1) - in.wind.col(k)) / T);
+      else if (windy)
+        sim.set_wind(in.wind.col(k));
       // Integrate to the next sample time exactly (k T, not an accumulated sum).
       const Eigen::VectorXd& x = sim.step(out.u.col(k), static_cast<double>(k + 1) * T - sim.time());
       measure(k + 1, x);

@@ -50,14 +50,14 @@ Solution run(const std::shared_ptr<OdeSystem>& ode, const Eigen::Ref<const Eigen
     os << "simulate: t_final = " << t_final << " must be finite and >= 0";
     throw std::invalid_argument(os.str());
   }
-  CvodeIntegrator integ(ode, 0.0, x0, options);
-  if (t_eval.size() == 0) return integ.solve_steps(t_final, raise_on_failure);
+  const std::unique_ptr<Integrator> integ = make_integrator(ode, 0.0, x0, options);
+  if (t_eval.size() == 0) return integ->solve_steps(t_final, raise_on_failure);
   if (t_eval[t_eval.size() - 1] > t_final) {
     std::ostringstream os;
     os << "simulate: t_eval ends at " << t_eval[t_eval.size() - 1] << ", after t_final = " << t_final;
     throw std::invalid_argument(os.str());
   }
-  return integ.solve(t_eval, raise_on_failure);
+  return integ->solve(t_eval, raise_on_failure);
 }
 }  // namespace
 
@@ -97,15 +97,23 @@ Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<c
                      double t0, const IntegratorOptions& options, InputChange on_input_change)
     : model_((model->check_state(x0), model)),
       ode_(std::make_shared<HelicopterOde>(model_, Eigen::VectorXd::Zero(model_->n_inputs()))),
-      integ_(ode_, t0, x0, options),
+      integ_(make_integrator(ode_, t0, x0, options)),
       policy_(on_input_change) {}
 
-void Simulator::set_wind(const Eigen::Vector3d& wind_ned) {
+void Simulator::set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate) {
   check_wind("Simulator::set_wind", wind_ned);
-  if (wind_ned != ode_->wind()) {
-    ode_->set_wind(wind_ned);
-    changed_ = true;
+  check_wind("Simulator::set_wind (rate)", rate);
+  if (rate.isZero(0.0) && ode_->wind_rate().isZero(0.0)) {
+    if (wind_ned != ode_->wind()) {  // held: a change is a jump
+      ode_->set_wind(wind_ned);
+      changed_ = true;
+    }
+    return;
   }
+  // A new slope: the right-hand side changes here (its value too unless wind_ned continues
+  // the last ramp), so the integrator is told as for a new input.
+  ode_->set_wind(wind_ned, rate, time());
+  changed_ = true;
 }
 
 const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt) {
@@ -121,22 +129,24 @@ const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& 
   }
   if (changed_) {
     if (!held_ || policy_ == InputChange::Restart) {
-      integ_.reinit(integ_.time(), integ_.state());  // the input jumps: restart CVODE here
+      integ_->reinit(integ_->time(), integ_->state());  // the input jumps: restart here
     } else if (policy_ == InputChange::RestartKeepStep) {
-      const double h = integ_.stats().last_step;
-      integ_.reinit(integ_.time(), integ_.state(), h > 0.0 ? h : 0.0);
+      const double h = integ_->stats().last_step;
+      integ_->reinit(integ_->time(), integ_->state(), h > 0.0 ? h : 0.0);
+    } else {
+      integ_->rhs_changed();
     }
     held_ = true;
     changed_ = false;
   }
   // Stop exactly at the sample: the next input (or wind) may differ. A step that fails
   // leaves the Simulator at the start of the step (time and state), then rethrows.
-  const double t0 = integ_.time(), t1 = t0 + dt;
-  x_start_ = integ_.state();
+  const double t0 = integ_->time(), t1 = t0 + dt;
+  x_start_ = integ_->state();
   try {
-    return integ_.advance_to(t1, /*stop=*/true);
+    return integ_->advance_to(t1, /*stop=*/true);
   } catch (const SolverError&) {
-    integ_.reinit(t0, x_start_);
+    integ_->reinit(t0, x_start_);
     if (policy_ != InputChange::Continue) throw;
   }
   // Without a restart a large jump of the input can leave CVODE's history too far from
@@ -144,16 +154,16 @@ const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& 
   // sample once from its start with a restart, the robust treatment.
   ++restarts_after_failure_;
   try {
-    return integ_.advance_to(t1, /*stop=*/true);
+    return integ_->advance_to(t1, /*stop=*/true);
   } catch (const SolverError&) {
-    integ_.reinit(t0, x_start_);
+    integ_->reinit(t0, x_start_);
     throw;
   }
 }
 
 void Simulator::reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
   model_->check_state(x);
-  integ_.reinit(t, x);
+  integ_->reinit(t, x);
   held_ = false;
 }
 

@@ -40,5 +40,5 @@ from .design import (  # noqa: F401
     _augmented,
 )
 from .closed_loop import (  # noqa: F401
-    ACCURACY_PRESETS, ClosedLoopResult, closed_loop_atol, simulate_closed_loop,
+    ACCURACY_PRESETS, ClosedLoopResult, accuracy_options, closed_loop_atol, simulate_closed_loop,
 )

@@ -1,5 +1,5 @@
-"""The sampled-data closed loop in C++ (the D controller at each sample, CVODE between
-samples under a zero-order hold), its accuracy presets, sensor noise and result."""
+"""The sampled-data closed loop in C++ (the D controller at each sample, the integrator
+between samples under a zero-order hold), its accuracy presets, sensor noise, wind and result."""
 from __future__ import annotations
 
 from typing import Optional
@@ -30,64 +30,55 @@ def _noise_matrix(heli, noise, n_samples, rng):
     return sd[:, None] * rng.standard_normal((len(names), n_samples))
 
 
-#: Tolerance presets of simulate_closed_loop: (rtol, scale of the per-state atol of
-#: closed_loop_atol or None for a flat 1e-9, atol of the flapping and bar rates or None).
-#: Measured on the paper's manoeuvre against an rtol 1e-9 run (bench/bench_closed_loop.py,
-#: 2-core machine; spans: w 1 m/s, z 2 m, commands 1.1 deg):
-#:
-#: - "fast": ~1.6 CVODE steps per 20 ms sample: the rotor's coning (160 rad/s) and the
-#:   bar's fast mode (322 rad/s) are not followed step by step but damped by the BDF
-#:   formulas; ~2900x real time; errors w 1e-3 m/s, z 2e-4 m, commands 8e-3 deg (0.7 %
-#:   of their span).
-#: - "balanced": (default) ~600x real time; w 3e-4 m/s, z 4e-5 m, commands 1.2e-3 deg.
-#: - "accurate": rtol 1e-7, atol 1e-9, CVODE restarted at each sample; ~110x real time;
-#:   errors below 1e-8.
+#: The accuracy presets of the sampled-data runs (simulate_closed_loop, Simulator,
+#: the environments and batches), defined in C++ (simulation/accuracy.hpp). Chosen by
+#: bench/bench_accuracy.py against an rtol 1e-10 reference on the paper's 12 s manoeuvre
+#: and an open-loop theta1c doublet from hover; docs/integrators.md gives the figures:
 ACCURACY_PRESETS = {
-    "fast": (1e-4, 1.0, 1e-2),
-    "balanced": (1e-4, 0.1, None),
-    "accurate": (1e-7, None, None),
+    "fast": "CVODE BDF capped at order 2 (A-stable), rtol 3e-4, loose atol but rotor angles 2e-6 rad: "
+            "the cheapest (about today's 'fast' speed); on a sharp input every state group within a "
+            "quarter of its excursion (BDF up to order 5 left the bar rates 110 % off)",
+    "balanced": "ARKODE explicit ARK4(3)6L table, rtol 1e-5, closed_loop_atol x 0.1: the default; errors "
+                "0.25-0.65 x the former BDF 'balanced' on every state group, about twice its speed",
+    "accurate": "ARKODE explicit Fehlberg 8(7), rtol 5e-8, atol 5e-10: every group within 1e-6 of its "
+                "excursion (the former BDF rtol 1e-7 preset: 5e-5), at that preset's speed",
 }
+
+
+#: How the model sees the wind samples between two samples: "linear" (the default: the wind
+#: is continuous in time, interpolated between the samples of the exact discretisation of
+#: the turbulence, one more sample at the end time) or "hold" (zero-order hold: a step in
+#: the air velocity at every sample, which excites the rotor and bar modes).
+WIND_INTERPOLATION = {"linear": _core.WindInterpolation.linear, "hold": _core.WindInterpolation.hold}
+
+
+def accuracy_options(heli, accuracy: str = "balanced", max_steps: int = 100000):
+    """(IntegratorOptions, InputChange) of an accuracy preset for ``heli`` (a Helicopter),
+    ``max_steps`` per sample."""
+    return _solver_settings(heli.state_names, accuracy, max_steps=max_steps)
 
 
 def closed_loop_atol(state_names, scale: float = 1.0, rotor_rate_atol: Optional[float] = None) -> np.ndarray:
     """Absolute tolerances scaled to each state's physical size (for rtol 1e-4), times
-    ``scale``; ``rotor_rate_atol`` replaces that of the flapping and bar rates."""
-    atol = []
-    for name in state_names:
-        if name in ("u", "v", "w"):
-            atol.append(1e-4)  # body velocities [m/s]: 0.1 mm/s, 1e-4 of a 1 m/s manoeuvre
-        elif name in ("p", "q", "r"):
-            atol.append(1e-5)  # body rates [rad/s]: 6e-4 deg/s, ~1e-3 of the commanded rates
-        elif name in ("phi", "theta", "psi"):
-            atol.append(1e-5)  # Euler angles [rad]: 6e-4 deg
-        elif name in ("x", "y", "z"):
-            atol.append(1e-4)  # position [m]: 0.1 mm; beyond metres rtol takes over
-        elif name.endswith("_dot"):
-            # Flapping and bar rates [rad/s]: the fast modes oscillate at ~160 (rotor) and
-            # ~320 (bar) rad/s, so 1e-3 rad/s is an angle ripple of ~6e-6 rad, within 1e-5.
-            atol.append(1e-3)
-        elif name.startswith("beta"):
-            atol.append(1e-5)  # rotor and bar flapping angles [rad]: 6e-4 deg
-        elif name == "omega":
-            atol.append(1e-3)  # rotor speed [rad/s]: 1e-5 of the head speed
-        elif name == "governor_integral":
-            atol.append(1e-4)  # the governor's integral [rad]: a throttle of 2e-6
-        else:
-            raise ValueError(f"closed_loop_atol: no tolerance rule for state {name!r}")
-    atol = np.array(atol) * scale
-    if rotor_rate_atol is not None:
-        atol[[i for i, n in enumerate(state_names) if n.endswith("_dot")]] = rotor_rate_atol
-    return atol
+    ``scale``: body velocities 1e-4 m/s, rates 1e-5 rad/s, Euler angles 1e-5 rad, position
+    1e-4 m, rotor and bar angles 1e-5 rad, their rates 1e-3 rad/s (at 160..320 rad/s an
+    angle ripple of ~6e-6 rad), rotor speed omega 1e-3 rad/s, governor_integral 1e-4 rad; ``rotor_rate_atol`` replaces that of the flapping and bar
+    rates. (The C++ rules of simmodheli::state_atol.)"""
+    if rotor_rate_atol is not None and not (rotor_rate_atol > 0 and np.isfinite(rotor_rate_atol)):
+        raise ValueError(f"closed_loop_atol: rotor_rate_atol = {rotor_rate_atol} must be positive and finite")
+    return np.asarray(_core.state_atol(list(state_names), float(scale), float(rotor_rate_atol or 0.0)))
 
 
 def simulate_closed_loop(heli, controller: Controller, references, t_final: float, x0=None, u0=None,
                          seed: Optional[int] = None, noise=None, wind=None, accuracy: str = "balanced",
                          rtol: Optional[float] = None, atol=None, on_input_change: Optional[str] = None,
                          schedule_on: str = "reference",
-                         max_steps: int = 100000, raise_on_failure: bool = True):
-    """The sampled-data closed loop: the full nonlinear model integrated by CVODE between
-    the controller's samples (zero-order hold), the D-methodology controller at each
-    sample, entirely in C++.
+                         max_steps: int = 100000, raise_on_failure: bool = True, method: Optional[str] = None,
+                         max_order: Optional[int] = None, stability_limit_detection: Optional[bool] = None,
+                         wind_interpolation: str = "linear"):
+    """The sampled-data closed loop: the full nonlinear model integrated between the
+    controller's samples (zero-order hold), the D-methodology controller at each sample,
+    entirely in C++.
 
     Parameters
     ----------
@@ -101,13 +92,18 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     noise : standard deviations of white sensor noise on the measured state, a dict by
         state name or one per state.
     wind : None, a (3,) steady wind (NED), or an object with ``sample(times, rng) -> (3, n)``
-        (e.g. :class:`simmodheli.wind.DrydenTurbulence`), held over each sample.
-    accuracy : the tolerance preset, "fast", "balanced" (default) or "accurate" (see
-        ``ACCURACY_PRESETS`` for what each costs and how far it is from a tight run).
+        (e.g. :class:`simmodheli.wind.DrydenTurbulence`), sampled at the sample times.
+    accuracy : the integration preset, "fast", "balanced" (default) or "accurate" (see
+        ``ACCURACY_PRESETS`` and docs/integrators.md for what each is, costs, and how far it
+        is from a tight run).
     rtol, atol : override the preset's tolerances (atol a scalar or one per state).
-    on_input_change : "continue" (the default except for "accurate": CVODE keeps its
-        history across samples; a sample on which that fails is redone with a restart),
-        "restart" or "restart_keep_step" (see :class:`simmodheli.Simulator`).
+    on_input_change : "continue" (every preset's: the integrator stops at each sample and
+        goes on; a sample on which that fails is redone with a restart), "restart" or
+        "restart_keep_step" (see :class:`simmodheli.Simulator`).
+    method, max_order, stability_limit_detection : override the preset's method ("bdf",
+        "adams" or an explicit Runge-Kutta table of ``simmodheli.ERK_TABLES``).
+    wind_interpolation : "linear" (default: the wind is continuous, linear between its
+        samples, which include the end time) or "hold" (held over each sample).
 
     Returns
     -------
@@ -134,11 +130,12 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     u0 = heli._u(u0)
     names = list(heli.state_names)
     refs = _reference_array(references, times, float(x0[names.index("z")]), float(x0[names.index("psi")]))
-    noise_m, wind_m = _disturbances(heli, noise, wind, times, rng)
+    noise_m, wind_m = _disturbances(heli, noise, wind, times, rng, wind_interpolation)
     core = controller.to_core(schedule_on)
-    opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps)
+    opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps, method, max_order,
+                                    stability_limit_detection)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
-                                     policy, raise_on_failure)
+                                     policy, raise_on_failure, WIND_INTERPOLATION[wind_interpolation])
     m = np.asarray(sol.t).size
     inputs = np.asarray(sol.u)
     extras = {"inputs": inputs, "references": refs[:, :m], "error": np.asarray(sol.error),
@@ -206,39 +203,38 @@ def _checked_references(r, times) -> np.ndarray:
     return r
 
 
-def _disturbances(heli, noise, wind, times, rng):
-    """The sensor noise (n_states, N) and the wind (3, N) of a run over the sample times
-    (N + 1 of them), drawn from ``rng`` in that order (empty arrays for none)."""
+def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "linear"):
+    """The sensor noise (n_states, N) and the wind of a run over the sample times (N + 1 of
+    them), drawn from ``rng`` in that order (empty arrays for none): (3, N + 1) at every
+    sample time with ``wind_interpolation="linear"``, (3, N) held over each sample with
+    "hold"."""
+    if wind_interpolation not in WIND_INTERPOLATION:
+        raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
     n_samples = times.size - 1
+    n_wind = times.size if wind_interpolation == "linear" else n_samples
     nz = np.zeros((0, 0))
     noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
     if wind is None:
         wind_m = nz
     elif hasattr(wind, "sample"):
-        wind_m = np.asarray(wind.sample(times[:-1], rng), dtype=float)
+        wind_m = np.asarray(wind.sample(times[:n_wind], rng), dtype=float)
     else:
         w = np.asarray(wind, dtype=float)
         if w.shape != (3,):
             raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
-        wind_m = np.repeat(w[:, None], n_samples, axis=1)
+        wind_m = np.repeat(w[:, None], n_wind, axis=1)
     return noise_m, wind_m
 
 
 def _solver_settings(state_names, accuracy: str, rtol=None, atol=None, on_input_change=None,
-                     max_steps: int = 100000):
+                     max_steps: int = 100000, method=None, max_order=None, stability_limit_detection=None):
     """(IntegratorOptions, InputChange) of an accuracy preset with the overrides."""
-    from ..helicopter import _options, input_change_policy
+    from ..helicopter import _run_options
 
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
-    p_rtol, p_scale, p_rate = ACCURACY_PRESETS[accuracy]
-    if rtol is None:
-        rtol = p_rtol
-    if atol is None:
-        atol = 1e-9 if p_scale is None else closed_loop_atol(list(state_names), p_scale, p_rate)
-    if on_input_change is None:
-        on_input_change = "restart" if accuracy == "accurate" else "continue"
-    return _options(rtol, atol, max_steps, 0.0), input_change_policy(on_input_change)
+    return _run_options(state_names, accuracy, rtol, atol, max_steps, on_input_change, method, max_order,
+                        stability_limit_detection, default_policy="continue")
 
 
 class ClosedLoopResult(SimulationResult):

@@ -10,9 +10,8 @@ from typing import Any, Mapping, Optional, Union
 
 import numpy as np
 
-from ..control.closed_loop import ACCURACY_PRESETS, closed_loop_atol
-from ..helicopter import Helicopter, input_change_policy
-from ..integrate import _options
+from ..control.closed_loop import ACCURACY_PRESETS, accuracy_options
+from ..helicopter import Helicopter
 from ..maneuvers import Maneuver, paper_maneuver
 from ..parameters import Parameters, available_presets, load_preset
 from ..uncertainty import Uncertainty
@@ -225,13 +224,10 @@ def make_config(task: str = "hover", *, airframe="xtreme", flapping: str = "dyna
         raise ValueError(f"substeps = {substeps!r} must be a positive integer")
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
-    rtol, scale, rate_atol = ACCURACY_PRESETS[accuracy]
-    atol = 1e-9 if scale is None else closed_loop_atol(heli.state_names, scale, rate_atol)
     if isinstance(max_solver_steps, bool) or not isinstance(max_solver_steps, (int, np.integer)) \
             or max_solver_steps < 1:
         raise ValueError(f"max_solver_steps = {max_solver_steps!r} must be a positive integer")
-    options = _options(rtol, atol, int(max_solver_steps), 0.0)
-    policy = input_change_policy("restart" if accuracy == "accurate" else "continue")
+    options, policy = accuracy_options(heli, accuracy, int(max_solver_steps))
 
     if gusts is None or isinstance(gusts, DrydenTurbulence):
         turbulence = gusts

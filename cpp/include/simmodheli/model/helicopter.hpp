@@ -334,27 +334,43 @@ class HelicopterOde final : public OdeSystem {
   HelicopterOde(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& u)
       : model_(std::move(model)), u_(u) {}
   int size() const override { return model_->n_states(); }
-  void rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
     if (const int i = model_->rotor_angle_violation(x); i >= 0)
       throw RecoverableError(model_->rotor_angle_message(x, i));
-    model_->derivatives<double>(x, u_, xdot, nullptr, calm_ ? nullptr : &wind_);
+    model_->derivatives<double>(x, u_, xdot, nullptr, wind_at(t));
   }
   bool has_jacobian() const override { return true; }
   void jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
   void set_input(const Eigen::Ref<const Eigen::VectorXd>& u) { u_ = u; }
   const InputVector<double>& input() const { return u_; }
   /// A uniform wind in earth axes (NED) [m/s], held constant.
-  void set_wind(const Eigen::Vector3d& wind_ned) {
+  void set_wind(const Eigen::Vector3d& wind_ned) { set_wind(wind_ned, Eigen::Vector3d::Zero(), 0.0); }
+  /// A uniform wind varying linearly in time: wind_ned + rate (t - t_ref) [m/s], rate in
+  /// [m/s^2] (a piecewise-linear, continuous wind between samples of a turbulence process).
+  void set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate, double t_ref) {
     wind_ = wind_ned;
-    calm_ = wind_ned.isZero(0.0);
+    rate_ = rate;
+    t_ref_ = t_ref;
+    ramp_ = !rate.isZero(0.0);
+    calm_ = !ramp_ && wind_ned.isZero(0.0);
   }
+  /// The wind at t_ref and its rate.
   const Eigen::Vector3d& wind() const { return wind_; }
+  const Eigen::Vector3d& wind_rate() const { return rate_; }
+  double wind_time() const { return t_ref_; }
 
  private:
   std::shared_ptr<const Helicopter> model_;
   InputVector<double> u_;
-  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
-  bool calm_ = true;
+  // The wind the right-hand side sees at t (nullptr: calm air).
+  const Eigen::Vector3d* wind_at(double t) {
+    if (!ramp_) return calm_ ? nullptr : &wind_;
+    wind_t_ = wind_ + rate_ * (t - t_ref_);
+    return &wind_t_;
+  }
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero(), rate_ = Eigen::Vector3d::Zero(), wind_t_;
+  double t_ref_ = 0.0;
+  bool calm_ = true, ramp_ = false;
   Eigen::MatrixXd B_;  // scratch
 };
 

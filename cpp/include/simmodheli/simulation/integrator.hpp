@@ -1,10 +1,13 @@
 #pragma once
-// CVODE (SUNDIALS 6.4) wrapped for the library: BDF, dense direct linear solver,
-// user-supplied Jacobian, output at requested times, re-initialisation after an input
-// change, solver counters. Every SUNDIALS handle is owned (RAII) and the SUNContext is
-// destroyed last. Callbacks never let a C++ exception cross into C: it is caught, CVODE
-// gets a fatal (or, for RecoverableError, a recoverable) return code, and after CVode
-// returns the exception is rethrown as SolverError carrying CVODE's own message.
+// The integrators of the library behind one interface (Integrator): SUNDIALS' CVODE
+// (BDF with a dense direct linear solver and the user's exact Jacobian, or Adams-Moulton
+// with fixed-point iteration; cvode_integrator.hpp) and ARKODE's explicit Runge-Kutta
+// methods (ERKStep with a built-in Butcher table; arkode_integrator.hpp). make_integrator
+// builds the one that IntegratorOptions::method names. Every SUNDIALS handle is owned
+// (RAII) and the SUNContext is destroyed last. Callbacks never let a C++ exception cross
+// into C: it is caught, the solver gets a fatal (or, for RecoverableError, a recoverable)
+// return code, and after the solver returns the exception is rethrown as SolverError
+// carrying the solver's own message. docs/integrators.md says which method to use when.
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
@@ -52,13 +55,49 @@ class FunctionOdeSystem final : public OdeSystem {
   Jacobian jac_;
 };
 
-/// The dense direct linear solver behind CVODE's Newton iteration.
+/// The integration method.
+enum class Method {
+  Bdf,    ///< CVODE, backward differentiation formulas (orders 1..5), Newton with a dense direct solver
+  Adams,  ///< CVODE, Adams-Moulton (orders 1..12), fixed-point iteration (no Jacobian)
+  Erk,    ///< ARKODE ERKStep, an explicit Runge-Kutta method with an embedded error estimate
+};
+
+/// ARKODE's built-in explicit Butcher tables (ARKODE_<NAME>_<stages>_<embedding>_<order>).
+enum class ErkTable {
+  HeunEuler_2_1_2,
+  BogackiShampine_4_2_3,
+  Zonneveld_5_3_4,
+  CashKarp_6_4_5,
+  Fehlberg_6_4_5,
+  DormandPrince_7_4_5,
+  Verner_8_5_6,
+  Fehlberg_13_7_8,
+  // The explicit halves of Kennedy and Carpenter's additive Runge-Kutta pairs ARK3(2)4L[2]SA
+  // and ARK4(3)6L[2]SA: long imaginary-axis stability intervals (2.5 on 4 stages, 4.0 on 6),
+  // for lightly damped oscillatory modes (docs/integrators.md).
+  Ark324L2SA_4_2_3,
+  Ark436L2SA_6_3_4,
+};
+
+/// The dense direct linear solver behind CVODE's Newton iteration (BDF).
 enum class LinearSolver {
   EigenDense,     ///< Eigen's partial-pivoting LU (default; faster for these small systems)
   SundialsDense,  ///< SUNDIALS' SUNLinSol_Dense
 };
 
+/// Names used in messages and by the Python interface: "bdf", "adams", "erk"; the tables
+/// by ARKODE's names in lower case: "heun_euler_2_1_2", ..., "dormand_prince_7_4_5",
+/// "verner_8_5_6", "fehlberg_13_7_8", "ark324l2sa_erk_4_2_3", "ark436l2sa_erk_6_3_4".
+std::string to_string(Method m);
+std::string to_string(ErkTable t);
+/// The inverse of to_string; std::invalid_argument listing the known names.
+Method method_from_string(const std::string& name);
+ErkTable erk_table_from_string(const std::string& name);
+/// The order of a table's main method (2..8).
+int erk_order(ErkTable t);
+
 struct IntegratorOptions {
+  // (rtol and atol first: IntegratorOptions{rtol, atol} keeps working.)
   double rtol = 1e-8;
   /// Scalar absolute tolerance, used when atol_vector is empty.
   double atol = 1e-10;
@@ -66,14 +105,22 @@ struct IntegratorOptions {
   Eigen::VectorXd atol_vector;
   long max_steps = 100000;    ///< between two output times
   double max_step = 0.0;      ///< 0: unbounded
-  double initial_step = 0.0;  ///< 0: CVODE's estimate
-  int max_order = 5;          ///< BDF order, 1..5
+  double initial_step = 0.0;  ///< 0: the solver's estimate
+  /// The largest order of the multistep methods: BDF 1..5, Adams 1..12 (0: the method's
+  /// largest, 5 or 12). Not used by the explicit Runge-Kutta methods (the table sets it).
+  int max_order = 0;
   LinearSolver linear_solver = LinearSolver::EigenDense;
+  Method method = Method::Bdf;
+  ErkTable erk_table = ErkTable::Ark436L2SA_6_3_4;  ///< with Method::Erk
+  /// BDF: CVODE's stability-limit detection (CVodeSetStabLimDet), which lowers the order
+  /// when the solution shows the growth of a BDF instability (BDF3..5 near the imaginary
+  /// axis: the lightly damped rotor and bar modes).
+  bool stability_limit_detection = false;
   /// Throws std::invalid_argument naming the bad option.
   void validate(int n) const;
 };
 
-/// CVODE's counters, accumulated since construction (they survive reinit()).
+/// The solver's counters, accumulated since construction (they survive reinit()).
 struct IntegratorStats {
   long steps = 0;
   long rhs_evals = 0;  ///< by the integrator, not counting those for difference quotients
@@ -83,11 +130,12 @@ struct IntegratorStats {
   long nonlinear_convergence_failures = 0;
   long linear_solver_setups = 0;
   long rhs_evals_for_jacobian = 0;  ///< used by difference-quotient Jacobians
+  long stability_order_reductions = 0;  ///< BDF orders lowered by stability-limit detection
   double last_step = 0.0;
   int last_order = 0;
 };
 
-/// Result of CvodeIntegrator::solve: states shaped (n_states, n_times).
+/// Result of Integrator::solve: states shaped (n_states, n_times).
 struct Solution {
   Eigen::VectorXd t;
   Eigen::MatrixXd x;
@@ -96,51 +144,74 @@ struct Solution {
   IntegratorStats stats;
 };
 
-class CvodeIntegrator {
+/// The interface of every integrator. Not copyable; the system must outlive it (it is
+/// shared to make that easy).
+class Integrator {
  public:
-  /// The system must outlive the integrator (it is shared to make that easy).
-  CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
-                  const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  const IntegratorOptions& options = {});
-  ~CvodeIntegrator();
-  CvodeIntegrator(const CvodeIntegrator&) = delete;
-  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
-  CvodeIntegrator(CvodeIntegrator&&) noexcept;
-  CvodeIntegrator& operator=(CvodeIntegrator&&) noexcept;
+  virtual ~Integrator();
+  Integrator(const Integrator&) = delete;
+  Integrator& operator=(const Integrator&) = delete;
 
-  /// Restart at (t0, x0), e.g. after a discontinuous input change; the counters go on.
-  /// initial_step > 0 sets the first step (e.g. the last one taken, so that a restart
-  /// after a small input change does not creep up from CVODE's tiny estimate); 0 keeps
-  /// the option given at construction.
-  void reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step = 0.0);
+  /// Restart at (t0, x0), e.g. after a discontinuous change of the system; the counters go
+  /// on. initial_step > 0 sets the first step (e.g. the last one taken, so that a restart
+  /// after a small change does not creep up from the solver's tiny estimate); 0 keeps the
+  /// option given at construction.
+  virtual void reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step = 0.0) = 0;
+
+  /// The right-hand side changed discontinuously at the current time, the state did not
+  /// (a zero-order-hold input changed at a sample where the integrator stopped): the
+  /// explicit methods recompute f here and go on with their step size (they carry no
+  /// other history; ERKStepReset); the multistep methods keep their history, and their
+  /// local error test absorbs the jump.
+  virtual void rhs_changed() = 0;
 
   /// Integrate to t_out (> current time) and return the state there. With stop = false
-  /// CVODE may step past t_out and interpolate back (CV_NORMAL); with stop = true it
-  /// never evaluates the right-hand side beyond t_out (CVodeSetStopTime), so the system
-  /// may change discontinuously there and integration go on without a restart.
-  /// Throws SolverError on failure.
-  const Eigen::VectorXd& advance_to(double t_out, bool stop = false);
+  /// the solver may step past t_out and interpolate back; with stop = true it never
+  /// evaluates the right-hand side beyond t_out (a stop time), so the system may change
+  /// discontinuously there and integration go on. Throws SolverError on failure.
+  virtual const Eigen::VectorXd& advance_to(double t_out, bool stop = false) = 0;
 
   /// Output at each time of t_eval (non-decreasing, starting at or after the current
   /// time). With raise_on_failure false, a failure ends the solution early with
   /// success = false and the solver's message instead of throwing.
   Solution solve(const Eigen::Ref<const Eigen::VectorXd>& t_eval, bool raise_on_failure = true);
 
-  /// Integrate to t_final and return the solution at every internal step CVODE takes
-  /// (CV_ONE_STEP with a stop time at t_final), starting with the current point.
+  /// Integrate to t_final and return the solution at every internal step, starting with
+  /// the current point (one-step mode with a stop time at t_final).
   Solution solve_steps(double t_final, bool raise_on_failure = true);
 
-  double time() const;
-  const Eigen::VectorXd& state() const;
-  int size() const;
-  IntegratorStats stats() const;
-  /// CVODE warnings (e.g. "t + h = t") received since construction.
-  const std::vector<std::string>& warnings() const;
+  double time() const { return t_; }
+  const Eigen::VectorXd& state() const { return x_; }
+  int size() const { return static_cast<int>(x_.size()); }
+  virtual IntegratorStats stats() const = 0;
+  /// The solver's warnings (e.g. "t + h = t") received since construction.
+  virtual const std::vector<std::string>& warnings() const = 0;
+  /// "CVODE" or "ARKODE".
+  virtual const char* solver_name() const = 0;
 
-  struct Impl;
+ protected:
+  Integrator(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, long max_steps);
+  /// One internal step toward t_final, never evaluating beyond it; updates t_ and x_.
+  /// Throws SolverError (x_ and t_ then hold where the solver stopped).
+  virtual void step_toward(double t_final) = 0;
+  /// Stop one-step mode (SUNDIALS 6.4 has no way to clear a stop time: it is moved away).
+  virtual void clear_stop_time() = 0;
+  /// The SolverError for too many steps in solve_steps (one step per call: counted here).
+  [[noreturn]] virtual void too_much_work(double t_final) = 0;
+  void check_advance(double t_out) const;
+  static void check_point(const char* who, double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, int n);
 
- private:
-  std::unique_ptr<Impl> impl_;
+  double t_ = 0.0;
+  Eigen::VectorXd x_;
+  long max_steps_ = 0;
 };
 
+/// The integrator options.method names: CvodeIntegrator (Bdf, Adams) or ErkIntegrator (Erk).
+std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, double t0,
+                                            const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                            const IntegratorOptions& options = {});
+
 }  // namespace simmodheli
+
+#include "simmodheli/simulation/arkode_integrator.hpp"  // IWYU pragma: export
+#include "simmodheli/simulation/cvode_integrator.hpp"   // IWYU pragma: export

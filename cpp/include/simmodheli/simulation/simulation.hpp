@@ -1,7 +1,8 @@
 #pragma once
-// Simulation of the nonlinear helicopter with CVODE (BDF, exact Jacobian): a whole run
-// with a constant input or an input law u(t, x), and a Simulator that advances in
-// fixed-rate steps with the input held (zero-order hold), for sampled-data loops.
+// Simulation of the nonlinear helicopter with the library's integrators (CVODE BDF with the
+// exact Jacobian by default; IntegratorOptions::method): a whole run with a constant input
+// or an input law u(t, x), and a Simulator that advances in fixed-rate steps with the input
+// held (zero-order hold), for sampled-data loops.
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
@@ -37,7 +38,7 @@ class HelicopterInputOde final : public OdeSystem {
 };
 
 /// Integrate from (t0 = 0, x0) to t_final. Output at t_eval if it is not empty (from 0,
-/// non-decreasing, within [0, t_final]), else at every internal step of CVODE.
+/// non-decreasing, within [0, t_final]), else at every internal step of the integrator.
 /// wind_ned: a steady uniform wind in earth axes [m/s] (see Helicopter::derivatives).
 /// With the input u held constant (the model's n_inputs() values).
 Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
@@ -60,19 +61,21 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
                   const IntegratorOptions& options = {}, bool raise_on_failure = true,
                   const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
 
-/// What the Simulator does with CVODE when the held input changes at a sample.
+/// What the Simulator does with the integrator when the held input changes at a sample.
 enum class InputChange {
-  /// CVodeReInit at the sample (order 1, CVODE's own first-step estimate): the
-  /// textbook treatment of a discontinuity, and the most expensive.
+  /// Restart at the sample (CVODE: CVodeReInit, order 1; both: the solver's own
+  /// first-step estimate): the textbook treatment of a discontinuity, and the most expensive.
   Restart,
-  /// CVodeReInit with the last step size as the first step (order 1 again).
+  /// Restart with the last step size as the first step.
   RestartKeepStep,
-  /// No restart: CVODE stops exactly at each sample (CVodeSetStopTime), so no
-  /// right-hand side is evaluated with the new input before the sample, and goes on with
-  /// its history; the step-size controller absorbs the jump in the derivative (the state
-  /// is continuous under a zero-order hold). The cheapest; accuracy is still set by the
-  /// tolerances, since every step passes CVODE's local error test. A sample on which
-  /// CVODE fails this way is redone once with a restart.
+  /// No restart: the integrator stops exactly at each sample (a stop time), so no
+  /// right-hand side is evaluated with the new input before the sample, and goes on: CVODE
+  /// with its history (the step-size controller absorbs the jump in the derivative; the
+  /// state is continuous under a zero-order hold), an explicit Runge-Kutta method with its
+  /// step size after evaluating f anew at the sample (Integrator::rhs_changed; exact, as it
+  /// has no other history). The cheapest; accuracy is still set by the tolerances, since
+  /// every step passes the local error test. A sample on which the integrator fails this
+  /// way is redone once with a restart.
   Continue,
 };
 
@@ -82,15 +85,22 @@ class Simulator {
   Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t0 = 0.0,
             const IntegratorOptions& options = {}, InputChange on_input_change = InputChange::Restart);
   const Eigen::VectorXd& step(const Eigen::Ref<const Eigen::VectorXd>& u, double dt);
-  double time() const { return integ_.time(); }
-  const Eigen::VectorXd& state() const { return integ_.state(); }
+  double time() const { return integ_->time(); }
+  const Eigen::VectorXd& state() const { return integ_->state(); }
   const InputVector<double>& input() const { return ode_->input(); }
-  IntegratorStats stats() const { return integ_.stats(); }
+  IntegratorStats stats() const { return integ_->stats(); }
+  const Integrator& integrator() const { return *integ_; }
   /// Restart at (t, x), e.g. after a disturbance.
   void reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
   /// The wind in earth axes (NED) [m/s], held like the input from the next step on.
-  void set_wind(const Eigen::Vector3d& wind_ned);
-  const Eigen::Vector3d& wind() const { return ode_->wind(); }
+  void set_wind(const Eigen::Vector3d& wind_ned) { set_wind(wind_ned, Eigen::Vector3d::Zero()); }
+  /// A wind varying linearly in time from the next step on: wind_ned at the current time,
+  /// changing at `rate` [m/s^2]. Giving each sample the previous one's end value makes the
+  /// wind continuous (piecewise linear) across samples: no step in the air velocity.
+  void set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate);
+  /// The wind at the current time (or, held, the wind) and its rate.
+  Eigen::Vector3d wind() const { return ode_->wind() + ode_->wind_rate() * (time() - ode_->wind_time()); }
+  const Eigen::Vector3d& wind_rate() const { return ode_->wind_rate(); }
   InputChange on_input_change() const { return policy_; }
   /// Samples that the Continue policy had to redo with a restart after a solver failure.
   long restarts_after_failure() const { return restarts_after_failure_; }
@@ -98,7 +108,7 @@ class Simulator {
  private:
   std::shared_ptr<const Helicopter> model_;
   std::shared_ptr<HelicopterOde> ode_;
-  CvodeIntegrator integ_;
+  std::unique_ptr<Integrator> integ_;
   InputChange policy_;
   bool held_ = false, changed_ = true;
   long restarts_after_failure_ = 0;

@@ -11,7 +11,7 @@ target_include_directories(simmodheli_fmu PRIVATE
   ${PROJECT_SOURCE_DIR}/third_party/fmi2
   $<TARGET_PROPERTY:simmodheli_objects,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_features(simmodheli_fmu PRIVATE cxx_std_17)
-target_link_libraries(simmodheli_fmu PRIVATE Eigen3::Eigen SUNDIALS::cvode_static)
+target_link_libraries(simmodheli_fmu PRIVATE Eigen3::Eigen SUNDIALS::cvode_static SUNDIALS::arkode_static)
 set_target_properties(simmodheli_fmu PROPERTIES
   OUTPUT_NAME SimModHeli
   PREFIX ""

@@ -1,0 +1,47 @@
+#pragma once
+// The accuracy presets of the sampled-data runs (closed loop, Simulator, batches): the
+// integration method, its tolerances and what it does at a sample where the held input
+// changes. Measured by bench/bench_accuracy.py against an rtol 1e-10 reference on the
+// paper's closed-loop manoeuvre and an open-loop doublet; docs/integrators.md says why
+// each is what it is.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "simmodheli/model/helicopter.hpp"
+#include "simmodheli/simulation/integrator.hpp"
+#include "simmodheli/simulation/simulation.hpp"
+
+namespace simmodheli {
+
+enum class Accuracy {
+  Fast,      ///< BDF capped at order 2: the cheapest; on a sharp input each state group within a quarter of its excursion
+  Balanced,  ///< the default: ARKODE's ARK4(3)6L explicit table, within today's balanced errors at about twice its speed
+  Accurate,  ///< ARKODE's Fehlberg 8(7): errors below 1e-6 of each group's excursion
+};
+
+std::string to_string(Accuracy a);
+/// "fast", "balanced", "accurate"; std::invalid_argument listing them otherwise.
+Accuracy accuracy_from_string(const std::string& name);
+
+struct AccuracyPreset {
+  IntegratorOptions options;
+  InputChange on_input_change = InputChange::Continue;
+};
+
+/// Absolute tolerances scaled to each state's physical size (for rtol 1e-4), by state name:
+/// body velocities 1e-4 m/s, rates 1e-5 rad/s, Euler angles 1e-5 rad, position 1e-4 m,
+/// flapping and bar angles 1e-5 rad, their rates 1e-3 rad/s, rotor speed omega 1e-3 rad/s,
+/// governor_integral 1e-4 rad; times `scale`.
+/// `rotor_rate_atol` > 0 replaces that of the flapping and bar rates. Throws
+/// std::invalid_argument for a state without a rule.
+Eigen::VectorXd state_atol(const Helicopter& model, double scale = 1.0, double rotor_rate_atol = 0.0);
+/// The same by state names (Helicopter::state_names()).
+Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale = 1.0, double rotor_rate_atol = 0.0);
+
+/// The preset's options for this model (its state names set the absolute tolerances).
+AccuracyPreset accuracy_preset(const Helicopter& model, Accuracy accuracy);
+/// The same by state names (Helicopter::state_names()).
+AccuracyPreset accuracy_preset(const std::vector<std::string>& state_names, Accuracy accuracy);
+
+}  // namespace simmodheli

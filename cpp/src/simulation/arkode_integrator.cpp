@@ -1,0 +1,211 @@
+#include "simmodheli/simulation/arkode_integrator.hpp"
+
+#include <arkode/arkode_erkstep.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include "simmodheli/errors.hpp"
+#include "sundials_support.hpp"
+
+namespace simmodheli {
+
+namespace {
+
+struct ArkodeDeleter {
+  void operator()(void* mem) const { ERKStepFree(&mem); }
+};
+
+std::string flag_name(int flag) {
+  char* name = ERKStepGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
+  std::string out = name ? name : "UNKNOWN";
+  std::free(name);
+  return out;
+}
+
+ARKODE_ERKTableID table_id(ErkTable t) {
+  switch (t) {
+    case ErkTable::HeunEuler_2_1_2: return ARKODE_HEUN_EULER_2_1_2;
+    case ErkTable::BogackiShampine_4_2_3: return ARKODE_BOGACKI_SHAMPINE_4_2_3;
+    case ErkTable::Zonneveld_5_3_4: return ARKODE_ZONNEVELD_5_3_4;
+    case ErkTable::CashKarp_6_4_5: return ARKODE_CASH_KARP_6_4_5;
+    case ErkTable::Fehlberg_6_4_5: return ARKODE_FEHLBERG_6_4_5;
+    case ErkTable::DormandPrince_7_4_5: return ARKODE_DORMAND_PRINCE_7_4_5;
+    case ErkTable::Verner_8_5_6: return ARKODE_VERNER_8_5_6;
+    case ErkTable::Fehlberg_13_7_8: return ARKODE_FEHLBERG_13_7_8;
+    case ErkTable::Ark324L2SA_4_2_3: return ARKODE_ARK324L2SA_ERK_4_2_3;
+    case ErkTable::Ark436L2SA_6_3_4: return ARKODE_ARK436L2SA_ERK_6_3_4;
+  }
+  throw std::invalid_argument("ErkIntegrator: unknown ErkTable " + std::to_string(static_cast<int>(t)));
+}
+
+}  // namespace
+
+struct ErkIntegrator::Impl {
+  // Declaration order matters: the context first, destroyed last.
+  sundials::Context ctx;
+  sundials::Vector y;
+  sundials::Vector abstol;
+  std::unique_ptr<void, ArkodeDeleter> mem;
+
+  sundials::Callbacks cb;
+  double initial_step = 0.0;
+  int order = 0;
+  Eigen::VectorXd x_start;  // where the current call started (a retry goes back there)
+  long retries = 0;         // recoverable right-hand-side failures retried by the wrapper
+
+  IntegratorStats current_counts() const;
+  [[noreturn]] void fail(const char* function, int flag) {
+    realtype tcur = 0.0;
+    if (mem) ERKStepGetCurrentTime(mem.get(), &tcur);
+    cb.fail("ARKODE", function, flag, flag_name(flag), tcur);
+  }
+  void check(const char* function, int flag) {
+    if (flag < 0) fail(function, flag);
+  }
+  // SUNDIALS 6.4 has no ERKStepClearStopTime; a stop time at the largest double disables it.
+  void clear_stop() { ERKStepSetStopTime(mem.get(), std::numeric_limits<double>::max()); }
+};
+
+IntegratorStats ErkIntegrator::Impl::current_counts() const {
+  IntegratorStats s;
+  void* m = mem.get();
+  long v = 0;
+  if (ERKStepGetNumSteps(m, &v) == ARK_SUCCESS) s.steps = v;
+  if (ERKStepGetNumRhsEvals(m, &v) == ARK_SUCCESS) s.rhs_evals = v;
+  if (ERKStepGetNumErrTestFails(m, &v) == ARK_SUCCESS) s.error_test_failures = v;
+  realtype h = 0.0;
+  if (ERKStepGetLastStep(m, &h) == ARK_SUCCESS) s.last_step = h;
+  s.last_order = order;
+  return s;
+}
+
+ErkIntegrator::ErkIntegrator(std::shared_ptr<OdeSystem> system, double t0,
+                             const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options)
+    : Integrator(t0, x0, options.max_steps), impl_(std::make_unique<Impl>()) {
+  if (!system) throw std::invalid_argument("ErkIntegrator: system is null");
+  const int n = system->size();
+  if (n <= 0) throw std::invalid_argument("ErkIntegrator: system size must be positive, got " + std::to_string(n));
+  check_point("ErkIntegrator", t0, x0, n);
+  options.validate(n);
+  if (options.method != Method::Erk)
+    throw std::invalid_argument("ErkIntegrator: method = " + to_string(options.method) +
+                                " is not an explicit Runge-Kutta method (erk); use make_integrator");
+
+  Impl& d = *impl_;
+  d.initial_step = options.initial_step;
+  d.order = erk_order(options.erk_table);
+  d.cb.system = std::move(system);
+  d.cb.n = n;
+
+  d.ctx = sundials::make_context("ErkIntegrator");
+  SUNContext ctx = d.ctx.get();
+  d.y = sundials::new_vector(n, ctx);
+  sundials::view(d.y.get()) = x0;
+  d.mem.reset(ERKStepCreate(&sundials::Callbacks::rhs, t0, d.y.get(), ctx));
+  if (!d.mem) throw std::bad_alloc();
+  void* mem = d.mem.get();
+
+  d.check("ERKStepSetErrHandlerFn", ERKStepSetErrHandlerFn(mem, &sundials::Callbacks::error_handler, &d.cb));
+  d.check("ERKStepSetUserData", ERKStepSetUserData(mem, &d.cb));
+  d.check("ERKStepSetTableNum", ERKStepSetTableNum(mem, table_id(options.erk_table)));
+  if (options.atol_vector.size() == 0) {
+    d.check("ERKStepSStolerances", ERKStepSStolerances(mem, options.rtol, options.atol));
+  } else {
+    d.abstol = sundials::new_vector(n, ctx);
+    sundials::view(d.abstol.get()) = options.atol_vector;
+    d.check("ERKStepSVtolerances", ERKStepSVtolerances(mem, options.rtol, d.abstol.get()));
+  }
+  d.check("ERKStepSetMaxNumSteps", ERKStepSetMaxNumSteps(mem, options.max_steps));
+  if (options.max_step > 0.0) d.check("ERKStepSetMaxStep", ERKStepSetMaxStep(mem, options.max_step));
+  if (options.initial_step > 0.0) d.check("ERKStepSetInitStep", ERKStepSetInitStep(mem, options.initial_step));
+}
+
+ErkIntegrator::~ErkIntegrator() = default;
+
+void ErkIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step) {
+  Impl& d = *impl_;
+  check_point("ErkIntegrator::reinit", t0, x0, d.cb.n);
+  if (!std::isfinite(initial_step) || initial_step < 0.0) {
+    std::ostringstream os;
+    os << "ErkIntegrator::reinit: initial_step = " << initial_step << " must be finite and >= 0";
+    throw std::invalid_argument(os.str());
+  }
+  // ERKStepReset keeps the counters and, unless an initial step is set, the step size;
+  // a restart estimates the first step anew (0) or takes the one given.
+  sundials::view(d.y.get()) = x0;
+  d.cb.clear();
+  d.check("ERKStepReset", ERKStepReset(d.mem.get(), t0, d.y.get()));
+  const double h0 = initial_step > 0.0 ? initial_step : d.initial_step;
+  d.check("ERKStepSetInitStep", ERKStepSetInitStep(d.mem.get(), h0));
+  t_ = t0;
+  x_ = x0;
+}
+
+void ErkIntegrator::rhs_changed() {
+  Impl& d = *impl_;
+  sundials::view(d.y.get()) = x_;
+  d.cb.clear();
+  d.check("ERKStepReset", ERKStepReset(d.mem.get(), t_, d.y.get()));
+}
+
+namespace {
+// ERKStep (SUNDIALS 6.4) treats a recoverable right-hand-side failure as unrecoverable; the
+// wrapper retries from where the call started with the step cut by 10, a few times, as
+// CVODE would (RecoverableError, a non-finite derivative).
+constexpr int kRecoverableRetries = 4;
+}  // namespace
+
+void ErkIntegrator::evolve(double t_out, int mode, bool stop) {
+  Impl& d = *impl_;
+  const double t_start = t_;
+  d.x_start = x_;
+  for (int attempt = 0;; ++attempt) {
+    realtype tret = t_;
+    d.cb.clear();
+    if (stop) d.check("ERKStepSetStopTime", ERKStepSetStopTime(d.mem.get(), t_out));
+    const int flag = ERKStepEvolve(d.mem.get(), t_out, d.y.get(), &tret, mode);
+    if (stop && mode == ARK_NORMAL) d.clear_stop();
+    t_ = tret;
+    x_ = sundials::view(d.y.get());
+    if (flag >= 0) return;
+    if (flag == ARK_UNREC_RHSFUNC_ERR && !d.cb.exception && attempt < kRecoverableRetries) {
+      realtype h = 0.0;
+      if (ERKStepGetCurrentStep(d.mem.get(), &h) != ARK_SUCCESS || !(h > 0.0)) ERKStepGetLastStep(d.mem.get(), &h);
+      sundials::view(d.y.get()) = d.x_start;
+      d.check("ERKStepReset", ERKStepReset(d.mem.get(), t_start, d.y.get()));
+      if (h > 0.0) d.check("ERKStepSetInitStep", ERKStepSetInitStep(d.mem.get(), 0.1 * h));
+      t_ = t_start;
+      x_ = d.x_start;
+      ++d.retries;
+      continue;
+    }
+    d.fail("ERKStepEvolve", flag);
+  }
+}
+
+const Eigen::VectorXd& ErkIntegrator::advance_to(double t_out, bool stop) {
+  check_advance(t_out);
+  if (t_out == t_) return x_;
+  evolve(t_out, ARK_NORMAL, stop);
+  return x_;
+}
+
+void ErkIntegrator::step_toward(double t_final) { evolve(t_final, ARK_ONE_STEP, true); }
+
+void ErkIntegrator::clear_stop_time() { impl_->clear_stop(); }
+
+void ErkIntegrator::too_much_work(double t_final) {
+  std::ostringstream os;
+  os << "At t = " << t_ << ", mxstep steps taken before reaching t_final = " << t_final
+     << " (max_steps = " << max_steps_ << ")";
+  throw SolverError("ARKODE", "ERKStepEvolve", ARK_TOO_MUCH_WORK, flag_name(ARK_TOO_MUCH_WORK), t_, os.str());
+}
+
+const std::vector<std::string>& ErkIntegrator::warnings() const { return impl_->cb.warnings; }
+
+IntegratorStats ErkIntegrator::stats() const { return impl_->current_counts(); }
+
+}  // namespace simmodheli

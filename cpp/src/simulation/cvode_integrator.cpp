@@ -1,0 +1,228 @@
+#include "simmodheli/simulation/cvode_integrator.hpp"
+
+#include <cvode/cvode.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include "simmodheli/errors.hpp"
+#include "sundials_support.hpp"
+
+namespace simmodheli {
+
+namespace {
+
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+struct NonlinearSolverDeleter {
+  void operator()(_generic_SUNNonlinearSolver* s) const { SUNNonlinSolFree(s); }
+};
+
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
+  std::string out = name ? name : "UNKNOWN";
+  std::free(name);
+  return out;
+}
+
+}  // namespace
+
+struct CvodeIntegrator::Impl {
+  // Declaration order matters: the context first, destroyed last.
+  sundials::Context ctx;
+  sundials::Vector y;
+  sundials::Vector abstol;
+  sundials::Matrix A;
+  sundials::LinearSolver LS;
+  std::unique_ptr<_generic_SUNNonlinearSolver, NonlinearSolverDeleter> NLS;
+  std::unique_ptr<void, CvodeDeleter> mem;
+
+  sundials::Callbacks cb;
+  IntegratorStats base;       // counters accumulated before the last reinit
+  double initial_step = 0.0;  // the option, restored at reinit
+
+  IntegratorStats current_counts() const;
+  [[noreturn]] void fail(const char* function, int flag) {
+    realtype tcur = 0.0;
+    if (mem) CVodeGetCurrentTime(mem.get(), &tcur);
+    cb.fail("CVODE", function, flag, flag_name(flag), tcur);
+  }
+  void check(const char* function, int flag) {
+    if (flag < 0) fail(function, flag);
+  }
+  // SUNDIALS 6.4 has no CVodeClearStopTime; a stop time at the largest double disables it.
+  void clear_stop() { CVodeSetStopTime(mem.get(), std::numeric_limits<double>::max()); }
+};
+
+IntegratorStats CvodeIntegrator::Impl::current_counts() const {
+  IntegratorStats s;
+  void* m = mem.get();
+  long v = 0;
+  if (CVodeGetNumSteps(m, &v) == CV_SUCCESS) s.steps = v;
+  if (CVodeGetNumRhsEvals(m, &v) == CV_SUCCESS) s.rhs_evals = v;
+  if (CVodeGetNumErrTestFails(m, &v) == CV_SUCCESS) s.error_test_failures = v;
+  if (CVodeGetNumNonlinSolvIters(m, &v) == CV_SUCCESS) s.nonlinear_iterations = v;
+  if (CVodeGetNumNonlinSolvConvFails(m, &v) == CV_SUCCESS) s.nonlinear_convergence_failures = v;
+  if (LS) {
+    if (CVodeGetNumJacEvals(m, &v) == CV_SUCCESS) s.jac_evals = v;
+    if (CVodeGetNumLinSolvSetups(m, &v) == CV_SUCCESS) s.linear_solver_setups = v;
+    if (CVodeGetNumLinRhsEvals(m, &v) == CV_SUCCESS) s.rhs_evals_for_jacobian = v;
+  }
+  if (CVodeGetNumStabLimOrderReds(m, &v) == CV_SUCCESS) s.stability_order_reductions = v;
+  realtype h = 0.0;
+  if (CVodeGetLastStep(m, &h) == CV_SUCCESS) s.last_step = h;
+  int q = 0;
+  if (CVodeGetLastOrder(m, &q) == CV_SUCCESS) s.last_order = q;
+  return s;
+}
+
+CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options)
+    : Integrator(t0, x0, options.max_steps), impl_(std::make_unique<Impl>()) {
+  if (!system) throw std::invalid_argument("CvodeIntegrator: system is null");
+  const int n = system->size();
+  if (n <= 0) throw std::invalid_argument("CvodeIntegrator: system size must be positive, got " + std::to_string(n));
+  check_point("CvodeIntegrator", t0, x0, n);
+  options.validate(n);
+  if (options.method != Method::Bdf && options.method != Method::Adams)
+    throw std::invalid_argument("CvodeIntegrator: method = " + to_string(options.method) +
+                                " is not a CVODE method (bdf or adams); use make_integrator");
+  const bool bdf = options.method == Method::Bdf;
+
+  Impl& d = *impl_;
+  d.initial_step = options.initial_step;
+  d.cb.system = std::move(system);
+  d.cb.n = n;
+
+  d.ctx = sundials::make_context("CvodeIntegrator");
+  SUNContext ctx = d.ctx.get();
+  d.y = sundials::new_vector(n, ctx);
+  sundials::view(d.y.get()) = x0;
+  d.mem.reset(CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx));
+  if (!d.mem) throw std::bad_alloc();
+  void* mem = d.mem.get();
+
+  // Route CVODE's messages to us before anything can fail.
+  d.check("CVodeSetErrHandlerFn", CVodeSetErrHandlerFn(mem, &sundials::Callbacks::error_handler, &d.cb));
+  d.check("CVodeInit", CVodeInit(mem, &sundials::Callbacks::rhs, t0, d.y.get()));
+  d.check("CVodeSetUserData", CVodeSetUserData(mem, &d.cb));
+  if (options.atol_vector.size() == 0) {
+    d.check("CVodeSStolerances", CVodeSStolerances(mem, options.rtol, options.atol));
+  } else {
+    d.abstol = sundials::new_vector(n, ctx);
+    sundials::view(d.abstol.get()) = options.atol_vector;
+    d.check("CVodeSVtolerances", CVodeSVtolerances(mem, options.rtol, d.abstol.get()));
+  }
+  if (bdf) {
+    d.A = sundials::new_dense_matrix(n, ctx);
+    if (options.linear_solver == LinearSolver::EigenDense) {
+      d.LS = sundials::eigen_lu_solver(n, ctx);
+    } else {
+      d.LS.reset(SUNLinSol_Dense(d.y.get(), d.A.get(), ctx));
+      if (!d.LS) throw std::bad_alloc();
+    }
+    d.check("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, d.LS.get(), d.A.get()));
+    if (d.cb.system->has_jacobian()) d.check("CVodeSetJacFn", CVodeSetJacFn(mem, &sundials::Callbacks::jacobian));
+    if (options.stability_limit_detection) d.check("CVodeSetStabLimDet", CVodeSetStabLimDet(mem, SUNTRUE));
+  } else {
+    // Adams for non-stiff problems: fixed-point (functional) iteration, no Jacobian.
+    d.NLS.reset(SUNNonlinSol_FixedPoint(d.y.get(), 0, ctx));
+    if (!d.NLS) throw std::bad_alloc();
+    d.check("CVodeSetNonlinearSolver", CVodeSetNonlinearSolver(mem, d.NLS.get()));
+  }
+  d.check("CVodeSetMaxNumSteps", CVodeSetMaxNumSteps(mem, options.max_steps));
+  if (options.max_step > 0.0) d.check("CVodeSetMaxStep", CVodeSetMaxStep(mem, options.max_step));
+  if (options.initial_step > 0.0) d.check("CVodeSetInitStep", CVodeSetInitStep(mem, options.initial_step));
+  d.check("CVodeSetMaxOrd", CVodeSetMaxOrd(mem, options.max_order > 0 ? options.max_order : (bdf ? 5 : 12)));
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+void CvodeIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step) {
+  Impl& d = *impl_;
+  check_point("CvodeIntegrator::reinit", t0, x0, d.cb.n);
+  if (!std::isfinite(initial_step) || initial_step < 0.0) {
+    std::ostringstream os;
+    os << "CvodeIntegrator::reinit: initial_step = " << initial_step << " must be finite and >= 0";
+    throw std::invalid_argument(os.str());
+  }
+  // CVodeReInit zeroes CVODE's counters; keep the totals.
+  const IntegratorStats now = d.current_counts();
+  d.base.steps += now.steps;
+  d.base.rhs_evals += now.rhs_evals;
+  d.base.jac_evals += now.jac_evals;
+  d.base.error_test_failures += now.error_test_failures;
+  d.base.nonlinear_iterations += now.nonlinear_iterations;
+  d.base.nonlinear_convergence_failures += now.nonlinear_convergence_failures;
+  d.base.linear_solver_setups += now.linear_solver_setups;
+  d.base.rhs_evals_for_jacobian += now.rhs_evals_for_jacobian;
+  d.base.stability_order_reductions += now.stability_order_reductions;
+  sundials::view(d.y.get()) = x0;
+  d.cb.clear();
+  d.check("CVodeReInit", CVodeReInit(d.mem.get(), t0, d.y.get()));
+  // CVodeReInit keeps the optional inputs, so an initial step set here stays until reset.
+  const double h0 = initial_step > 0.0 ? initial_step : d.initial_step;
+  d.check("CVodeSetInitStep", CVodeSetInitStep(d.mem.get(), h0));
+  t_ = t0;
+  x_ = x0;
+}
+
+const Eigen::VectorXd& CvodeIntegrator::advance_to(double t_out, bool stop) {
+  check_advance(t_out);
+  if (t_out == t_) return x_;
+  Impl& d = *impl_;
+  realtype tret = t_;
+  d.cb.clear();
+  if (stop) d.check("CVodeSetStopTime", CVodeSetStopTime(d.mem.get(), t_out));
+  const int flag = CVode(d.mem.get(), t_out, d.y.get(), &tret, CV_NORMAL);
+  if (stop) d.clear_stop();
+  t_ = tret;
+  x_ = sundials::view(d.y.get());
+  if (flag < 0) d.fail("CVode", flag);
+  return x_;
+}
+
+void CvodeIntegrator::step_toward(double t_final) {
+  Impl& d = *impl_;
+  d.check("CVodeSetStopTime", CVodeSetStopTime(d.mem.get(), t_final));
+  realtype tret = t_;
+  d.cb.clear();
+  const int flag = CVode(d.mem.get(), t_final, d.y.get(), &tret, CV_ONE_STEP);
+  t_ = tret;
+  x_ = sundials::view(d.y.get());
+  if (flag < 0) d.fail("CVode", flag);
+}
+
+void CvodeIntegrator::clear_stop_time() { impl_->clear_stop(); }
+
+void CvodeIntegrator::too_much_work(double t_final) {
+  // CVODE counts mxstep per call, and a one-step call takes one step: counted by solve_steps.
+  std::ostringstream os;
+  os << "At t = " << t_ << ", mxstep steps taken before reaching t_final = " << t_final
+     << " (max_steps = " << max_steps_ << ")";
+  throw SolverError("CVODE", "CVode", CV_TOO_MUCH_WORK, flag_name(CV_TOO_MUCH_WORK), t_, os.str());
+}
+
+const std::vector<std::string>& CvodeIntegrator::warnings() const { return impl_->cb.warnings; }
+
+IntegratorStats CvodeIntegrator::stats() const {
+  IntegratorStats s = impl_->current_counts();
+  const IntegratorStats& b = impl_->base;
+  s.steps += b.steps;
+  s.rhs_evals += b.rhs_evals;
+  s.jac_evals += b.jac_evals;
+  s.error_test_failures += b.error_test_failures;
+  s.nonlinear_iterations += b.nonlinear_iterations;
+  s.nonlinear_convergence_failures += b.nonlinear_convergence_failures;
+  s.linear_solver_setups += b.linear_solver_setups;
+  s.rhs_evals_for_jacobian += b.rhs_evals_for_jacobian;
+  s.stability_order_reductions += b.stability_order_reductions;
+  return s;
+}
+
+}  // namespace simmodheli

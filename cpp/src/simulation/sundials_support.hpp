@@ -1,0 +1,86 @@
+#pragma once
+// What the CVODE and ARKODE wrappers share (internal to the library, not installed):
+// RAII owners of the SUNDIALS handles, the compiled N_Vector and dense-matrix kernels, the
+// dense linear solver on Eigen's LU, and the callback state that keeps C++ exceptions out
+// of C (a callback stores what went wrong and returns a code; the wrapper rethrows it as
+// SolverError with the solver's own message once the solver has returned).
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
+
+#include <exception>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "simmodheli/simulation/integrator.hpp"
+
+namespace simmodheli::sundials {
+
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct VectorDeleter {
+  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
+};
+struct LinearSolverDeleter {
+  void operator()(_generic_SUNLinearSolver* ls) const { SUNLinSolFree(ls); }
+};
+using Context = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using Vector = std::unique_ptr<_generic_N_Vector, VectorDeleter>;
+using Matrix = std::unique_ptr<_generic_SUNMatrix, MatrixDeleter>;
+using LinearSolver = std::unique_ptr<_generic_SUNLinearSolver, LinearSolverDeleter>;
+
+/// A new SUNContext (throws std::runtime_error naming `who` if SUNDIALS cannot make one).
+Context make_context(const char* who);
+
+/// A serial vector of length n with the compiled kernels installed (throws bad_alloc).
+/// The content layout is SUNDIALS' serial one, so N_VGetArrayPointer and the NV_*_S macros
+/// work unchanged; its clones carry the kernels too.
+Vector new_vector(sunindextype n, SUNContext ctx);
+/// A dense n x n matrix with the compiled copy / scale-add-identity / zero kernels.
+Matrix new_dense_matrix(sunindextype n, SUNContext ctx);
+/// A direct linear solver on Eigen's partial-pivoting LU (no allocation in setup/solve).
+LinearSolver eigen_lu_solver(int n, SUNContext ctx);
+
+/// The state shared by an integrator and its C callbacks (user_data points to it).
+struct Callbacks {
+  std::shared_ptr<OdeSystem> system;
+  int n = 0;
+  // What went wrong inside a callback, rethrown after the solver returns.
+  std::exception_ptr exception;
+  std::string message;
+  double exception_t = 0.0;  // the time the throwing callback was called at
+  // The solver's own error messages (from its error handler instead of stderr).
+  std::string last_error;
+  std::vector<std::string> warnings;
+
+  /// CVRhsFn / ARKRhsFn: never throws. Returns 0, 1 (recoverable: RecoverableError or a
+  /// non-finite derivative) or -1 (fatal: any other exception, kept for the rethrow).
+  static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept;
+  /// CVErrHandlerFn / ARKErrHandlerFn: the message is stored (warnings apart), never printed.
+  static void error_handler(int code, const char* module, const char* function, char* msg,
+                            void* user_data) noexcept;
+  /// The dense Jacobian (CVLsJacFn), for CVODE's Newton iteration.
+  static int jacobian(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector, N_Vector,
+                      N_Vector) noexcept;
+
+  /// Forget what the last solver call left behind (before the next one).
+  void clear();
+  /// Throw SolverError(solver, function, flag, flag_name, t) with the solver's message and
+  /// the callback's cause; a callback's own exception becomes the nested one.
+  [[noreturn]] void fail(const char* solver, const char* function, int flag, const std::string& flag_name,
+                         double t);
+};
+
+/// Copies between SUNDIALS vectors and Eigen.
+inline Eigen::Map<Eigen::VectorXd> view(N_Vector v) {
+  return Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(v), NV_LENGTH_S(v));
+}
+
+}  // namespace simmodheli::sundials
