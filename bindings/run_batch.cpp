@@ -138,7 +138,8 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
                            const Array& references, bool relative_references, const Array& noise, const Array& wind,
                            std::optional<std::vector<double>> trim_condition, const Array& x0, const Array& u0,
                            const IntegratorOptions& options, InputChange on_input_change,
-                           const std::vector<int>& states, int threads, std::optional<ThreadPool*> pool, const py::object& progress) {
+                           const std::vector<int>& states, int threads, std::optional<ThreadPool*> pool, const py::object& progress,
+                           WindInterpolation wind_interpolation) {
   const auto controller = std::make_shared<const DController>(design);  // shared by the cases, copied per run
   expect_shape("values", values, {-1, static_cast<py::ssize_t>(keys.size())});
   const auto n_cases = static_cast<std::size_t>(values.shape(0));
@@ -181,6 +182,7 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
     c.inputs.references = refs;
     if (noisy) c.inputs.noise = slab(noise, i);
     if (windy) c.inputs.wind = slab(wind, i);
+    c.inputs.wind_interpolation = wind_interpolation;
     c.options = options;
     c.on_input_change = on_input_change;
   }
@@ -340,10 +342,11 @@ void bind_run_batch(py::module_& m) {
   m.def("run_closed_loop_batch", &closed_loop_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a,
         "controller"_a, "references"_a, "relative_references"_a, "noise"_a, "wind"_a, "trim"_a, "x0"_a, "u0"_a,
         "options"_a, "on_input_change"_a, "states"_a, "threads"_a = 0, "pool"_a = py::none(),
-        "progress"_a = py::none(),
+        "progress"_a = py::none(), "wind_interpolation"_a = WindInterpolation::Hold,
         (std::string("Closed-loop cases (simmodheli::run_batch): references (4, N) shared, with "
                      "relative_references the start's z and psi added; noise (cases, n_states, N) and wind "
-                     "(cases, 3, M) or empty; trim: (speed, flight_path_angle, turn_rate, sideslip, altitude) to start "
+                     "(cases, 3, N) held over each sample or, with wind_interpolation=linear, (cases, 3, N + 1) "
+                     "interpolated linearly, or empty; trim: (speed, flight_path_angle, turn_rate, sideslip, altitude) to start "
                      "each case from its own trim (x0, u0, if given, the guess), or None to start from x0 (cases, "
                      "n_states), u0 (cases, 4); states: the state indices to return. Returns a dict of stacked "
                      "arrays (cases first; NaN after a failure).") +

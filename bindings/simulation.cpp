@@ -85,12 +85,15 @@ void bind_simulation(py::module_& m) {
            "on_input_change: InputChange policy at a changed input.")
       .def(
           "set_wind",
-          [](BoundSimulator& s, const Eigen::Vector3d& wind_ned) {
+          [](BoundSimulator& s, const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate) {
             BusyGuard guard(s.busy, "Simulator.set_wind");
-            s.set_wind(wind_ned);
+            s.set_wind(wind_ned, rate);
           },
-          "wind_ned"_a, "Hold the uniform wind (north, east, down) [m/s] from the next step on.")
-      .def_property_readonly("wind", &BoundSimulator::wind, "The wind held now (NED) [m/s].")
+          "wind_ned"_a, "rate"_a = Eigen::Vector3d::Zero().eval(),
+          "The uniform wind (north, east, down) [m/s] from the next step on: held, or with rate [m/s^2] varying "
+          "linearly from wind_ned now (give each step the last one's end value for a continuous wind).")
+      .def_property_readonly("wind", &BoundSimulator::wind, "The wind now (NED) [m/s].")
+      .def_property_readonly("wind_rate", &BoundSimulator::wind_rate, "Its rate of change [m/s^2].")
       .def(
           "step",
           [](BoundSimulator& s, const Eigen::VectorXd& u, double dt) {

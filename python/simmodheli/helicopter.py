@@ -378,9 +378,14 @@ class Simulator:
                                     max_order, stability_limit_detection, default_policy="restart")
         self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), opts, policy)
 
-    def set_wind(self, wind_ned) -> None:
-        """Hold a uniform wind (north, east, down) [m/s] from the next step on."""
-        self._sim.set_wind(Helicopter._wind(wind_ned))
+    def set_wind(self, wind_ned, rate=None) -> None:
+        """A uniform wind (north, east, down) [m/s] from the next step on: held, or varying
+        linearly from ``wind_ned`` now at ``rate`` (3 values, [m/s^2]); giving each step the
+        last one's end value makes the wind continuous (no step in the air velocity)."""
+        if rate is None:
+            self._sim.set_wind(Helicopter._wind(wind_ned))
+        else:
+            self._sim.set_wind(Helicopter._wind(wind_ned), _check.vector("rate", rate, 3))
 
     def step(self, u, dt: float) -> np.ndarray:
         """Hold u over [t, t + dt]; return the state at t + dt. A failed step raises

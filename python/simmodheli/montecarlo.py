@@ -108,6 +108,7 @@ class _Spec:
     u0: Any
     states: List[str]
     redraw_invalid: bool = False
+    wind_interpolation: str = "linear"
 
 
 #: Draws per case at most with redraw_invalid (then the case keeps its last, invalid draw).
@@ -144,7 +145,8 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
         if unc is not None:
             drawn, refused[j] = _draw(spec, unc, param_seed)
             values[j] = [drawn[k] for k in keys]
-        nm, wm = _disturbances(spec.heli, spec.noise, spec.wind, times, np.random.default_rng(run_seed))
+        nm, wm = _disturbances(spec.heli, spec.noise, spec.wind, times, np.random.default_rng(run_seed),
+                               spec.wind_interpolation)
         noises.append(nm)
         winds.append(wm)
     noise = np.stack(noises) if spec.noise is not None else None
@@ -193,7 +195,8 @@ def _complete(spec: _Spec, prepared: Dict[str, Any], threads=1, progress=None) -
                            parameters=dict(zip(prepared["keys"], prepared["values"].T)), x0=spec.x0, u0=spec.u0,
                            noise=prepared["noise"], wind=prepared["wind"], accuracy=spec.accuracy, rtol=spec.rtol,
                            atol=spec.atol, on_input_change=spec.on_input_change, schedule_on=spec.schedule_on,
-                           max_steps=spec.max_steps, states=states, threads=threads, progress=progress)
+                           max_steps=spec.max_steps, states=states, threads=threads, progress=progress,
+                           wind_interpolation=spec.wind_interpolation)
     met = _metrics(b, [states.index(c) for c in CHANNELS])
     return {"values": prepared["values"], "refused_draws": prepared["refused"], "x": b.x[:, :len(spec.states)],
             "u": b.u, "references": b.references, "error": met.pop("error"), "saturated": b.saturated, "u0": b.u0,
@@ -240,14 +243,15 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
                 t_final: Optional[float] = None, x0=None, u0=None, outputs: Optional[Sequence[str]] = None,
                 chunk_size: Optional[int] = None, threads: Optional[int] = None, workers: Optional[int] = None,
                 schedule_on: str = "reference", rtol=None, atol=None, on_input_change: Optional[str] = None,
-                max_steps: int = 100000, redraw_invalid: bool = False):
+                max_steps: int = 100000, redraw_invalid: bool = False, wind_interpolation: str = "linear"):
     """n closed-loop flights of ``controller`` through ``maneuver`` on airframes drawn about
     ``heli`` (see the module docstring). Returns an ``xarray.Dataset``.
 
     uncertain : parameter name -> distribution (:mod:`simmodheli.uncertainty`, e.g.
         ``{"mass": {"dist": "normal", "std": 0.05, "relative": True}}``), or None.
-    noise, wind : as for :func:`simmodheli.control.simulate_closed_loop` (noise standard
-        deviations by state name; a steady wind or e.g. a DrydenTurbulence).
+    noise, wind, wind_interpolation : as for :func:`simmodheli.control.simulate_closed_loop`
+        (noise standard deviations by state name; a steady wind or e.g. a DrydenTurbulence,
+        continuous between its samples by default).
     seed : an int, a SeedSequence or None (fresh entropy, recorded in ``attrs``).
     accuracy : the closed loop's preset (None: its default); rtol, atol, on_input_change,
         max_steps override it.
@@ -295,7 +299,7 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
     probe = np.random.default_rng(0)
     if noise is not None:
         _noise_matrix(heli, noise, 1, probe)
-    _disturbances(heli, None, wind, times[:2], probe)
+    _disturbances(heli, None, wind, times[:2], probe, wind_interpolation)
     control.closed_loop._solver_settings(heli.state_names, accuracy, rtol, atol, on_input_change, max_steps)
     kept_states, kept_series = _select_outputs(heli, outputs)
     root = _root_seed(seed)
@@ -304,7 +308,7 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
                  entropy=root.entropy, spawn_key=tuple(root.spawn_key), pool_size=root.pool_size,
                  accuracy=accuracy, rtol=rtol, atol=atol, on_input_change=on_input_change,
                  schedule_on=schedule_on, max_steps=int(max_steps), x0=x0, u0=u0, states=kept_states,
-                 redraw_invalid=bool(redraw_invalid))
+                 redraw_invalid=bool(redraw_invalid), wind_interpolation=wind_interpolation)
     parts = executors.run_chunks(_run_chunk, spec, int(n), executor, chunk_size=chunk_size, threads=threads,
                                  workers=workers, progress=progress, desc="Monte Carlo")
     r = executors.concatenate(parts)

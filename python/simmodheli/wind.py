@@ -21,47 +21,14 @@ NED with the flight along the given track.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-import scipy.linalg
 
 from . import _core
 
 FT = 0.3048
-
-
-# The forming filter and its exact discretisation in numpy, for the environments' per-step
-# gust filters (envs/gusts.py); DrydenTurbulence.sample filters in C++ with the same
-# numbers (DrydenTurbulence.to_core(T).axis(i) gives them: F, L = chol(Qd), P0 = chol(P), C).
-def _filter(L: float, V: float, order: int):
-    tau = L / V
-    if order == 1:
-        A = np.array([[-1.0 / tau]])
-        B = np.array([[1.0 / tau]])
-        C = np.array([[1.0]])
-    else:  # (1 + sqrt3 tau s) / (1 + tau s)^2 in controllable form
-        A = np.array([[0.0, 1.0], [-1.0 / tau ** 2, -2.0 / tau]])
-        B = np.array([[0.0], [1.0 / tau ** 2]])
-        C = np.array([[1.0, math.sqrt(3.0) * tau]])
-    return A, B, C
-
-
-def _discrete(A, B, C, T):
-    """Exact discretisation for unit-intensity white noise input: x_{k+1} = F x_k + w_k,
-    cov(w) = Qd, with C scaled so that the stationary output variance is 1."""
-    n = A.shape[0]
-    Qc = B @ B.T
-    M = np.block([[-A, Qc], [np.zeros((n, n)), A.T]]) * T
-    E = scipy.linalg.expm(M)
-    F = E[n:, n:].T
-    Qd = F @ E[:n, n:]
-    Qd = 0.5 * (Qd + Qd.T)
-    P = scipy.linalg.solve_discrete_lyapunov(F, Qd)
-    var = (C @ P @ C.T).item()
-    return F, Qd, C / math.sqrt(var), P
 
 
 @dataclass

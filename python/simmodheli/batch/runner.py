@@ -121,19 +121,21 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
                 parameters: Optional[Mapping[str, Sequence[float]]] = None, x0=None, u0=None, noise=None,
                 wind=None, accuracy: str = "balanced", rtol=None, atol=None, on_input_change: Optional[str] = None,
                 schedule_on: str = "reference", max_steps: int = 100000, states: Optional[Sequence[str]] = None,
-                threads: Threads = 0, progress=None) -> ClosedLoopBatch:
+                threads: Threads = 0, progress=None, wind_interpolation: str = "linear") -> ClosedLoopBatch:
     """n closed-loop runs of ``controller`` on ``heli`` (the model options and the nominal
     parameters), like :func:`simmodheli.control.simulate_closed_loop` for each case.
 
     parameters : name -> n values, the parameters that differ between cases.
     x0, u0 : the start, one for all or one row per case; None: each case from its own trim
         in level flight at the initial reference speed (as simulate_closed_loop).
-    noise : (n, n_states, N) sensor noise per sample, or None; wind : (n, 3, N) NED per
-        sample, or None (N = t_final / sample time).
+    noise : (n, n_states, N) sensor noise per sample, or None; wind : NED, (n, 3, N + 1)
+        at every sample time, interpolated linearly (``wind_interpolation="linear"``, the
+        default), or (n, 3, N) held over each sample ("hold"), or None (N = t_final /
+        sample time).
     states : the states to return (default all).
     progress : progress(done, n), called on this thread; False from it cancels the rest.
     """
-    from ..control.closed_loop import _reference_array, _sample_times, _solver_settings
+    from ..control.closed_loop import WIND_INTERPOLATION, _reference_array, _sample_times, _solver_settings
     from ..maneuvers import Maneuver
 
     times = _sample_times(heli, controller, t_final)
@@ -157,13 +159,16 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
         x0s = _stack("x0", x0, n, (len(names),))
         u0s = _stack("u0", u0, n, (4,))
     opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps)
+    if wind_interpolation not in WIND_INTERPOLATION:
+        raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
+    linear = wind_interpolation == "linear"
     nthreads, pool = _threads(threads)
     raw = _core.run_closed_loop_batch(
         heli.params.to_core(), keys, values, *_model_options(heli),
         controller.to_core(schedule_on), np.ascontiguousarray(refs[:, :-1]), relative,
-        _cases_of(noise, n, "noise", len(names), times.size - 1), _cases_of(wind, n, "wind", 3), trim, x0s, u0s,
-        opts, policy, idx,
-        threads=nthreads, pool=pool, progress=progress)
+        _cases_of(noise, n, "noise", len(names), times.size - 1), _cases_of(wind, n, "wind", 3, times.size if linear else times.size - 1),
+        trim, x0s, u0s, opts, policy, idx,
+        threads=nthreads, pool=pool, progress=progress, wind_interpolation=WIND_INTERPOLATION[wind_interpolation])
     x0_out = raw["x0"]
     full_refs = np.empty((n, 4, times.size))
     for i in range(n):

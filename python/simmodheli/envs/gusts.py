@@ -1,10 +1,10 @@
 """Dryden turbulence advanced one control sample at a time for many helicopters at once.
 
 The forming filters and their exact discretisation are those of
-:class:`simmodheli.wind.DrydenTurbulence` (first order for u, second order for v and w,
-zero-order-hold transition and Van Loan's noise covariance, so the samples have the
-Dryden spectrum at the control rate); here each member keeps its filter state from one
-step to the next, so an episode needs no precomputed series and may run as long as it
+:class:`simmodheli.wind.DrydenTurbulence`, computed in C++ (``simmodheli::DrydenTurbulence``,
+components/dryden.hpp: first order for u, second order for v and w, zero-order-hold
+transition and Van Loan's noise covariance, so the samples have the Dryden spectrum at the
+control rate); here each member keeps its filter state from one step to the next, so an episode needs no precomputed series and may run as long as it
 likes. Every update is written element by element over the members, so that member i's
 numbers do not depend on how many members are stepped together (a vector environment
 equals its single environments bit for bit).
@@ -16,7 +16,7 @@ from typing import List, Tuple
 
 import numpy as np
 
-from ..wind import DrydenTurbulence, _discrete, _filter
+from ..wind import DrydenTurbulence
 
 
 class GustFilter:
@@ -27,15 +27,18 @@ class GustFilter:
         self.turbulence = turbulence
         # Per axis with turbulence: (axis, first state index, F, Lq, C * sigma, cholesky(P)).
         self.axes: List[Tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        # The C++ discretisation of each axis: x+ = F x + L n, gust = sigma C x, x0 = P0 n.
+        core = turbulence.to_core(T)
         k = 0
-        for axis, order in ((0, 1), (1, 2), (2, 2)):
+        for axis in range(3):
             sigma = float(turbulence.sigma[axis])
             if sigma == 0.0:
                 continue
-            F, Qd, C, P = _discrete(*_filter(float(turbulence.length[axis]), float(turbulence.airspeed), order), T)
-            Lq = np.linalg.cholesky(Qd + 1e-300 * np.eye(order))
-            self.axes.append((axis, k, F, Lq, sigma * C.reshape(-1), np.linalg.cholesky(P)))
-            k += order
+            a = core.axis(axis)
+            n = int(a["order"])
+            F, L, P0 = (np.ascontiguousarray(np.asarray(a[key])[:n, :n]) for key in ("F", "L", "P0"))
+            self.axes.append((axis, k, F, L, sigma * np.ravel(a["C"])[:n], P0))
+            k += n
         self.dim = k
         c, s = math.cos(turbulence.track), math.sin(turbulence.track)
         self._rot = (c, s)
