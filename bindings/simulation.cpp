@@ -113,10 +113,8 @@ void bind_simulation(py::module_& m) {
           "t"_a, "x"_a, "Restart at (t, x).")
       .def_property_readonly("t", &BoundSimulator::time, "Current time [s].")
       .def_property_readonly("x", &BoundSimulator::state, "Current state.")
-      "As simulate_constant, with the input law u(t, x) -> the model's inputs, called in every right-hand side.");
-  py::enum_<InputChange>(m, "InputChange", "What the Simulator does with the integrator when the held input changes.")
-      .value("restart", InputChange::Restart, "Restart at the sample with the solver's first-step estimate.")
-      .value("restart_keep_step", InputChange::RestartKeepStep, "Restart with the last step as the first.")
+      .def_property_readonly("u", [](const BoundSimulator& s) { return Eigen::VectorXd(s.input()); }, "The input held now.")
+      .def_property_readonly("stats", &BoundSimulator::stats, "The integrator's counters.")
       .def_property_readonly("restarts_after_failure", &BoundSimulator::restarts_after_failure,
                              "Samples the continue policy redid with a restart after a solver failure.");
 }
