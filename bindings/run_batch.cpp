@@ -29,9 +29,12 @@ using P = HelicopterParameters;
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The per-case parameters: the nominal set with the columns of `values` in the fields `keys`.
-std::vector<ModelSpec> model_specs(const P& nominal, const std::vector<std::string>& keys, const Array& values,
-                                   std::size_t n_cases, FlappingModel flapping, FlybarModel flybar) {
+// The per-case models: the nominal model itself when no parameter varies (the model is
+// stateless), else its parameters with the columns of `values` in the fields `keys` and
+// its ModelOptions copied whole, so that every model option (flapping, bar, rotor speed,
+// ground, and any later one) reaches the cases without a field-by-field list here.
+std::vector<ModelSpec> model_specs(const std::shared_ptr<const Helicopter>& nominal,
+                                   const std::vector<std::string>& keys, const Array& values, std::size_t n_cases) {
   std::vector<double P::*> fields;
   for (const auto& key : keys) {
     const P::Field* found = nullptr;
@@ -51,12 +54,21 @@ std::vector<ModelSpec> model_specs(const P& nominal, const std::vector<std::stri
   }
   std::vector<ModelSpec> specs(n_cases);
   for (std::size_t i = 0; i < n_cases; ++i) {
-    specs[i].parameters = nominal;
-    specs[i].options = ModelOptions{flapping, flybar};
+    if (fields.empty()) {
+      specs[i].model = nominal;
+      continue;
+    }
+    specs[i].parameters = nominal->parameters();
+    specs[i].options = nominal->options();
     for (std::size_t j = 0; j < fields.size(); ++j)
       specs[i].parameters.*(fields[j]) = values.data()[i * fields.size() + j];
   }
   return specs;
+}
+
+std::shared_ptr<const Helicopter> nominal_model(const std::shared_ptr<Helicopter>& model) {
+  if (!model) throw std::invalid_argument("run_batch: model is None (expected a HelicopterModel)");
+  return model;
 }
 
 void expect_shape(const char* name, const Array& a, std::initializer_list<py::ssize_t> shape) {
@@ -133,8 +145,8 @@ py::dict stats_dict(const std::vector<IntegratorStats>& s, const std::vector<lon
                   "nonlinear_convergence_failures"_a = ncf, "restarts_after_failure"_a = rst);
 }
 
-py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& keys, const Array& values,
-                           FlappingModel flapping, FlybarModel flybar, const DController& design,
+py::dict closed_loop_batch(const std::shared_ptr<Helicopter>& model, const std::vector<std::string>& keys,
+                           const Array& values, const DController& design,
                            const Array& references, bool relative_references, const Array& noise, const Array& wind,
                            std::optional<std::vector<double>> trim_condition, const Array& x0, const Array& u0,
                            const IntegratorOptions& options, InputChange on_input_change,
@@ -143,8 +155,16 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
   const auto controller = std::make_shared<const DController>(design);  // shared by the cases, copied per run
   expect_shape("values", values, {-1, static_cast<py::ssize_t>(keys.size())});
   const auto n_cases = static_cast<std::size_t>(values.shape(0));
-  std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases, flapping, flybar);
-  const int n = Helicopter(nominal, ModelOptions{flapping, flybar}).n_states();
+  const auto nominal = nominal_model(model);
+  if (nominal->n_inputs() != kInputs) {
+    std::ostringstream os;  // the single run's refusal (simulate_closed_loop), once for the batch
+    os << "run_closed_loop_batch: the model has " << nominal->n_inputs()
+       << " inputs (a throttle input); the controller commands the 4 blade-pitch inputs: fly "
+          "rotor_speed = governed (the governor holds the throttle) or constant";
+    throw std::invalid_argument(os.str());
+  }
+  std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases);
+  const int n = nominal->n_states();
   expect_shape("references", references, {4, -1});
   const py::ssize_t N = references.shape(1);
   const bool noisy = noise.size() > 0, windy = wind.size() > 0;
@@ -229,18 +249,19 @@ py::dict closed_loop_batch(const P& nominal, const std::vector<std::string>& key
                   "stats"_a = stats_dict(stats, restarts));
 }
 
-py::dict trim_batch(const P& nominal, const std::vector<std::string>& keys, const Array& values,
-                    FlappingModel flapping, FlybarModel flybar, const Array& conditions, const Array& guess_x,
+py::dict trim_batch(const std::shared_ptr<Helicopter>& model, const std::vector<std::string>& keys,
+                    const Array& values, const Array& conditions, const Array& guess_x,
                     const Array& guess_u, bool jacobians, double tolerance, long max_evaluations, int threads,
                     std::optional<ThreadPool*> pool, const py::object& progress) {
   expect_shape("conditions", conditions, {-1, 5});
   const auto n_cases = static_cast<std::size_t>(conditions.shape(0));
-  std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases, flapping, flybar);
-  const int n = Helicopter(nominal, ModelOptions{flapping, flybar}).n_states();
+  const auto nominal = nominal_model(model);
+  std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases);
+  const int n = nominal->n_states(), m = nominal->n_inputs();
   const bool guessed = guess_x.size() > 0;
   if (guessed) {
     expect_shape("guess_x", guess_x, {static_cast<py::ssize_t>(n_cases), n});
-    expect_shape("guess_u", guess_u, {static_cast<py::ssize_t>(n_cases), 4});
+    expect_shape("guess_u", guess_u, {static_cast<py::ssize_t>(n_cases), m});
   }
   std::vector<TrimCase> cases(n_cases);
   for (std::size_t i = 0; i < n_cases; ++i) {
@@ -259,8 +280,8 @@ py::dict trim_batch(const P& nominal, const std::vector<std::string>& keys, cons
   }
   const auto out = run_released(cases, threads, pool.value_or(nullptr), progress);
   const auto C = static_cast<py::ssize_t>(n_cases);
-  auto X = zeros<double>({C, n}, kNaN), U = zeros<double>({C, 4}, kNaN), RN = zeros<double>({C}, kNaN);
-  auto A = zeros<double>({jacobians ? C : 0, n, n}, kNaN), B = zeros<double>({jacobians ? C : 0, n, 4}, kNaN);
+  auto X = zeros<double>({C, n}, kNaN), U = zeros<double>({C, m}, kNaN), RN = zeros<double>({C}, kNaN);
+  auto A = zeros<double>({jacobians ? C : 0, n, n}, kNaN), B = zeros<double>({jacobians ? C : 0, n, m}, kNaN);
   py::array_t<bool> success(C);
   py::array_t<long> iterations(C), evaluations(C);
   py::list messages;
@@ -272,31 +293,32 @@ py::dict trim_batch(const P& nominal, const std::vector<std::string>& keys, cons
     evaluations.mutable_at(i) = o.trim.function_evaluations;
     if (o.trim.x.size() == n) {
       for (int k = 0; k < n; ++k) X.mutable_at(i, k) = o.trim.x[k];
-      for (int k = 0; k < 4; ++k) U.mutable_at(i, k) = o.trim.u[k];
+      for (int k = 0; k < m; ++k) U.mutable_at(i, k) = o.trim.u[k];
       RN.mutable_at(i) = o.trim.residual_norm;
     }
     if (jacobians && o.A.size() > 0)
       for (int r = 0; r < n; ++r) {
         for (int k = 0; k < n; ++k) A.mutable_at(i, r, k) = o.A(r, k);
-        for (int k = 0; k < 4; ++k) B.mutable_at(i, r, k) = o.B(r, k);
+        for (int k = 0; k < m; ++k) B.mutable_at(i, r, k) = o.B(r, k);
       }
   }
   return py::dict("success"_a = success, "message"_a = messages, "x"_a = X, "u"_a = U, "residual_norm"_a = RN,
                   "iterations"_a = iterations, "function_evaluations"_a = evaluations, "A"_a = A, "B"_a = B);
 }
 
-py::dict open_loop_batch(const P& nominal, const std::vector<std::string>& keys, const Array& values,
-                         FlappingModel flapping, FlybarModel flybar, const Array& x0, double t_final, const Array& u,
+py::dict open_loop_batch(const std::shared_ptr<Helicopter>& model, const std::vector<std::string>& keys,
+                         const Array& values, const Array& x0, double t_final, const Array& u,
                          const Eigen::VectorXd& t_eval, const IntegratorOptions& options, const Array& wind_ned,
                          int threads, std::optional<ThreadPool*> pool, const py::object& progress) {
-  const int n = Helicopter(nominal, ModelOptions{flapping, flybar}).n_states();
+  const auto nominal = nominal_model(model);
+  const int n = nominal->n_states();
   expect_shape("x0", x0, {-1, n});
   const auto n_cases = static_cast<std::size_t>(x0.shape(0));
-  expect_shape("u", u, {static_cast<py::ssize_t>(n_cases), 4});
+  expect_shape("u", u, {static_cast<py::ssize_t>(n_cases), nominal->n_inputs()});
   const bool windy = wind_ned.size() > 0;
   if (windy) expect_shape("wind_ned", wind_ned, {static_cast<py::ssize_t>(n_cases), 3});
   if (t_eval.size() == 0) throw std::invalid_argument("run_open_loop_batch: t_eval is empty");
-  std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases, flapping, flybar);
+  std::vector<ModelSpec> specs = model_specs(nominal, keys, values, n_cases);
   std::vector<OpenLoopCase> cases(n_cases);
   for (std::size_t i = 0; i < n_cases; ++i) {
     OpenLoopCase& c = cases[i];
@@ -334,13 +356,13 @@ void bind_run_batch(py::module_& m) {
       .def_property_readonly("size", &ThreadPool::size, "The number of worker threads.");
   m.def("default_threads", &ThreadPool::default_threads, "The number of threads 0 stands for.");
   const char* common =
-      " nominal: HelicopterParameters; keys, values: the parameters that vary, values (cases, len(keys)) (one row "
+      " model: the nominal HelicopterModel (its parameters, and its model options, all of them, for every case); "
+      "keys, values: the parameters that vary, values (cases, len(keys)) (one row "
       "per case, also with no keys); "
       "threads (0: one per hardware thread, 1: in the calling thread) or pool: a ThreadPool; progress(done, total): "
       "called on this thread with the GIL (return False to cancel the cases not yet started). The GIL is released "
       "while the cases run; a failed case is marked (success False, message) and the others complete.";
-  m.def("run_closed_loop_batch", &closed_loop_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a,
-        "controller"_a, "references"_a, "relative_references"_a, "noise"_a, "wind"_a, "trim"_a, "x0"_a, "u0"_a,
+  m.def("run_closed_loop_batch", &closed_loop_batch, "model"_a, "keys"_a, "values"_a, "controller"_a, "references"_a, "relative_references"_a, "noise"_a, "wind"_a, "trim"_a, "x0"_a, "u0"_a,
         "options"_a, "on_input_change"_a, "states"_a, "threads"_a = 0, "pool"_a = py::none(),
         "progress"_a = py::none(), "wind_interpolation"_a = WindInterpolation::Hold,
         (std::string("Closed-loop cases (simmodheli::run_batch): references (4, N) shared, with "
@@ -352,18 +374,18 @@ void bind_run_batch(py::module_& m) {
                      "arrays (cases first; NaN after a failure).") +
          common)
             .c_str());
-  m.def("run_trim_batch", &trim_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a, "conditions"_a,
+  m.def("run_trim_batch", &trim_batch, "model"_a, "keys"_a, "values"_a, "conditions"_a,
         "guess_x"_a, "guess_u"_a, "jacobians"_a = false, "tolerance"_a = 1e-10, "max_evaluations"_a = 2000,
         "threads"_a = 0, "pool"_a = py::none(), "progress"_a = py::none(),
         (std::string("Trims: conditions (cases, 5) rows (speed, flight_path_angle, turn_rate, sideslip, altitude); "
-                     "guess_x (cases, n), guess_u (cases, 4) or empty; jacobians: also A (cases, n, n) and B "
-                     "(cases, n, 4) at each trim.") +
+                     "guess_x (cases, n), guess_u (cases, n_inputs) or empty; jacobians: also A (cases, n, n) and "
+                     "B (cases, n, n_inputs) at each trim.") +
          common)
             .c_str());
-  m.def("run_open_loop_batch", &open_loop_batch, "nominal"_a, "keys"_a, "values"_a, "flapping"_a, "flybar"_a,
-        "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "wind_ned"_a, "threads"_a = 0, "pool"_a = py::none(),
+  m.def("run_open_loop_batch", &open_loop_batch, "model"_a, "keys"_a, "values"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "wind_ned"_a, "threads"_a = 0, "pool"_a = py::none(),
         "progress"_a = py::none(),
-        (std::string("Open-loop runs under constant inputs: x0 (cases, n), u (cases, 4), output at t_eval (shared), "
+        (std::string("Open-loop runs under constant inputs: x0 (cases, n), u (cases, n_inputs) (with a throttle input, "
+                     "5), output at t_eval (shared), "
                      "wind_ned (cases, 3) or empty. Returns x (cases, n, len(t_eval)), NaN after a failure.") +
          common)
             .c_str());

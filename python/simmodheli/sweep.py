@@ -152,15 +152,13 @@ def _run_chunk(spec: _Spec, start: int, stop: int, threads=1, progress=None) -> 
 
 
 def _run_callable(spec: _Spec, start: int, stop: int) -> Dict[str, Any]:
-    from .helicopter import Helicopter
-
     results, success, message = [], [], []
     for i in range(start, stop):
         point = {k: float(spec.values[i, j]) for j, k in enumerate(spec.keys)}
         point.update({k: float(v[i]) for k, v in spec.conditions.items() if k in spec.axis_names})
         try:
             changes = {k: point[k] for k in spec.keys}
-            heli = Helicopter(spec.heli.params.replace(**changes), spec.heli.flapping, spec.heli.flybar)
+            heli = spec.heli.replace(**changes)  # every model option kept
             r = spec.analysis(heli, point)
             if not isinstance(r, Mapping):
                 raise ValueError(f"the analysis returned {type(r).__name__}, expected a dict name -> value")
@@ -188,7 +186,7 @@ def grid(params, axes: Mapping, analysis="trim", executor="threads", *, flapping
     from .parameters import Parameters
 
     if isinstance(params, Helicopter):
-        heli = Helicopter(params.params, flapping or params.flapping, flybar or params.flybar)
+        heli = params.with_options(flapping=flapping, flybar=flybar)  # its other options (rotor speed, ground...) kept
     elif isinstance(params, Parameters):
         heli = Helicopter(params, flapping or "dynamic", flybar or "second_order")
     else:
@@ -242,7 +240,8 @@ def _trim_data(heli, r, shape, dims, analysis) -> Dict[str, Any]:
     for j, s in enumerate(heli.state_names):
         data[s] = (dims, g(r["x"][:, j]), {"long_name": f"trim state {s}"})
     for k, name in enumerate(heli.input_names):
-        data[name] = (dims, g(r["u"][:, k]), {"units": "rad", "long_name": f"trim input {name}"})
+        data[name] = (dims, g(r["u"][:, k]), {"units": "1" if name == "throttle" else "rad",
+                                               "long_name": f"trim input {name}"})
     data["residual_norm"] = (dims, g(r["residual_norm"]))
     data["iterations"] = (dims, g(r["iterations"]))
     data["success"] = (dims, g(np.asarray(r["success"])))

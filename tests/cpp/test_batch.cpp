@@ -35,17 +35,20 @@ std::shared_ptr<const DController> scheduled_altitude_hold(int n_states) {
 
 // Case k: mass and inertia perturbed, its own trim at 2 m/s, a 0.5 m climb, gusts and noise
 // from its index.
-std::vector<ClosedLoopCase> closed_loop_cases(int n, int samples) {
+std::vector<ClosedLoopCase> closed_loop_cases(int n, int samples, const ModelOptions& options = {},
+                                              double altitude = 5.0) {
   std::vector<ClosedLoopCase> cases;
-  const auto ctl = scheduled_altitude_hold(22);
+  const int n_states = Helicopter(HelicopterParameters(), options).n_states();
+  const auto ctl = scheduled_altitude_hold(n_states);
   for (int k = 0; k < n; ++k) {
     ClosedLoopCase c;
+    c.model.options = options;
     c.model.parameters.mass *= 1.0 + 0.01 * (k % 5 - 2);
     c.model.parameters.Ixx *= 1.0 + 0.02 * (k % 3 - 1);
     c.controller = ctl;
     TrimCondition cond;
     cond.speed = 2.0;
-    cond.altitude = 5.0 + k;  // the references are relative to the start's altitude
+    cond.altitude = altitude + k;  // the references are relative to the start's altitude
     c.trim = cond;
     c.relative_references = true;
     c.inputs.references = Eigen::MatrixXd::Zero(4, samples);
@@ -54,7 +57,7 @@ std::vector<ClosedLoopCase> closed_loop_cases(int n, int samples) {
       c.inputs.references(2, j) = 2.0;
     }
     c.inputs.wind = Eigen::MatrixXd::Zero(3, samples);
-    c.inputs.noise = Eigen::MatrixXd::Zero(22, samples);
+    c.inputs.noise = Eigen::MatrixXd::Zero(n_states, samples);
     for (int j = 0; j < samples; ++j) {
       c.inputs.wind(0, j) = 0.3 * std::sin(0.2 * j + k);
       c.inputs.wind(2, j) = 0.1 * std::cos(0.3 * j + 2 * k);
@@ -77,6 +80,20 @@ void expect_identical(const ClosedLoopOutcome& a, const ClosedLoopOutcome& b) {
   EXPECT_TRUE(a.solution.u == b.solution.u);
   EXPECT_TRUE(a.solution.error == b.solution.error);
   EXPECT_EQ(a.solution.stats.steps, b.solution.stats.steps);
+}
+
+// Each case is the single run of simulate_closed_loop from its trim (its own model, built
+// from its parameters and options).
+void expect_single_run(const ClosedLoopCase& c, const ClosedLoopOutcome& batch) {
+  const auto model = std::make_shared<const Helicopter>(c.model.parameters, c.model.options);
+  const TrimResult tr = trim(*model, *c.trim);
+  ASSERT_TRUE(tr.x == batch.x0 && tr.u == batch.u0);
+  ClosedLoopInputs in = c.inputs;
+  in.references.row(0).array() += tr.x[rb::Z];
+  in.references.row(1).array() += tr.x[rb::PSI];
+  const auto single = simulate_closed_loop(model, *c.controller, tr.x, tr.u, in, c.options);
+  EXPECT_TRUE(single.x == batch.solution.x);
+  EXPECT_TRUE(single.u == batch.solution.u);
 }
 
 }  // namespace
@@ -174,18 +191,34 @@ TEST(RunBatch, ClosedLoopIdenticalWhateverTheThreads) {
   auto a = run_batch(first, shared), b = run_batch(rest, shared);
   a.insert(a.end(), b.begin(), b.end());
   for (std::size_t i = 0; i < a.size(); ++i) expect_identical(a[i], ref[i]);
-  // Each case is the single run of simulate_closed_loop from its trim.
-  for (int i : {0, 5}) {
-    const auto model = std::make_shared<const Helicopter>(cases[i].model.parameters, cases[i].model.options);
-    const TrimResult tr = trim(*model, *cases[i].trim);
-    ASSERT_TRUE(tr.x == ref[i].x0 && tr.u == ref[i].u0);
-    ClosedLoopInputs in = cases[i].inputs;
-    in.references.row(0).array() += tr.x[rb::Z];
-    in.references.row(1).array() += tr.x[rb::PSI];
-    const auto single = simulate_closed_loop(model, *cases[i].controller, tr.x, tr.u, in, cases[i].options);
-    EXPECT_TRUE(single.x == ref[i].solution.x);
-    EXPECT_TRUE(single.u == ref[i].solution.u);
+  for (int i : {0, 5}) expect_single_run(cases[i], ref[i]);
+}
+
+// The cases run the model of their options, every one of them: a governed rotor speed
+// (two more states) with the ground (skids and ground effect) 1-3 m above it.
+TEST(RunBatch, ClosedLoopCarriesEveryModelOption) {
+  ModelOptions options;
+  options.rotor_speed = RotorSpeedModel::Governed;
+  options.ground = true;
+  const auto cases = closed_loop_cases(3, 60, options, 1.0);
+  BatchOptions serial;
+  serial.threads = 1;
+  const auto ref = run_batch(cases, serial);
+  BatchOptions two;
+  two.threads = 2;
+  const auto out = run_batch(cases, two);
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    ASSERT_TRUE(ref[i].success) << ref[i].message;
+    EXPECT_EQ(ref[i].solution.x.rows(), 24);
+    expect_identical(out[i], ref[i]);
+    expect_single_run(cases[i], ref[i]);
   }
+  // The options act: the same case without the ground trims to another collective (ground effect).
+  ClosedLoopCase free_air = cases[0];
+  free_air.model.options.ground = false;
+  const auto other = run_batch(std::vector<ClosedLoopCase>{free_air}, serial);
+  ASSERT_TRUE(other[0].success) << other[0].message;
+  EXPECT_GT(other[0].u0[0], ref[0].u0[0]);
 }
 
 TEST(RunBatch, FailedCasesAreMarkedAndTheOthersComplete) {

@@ -81,6 +81,22 @@ def test_identical_whatever_the_executor_and_chunking(setup, reference, dask_cli
         assert ds.identical(reference), (executor, kw)
 
 
+def test_every_model_option_on_every_executor(setup, dask_client):
+    """A governed rotor speed with the ground: processes and Dask workers rebuild the
+    unpickled Helicopter with all its options (tests/python/test_batch_options.py checks
+    serial and threads against the single runs)."""
+    _, _, man, gust = setup
+    heli = smh.Helicopter(rotor_speed="governed", ground=True)
+    start = heli.trim(speed=2.0, altitude=1.0)
+    lq = control.design_lq(heli, start)
+    args = dict(uncertain=UNCERTAIN, noise=NOISE, wind=gust, seed=2, accuracy="fast", progress=False, x0=start.x,
+                u0=start.u, outputs=["z", "omega", "theta0"])
+    ref = montecarlo.closed_loop(heli, lq, man, 3, executor="serial", **args)
+    assert ref.success.all() and "omega" in ref
+    for executor, kw in [("processes", dict(chunk_size=2, workers=2)), (dask_client, dict(chunk_size=1))]:
+        assert montecarlo.closed_loop(heli, lq, man, 3, executor=executor, **kw, **args).identical(ref), executor
+
+
 def test_each_case_is_its_single_run(setup, reference):
     heli, lq, man, gust = setup
     unc = Uncertainty(UNCERTAIN, heli.params)

@@ -29,12 +29,18 @@ def test_parameters_and_helicopter(design):
     p = smh.load_preset("xtreme").replace(mass=9.0)
     q = roundtrip(p)
     assert q == p and q.notes == p.notes and q.sources == p.sources
-    for h in (heli, heli.with_options(flapping="quasi_steady", flybar="none"), smh.Helicopter(p, flybar="first_order")):
+    for h in (heli, heli.with_options(flapping="quasi_steady", flybar="none"), smh.Helicopter(p, flybar="first_order"),
+              heli.with_options(rotor_speed="governed", ground=True), heli.with_options(rotor_speed="throttle")):
         g = roundtrip(h)
         assert g == h and hash(g) == hash(h) and g is not h
-        assert (g.flapping, g.flybar, g.state_names) == (h.flapping, h.flybar, h.state_names)
-        x, u = h.state(z=-10.0, u=2.0), np.radians([5.0, 0.2, -0.3, 3.0])
+        assert g.options == h.options and (g.state_names, g.input_names) == (h.state_names, h.input_names)
+        assert g.core.ground == h.ground  # the compiled model rebuilt with every option
+        x = h.state(z=-0.3, u=2.0, **({"omega": h.params.mr_omega} if "omega" in h.state_names else {}))
+        u = np.append(np.radians([5.0, 0.2, -0.3, 3.0]), [0.5] * (h.n_inputs - 4))
         assert np.array_equal(g.derivatives(x, u), h.derivatives(x, u))
+        core = roundtrip(h.core)  # the bound model alone, too
+        assert (core.state_names, core.ground) == (list(h.state_names), h.ground)
+        assert np.array_equal(core.derivatives(x, u), h.derivatives(x, u))
     assert heli != heli.replace(mass=9.0) and heli != heli.with_options(flybar="none")
     assert copy.deepcopy(heli) == heli
 

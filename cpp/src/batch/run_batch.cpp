@@ -106,7 +106,7 @@ TrimOutcome run_case(const TrimCase& c) {
     out.message = out.trim.message;
     if (out.success && c.jacobians) {
       out.A.resize(model->n_states(), model->n_states());
-      out.B.resize(model->n_states(), kInputs);
+      out.B.resize(model->n_states(), model->n_inputs());
       model->jacobian(out.trim.x, out.trim.u, out.A, out.B);
     }
   });

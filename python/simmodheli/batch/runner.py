@@ -1,7 +1,8 @@
 """Many runs in one call of the C++ batch runner (``simmodheli::run_batch``), the GIL
 released while they run: closed-loop runs (:func:`closed_loop`), open-loop runs
 (:func:`simulate`) and trims (:func:`trim`). The cases share a helicopter's model options
-and differ in its parameters (``parameters``: name -> one value per case), their start
+(all of them: flapping, bar, rotor speed, ground, ...: each case is the model a single run
+of that helicopter would build) and differ in its parameters (``parameters``: name -> one value per case), their start
 and their disturbances. A case that fails is marked (``success``, ``message``) and the
 others complete. Results are stacked arrays, cases first.
 
@@ -30,18 +31,14 @@ def _threads(threads: Threads):
     return int(threads), None
 
 
-def _model_options(heli):
-    """The bound enums of heli's model options (flapping, flybar)."""
-    from ..helicopter import FLAPPING_MODELS, FLYBAR_MODELS, Helicopter
+def _model(heli):
+    """heli's bound C++ model: the batch's cases are built from its parameters and all its
+    model options (flapping, bar, rotor speed, ground, ...), the very model a single run uses."""
+    from ..helicopter import Helicopter
 
     if not isinstance(heli, Helicopter):
         raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
-    if heli.rotor_speed != "constant":  # the C++ cases build the paper's constant-speed model
-        raise ValueError(f"the batch runner builds constant-rotor-speed models; this helicopter has "
-                         f"rotor_speed={heli.rotor_speed!r} (run its cases one by one, or with rotor_speed='constant')")
-    if heli.ground:  # nor the ground
-        raise ValueError("the batch runner builds models without the ground; this helicopter has ground=True")
-    return FLAPPING_MODELS[heli.flapping], FLYBAR_MODELS[heli.flybar]
+    return heli.core
 
 
 def _parameter_matrix(heli, parameters: Optional[Mapping[str, Sequence[float]]], n: Optional[int]):
@@ -164,8 +161,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     linear = wind_interpolation == "linear"
     nthreads, pool = _threads(threads)
     raw = _core.run_closed_loop_batch(
-        heli.params.to_core(), keys, values, *_model_options(heli),
-        controller.to_core(schedule_on), np.ascontiguousarray(refs[:, :-1]), relative,
+        _model(heli), keys, values, controller.to_core(schedule_on), np.ascontiguousarray(refs[:, :-1]), relative,
         _cases_of(noise, n, "noise", len(names), times.size - 1), _cases_of(wind, n, "wind", 3, times.size if linear else times.size - 1),
         trim, x0s, u0s, opts, policy, idx,
         threads=nthreads, pool=pool, progress=progress, wind_interpolation=WIND_INTERPOLATION[wind_interpolation])
@@ -227,10 +223,10 @@ def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = Non
     else:
         gx, gu = (guess.x, guess.u) if hasattr(guess, "x") and hasattr(guess, "u") else guess
         gx = _stack("guess x", gx, n, (heli.n_states,))
-        gu = _stack("guess u", gu, n, (4,))
+        gu = _stack("guess u", gu, n, (heli.n_inputs,))
     nthreads, pool = _threads(threads)
-    raw = _core.run_trim_batch(heli.params.to_core(), keys, values, *_model_options(heli),
-                               np.ascontiguousarray(cond), gx, gu, jacobians, tolerance, max_evaluations,
+    raw = _core.run_trim_batch(_model(heli), keys, values, np.ascontiguousarray(cond), gx, gu, jacobians,
+                               tolerance, max_evaluations,
                                threads=nthreads, pool=pool, progress=progress)
     return TrimBatch(x=raw["x"], u=raw["u"], residual_norm=raw["residual_norm"], iterations=raw["iterations"],
                      success=raw["success"], message=list(raw["message"]),
@@ -241,7 +237,8 @@ def simulate(heli, x0, t_final: float, u, t_eval, n: Optional[int] = None,
              parameters: Optional[Mapping[str, Sequence[float]]] = None, rtol: float = 1e-6, atol=1e-8,
              max_steps: int = 100000, max_step: float = 0.0, wind_ned=None, threads: Threads = 0, progress=None):
     """n open-loop runs under constant inputs (like :func:`simmodheli.simulate`): x0 (n,
-    n_states) or one state, u (n, 4) or one input, output at t_eval (shared), wind_ned (n,
+    n_states) or one state, u (n, n_inputs) or one input (with rotor_speed="throttle" the
+    throttle fifth), output at t_eval (shared), wind_ned (n,
     3), one wind or None. Returns a dict: x (n, n_states, len(t_eval)), NaN after a failure,
     success, message, stats."""
     from ..integrate import _options, _times
@@ -250,8 +247,8 @@ def simulate(heli, x0, t_final: float, u, t_eval, n: Optional[int] = None,
     te = _times(t_eval)
     nthreads, pool = _threads(threads)
     raw = _core.run_open_loop_batch(
-        heli.params.to_core(), keys, values, *_model_options(heli),
-        _stack("x0", x0, n, (heli.n_states,)), float(t_final), _stack("u", u, n, (4,)), te,
+        _model(heli), keys, values,
+        _stack("x0", x0, n, (heli.n_states,)), float(t_final), _stack("u", u, n, (heli.n_inputs,)), te,
         _options(rtol, atol, max_steps, max_step), np.zeros((0, 0)) if wind_ned is None else
         _stack("wind_ned", wind_ned, n, (3,)), threads=nthreads, pool=pool, progress=progress)
     raw["t"] = te

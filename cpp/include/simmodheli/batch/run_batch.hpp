@@ -38,7 +38,9 @@ struct BatchOptions {
 
 /// The model of a case: ready-built (shared; the model is stateless) or its parameters
 /// and options, built in the worker, so that a batch of perturbed airframes builds its
-/// models in parallel and an invalid set fails its own case only.
+/// models in parallel and an invalid set fails its own case only. The options are the
+/// whole ModelOptions (flapping, bar, rotor speed, ground, ...): a case runs whatever
+/// model a single run would.
 struct ModelSpec {
   std::shared_ptr<const Helicopter> model;  ///< used as is when set
   HelicopterParameters parameters;
@@ -77,7 +79,8 @@ struct OpenLoopCase {
   ModelSpec model;
   Eigen::VectorXd x0;
   double t_final = 0.0;
-  Eigen::Vector4d u = Eigen::Vector4d::Zero();
+  /// The model's n_inputs() inputs (with rotor_speed = Throttle, the throttle fifth).
+  Eigen::VectorXd u = Eigen::Vector4d::Zero();
   Eigen::VectorXd t_eval;  ///< empty: every CVODE step
   IntegratorOptions options;
   Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
@@ -103,7 +106,7 @@ struct TrimOutcome {
   bool success = false;
   std::string message;
   TrimResult trim;     ///< the solver's result (the last iterate on failure)
-  Eigen::MatrixXd A, B;  ///< with jacobians and a successful trim
+  Eigen::MatrixXd A, B;  ///< with jacobians and a successful trim: (n_states, n_states), (n_states, n_inputs)
 };
 
 std::vector<ClosedLoopOutcome> run_batch(const std::vector<ClosedLoopCase>& cases, const BatchOptions& options = {});
