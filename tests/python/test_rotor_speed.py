@@ -236,10 +236,15 @@ def test_closed_loop_paper_maneuver_with_the_governor():
     assert np.max(np.abs(om - heli.params.mr_omega)) < 0.01 * heli.params.mr_omega
 
 
-def test_batch_runner_refuses_a_variable_rotor_speed():
-    """The C++ batch cases build constant-speed models: a governed helicopter is refused by
-    name rather than silently flown without its drivetrain."""
+def test_batch_runner_flies_the_drivetrain():
+    """The C++ batch cases build the helicopter's own model, drivetrain included: a
+    governed helicopter's batch trims are its single trims (omega and governor_integral
+    among the states), bit for bit."""
     from simmodheli import batch
     heli = sm.Helicopter(XCELL, rotor_speed="governed")
-    with pytest.raises(ValueError, match="rotor_speed='governed'"):
-        batch.trim(heli, {"speed": [0.0]})
+    tb = batch.trim(heli, {"speed": [0.0, 4.0]}, threads=2)
+    assert tb.success.all() and tb.x.shape == (2, heli.n_states)
+    for k, v in enumerate((0.0, 4.0)):
+        t = heli.trim(speed=v)
+        assert np.array_equal(tb.x[k], t.x) and np.array_equal(tb.u[k], t.u)
+    assert tb.x[0, heli.state_index("omega")] == pytest.approx(XCELL.mr_omega, rel=1e-6)
