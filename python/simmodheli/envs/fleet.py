@@ -57,14 +57,16 @@ class Fleet:
         self.saturated = np.zeros((self.n, 4), dtype=bool)
         self.episodes = np.zeros(self.n, dtype=np.int64)
         ref = cfg.reference
-        self._ref_pos = np.ascontiguousarray(ref.position)
-        self._ref_vel = np.ascontiguousarray(ref.velocity)
-        self._ref_psi = np.ascontiguousarray(ref.heading)
+        self._ref = np.ascontiguousarray(np.column_stack([ref.position, ref.velocity, ref.heading]))
         s = cfg.reward_scales
         self._w = (1.0 / s["position"] ** 2, 1.0 / s["velocity"] ** 2, 1.0 / s["heading"] ** 2, 1.0 / s["rate"] ** 2)
         self._cos_tilt = math.cos(cfg.max_tilt)
         self._body = np.array([self.index[s] for s in ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi",
                                                        "x", "y", "z")])
+        # The rigid-body states lead the state vector: a slice, not a gather.
+        self._body_head = bool(np.array_equal(self._body, np.arange(12)))
+        self._neg_limit = -cfg.limit
+        self._all = np.arange(self.n)
 
     # --- reset --------------------------------------------------------------------------
     def reset(self, i: int, rng: np.random.Generator) -> np.ndarray:
@@ -74,7 +76,7 @@ class Fleet:
         # Draws in a fixed order: airframe, initial state, gust state, then noise blocks.
         if cfg.uncertainty is not None and len(cfg.uncertainty):
             params = cfg.uncertainty.sample(rng)
-            model = Helicopter(params, cfg.heli.flapping, cfg.heli.flybar).core
+            model = Helicopter(params, **cfg.heli.options).core  # every model option kept
         else:
             params, model = cfg.heli.params, None
         x = cfg.x_trim.copy()
@@ -97,58 +99,82 @@ class Fleet:
         return self._evaluate(idx, None if noise is None else noise[None, :])[0]
 
     # --- step ---------------------------------------------------------------------------
-    def _draw(self, idx: np.ndarray) -> np.ndarray:
-        """One row of standard normals per member in idx, from each member's own stream."""
-        for i in idx[self.cursor[idx] >= NOISE_BLOCK]:
-            self.block[i] = self.rngs[i].standard_normal((NOISE_BLOCK, self.width))
-            self.cursor[i] = 0
-        rows = self.block[idx, self.cursor[idx]]
-        self.cursor[idx] += 1
+    def _draw(self, idx: np.ndarray, every: bool = False) -> np.ndarray:
+        """One row of standard normals per member in idx (every: idx is all the members),
+        from each member's own stream."""
+        cursor = self.cursor if every else self.cursor[idx]
+        need = cursor >= NOISE_BLOCK
+        if need.any():
+            for i in (np.flatnonzero(need) if every else idx[need]):
+                self.block[i] = self.rngs[i].standard_normal((NOISE_BLOCK, self.width))
+                self.cursor[i] = 0
+            cursor = self.cursor if every else self.cursor[idx]
+        rows = self.block[self._all if every else idx, cursor]
+        if every:
+            self.cursor += 1
+        else:
+            self.cursor[idx] += 1
         return rows
 
     def check_actions(self, actions) -> np.ndarray:
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != (self.n, 4):
             raise ValueError(f"actions: expected shape ({self.n}, 4), got {a.shape}")
-        bad = ~np.isfinite(a) | (a < -1.0) | (a > 1.0)
-        if bad.any():
+        if not np.abs(a).max() <= 1.0:  # (also NaN)
+            bad = ~np.isfinite(a) | (a < -1.0) | (a > 1.0)
             m, j = map(int, np.argwhere(bad)[0])
             raise ValueError(f"action[{j}] = {a[m, j]!r} of member {m} is outside the action space [-1, 1] "
                              f"(the actions are normalised: 1 is the actuator limit about the trim input)")
         return a
 
-    def step(self, actions: np.ndarray, idx: np.ndarray):
-        """Advance the members idx (sorted indices) with their actions (already checked).
-        Returns observations, rewards, terminated, truncated and solver messages for idx."""
+    def step(self, actions: np.ndarray, idx: np.ndarray, limit: Optional[int] = None):
+        """Advance the members idx (sorted indices) with their actions (already checked);
+        truncate at ``limit`` steps (default the episode's). Returns observations, rewards,
+        terminated, truncated and solver messages for idx. When idx is every member (the
+        common case) the members' arrays are replaced whole rather than gathered and
+        scattered: the same numbers, fewer numpy calls."""
         cfg = self.cfg
-        a = actions[idx]
+        every = idx.size == self.n
+        a = actions if every else actions[idx]
         u = cfg.u_trim + a * cfg.limit
-        sat = (u > cfg.limit) | (u < -cfg.limit)
-        u = np.minimum(np.maximum(u, -cfg.limit), cfg.limit)  # the actuators' stops, reported in info
-        rows = self._draw(idx) if self.width else None
+        sat = (u > cfg.limit) | (u < self._neg_limit)
+        np.minimum(np.maximum(u, self._neg_limit, out=u), cfg.limit, out=u)  # the actuators' stops, reported in info
+        rows = self._draw(idx, every) if self.width else None
         wind_all = None
         if self.gust is not None:
-            w = self.gust.wind(self.gust_state[idx])
-            self.gust_state[idx] = self.gust.advance(self.gust_state[idx], rows[:, :self.n_gust])
-            self.wind[idx] = w
+            g = self.gust_state if every else self.gust_state[idx]
+            w = self.gust.wind(g)
+            g = self.gust.advance(g, rows[:, :self.n_gust])
+            if every:
+                self.gust_state, self.wind = g, w
+            else:
+                self.gust_state[idx], self.wind[idx] = g, w
             wind_all = self.wind
-        inputs = self.u_applied
-        inputs[idx] = u
         active = None
-        if idx.size < self.n:
+        if every:
+            self.u_applied = u
+        else:
+            self.u_applied[idx] = u
             active = np.zeros(self.n, dtype=bool)
             active[idx] = True
-        states, failed = self.batch.step(inputs, cfg.dt, wind_all, active)
+        states, failed = self.batch.step(self.u_applied, cfg.dt, wind_all, active)
         self.states = states
-        self.saturated[idx] = sat
-        self.k[idx] += 1
-        rate = a - self.prev_action[idx]
-        self.prev_action[idx] = a
+        if every:
+            self.saturated = sat
+            self.k += 1
+            rate = a - self.prev_action
+            self.prev_action[...] = a
+        else:
+            self.saturated[idx] = sat
+            self.k[idx] += 1
+            rate = a - self.prev_action[idx]
+            self.prev_action[idx] = a
         noise = rows[:, self.n_gust:] if self.n_noise else None
-        obs, reward, terminated = self._evaluate(idx, noise, rate)
-        fail = failed[idx]
-        terminated = terminated | fail
-        truncated = (self.k[idx] >= cfg.n_steps) & ~terminated
+        obs, reward, terminated = self._evaluate(idx, noise, rate, every)
+        fail = failed if every else failed[idx]
+        terminated |= fail
+        k = self.k if every else self.k[idx]
+        truncated = (k >= (cfg.n_steps if limit is None else min(limit, cfg.n_steps))) & ~terminated
         messages = None
         if fail.any():
             all_msgs = self.batch.messages
@@ -157,49 +183,71 @@ class Fleet:
         return obs, reward, terminated, truncated, messages
 
     # --- observation, reward, termination -----------------------------------------------
-    def _evaluate(self, idx: np.ndarray, noise: Optional[np.ndarray], rate: Optional[np.ndarray] = None):
-        """The observations of the members idx and, with the action rates, their rewards
-        and terminations."""
+    def _evaluate(self, idx: np.ndarray, noise: Optional[np.ndarray], rate: Optional[np.ndarray] = None,
+                  every: bool = False):
+        """The observations of the members idx (every: all of them) and, with the action
+        rates, their rewards and terminations."""
         cfg = self.cfg
         # One copy of the body states, a contiguous row per state (the inputs of the
-        # transcendental functions contiguous whatever the number of members).
-        xt = np.ascontiguousarray(self.states[np.ix_(idx, self._body)].T)
-        u, v, w, p, q, r, phi, theta, psi, px, py, pz = xt
-        k = np.minimum(self.k[idx], cfg.n_steps)
-        rp, rv = self._ref_pos[k], self._ref_vel[k]
-        cph, sph, cth, sth, cps, sps = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
+        # transcendental functions contiguous whatever the number of members). Rows of
+        # the same kind go through one numpy call (the numbers of each element are those
+        # of the formulas in the comments: the same operations in the same order).
+        if self._body_head:
+            body = self.states[:, :12] if every else self.states[idx, :12]
+        else:
+            body = self.states[np.ix_(self._all if every else idx, self._body)]
+        xt = np.ascontiguousarray(body.T)
+        u, v, w, p, q, r, phi, theta, psi = xt[:9]
+        k = np.minimum(self.k if every else self.k[idx], cfg.n_steps)
+        ref = self._ref[k].T  # (7, m): the reference position, velocity and heading
+        cos, sin = np.cos(xt[6:9]), np.sin(xt[6:9])
+        cph, cth, cps = cos
+        sph, sth, sps = sin
         # The body velocity in the heading frame, R_y(theta) R_x(phi) v_b.
         vz1 = sph * v + cph * w
         vh_x = cth * u + sth * vz1
         vh_y = cph * v - sph * w
-        vh_z = -sth * u + cth * vz1
-        # The NED position error and reference velocity in the heading frame, R_z(psi)^T.
-        ex, ey, ez = rp[:, 0] - px, rp[:, 1] - py, rp[:, 2] - pz
-        e = (cps * ex + sps * ey, -sps * ex + cps * ey, ez,
-             (cps * rv[:, 0] + sps * rv[:, 1]) - vh_x, (-sps * rv[:, 0] + cps * rv[:, 1]) - vh_y, rv[:, 2] - vh_z,
-             _wrap(self._ref_psi[k] - psi))
-        obs_t = np.empty((20, idx.size))
+        vh_z = cth * vz1 - sth * u
+        # The NED position error (ex, ey, ez) and the errors in the heading frame, R_z(psi)^T:
+        # obs rows 9..15 = (cps ex + sps ey, cps ey - sps ex, ez, (cps rv_x + sps rv_y) - vh_x,
+        # (cps rv_y - sps rv_x) - vh_y, rv_z - vh_z, wrap(psi_ref - psi)).
+        d = ref[:3] - xt[9:12]
+        ex, ey, ez = d
+        obs_t = np.empty((20, xt.shape[1]))
         obs_t[:8] = xt[:8]
         obs_t[8] = _wrap(psi)
-        obs_t[9:16] = e
-        obs_t[16:] = self.prev_action[idx].T
+        np.add(cps * ex, sps * ey, out=obs_t[9])
+        np.subtract(cps * ey, sps * ex, out=obs_t[10])
+        obs_t[11] = ez
+        np.subtract(cps * ref[3] + sps * ref[4], vh_x, out=obs_t[12])
+        np.subtract(cps * ref[4] - sps * ref[3], vh_y, out=obs_t[13])
+        np.subtract(ref[5], vh_z, out=obs_t[14])
+        obs_t[15] = _wrap(ref[6] - psi)
+        obs_t[16:] = (self.prev_action if every else self.prev_action[idx]).T
+        if rate is not None:
+            e2 = obs_t[9:16] * obs_t[9:16]  # before the noise: the true errors
         if noise is not None:
             obs_t[self.noisy] += (noise * cfg.noise_std[self.noisy]).T
         obs = np.ascontiguousarray(obs_t.T, dtype=np.float32)
         if rate is None:
             return obs
         wp, wv, wpsi, wr = self._w
-        cost = (wp * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) + wv * (e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
-                + wpsi * (e[6] * e[6]) + wr * (p * p + q * q + r * r))
-        rate_cost = ((rate[:, 0] * rate[:, 0] + rate[:, 1] * rate[:, 1])
-                     + (rate[:, 2] * rate[:, 2] + rate[:, 3] * rate[:, 3]))
+        # cost = wp (e0^2 + e1^2 + e2^2) + wv (e3^2 + e4^2 + e5^2) + wpsi e6^2 + wr (p^2 + q^2 + r^2)
+        w2 = xt[3:6] * xt[3:6]
+        cost = wp * (e2[0] + e2[1] + e2[2])
+        cost += wv * (e2[3] + e2[4] + e2[5])
+        cost += wpsi * e2[6]
+        cost += wr * (w2[0] + w2[1] + w2[2])
+        r2 = rate * rate
+        rate_cost = (r2[:, 0] + r2[:, 1]) + (r2[:, 2] + r2[:, 3])
         reward = np.exp(-cost) - cfg.action_rate_weight * rate_cost
         # The tilt of the rotor shaft from the vertical: cos(tilt) = cos(phi) cos(theta).
         terminated = (cph * cth) < self._cos_tilt
         if cfg.altitude_band is not None:
             terminated |= np.abs(ez) > cfg.altitude_band
         if cfg.max_distance is not None:
-            terminated |= (ex * ex + ey * ey) > cfg.max_distance ** 2
+            d2 = d[:2] * d[:2]
+            terminated |= (d2[0] + d2[1]) > cfg.max_distance ** 2
         terminated |= ~np.isfinite(cost)
         return obs, reward, terminated
 

@@ -64,6 +64,7 @@ class HelicopterVectorEnv(VectorEnv):
         self._rngs: List[Optional[np.random.Generator]] = [None] * self.num_envs
         self._obs = np.zeros((self.num_envs, self.single_observation_space.shape[0]), dtype=np.float32)
         self._ended = np.zeros(self.num_envs, dtype=bool)
+        self._all = np.arange(self.num_envs)
         self._started = False
         self._traces = [[] for _ in range(self.num_envs)]
         self._renderers = None
@@ -124,28 +125,37 @@ class HelicopterVectorEnv(VectorEnv):
             if self.autoreset_mode == AutoresetMode.DISABLED and self._ended.any():
                 raise ValueError(f"step: sub-environments {np.flatnonzero(self._ended).tolist()} have ended; reset them "
                                  f"with reset(options={{'reset_mask': mask}}) (autoreset is disabled)")
-        stepped = np.flatnonzero(~to_reset)
-        checked = actions.copy()
-        checked[to_reset] = 0.0  # the actions of sub-environments being reset are ignored
+        any_reset = bool(to_reset.any())
+        if any_reset:
+            stepped = np.flatnonzero(~to_reset)
+            checked = actions.copy()
+            checked[to_reset] = 0.0  # the actions of sub-environments being reset are ignored
+        else:
+            stepped, checked = self._all, actions
         f.check_actions(checked)
-        rewards = np.zeros(n)
-        terminated = np.zeros(n, dtype=bool)
-        truncated = np.zeros(n, dtype=bool)
         messages = None
-        if stepped.size:
-            obs, r, term, trunc, msgs = f.step(checked, stepped)
-            trunc = trunc | ((f.k[stepped] >= self._limit) & ~term)
-            self._obs[stepped] = obs
-            rewards[stepped], terminated[stepped], truncated[stepped] = r, term, trunc
+        if stepped.size == n:  # every sub-environment steps: its arrays are the fleet's
+            self._obs[...], rewards, terminated, truncated, msgs = f.step(checked, stepped, self._limit)
             if msgs is not None:
-                messages = dict(zip(stepped.tolist(), msgs))
-            if self.render_mode is not None:
-                for i in stepped:
-                    self._traces[i].append(f.states[i].copy())
-        for i in np.flatnonzero(to_reset):
-            self._reset_member(int(i), None)
+                messages = dict(enumerate(msgs))
+        else:
+            rewards = np.zeros(n)
+            terminated = np.zeros(n, dtype=bool)
+            truncated = np.zeros(n, dtype=bool)
+            if stepped.size:
+                obs, r, term, trunc, msgs = f.step(checked, stepped, self._limit)
+                self._obs[stepped] = obs
+                rewards[stepped], terminated[stepped], truncated[stepped] = r, term, trunc
+                if msgs is not None:
+                    messages = dict(zip(stepped.tolist(), msgs))
+        if self.render_mode is not None:
+            for i in stepped:
+                self._traces[i].append(f.states[i].copy())
+        if any_reset:
+            for i in np.flatnonzero(to_reset):
+                self._reset_member(int(i), None)
         ended = terminated | truncated
-        infos = self._infos(np.arange(n), messages)
+        infos = self._infos(self._all, messages)
         if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
             final_obs = np.full(n, None, dtype=object)
             final_info = self._infos(np.flatnonzero(ended), messages)
@@ -167,7 +177,8 @@ class HelicopterVectorEnv(VectorEnv):
         f, n = self._fleet, self.num_envs
         every = idx.size == n
         mask = np.ones(n, dtype=bool) if every else np.isin(np.arange(n), idx)
-        infos = {"t": np.where(mask, f.k * self.config.dt, 0.0), "_t": mask}
+        t = f.k * self.config.dt
+        infos = {"t": t if every else np.where(mask, t, 0.0), "_t": mask}
         for key, arr in (("inputs", f.u_applied), ("saturated", f.saturated), ("wind", f.wind)):
             if every:
                 out = arr.copy()
