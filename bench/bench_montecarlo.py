@@ -7,8 +7,12 @@ LocalCluster(processes=True, threads_per_worker=1).
 For each accuracy preset asked (``--presets``, default fast and the closed loop's default)
 it prints per executor the wall time of ``--n`` flights (10,000), the flights per second,
 the speed-up over serial, the memory of the results per flight (the Dataset's bytes / n)
-and the peak memory growth of this process per flight (threads and serial; the other
-executors hold their results in other processes first). Serial runs ``--serial-n``
+and the peak memory growth of this process per flight, and its CPU time per flight (all
+its threads; serial and threads only: the other executors compute in other processes).
+The CPU time tells contention from load: on a shared machine the threads' wall time can
+exceed serial's while their CPU time per flight stays that of serial (measured: balanced,
+32 flights, load average 10: 26-29 ms per flight serial, 28-31 ms on 2 threads, at 1.6 x
+serial's wall speed); a lock or an allocator shared between the workers would raise it. Serial runs ``--serial-n``
 flights (default 500) and is extrapolated linearly to n, which the output says. The
 results of every executor are checked identical to serial on the cases they share.
 
@@ -54,6 +58,12 @@ def _warm(_):
 
 def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def cpu_seconds() -> float:
+    """This process's CPU time, every thread's (user + system)."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def main(argv=None) -> int:
@@ -109,11 +119,11 @@ def main(argv=None) -> int:
         ex = resolve(executor)
         extra = {"threads": workers} if executor == "threads" else {}
         rss0 = peak_rss_mb()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_seconds()
         ds = montecarlo.closed_loop(heli, lq, man, n, uncertain=DEFAULT_UNCERTAINTY, noise=DEFAULT_NOISE, wind=gust,
                                     seed=args.seed, accuracy=preset, executor=ex, progress=False, outputs=outputs,
                                     redraw_invalid=True, **extra, **kw)
-        return time.perf_counter() - t0, ds, peak_rss_mb() - rss0
+        return time.perf_counter() - t0, ds, peak_rss_mb() - rss0, cpu_seconds() - c0
 
     best = {}
     try:
@@ -122,12 +132,13 @@ def main(argv=None) -> int:
             print()
             print(f"accuracy={preset}: {args.n} flights")
             print(f"  {'executor':10s} {'flights':>7s} {'wall [s]':>9s} {'for n [s]':>9s} {'flights/s':>9s} "
-                  f"{'x serial':>8s} {'result/flight':>13s} {'peak RSS/flight':>15s} {'failed':>6s}")
+                  f"{'x serial':>8s} {'CPU/flight':>10s} {'result/flight':>13s} {'peak RSS/flight':>15s} "
+                  f"{'failed':>6s}")
             serial = None
             ref = None
             for ex in executors:
                 n = min(args.serial_n, args.n) if ex == "serial" else args.n
-                wall, ds, rss = run(preset, ex, n)
+                wall, ds, rss, cpu = run(preset, ex, n)
                 scaled = wall * args.n / n
                 if ex == "serial":
                     serial, ref = scaled, ds
@@ -137,9 +148,12 @@ def main(argv=None) -> int:
                         print(f"  WARNING: {ex} differs from serial")
                 speed = f"{serial / scaled:8.2f}" if serial else f"{'-':>8s}"
                 mem = f"{ds.nbytes / n / 1024:10.1f} kB"
-                rss_txt = f"{1024 * rss / n:12.1f} kB" if ex in ("serial", "threads") else f"{'-':>15s}"
+                here = ex in ("serial", "threads")  # the others run in other processes
+                rss_txt = f"{1024 * rss / n:12.1f} kB" if here else f"{'-':>15s}"
+                cpu_txt = f"{1e3 * cpu / n:7.1f} ms" if here else f"{'-':>10s}"
                 note = " (extrapolated)" if n != args.n else ""
-                print(f"  {ex:10s} {n:7d} {wall:9.1f} {scaled:9.1f} {n / wall:9.1f} {speed} {mem:>13s} {rss_txt:>15s} "
+                print(f"  {ex:10s} {n:7d} {wall:9.1f} {scaled:9.1f} {n / wall:9.1f} {speed} {cpu_txt} {mem:>13s} "
+                      f"{rss_txt:>15s} "
                       f"{int((~ds.success).sum()):6d}{note}")
                 if ex != "serial" or n == args.n:
                     best[preset] = min(best.get(preset, (np.inf, "")), (scaled, ex))
