@@ -51,6 +51,9 @@ def add_parser(sub) -> None:
                         "needs simmodheli[dask]")
     p.add_argument("--preset", default="xtreme",
                    help="airframe: a preset name (xtreme, xcell60) or a TOML file (default: xtreme)")
+    p.add_argument("--rotor-speed", choices=("constant", "governed"), default="constant",
+                   help="the rotor speed model: constant (the paper's) or governed (engine, drivetrain and "
+                        "governor: states omega, governor_integral; docs/rotor_speed.md)")
     p.add_argument("--executor", choices=("serial", "threads", "processes"), default="threads",
                    help="where the flights run without --scheduler (default: threads, the C++ pool)")
     p.add_argument("--accuracy", choices=("fast", "balanced", "accurate"), default=None,
@@ -202,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
     if not (np.isfinite(args.wind_20ft) and 0 <= args.wind_20ft <= 30):
         raise ValueError(f"--wind-20ft {args.wind_20ft:g}: the wind at 20 ft must lie in [0, 30] m/s")
     uncertain = _uncertainty(args.uncertainty)
-    heli = Helicopter(load_airframe(args.preset))
+    heli = Helicopter(load_airframe(args.preset), rotor_speed=args.rotor_speed)
     with output_folder(args.out, "montecarlo") as folder:
         args._folder = folder
         lines = _run(args, heli, uncertain, folder.staging)
@@ -230,7 +233,8 @@ def _run(args: argparse.Namespace, heli, uncertain, out: Path):
             raise ValueError("--scheduler needs Dask: pip install 'simmodheli[dask]'") from None
         client = Client(args.scheduler)
         executor = client
-    outputs = None if args.all_states else list(KEPT_STATES) + list(heli.input_names) + \
+    kept = list(KEPT_STATES) + [s for s in ("omega",) if s in heli.state_names]  # the rotor speed when it varies
+    outputs = None if args.all_states else kept + list(heli.input_names) + \
         list(montecarlo.REFERENCE_NAMES) + list(montecarlo.ERROR_NAMES) + ["saturated"]
     t0 = time.perf_counter()
     try:
@@ -244,6 +248,7 @@ def _run(args: argparse.Namespace, heli, uncertain, out: Path):
             client.close()
     wall = time.perf_counter() - t0
     ds.attrs["preset"] = args.preset
+    ds.attrs["rotor_speed"] = args.rotor_speed
     nc = out / "montecarlo.nc"
     _atomic(nc, lambda tmp: ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))
     write_metrics_csv(ds, out / "montecarlo_metrics.csv")

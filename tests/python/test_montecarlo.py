@@ -255,6 +255,12 @@ def test_montecarlo_command(tmp_path, dask_client, capsys):
     assert rc == 0
     with xr.open_dataset(tmp_path / "dask" / "montecarlo.nc") as other:
         assert other.load().identical(ds)
+    # The drivetrain flies too (the batch carries every model option).
+    rc = cli.main(["montecarlo", "--n", "2", "--out", str(tmp_path / "gov"), "--seed", "4", "--accuracy", "fast",
+                   "--rotor-speed", "governed", "--executor", "serial"])
+    assert rc == 0
+    with xr.open_dataset(tmp_path / "gov" / "montecarlo.nc") as gov:
+        assert gov.attrs["rotor_speed"] == "governed" and gov.success.all()
     assert cli.main(["montecarlo", "--n", "0", "--out", str(out)]) == 2
     assert "--n 0" in capsys.readouterr().err
 
