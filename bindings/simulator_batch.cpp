@@ -1,10 +1,14 @@
 // Bindings of SimulatorBatch: N helicopters stepped in one call, the GIL released.
+#include <array>
 #include <optional>
+#include <vector>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <simmodheli/batch/env_step.hpp>
+#include <simmodheli/errors.hpp>
 #include <simmodheli/batch/simulator_batch.hpp>
 
 #include "bindings.hpp"
@@ -94,6 +98,87 @@ void bind_simulator_batch(py::module_& m) {
            "i"_a, "The HelicopterModel of member i.")
       .def("stats", &SimulatorBatch::stats, "i"_a,
            "Member i's counters: CVODE's since its Simulator was made, or for RK4 the steps and right-hand sides.");
+
+  // The environments' per-step arithmetic (batch/env_step.hpp), beside the batch stepper they use.
+  py::class_<EnvGusts>(m, "EnvGusts",
+                       "The environments' Dryden gust filters (envs/gusts.py) stepped for many members in one call.")
+      .def(py::init([](const std::vector<int>& axis, const std::vector<int>& order, const std::vector<Eigen::MatrixXd>& F,
+                       const std::vector<Eigen::MatrixXd>& L, const std::vector<Eigen::VectorXd>& C, double cos_track,
+                       double sin_track, const Eigen::Vector3d& mean) {
+             const std::size_t n = axis.size();
+             if (order.size() != n || F.size() != n || L.size() != n || C.size() != n)
+               throw std::invalid_argument("EnvGusts: axis, order, F, L and C need one entry per axis");
+             EnvGusts g;
+             int offset = 0;
+             for (std::size_t a = 0; a < n; ++a) {
+               EnvGustAxis x;
+               x.axis = axis[a];
+               x.order = order[a];
+               x.offset = offset;
+               if (x.order < 1 || x.order > 2) throw std::invalid_argument("EnvGusts: order must be 1 or 2");
+               check_size("EnvGusts: rows of F", x.order, F[a].rows());
+               check_size("EnvGusts: columns of F", x.order, F[a].cols());
+               check_size("EnvGusts: rows of L", x.order, L[a].rows());
+               check_size("EnvGusts: columns of L", x.order, L[a].cols());
+               check_size("EnvGusts: length of C", x.order, C[a].size());
+               for (int r = 0; r < x.order; ++r) {
+                 x.C[r] = C[a][r];
+                 for (int j = 0; j < x.order; ++j) {
+                   x.F[r][j] = F[a](r, j);
+                   x.L[r][j] = L[a](r, j);
+                 }
+               }
+               offset += x.order;
+               g.axes.push_back(x);
+             }
+             g.cos_track = cos_track;
+             g.sin_track = sin_track;
+             g.mean = mean;
+             g.dim();  // checks the axes
+             return g;
+           }),
+           "axis"_a, "order"_a, "F"_a, "L"_a, "C"_a, "cos_track"_a, "sin_track"_a, "mean"_a,
+           "Per axis with turbulence (0 u, 1 v, 2 w): its order (1 or 2), F and L (order x order; x+ = F x + L n, "
+           "L lower triangular) and C (order; gust = C x, sigma included); the track's cosine and sine; the mean "
+           "wind (NED) [m/s].")
+      .def_property_readonly("dim", &EnvGusts::dim, "Filter states per member.")
+      .def(
+          "step",
+          [](const EnvGusts& g, const Eigen::Ref<const EnvRows>& X, const Eigen::Ref<const EnvRows>& W) {
+            EnvRows wind, next;
+            g.step(X, W, wind, next);
+            return py::make_tuple(std::move(wind), std::move(next));
+          },
+          "X"_a, "W"_a,
+          "(wind (m, 3) NED [m/s] of the filter states X (m, dim), the states one sample on for the standard "
+          "normals W (m, dim)).");
+  m.def(
+      "env_evaluate",
+      [](const Eigen::Ref<const EnvRows>& body, const Eigen::Ref<const EnvRows>& cos,
+         const Eigen::Ref<const EnvRows>& sin, const Eigen::Ref<const EnvRows>& reference,
+         const Eigen::Ref<const EnvRows>& prev_action, const std::optional<EnvRows>& rate,
+         const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
+         double max_distance_sq) -> py::object {
+        EnvRewardTerms terms;
+        terms.position = weights[0];
+        terms.velocity = weights[1];
+        terms.heading = weights[2];
+        terms.rate = weights[3];
+        terms.cos_tilt = cos_tilt;
+        terms.altitude_band = altitude_band;
+        terms.max_distance_sq = max_distance_sq;
+        EnvEvaluation e = env_evaluate(body, cos, sin, reference, prev_action, rate ? &*rate : nullptr, terms);
+        if (!rate) return py::cast(std::move(e.obs));
+        return py::make_tuple(std::move(e.obs), std::move(e.cost), std::move(e.rate_cost), std::move(e.terminated));
+      },
+      "body"_a, "cos"_a, "sin"_a, "reference"_a, "prev_action"_a, "rate"_a, "weights"_a, "cos_tilt"_a,
+      "altitude_band"_a, "max_distance_sq"_a,
+      "The environments' observations (20, m) of m members (simmodheli.envs): body (12, m) rows u v w p q r phi "
+      "theta psi x y z; cos, sin (3, m) of phi theta psi (numpy's); reference (m, 7) position, velocity (NED) and "
+      "heading; prev_action (m, 4). With rate (m, 4), the action rates (or None: obs alone): (obs, cost, rate_cost, terminated) with "
+      "weights (position, velocity, heading, rate) = 1 / scale^2, terminated where cos(phi) cos(theta) < cos_tilt, "
+      "|z error| > altitude_band, x/y error^2 > max_distance_sq (NaN: no bound) or the cost is not finite. The "
+      "numbers of the numpy formulas bit for bit.");
 }
 
 }  // namespace simmodheli::bindings

@@ -25,6 +25,7 @@ add_library(simmodheli_objects OBJECT
   src/batch/simulator_batch.cpp
   src/batch/thread_pool.cpp
   src/batch/run_batch.cpp
+  src/batch/env_step.cpp
   src/interop/fmu_variables.cpp
   src/interop/fmu_slave.cpp
 )
@@ -36,6 +37,8 @@ find_package(Threads REQUIRED)  # the batch runner's thread pool
 target_link_libraries(simmodheli_objects PUBLIC Eigen3::Eigen Threads::Threads PRIVATE SUNDIALS::cvode SUNDIALS::arkode)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(simmodheli_objects PRIVATE -Wall -Wextra -Wpedantic)
+  # The environments' arithmetic equals numpy's bit for bit: no fused multiply-adds.
+  set_source_files_properties(src/batch/env_step.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 
 add_library(simmodheli $<TARGET_OBJECTS:simmodheli_objects>)

@@ -22,13 +22,6 @@ from ..helicopter import Helicopter
 from .config import NOISE_BLOCK, EnvConfig
 from .gusts import GustFilter
 
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    return np.remainder(a + math.pi, _TWO_PI) - math.pi
-
 
 class Fleet:
     def __init__(self, cfg: EnvConfig, n: int):
@@ -61,6 +54,10 @@ class Fleet:
         s = cfg.reward_scales
         self._w = (1.0 / s["position"] ** 2, 1.0 / s["velocity"] ** 2, 1.0 / s["heading"] ** 2, 1.0 / s["rate"] ** 2)
         self._cos_tilt = math.cos(cfg.max_tilt)
+        nan = float("nan")
+        self._terms = dict(weights=self._w, cos_tilt=self._cos_tilt,
+                           altitude_band=nan if cfg.altitude_band is None else float(cfg.altitude_band),
+                           max_distance_sq=nan if cfg.max_distance is None else float(cfg.max_distance) ** 2)
         self._body = np.array([self.index[s] for s in ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi",
                                                        "x", "y", "z")])
         # The rigid-body states lead the state vector: a slice, not a gather.
@@ -143,8 +140,7 @@ class Fleet:
         wind_all = None
         if self.gust is not None:
             g = self.gust_state if every else self.gust_state[idx]
-            w = self.gust.wind(g)
-            g = self.gust.advance(g, rows[:, :self.n_gust])
+            w, g = self.gust.step(g, rows[:, :self.n_gust])
             if every:
                 self.gust_state, self.wind = g, w
             else:
@@ -189,66 +185,34 @@ class Fleet:
         rates, their rewards and terminations."""
         cfg = self.cfg
         # One copy of the body states, a contiguous row per state (the inputs of the
-        # transcendental functions contiguous whatever the number of members). Rows of
-        # the same kind go through one numpy call (the numbers of each element are those
-        # of the formulas in the comments: the same operations in the same order).
+        # transcendental functions contiguous whatever the number of members); numpy's
+        # cos, sin and exp, and the rest of the arithmetic in one C++ call
+        # (batch/env_step.hpp: the formulas below, the same numbers bit for bit):
+        #   obs = (u v w p q r phi theta, wrap(psi), R_z(psi)^T (p_ref - p), p_ref_z - z,
+        #          R_z(psi)^T v_ref - v_h, wrap(psi_ref - psi), previous action), with v_h the
+        #          body velocity in the heading frame, R_y(theta) R_x(phi) v_b;
+        #   reward = exp(-cost) - w_rate_action |a - a_prev|^2, cost = sum of the squared
+        #          errors over their scales squared (and the rates p q r);
+        #   terminated = cos(phi) cos(theta) < cos(max_tilt), |z error| > altitude_band,
+        #          horizontal distance > max_distance, or a non-finite cost.
         if self._body_head:
             body = self.states[:, :12] if every else self.states[idx, :12]
         else:
             body = self.states[np.ix_(self._all if every else idx, self._body)]
         xt = np.ascontiguousarray(body.T)
-        u, v, w, p, q, r, phi, theta, psi = xt[:9]
         k = np.minimum(self.k if every else self.k[idx], cfg.n_steps)
-        ref = self._ref[k].T  # (7, m): the reference position, velocity and heading
-        cos, sin = np.cos(xt[6:9]), np.sin(xt[6:9])
-        cph, cth, cps = cos
-        sph, sth, sps = sin
-        # The body velocity in the heading frame, R_y(theta) R_x(phi) v_b.
-        vz1 = sph * v + cph * w
-        vh_x = cth * u + sth * vz1
-        vh_y = cph * v - sph * w
-        vh_z = cth * vz1 - sth * u
-        # The NED position error (ex, ey, ez) and the errors in the heading frame, R_z(psi)^T:
-        # obs rows 9..15 = (cps ex + sps ey, cps ey - sps ex, ez, (cps rv_x + sps rv_y) - vh_x,
-        # (cps rv_y - sps rv_x) - vh_y, rv_z - vh_z, wrap(psi_ref - psi)).
-        d = ref[:3] - xt[9:12]
-        ex, ey, ez = d
-        obs_t = np.empty((20, xt.shape[1]))
-        obs_t[:8] = xt[:8]
-        obs_t[8] = _wrap(psi)
-        np.add(cps * ex, sps * ey, out=obs_t[9])
-        np.subtract(cps * ey, sps * ex, out=obs_t[10])
-        obs_t[11] = ez
-        np.subtract(cps * ref[3] + sps * ref[4], vh_x, out=obs_t[12])
-        np.subtract(cps * ref[4] - sps * ref[3], vh_y, out=obs_t[13])
-        np.subtract(ref[5], vh_z, out=obs_t[14])
-        obs_t[15] = _wrap(ref[6] - psi)
-        obs_t[16:] = (self.prev_action if every else self.prev_action[idx]).T
-        if rate is not None:
-            e2 = obs_t[9:16] * obs_t[9:16]  # before the noise: the true errors
+        angles = xt[6:9]
+        cos, sin = np.cos(angles), np.sin(angles)
+        prev = self.prev_action if every else self.prev_action[idx]
+        out = _core.env_evaluate(xt, cos, sin, self._ref[k], prev, rate, **self._terms)
+        obs_t = out if rate is None else out[0]
         if noise is not None:
             obs_t[self.noisy] += (noise * cfg.noise_std[self.noisy]).T
         obs = np.ascontiguousarray(obs_t.T, dtype=np.float32)
         if rate is None:
             return obs
-        wp, wv, wpsi, wr = self._w
-        # cost = wp (e0^2 + e1^2 + e2^2) + wv (e3^2 + e4^2 + e5^2) + wpsi e6^2 + wr (p^2 + q^2 + r^2)
-        w2 = xt[3:6] * xt[3:6]
-        cost = wp * (e2[0] + e2[1] + e2[2])
-        cost += wv * (e2[3] + e2[4] + e2[5])
-        cost += wpsi * e2[6]
-        cost += wr * (w2[0] + w2[1] + w2[2])
-        r2 = rate * rate
-        rate_cost = (r2[:, 0] + r2[:, 1]) + (r2[:, 2] + r2[:, 3])
+        _, cost, rate_cost, terminated = out
         reward = np.exp(-cost) - cfg.action_rate_weight * rate_cost
-        # The tilt of the rotor shaft from the vertical: cos(tilt) = cos(phi) cos(theta).
-        terminated = (cph * cth) < self._cos_tilt
-        if cfg.altitude_band is not None:
-            terminated |= np.abs(ez) > cfg.altitude_band
-        if cfg.max_distance is not None:
-            d2 = d[:2] * d[:2]
-            terminated |= (d2[0] + d2[1]) > cfg.max_distance ** 2
-        terminated |= ~np.isfinite(cost)
         return obs, reward, terminated
 
     # --- what a policy or a picture needs -----------------------------------------------

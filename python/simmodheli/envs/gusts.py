@@ -7,7 +7,9 @@ transition and Van Loan's noise covariance, so the samples have the Dryden spect
 control rate); here each member keeps its filter state from one step to the next, so an episode needs no precomputed series and may run as long as it
 likes. Every update is written element by element over the members, so that member i's
 numbers do not depend on how many members are stepped together (a vector environment
-equals its single environments bit for bit).
+equals its single environments bit for bit); the per-step update runs in C++ with the
+same operations in the same order (tests/python/test_envs.py keeps the numpy formulas as
+the oracle).
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from typing import List, Tuple
 
 import numpy as np
 
+from .. import _core
 from ..wind import DrydenTurbulence
 
 
@@ -41,8 +44,9 @@ class GustFilter:
             k += n
         self.dim = k
         c, s = math.cos(turbulence.track), math.sin(turbulence.track)
-        self._rot = (c, s)
-        self._mean = np.asarray(turbulence.mean, dtype=float)
+        self._core = _core.EnvGusts([a[0] for a in self.axes], [a[2].shape[0] for a in self.axes],
+                                    [a[2] for a in self.axes], [a[3] for a in self.axes], [a[4] for a in self.axes],
+                                    c, s, np.asarray(turbulence.mean, dtype=float))
 
     def initial_state(self, z: np.ndarray) -> np.ndarray:
         """A filter state from the stationary distribution, given ``dim`` standard normals."""
@@ -52,32 +56,9 @@ class GustFilter:
             x[k:k + n] = Lp @ z[k:k + n]
         return x
 
-    def wind(self, X: np.ndarray) -> np.ndarray:
-        """The wind (NED) [m/s] of the filter states X (N, dim): (N, 3)."""
-        N = X.shape[0]
-        body = np.zeros((N, 3))
-        for axis, k, F, _, Cs, _ in self.axes:
-            acc = Cs[0] * X[:, k]
-            for j in range(1, F.shape[0]):
-                acc = acc + Cs[j] * X[:, k + j]
-            body[:, axis] = acc
-        c, s = self._rot
-        out = np.empty((N, 3))
-        out[:, 0] = (c * body[:, 0] - s * body[:, 1]) + self._mean[0]
-        out[:, 1] = (s * body[:, 0] + c * body[:, 1]) + self._mean[1]
-        out[:, 2] = body[:, 2] + self._mean[2]
-        return out
-
-    def advance(self, X: np.ndarray, W: np.ndarray) -> np.ndarray:
-        """The filter states one sample on: F X + Lq W, W (N, dim) standard normals."""
-        out = np.empty_like(X)
-        for _, k, F, Lq, _, _ in self.axes:
-            n = F.shape[0]
-            for i in range(n):
-                acc = F[i, 0] * X[:, k]
-                for j in range(1, n):
-                    acc = acc + F[i, j] * X[:, k + j]
-                for j in range(i + 1):  # Lq is lower triangular
-                    acc = acc + Lq[i, j] * W[:, k + j]
-                out[:, k + i] = acc
-        return out
+    def step(self, X: np.ndarray, W: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """(the wind (N, 3) NED [m/s] of the filter states X (N, dim), the states one sample
+        on, F X + L W, for W (N, dim) standard normals), in one C++ call
+        (``_core.EnvGusts``, batch/env_step.hpp): per axis the gust C x (sigma included)
+        in the turbulence frame, rotated by the track, plus the mean wind."""
+        return self._core.step(X, W)
