@@ -34,32 +34,35 @@ void bind_helicopter(py::module_& m) {
   py::class_<Helicopter, std::shared_ptr<Helicopter>>(m, "HelicopterModel",
                                                        "The stateless C++ helicopter model.")
       .def(py::init([](const HelicopterParameters& p, FlappingModel f, FlybarModel b, RotorSpeedModel rs,
-                       bool ground) {
+                       bool ground, bool servos) {
              ModelOptions o;
              o.flapping = f;
              o.flybar = b;
              o.rotor_speed = rs;
              o.ground = ground;
+             o.servos = servos;
              return std::make_shared<Helicopter>(p, o);
            }),
            "params"_a, "flapping"_a = FlappingModel::Dynamic, "flybar"_a = FlybarModel::SecondOrder,
-           "rotor_speed"_a = RotorSpeedModel::Constant, "ground"_a = false,
+           "rotor_speed"_a = RotorSpeedModel::Constant, "ground"_a = false, "servos"_a = false,
            "params: HelicopterParameters; flapping: dynamic or quasi_steady; flybar: second_order, "
            "first_order or none; rotor_speed: constant, governed, throttle or free; ground: the skid "
-           "landing gear on flat terrain at ground_altitude and ground effect on the main rotor.")
+           "landing gear on flat terrain at ground_altitude and ground effect on the main rotor; servos: each "
+           "blade-pitch input through a rate- and position-limited second-order servo (8 states).")
       // Pickled as its construction arguments (the model is stateless).
       .def(py::pickle(
           [](const Helicopter& h) {
             return py::make_tuple(h.parameters(), h.options().flapping, h.options().flybar,
-                                  h.options().rotor_speed, h.options().ground);
+                                  h.options().rotor_speed, h.options().ground, h.options().servos);
           },
           [](const py::tuple& t) {
-            if (t.size() != 5) throw std::invalid_argument("HelicopterModel: bad pickled state");
+            if (t.size() != 6) throw std::invalid_argument("HelicopterModel: bad pickled state");
             ModelOptions o;
             o.flapping = t[1].cast<FlappingModel>();
             o.flybar = t[2].cast<FlybarModel>();
             o.rotor_speed = t[3].cast<RotorSpeedModel>();
             o.ground = t[4].cast<bool>();
+            o.servos = t[5].cast<bool>();
             return std::make_shared<Helicopter>(t[0].cast<HelicopterParameters>(), o);
           }))
       .def_property_readonly("n_states", &Helicopter::n_states)
@@ -71,6 +74,10 @@ void bind_helicopter(py::module_& m) {
                              "I_eff: the drivetrain inertia reflected to the main shaft [kg m^2].")
       .def_property_readonly("ground", [](const Helicopter& h) { return h.options().ground; },
                              "Whether the model has the ground (landing gear, ground effect).")
+      .def_property_readonly("servos", [](const Helicopter& h) { return h.options().servos; },
+                             "Whether the blade-pitch inputs go through servos (8 states).")
+      .def_property_readonly("servo_offset", &Helicopter::servo_offset,
+                             "Index of the state theta0_servo (with servos).")
       .def_property_readonly(
           "gear_points",
           [](const Helicopter& h) {
@@ -149,6 +156,7 @@ void bind_helicopter(py::module_& m) {
             out["engine_power"] = c.engine_torque * c.rotor_speed;
             out["beta"] = Eigen::Vector3d(c.beta);
             out["blade_cyclic"] = Eigen::Vector2d(c.blade_cyclic);
+            out["blade_pitch"] = Eigen::Vector4d(c.blade_pitch);
             out["landing_gear"] = loads_dict(c.landing_gear);
             out["gear_penetration"] = c.gear_penetration;
             out["rotor_height"] = c.rotor_height;

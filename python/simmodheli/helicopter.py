@@ -6,8 +6,10 @@ radians): ``u v w p q r phi theta psi x y z`` (body velocities and rates, Z-Y-X 
 angles, north-east-down position), then ``beta0 beta1c beta1s`` and their rates
 (dynamic flapping), then ``beta1c_flybar beta1s_flybar`` (the bar's flapping; and their rates for the
 second-order bar), then ``omega`` (a variable rotor speed) and ``governor_integral`` (the
-governor's). Inputs ``theta0 theta1c theta1s theta0t`` [rad], and ``throttle`` (0..1) for
-``rotor_speed="throttle"``.
+governor's), then with servos the servo positions ``theta0_servo`` ... ``theta0t_servo``
+and their rates ``theta0_servo_dot`` ... (the blade pitch the rotors see). Inputs
+``theta0 theta1c theta1s theta0t`` [rad] (with servos, the servos' commands), and
+``throttle`` (0..1) for ``rotor_speed="throttle"``.
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from typing import Callable, Dict, Optional, Sequence, Union
 import numpy as np
 
 from . import _check, _core
+from . import servos as _servos
 from .integrate import _options, _set_atol, _set_method, _times
 from .parameters import Parameters, load_preset
 from .results import SimulationResult
@@ -66,14 +69,23 @@ class Helicopter:
         flat terrain at ``ground_altitude`` (four spring-damper contact points with
         regularised Coulomb friction) and ground effect on the main rotor's inflow
         (Cheeseman & Bennett); no states added. See docs/ground.md.
+    servos : None (default: the paper's model, the inputs are the blade pitch), "rc_standard"
+        (digital RC servos, :meth:`simmodheli.servos.ServoModel.rc_standard`), a
+        :class:`simmodheli.servos.ServoModel`, or True / "airframe" (the parameter set's own
+        ``servo_*`` fields): each blade-pitch input through a rate- and position-limited
+        second-order servo, eight states ``theta0_servo`` ... ``theta0t_servo_dot``; the inputs
+        become the servos' commands. "rc_standard" and a ServoModel write their numbers into
+        ``params`` (``heli.params``); ``heli.options["servos"]`` is then True. See docs/servos.md.
     """
 
     def __init__(self, params: Optional[Parameters] = None, flapping: str = "dynamic",
-                 flybar: str = "second_order", rotor_speed: str = "constant", ground: bool = False):
+                 flybar: str = "second_order", rotor_speed: str = "constant", ground: bool = False,
+                 servos=None):
         if params is None:
             params = load_preset("xtreme")
         if not isinstance(params, Parameters):
             raise ValueError(f"params must be a simmodheli.Parameters, got {type(params).__name__}")
+        params, self._servos = _servos.resolve(servos, params)
         self._params = params
         self._flapping = flapping
         self._flybar = flybar
@@ -84,7 +96,7 @@ class Helicopter:
         self._model = _core.HelicopterModel(params.to_core(), _choice("flapping", flapping, FLAPPING_MODELS),
                                             _choice("flybar", flybar, FLYBAR_MODELS),
                                             _choice("rotor_speed", rotor_speed, ROTOR_SPEED_MODELS),
-                                            self._ground)
+                                            self._ground, self._servos)
         self._state_names = tuple(self._model.state_names)
         self._input_names = tuple(self._model.input_names)
 
@@ -110,10 +122,15 @@ class Helicopter:
         return self._ground
 
     @property
+    def servos(self) -> "Optional[_servos.ServoModel]":
+        """The servos' numbers (from the parameters), or None without servos."""
+        return _servos.ServoModel.from_parameters(self._params) if self._servos else None
+
+    @property
     def options(self) -> dict:
         """The model options, as keyword arguments of ``Helicopter`` (and ``with_options``)."""
         return {"flapping": self._flapping, "flybar": self._flybar, "rotor_speed": self._rotor_speed,
-                "ground": self._ground}
+                "ground": self._ground, "servos": self._servos}
 
     @property
     def state_names(self) -> tuple:
@@ -160,11 +177,11 @@ class Helicopter:
         if unknown:
             raise ValueError(f"with_options: unknown option {unknown[0]!r}; options are {sorted(self.options)}")
         merged = dict(self.options)
-        merged.update({k: v for k, v in options.items() if v is not None})
+        merged.update({k: v for k, v in options.items() if v is not None or k == "servos"})
         return Helicopter(self._params, **merged)
 
     def __repr__(self) -> str:
-        defaults = {"rotor_speed": "constant", "ground": False}
+        defaults = {"rotor_speed": "constant", "ground": False, "servos": False}
         extra = "".join(f", {k}={v!r}" for k, v in self.options.items() if k in defaults and v != defaults[k])
         return (f"Helicopter(flapping={self._flapping!r}, flybar={self._flybar!r}{extra}, "
                 f"{self.n_states} states, {self.n_inputs} inputs)")

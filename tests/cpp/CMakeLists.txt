@@ -17,6 +17,7 @@ add_executable(simmodheli_cpp_tests
   test_integrator.cpp
   test_parameters.cpp
   test_rigid_body.cpp
+  test_servo.cpp
   test_simulation.cpp
   test_simulator_batch.cpp
   test_trim.cpp

@@ -7,6 +7,8 @@
 #include <simmodheli/components/landing_gear.hpp>
 #include <simmodheli/model/helicopter.hpp>
 
+#include "support/jacobian_check.hpp"
+
 #include <cmath>
 
 using namespace simmodheli;
@@ -73,32 +75,12 @@ TEST(LandingGear, StaticContactAndFriction) {
 TEST(Ground, JacobianMatchesCentralDifferencesInContact) {
   for (RotorSpeedModel rs : {RotorSpeedModel::Constant, RotorSpeedModel::Governed}) {
     Helicopter h(HelicopterParameters{}, with_ground(rs));
-    const int n = h.n_states(), m = h.n_inputs();
     const Eigen::VectorXd x = on_ground(h), u = input(h);
     const ComponentLoads<double> c = h.component_loads(x, u);
     ASSERT_GT(c.gear_penetration, 0.005);
     ASSERT_GT(-c.landing_gear.force.z(), 10.0);
     ASSERT_GT(c.ground_effect, 0.1);
-    Eigen::MatrixXd A(n, n), B(n, m);
-    h.jacobian(x, u, A, B);
-    for (int j = 0; j < n + m; ++j) {
-      const double step = 1e-6 * (j < n && h.state_names()[j] == "omega" ? 100.0 : 1.0);
-      Eigen::VectorXd xp = x, xm = x, up = u, um = u, fp(n), fm(n);
-      if (j < n) {
-        xp[j] += step;
-        xm[j] -= step;
-      } else {
-        up[j - n] += step;
-        um[j - n] -= step;
-      }
-      h.derivatives(xp, up, fp);
-      h.derivatives(xm, um, fm);
-      const Eigen::VectorXd fd = (fp - fm) / (2 * step);
-      const Eigen::VectorXd ad = j < n ? Eigen::VectorXd(A.col(j)) : Eigen::VectorXd(B.col(j - n));
-      for (int i = 0; i < n; ++i)
-        EXPECT_NEAR(ad[i], fd[i], 2e-5 * (1.0 + std::abs(fd[i])))
-            << "d " << h.state_names()[i] << " / d " << (j < n ? h.state_names()[j] : h.input_names()[j - n]);
-    }
+    simmodheli::testing::expect_jacobian_matches_central_differences(h, x, u, 2e-5);
   }
 }
 

@@ -115,6 +115,18 @@ INSTANTIATE_TEST_SUITE_P(RotorSpeed, NoAllocation,
                                                               RotorSpeedModel::Free)),
                          option_name);
 
+// The allocations of 100 right-hand-side evaluations at (x, u); the output must be finite.
+static long rhs_allocations(const Helicopter& h, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  Eigen::VectorXd xdot = Eigen::VectorXd::Zero(h.n_states());
+  double sink = 0.0;
+  const long a = allocations([&] {
+    h.derivatives<double>(x, u, xdot);
+    sink += xdot[0];
+  });
+  EXPECT_TRUE(std::isfinite(sink));
+  return a;
+}
+
 TEST(NoAllocationGround, DerivativesInContactDoNotAllocate) {
   // The ground option with every skid point pressed in and sliding, ground effect active.
   for (RotorSpeedModel rs : {RotorSpeedModel::Constant, RotorSpeedModel::Governed}) {
@@ -128,13 +140,27 @@ TEST(NoAllocationGround, DerivativesInContactDoNotAllocate) {
     if (h.variable_rotor_speed()) x[h.rotor_speed_offset()] = 160.0;
     Eigen::VectorXd u(h.n_inputs());
     u << 0.03, 0.01, -0.015, 0.05;
-    Eigen::VectorXd xdot = Eigen::VectorXd::Zero(h.n_states());
-    double sink = 0.0;
-    const long a = allocations([&] {
-      h.derivatives<double>(x, u, xdot);
-      sink += xdot[0];
-    });
-    EXPECT_TRUE(std::isfinite(sink));
-    EXPECT_EQ(a, 0) << "allocations in 100 calls on the ground";
+    EXPECT_EQ(rhs_allocations(h, x, u), 0) << "allocations in 100 calls on the ground";
+  }
+}
+
+TEST(NoAllocationServos, DerivativesWithServosDoNotAllocate) {
+  // The servos with the travel and rate limits active (a command beyond the travel, a
+  // servo at its rate limit), alone and with the governor.
+  for (RotorSpeedModel rs : {RotorSpeedModel::Constant, RotorSpeedModel::Governed}) {
+    ModelOptions opt;
+    opt.servos = true;
+    opt.rotor_speed = rs;
+    const HelicopterParameters p;
+    const Helicopter h(p, opt);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
+    x.head(12) << 3.0, 0.2, 0.5, 0.02, 0.03, -0.01, -0.03, -0.05, 0.3, 50.0, 3.0, -50.0;
+    if (h.variable_rotor_speed()) x[h.rotor_speed_offset()] = 160.0;
+    const int so = h.servo_offset();
+    x.segment(so, 4) << 0.09, 0.01, -0.05, 0.05;
+    x.segment(so + 4, 4) << 0.0, 0.1, p.servo_rate_limit, 0.0;
+    Eigen::VectorXd u(h.n_inputs());
+    u << 2.0 * p.limit_theta0, 0.01, 0.05, 0.05;
+    EXPECT_EQ(rhs_allocations(h, x, u), 0) << "allocations in 100 calls with servos";
   }
 }

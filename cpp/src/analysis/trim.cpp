@@ -106,6 +106,8 @@ struct TrimProblem {
       const std::string& name = model.state_names()[free_states[k]];
       if (name == "omega") z[rotor() + static_cast<int>(k)] = p.mr_omega;
       if (name == "governor_integral") z[rotor() + static_cast<int>(k)] = 0.5 / p.governor_ki;
+      // Servos at rest at the starting command (trim: each at its command, zero rate).
+      if (name == "theta0_servo" || name == "theta0t_servo") z[rotor() + static_cast<int>(k)] = 0.08;
     }
     return z;
   }

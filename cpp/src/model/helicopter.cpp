@@ -18,11 +18,13 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
       tp_(params),
       fin_(params),
       drive_(params, options.rotor_speed != RotorSpeedModel::Free),
-      gear_(params) {
+      gear_(params),
+      servos_(params) {
   n_flap_ = opt_.flapping == FlappingModel::Dynamic ? 6 : 0;
   n_bar_ = opt_.flybar == FlybarModel::SecondOrder ? 4 : (opt_.flybar == FlybarModel::FirstOrder ? 2 : 0);
   n_speed_ = opt_.rotor_speed == RotorSpeedModel::Governed ? 2 : (opt_.rotor_speed == RotorSpeedModel::Constant ? 0 : 1);
-  n_states_ = 12 + n_flap_ + n_bar_ + n_speed_;
+  n_servo_ = opt_.servos ? 2 * kServos : 0;
+  n_states_ = 12 + n_flap_ + n_bar_ + n_speed_ + n_servo_;
   n_inputs_ = opt_.rotor_speed == RotorSpeedModel::Throttle ? kInputs + 1 : kInputs;
   shaft_ = mr_.hub_axes().col(2);  // the shaft axis (e_z untilted) couples Omega with the body rates
   inv_inertia_shaft_ = body_.inertia_inverse() * shaft_;
@@ -37,6 +39,11 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
     for (const char* s : {"beta1c_flybar_dot", "beta1s_flybar_dot"}) state_names_.emplace_back(s);
   if (n_speed_) state_names_.emplace_back("omega");
   if (n_speed_ == 2) state_names_.emplace_back("governor_integral");
+  if (n_servo_) {
+    for (const char* s : {"theta0_servo", "theta1c_servo", "theta1s_servo", "theta0t_servo"}) state_names_.emplace_back(s);
+    for (const char* s : {"theta0_servo_dot", "theta1c_servo_dot", "theta1s_servo_dot", "theta0t_servo_dot"})
+      state_names_.emplace_back(s);
+  }
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
   if (n_inputs_ > kInputs) input_names_.emplace_back("throttle");
 }

@@ -160,10 +160,10 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
       {"fin_y", &HelicopterParameters::fin_y, "m", "fin position, body y", R::closed(-20.0, 20.0)},
       {"fin_z", &HelicopterParameters::fin_z, "m", "fin position, body z", R::closed(-20.0, 20.0)},
       {"fin_tr_wash_fraction", &HelicopterParameters::fin_tr_wash_fraction, "", "epsilon_vf: fraction of the fin in the tail rotor wash", R::closed(0.0, 1.0)},
-      {"limit_theta0", &HelicopterParameters::limit_theta0, "rad", "actuator limit +-: main collective (controller design)", R::open(0.0, kHalfPi)},
-      {"limit_theta1c", &HelicopterParameters::limit_theta1c, "rad", "actuator limit +-: cyclic theta1c (controller design)", R::open(0.0, kHalfPi)},
-      {"limit_theta1s", &HelicopterParameters::limit_theta1s, "rad", "actuator limit +-: cyclic theta1s (controller design)", R::open(0.0, kHalfPi)},
-      {"limit_theta0t", &HelicopterParameters::limit_theta0t, "rad", "actuator limit +-: tail collective (controller design)", R::open(0.0, kHalfPi)},
+      {"limit_theta0", &HelicopterParameters::limit_theta0, "rad", "actuator limit +-: main collective (controller design; servo travel)", R::open(0.0, kHalfPi)},
+      {"limit_theta1c", &HelicopterParameters::limit_theta1c, "rad", "actuator limit +-: cyclic theta1c (controller design; servo travel)", R::open(0.0, kHalfPi)},
+      {"limit_theta1s", &HelicopterParameters::limit_theta1s, "rad", "actuator limit +-: cyclic theta1s (controller design; servo travel)", R::open(0.0, kHalfPi)},
+      {"limit_theta0t", &HelicopterParameters::limit_theta0t, "rad", "actuator limit +-: tail collective (controller design; servo travel)", R::open(0.0, kHalfPi)},
       {"mr_polar_inertia", &HelicopterParameters::mr_polar_inertia, "kg m^2",
        "main rotor polar inertia about the shaft (blades, hub, bar), variable rotor speed", R::above(0.0, 1000.0)},
       {"tr_polar_inertia", &HelicopterParameters::tr_polar_inertia, "kg m^2", "tail rotor polar inertia about its shaft", R::closed(0.0, 100.0)},
@@ -185,6 +185,12 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
       {"gear_slip_velocity", &HelicopterParameters::gear_slip_velocity, "m/s",
        "skid landing gear: friction regularisation, the slip speed at which friction is full", R::above(0.0, 10.0)},
       {"ground_altitude", &HelicopterParameters::ground_altitude, "m", "altitude of the flat terrain (ground option)", R::closed(-500.0, 10000.0)},
+      {"servo_frequency", &HelicopterParameters::servo_frequency, "rad/s", "swashplate servos: natural frequency (servos option)", R::above(0.0, 10000.0)},
+      {"servo_damping", &HelicopterParameters::servo_damping, "", "swashplate servos: damping ratio", R::above(0.0, 10.0)},
+      {"servo_rate_limit", &HelicopterParameters::servo_rate_limit, "rad/s", "swashplate servos: rate limit in blade pitch", R::above(0.0, 1000.0)},
+      {"tail_servo_frequency", &HelicopterParameters::tail_servo_frequency, "rad/s", "tail servo: natural frequency (servos option)", R::above(0.0, 10000.0)},
+      {"tail_servo_damping", &HelicopterParameters::tail_servo_damping, "", "tail servo: damping ratio", R::above(0.0, 10.0)},
+      {"tail_servo_rate_limit", &HelicopterParameters::tail_servo_rate_limit, "rad/s", "tail servo: rate limit in tail blade pitch", R::above(0.0, 1000.0)},
   };
   return f;
 }

@@ -24,6 +24,11 @@ Accuracy accuracy_from_string(const std::string& name) {
 namespace {
 bool is_rotor_rate(const std::string& s) { return s.rfind("beta", 0) == 0 && s.size() > 4 && s.substr(s.size() - 4) == "_dot"; }
 bool is_rotor_angle(const std::string& s) { return s.rfind("beta", 0) == 0 && !is_rotor_rate(s); }
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+bool is_servo_position(const std::string& s) { return s.rfind("theta", 0) == 0 && ends_with(s, "_servo"); }
+bool is_servo_rate(const std::string& s) { return s.rfind("theta", 0) == 0 && ends_with(s, "_servo_dot"); }
 }  // namespace
 
 Eigen::VectorXd state_atol(const Helicopter& model, double scale, double rotor_rate_atol) {
@@ -61,6 +66,10 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale, 
       a = 1e-3;  // rotor speed [rad/s]: 1e-5 of the head speed
     else if (s == "governor_integral")
       a = 1e-4;  // the governor's integral [rad]: a throttle of 2e-6
+    else if (is_servo_rate(s))
+      a = 1e-4;  // servo rates [rad/s]: up to the rate limit of a few rad/s
+    else if (is_servo_position(s))
+      a = 1e-5;  // servo positions, the blade pitch [rad]: 6e-4 deg, as the flapping angles
     else
       throw std::invalid_argument("state_atol: no tolerance rule for state '" + s + "'");
     a *= scale;

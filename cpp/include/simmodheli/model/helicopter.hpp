@@ -7,8 +7,10 @@
 // beta0 beta1c beta1s beta0_dot beta1c_dot beta1s_dot, then with a second-order bar the
 // bar's flapping beta1c_flybar beta1s_flybar beta1c_flybar_dot beta1s_flybar_dot
 // (first-order bar: the first two only), then with a variable rotor speed omega (and for
-// the governor governor_integral). Inputs: theta0 theta1c theta1s theta0t [rad] (and
-// throttle for rotor_speed = Throttle).
+// the governor governor_integral), then with servos the servo positions theta0_servo
+// theta1c_servo theta1s_servo theta0t_servo and their rates theta0_servo_dot ... (the
+// blade pitch the rotor sees). Inputs: theta0 theta1c theta1s theta0t [rad] (with servos,
+// the servos' commands) (and throttle for rotor_speed = Throttle).
 #include <Eigen/Core>
 #include <cmath>
 #include <string>
@@ -18,6 +20,7 @@
 #include "simmodheli/autodiff.hpp"
 #include "simmodheli/components/drivetrain.hpp"
 #include "simmodheli/components/landing_gear.hpp"
+#include "simmodheli/components/servo.hpp"
 #include "simmodheli/components/fin.hpp"
 #include "simmodheli/components/flybar.hpp"
 #include "simmodheli/components/fuselage.hpp"
@@ -38,6 +41,9 @@ struct ModelOptions {
   /// Skid landing gear on flat terrain at ground_altitude and ground effect on the main
   /// rotor's inflow (docs/ground.md); no states added.
   bool ground = false;
+  /// Each blade-pitch input through a rate- and position-limited second-order servo
+  /// (docs/servos.md): eight states, the servo positions and rates.
+  bool servos = false;
 };
 
 /// Bound on the flapping angles (beta0, beta1c, beta1s) and the bar's (beta1c_flybar,
@@ -49,8 +55,9 @@ inline constexpr double kMaxRotorAngle = 1.0;
 /// Bound on the blade pitch inputs theta0 theta1c theta1s theta0t [rad]: a pitch of 90 deg
 /// or more is no blade pitch (check_input refuses it by name).
 inline constexpr double kMaxInputAngle = 1.5707963267948966;
-/// The most states of any model option: rigid body 12, flapping 6, bar 4, rotor speed 2.
-inline constexpr int kMaxStates = 24;
+/// The most states of any model option: rigid body 12, flapping 6, bar 4, rotor speed 2,
+/// servos 8.
+inline constexpr int kMaxStates = 32;
 /// The blade-pitch inputs theta0 theta1c theta1s theta0t (the controllers' actuators).
 inline constexpr int kInputs = 4;
 /// The most inputs: the blade pitch and, for rotor_speed = Throttle, the throttle.
@@ -73,6 +80,9 @@ struct ComponentLoads {
   S rotor_speed = S(0.0), rotor_speed_dot = S(0.0), throttle = S(0.0), engine_torque = S(0.0);
   Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();
   Eigen::Matrix<S, 2, 1> blade_cyclic = Eigen::Matrix<S, 2, 1>::Zero();
+  // The blade pitch the rotors see: theta0 theta1c theta1s theta0t (the inputs, or the
+  // servo positions with servos).
+  Eigen::Matrix<S, 4, 1> blade_pitch = Eigen::Matrix<S, 4, 1>::Zero();
   // Ground (the ground option; zero without it): the skids' contact loads, the deepest
   // contact point's penetration (negative: the lowest point's height above the ground),
   // the hub's height above the ground and the ground-effect coefficient (R / 4h)^2.
@@ -94,6 +104,9 @@ class Helicopter {
   /// Index of the rotor-speed state omega (then governor_integral), if the speed varies.
   int rotor_speed_offset() const { return 12 + n_flap_ + n_bar_; }
   bool variable_rotor_speed() const { return opt_.rotor_speed != RotorSpeedModel::Constant; }
+  /// Index of the first servo state (theta0_servo; the rates follow the four positions).
+  int servo_offset() const { return 12 + n_flap_ + n_bar_ + n_speed_; }
+  bool has_servos() const { return opt_.servos; }
   const std::vector<std::string>& state_names() const { return state_names_; }
   const std::vector<std::string>& input_names() const { return input_names_; }
   const RigidBody& body() const { return body_; }
@@ -102,6 +115,7 @@ class Helicopter {
   const TailRotor& tail_rotor() const { return tr_; }
   const Drivetrain& drivetrain() const { return drive_; }
   const LandingGear& landing_gear() const { return gear_; }
+  const Servos& servos() const { return servos_; }
 
   /// dx/dt = f(x, u). Throws std::invalid_argument for a state outside the model's
   /// domain (Euler singularity, altitude outside the atmosphere model), SolverError if
@@ -156,8 +170,9 @@ class Helicopter {
   Fin fin_;
   Drivetrain drive_;
   LandingGear gear_;
+  Servos servos_;
   Eigen::Vector3d shaft_, inv_inertia_shaft_;  // the shaft axis e in body axes, I^-1 e
-  int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_states_ = 12, n_inputs_ = kInputs;
+  int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_servo_ = 0, n_states_ = 12, n_inputs_ = kInputs;
   template <int N>
   void jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                    Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
@@ -179,6 +194,9 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const bool variable = opt_.rotor_speed != RotorSpeedModel::Constant;
   const int rs = rotor_speed_offset();
   const S omega = variable ? S(x[rs]) : S(p_.mr_omega);
+  // The blade pitch: the inputs, or with servos the servo positions (the inputs command them).
+  const int so = servo_offset();
+  const auto pitch = [&](int i) -> S { return opt_.servos ? S(x[so + i]) : S(u[i]); };
 
   // Main rotor, with the blade cyclic from the inputs (no bar) or the bar states.
   MainRotorInput<S> in;
@@ -187,7 +205,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   else
     mr_.kinematics<S>(v, w, in);
   in.rho = rho;
-  in.theta0 = S(u[0]);
+  in.theta0 = pitch(0);
   // Ground: the hub's height above the flat terrain (ground effect) and the skids' contact.
   Loads<S> gear;
   S penetration = S(0.0), hub_height = S(0.0);
@@ -201,7 +219,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   }
   const int fb = flybar_offset();
   Eigen::Matrix<S, 2, 1> sigma;
-  sigma << S(u[1]), S(u[2]);
+  sigma << pitch(1), pitch(2);
   if (opt_.flybar == FlybarModel::None) {
     in.theta1c = sigma[0];
     in.theta1s = sigma[1];
@@ -225,7 +243,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     in.beta0 = in.beta1c = in.beta1s = in.dbeta0 = in.dbeta1c = in.dbeta1s = S(0.0);
   }
   const MainRotorOutput<S> mr = mr_.evaluate<S>(in);
-  const S theta0t = u[3];
+  const S theta0t = pitch(3);
   const TailRotorOutput<S> tr = tr_.evaluate<S>(v, w, theta0t, rho, variable ? &omega : nullptr);
   const Loads<S> fus = fus_.evaluate<S>(v, w, mr.induced_velocity, rho);
   const Loads<S> tp = tp_.evaluate<S>(v, w, mr.induced_velocity, rho);
@@ -297,6 +315,12 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     }
   }
 
+  if (opt_.servos)
+    for (int i = 0; i < kServos; ++i) {
+      xdot[so + i] = x[so + kServos + i];
+      xdot[so + kServos + i] = servos_.acceleration<S>(i, S(u[i]), S(x[so + i]), S(x[so + kServos + i]));
+    }
+
   if (out) {
     out->main_rotor = mr.loads;
     out->tail_rotor = tr.loads;
@@ -316,6 +340,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     out->density = rho;
     out->beta = mr.beta;
     out->blade_cyclic << in.theta1c, in.theta1s;
+    out->blade_pitch << pitch(0), pitch(1), pitch(2), pitch(3);
     out->rotor_speed = omega;
     out->rotor_speed_dot = omega_dot;
     out->throttle = throttle;

@@ -92,7 +92,7 @@ struct HelicopterParameters {
   double fin_z = -0.05;
   double fin_tr_wash_fraction = 0.2; ///< epsilon_vf: fraction of the fin in the tail rotor wash
 
-  // --- actuator limits (used by the controller design, not by the model) [rad] ---
+  // --- actuator limits (the controller design; with servos also the servos' travel) [rad] ---
   double limit_theta0 = 0.183;   ///< main collective, +-
   double limit_theta1c = 0.096;  ///< lateral cyclic, +-
   double limit_theta1s = 0.096;  ///< longitudinal cyclic, +-
@@ -119,6 +119,15 @@ struct HelicopterParameters {
   double gear_friction = 0.5;       ///< Coulomb friction coefficient, skid on the ground
   double gear_slip_velocity = 0.01; ///< regularisation of the friction: the slip speed of full friction [m/s]
   double ground_altitude = 0.0;     ///< altitude of the flat terrain (its NED z is -ground_altitude) [m]
+
+  // --- servo actuators (servos option; docs/servos.md): the swashplate's (theta0, theta1c,
+  // theta1s) and the tail's (theta0t), in blade pitch; their travel is limit_theta* ---
+  double servo_frequency = 62.83;      ///< swashplate servos' natural frequency omega_n [rad/s] (10 Hz)
+  double servo_damping = 0.7;          ///< swashplate servos' damping ratio zeta
+  double servo_rate_limit = 3.27;      ///< swashplate servos' rate limit in blade pitch [rad/s] (0.08 s/60 deg, 1:4 linkage)
+  double tail_servo_frequency = 62.83; ///< tail servo's natural frequency [rad/s]
+  double tail_servo_damping = 0.7;     ///< tail servo's damping ratio
+  double tail_servo_rate_limit = 8.73; ///< tail servo's rate limit in tail blade pitch [rad/s] (0.06 s/60 deg, 1:2 linkage)
 
   /// Throws std::invalid_argument "HelicopterParameters: <key> = <value> is invalid: <rule>"
   /// for the first bad value: not finite, outside the field's physical range (Field::range),
