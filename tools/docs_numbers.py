@@ -431,6 +431,86 @@ def accuracy_presets() -> str:
     return "\n".join(rows) + (f"\n\nThe manoeuvre moves w by {span_w:.2f} m/s and the commands by {span_u:.2f} deg.\n")
 
 
+
+# --- docs/servos.md --------------------------------------------------------------------------
+@functools.lru_cache(maxsize=None)
+def _servo_loops():
+    """The paper's design (no servos), the rc_standard model, its trim and its own design."""
+    from simmodheli import control
+
+    h = smh.Helicopter()
+    design = control.design_lq(h, h.trim(speed=2.0))
+    hs = smh.Helicopter(servos="rc_standard")
+    tps = hs.trim(speed=2.0)
+    return design, hs, tps, control.design_lq(hs, tps)
+
+
+@generator
+def servo_step() -> str:
+    """servos.md §2: the collective step at the rate limit (what tests/python/test_servos.py checks)."""
+    from simmodheli.servos import ServoModel
+
+    rows = ["| servo | step [deg] | linear range 2ζR/ω_n [deg] | peak rate [deg/s] | rate limit [deg/s] | "
+            "time to 90 % [ms] | overshoot [%] |", "|---|---|---|---|---|---|---|"]
+    for label, servo, target in (("rc_standard", ServoModel.rc_standard(), -7.5),
+                                 ("analog class (R = 1 rad/s)", ServoModel(62.83, 0.7, 1.0), None)):
+        h = smh.Helicopter(servos=servo)
+        tp = h.trim(speed=2.0)
+        step = (math.radians(target) - tp.u[0]) if target is not None else -math.radians(10.0)
+        u = tp.u.copy()
+        u[0] += step
+        t = np.linspace(0.0, 0.4, 4001)
+        r = smh.simulate(h, tp.x, t[-1], u, t_eval=t, rtol=1e-9, atol=1e-11)
+        pos = (r["theta0_servo"] - tp.u[0]) / step
+        t90 = t[np.nonzero(pos >= 0.9)[0][0]]
+        lin = 2 * servo.damping * servo.rate_limit / servo.natural_frequency
+        rows.append(f"| {label} | {abs(step) * DEG:.1f} | {lin * DEG:.2f} | {np.abs(r['theta0_servo_dot']).max() * DEG:.0f} | "
+                    f"{servo.rate_limit * DEG:.0f} | {t90 * 1e3:.0f} | {max(0.0, (pos.max() - 1) * 100):.1f} |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def servo_margins() -> str:
+    """servos.md §3: crossovers and phase margins at 2 m/s without servos, the paper's design
+    flown with rc_standard servos, and the design on the augmented model."""
+    from simmodheli import control
+
+    design, hs, tps, design_s = _servo_loops()
+    flown = control.loop_crossovers(design, hs, tps)
+    servo = hs.servos
+    rows = ["| loop | no servos: ω_c [rad/s], PM [deg] | servo lag at ω_c [deg] | paper design with servos: "
+            "ω_c (sampled), PM | design with servos: ω_c (sampled), PM |", "|---|---|---|---|---|"]
+    for c0, c1, c2 in zip(design.crossovers, flown, design_s.crossovers):
+        lag = float(servo.phase_lag(c0.frequency, tail=c0.actuator == "theta0t"))
+        rows.append(f"| {c0.actuator} | {c0.frequency:.1f}, {c0.phase_margin:.1f} | {lag:.1f} | "
+                    f"{c1.frequency:.1f} ({c1.discrete_frequency:.1f}), {c1.phase_margin:.1f} | "
+                    f"{c2.frequency:.1f} ({c2.discrete_frequency:.1f}), {c2.phase_margin:.1f} |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def servo_maneuver() -> str:
+    """servos.md §4: the paper's manoeuvre with rc_standard servos and the augmented design."""
+    from simmodheli import control, maneuvers
+
+    _, hs, tps, design_s = _servo_loops()
+    man = maneuvers.paper_maneuver()
+    r = control.simulate_closed_loop(hs, design_s, man, man.t_final, x0=tps.x, u0=tps.u)
+    d = np.degrees
+    col = np.concatenate([d(r["theta0"]), d(r["theta0t"])])
+    vw = np.concatenate([r["v"], r["w"]])
+    rates = max(np.abs(r[n]).max() for n in ("p", "q", "r"))
+    cyc = max(np.ptp(d(r[n])) for n in ("theta1c", "theta1s"))
+    lag = max(np.abs(d(r[f"{n}_servo"] - r[n])).max() for n in hs.input_names)
+    srate = max(np.abs(d(r[f"{n}_servo_dot"])).max() for n in hs.input_names)
+    return (f"Collectives {col.min():.2f}..{col.max():.2f} deg (paper 2.5..5); v, w {vw.min():.2f}..{vw.max():.2f} m/s "
+            f"(paper −1.2..0.2);\nrates within ±{rates:.3f} rad/s (paper ±0.06); pitch "
+            f"{d(r['theta']).min():.2f}..{d(r['theta']).max():.2f} deg, roll span {np.ptp(d(r['phi'])):.2f} deg, "
+            f"the cyclics spanning at most {cyc:.2f} deg;\naltitude error at most {np.abs(r.error[0]).max():.2f} m. "
+            f"The servos stay within {lag:.3f} deg of their commands and move at most {srate:.1f} deg/s\n"
+            f"(the rate limits are 187 and 500 deg/s).\n")
+
+
 def blocks(text: str):
     return list(BLOCK.finditer(text))
 

@@ -21,6 +21,7 @@ from .helicopter import Helicopter, Simulator, simulate
 from .integrate import ERK_TABLES, METHODS, integrate, simulate_rigid_body
 from .parameters import Parameters, available_presets, load_preset
 from .results import SimulationResult
+from .servos import ServoModel
 from .trim import TrimError, TrimPoint
 from . import control, maneuvers, wind  # noqa: E402  (the control design and closed loop)
 from . import batch, montecarlo, sweep  # noqa: E402  (many runs: Monte Carlo, sweeps)
@@ -52,6 +53,7 @@ __all__ = [
     "METHODS",
     "Parameters",
     "RigidBody",
+    "ServoModel",
     "SimulationResult",
     "SolverError",
     "available_presets",

@@ -321,12 +321,13 @@ def test_component_loads_keys_and_sum(heli):
     assert set(L) == set(COMPONENTS) | {"total", "main_rotor_thrust_coefficient", "main_rotor_lambda0",
                                          "main_rotor_lambda1c", "main_rotor_lambda1s", "main_rotor_torque",
                                          "tail_rotor_thrust", "tail_rotor_lambda0", "tail_rotor_torque",
-                                         "density", "beta", "blade_cyclic", "rotor_speed", "rotor_speed_dot",
+                                         "density", "beta", "blade_cyclic", "blade_pitch", "rotor_speed", "rotor_speed_dot",
                                          "throttle", "engine_torque", "engine_power", "landing_gear",
                                          "gear_penetration", "rotor_height", "ground_effect"}
     # The constant-speed model: the rotor at mr_omega, no engine.
     assert L["rotor_speed"] == heli.params.mr_omega and L["rotor_speed_dot"] == 0.0
     assert L["throttle"] == L["engine_torque"] == L["engine_power"] == 0.0
+    np.testing.assert_array_equal(L["blade_pitch"], u)  # no servos: the inputs are the pitch
     for c in COMPONENTS + ("total",):
         assert set(L[c]) == {"force", "moment"}
         assert np.shape(L[c]["force"]) == (3,) and np.shape(L[c]["moment"]) == (3,)
