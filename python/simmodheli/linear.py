@@ -28,6 +28,8 @@ FLAP_CONING = ("beta0", "beta0_dot")
 FLAP_CYCLIC = ("beta1c", "beta1s", "beta1c_dot", "beta1s_dot")
 FLYBAR = ("beta1c_flybar", "beta1s_flybar", "beta1c_flybar_dot", "beta1s_flybar_dot")
 DRIVETRAIN = ("omega", "governor_integral")
+#: The servo states of each servoed input (the servos option).
+SERVO_CHANNELS = ("theta0", "theta1c", "theta1s", "theta0t")
 
 
 @dataclass
@@ -138,6 +140,7 @@ def classify_mode(eigenvalue: complex, participation: dict, rotor_speed: float) 
     * With a variable rotor speed (``rotor_speed`` options), the mode dominated by the
       drivetrain states (omega, governor_integral): "rotor speed" (real: the drivetrain's
       torque balance) or, with the governor, "governor" (the PI loop's oscillation).
+    * With servos, the mode dominated by a servo's states: "<input> servo" (e.g. "theta0 servo").
     * Coupling: a body mode in which the main rotor's flapping or the bar has a share of 10 %
       or more is called "... (rotor-coupled)", "(bar-coupled)" or "(rotor- and bar-coupled)".
     """
@@ -147,6 +150,10 @@ def classify_mode(eigenvalue: complex, participation: dict, rotor_speed: float) 
     drivetrain = _group(participation, DRIVETRAIN)
     if drivetrain > max(_group(participation, LONGITUDINAL + LATERAL), *groups.values()):
         return ModeClass(kind, "rotor speed", (), "governor" if kind == "oscillatory" else "rotor speed")
+    servo = {c: _group(participation, (f"{c}_servo", f"{c}_servo_dot")) for c in SERVO_CHANNELS}
+    top_servo = max(servo, key=servo.get)
+    if servo[top_servo] > max(_group(participation, LONGITUDINAL + LATERAL), drivetrain, *groups.values()):
+        return ModeClass(kind, "servo", (), f"{top_servo} servo")
     if _group(participation, LONGITUDINAL + LATERAL) < ROTOR_MODE_BODY_SHARE:
         return _rotor_mode(kind, eigenvalue, groups, rotor_speed)
     coupling = tuple(g for g, share in (("rotor", groups["flap"] + groups["coning"]), ("bar", groups["bar"]))

@@ -115,6 +115,11 @@ def test_linear_model_has_the_servo_modes(heli_servos, trim2_servos):
     assert np.all(B == 0.0)
     ss = lin.to_statespace()
     assert "theta0_servo" in ss.state_labels
+    servo_modes = {m.name: m for m in lin.modes() if m.motion == "servo"}
+    assert set(servo_modes) == {f"{n} servo" for n in heli_servos.input_names}
+    for name, m in servo_modes.items():
+        assert m.natural_frequency == pytest.approx(wn) and m.damping_ratio == pytest.approx(z)
+        assert m.dominant_states[0].startswith(name.split()[0] + "_servo")
 
 
 def _step(heli, tp, channel, step, t_end):
