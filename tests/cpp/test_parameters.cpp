@@ -43,7 +43,7 @@ TEST(Parameters, KeysAreUniqueAndComplete) {
   EXPECT_EQ(k.size(), 95u);  // every field of HelicopterParameters
   EXPECT_EQ(std::set<std::string>(k.begin(), k.end()).size(), k.size());
   EXPECT_EQ(k.front(), "mass");
-  EXPECT_EQ(k.back(), "ground_altitude");
+  EXPECT_EQ(k.back(), "tail_servo_rate_limit");
 }
 
 TEST(Parameters, RefusesShaftTiltBeyondItsRange) {

@@ -34,9 +34,11 @@ Eigen::VectorXd flying(const Helicopter& h) {
     x[h.rotor_speed_offset()] = 0.97 * h.parameters().mr_omega;
     if (h.options().rotor_speed == RotorSpeedModel::Governed) x[h.rotor_speed_offset() + 1] = 20.0;
   }
-  const int so = h.servo_offset();
-  x.segment(so, 4) << 0.085, 0.012, -0.012, 0.055;   // servo positions near the commands
-  x.segment(so + 4, 4) << 0.05, -0.1, 0.08, 0.3;     // and moving
+  if (h.has_servos()) {
+    const int so = h.servo_offset();
+    x.segment(so, 4) << 0.085, 0.012, -0.012, 0.055;  // servo positions near the commands
+    x.segment(so + 4, 4) << 0.05, -0.1, 0.08, 0.3;    // and moving
+  }
   return x;
 }
 
