@@ -489,6 +489,27 @@ def servo_margins() -> str:
 
 
 @generator
+def servo_single_loop() -> str:
+    """servos.md §3: the margin of each loop with a 10 Hz servo in it alone (the other group's
+    servo transparent at 1 kHz) against PM - lag (what test_servos.py checks within 2 deg)."""
+    from simmodheli import control
+    from simmodheli.servos import ServoModel
+
+    design, _, _, _ = _servo_loops()
+    ten, fast = 62.83, 2 * math.pi * 1000.0
+    parts = []
+    for servo, loops in ((ServoModel(ten, 0.7, 3.27, fast, 0.7, 8.73), ("theta0", "theta1c", "theta1s")),
+                         (ServoModel(fast, 0.7, 3.27, ten, 0.7, 8.73), ("theta0t",))):
+        h = smh.Helicopter(servos=servo)
+        flown = control.loop_crossovers(design, h, h.trim(speed=2.0))
+        for c0, c1 in zip(design.crossovers, flown):
+            if c0.actuator in loops:
+                lag = float(servo.phase_lag(c0.frequency, tail=c0.actuator == "theta0t"))
+                parts.append(f"{c0.actuator} {c0.phase_margin - lag:.1f} predicted, {c1.phase_margin:.1f} computed")
+    return "; ".join(parts) + ".\n"
+
+
+@generator
 def servo_maneuver() -> str:
     """servos.md §4: the paper's manoeuvre with rc_standard servos and the augmented design."""
     from simmodheli import control, maneuvers
