@@ -514,9 +514,10 @@ def servo_maneuver() -> str:
     """servos.md §4: the paper's manoeuvre with rc_standard servos and the augmented design."""
     from simmodheli import control, maneuvers
 
-    _, hs, tps, design_s = _servo_loops()
+    design, hs, tps, design_s = _servo_loops()
     man = maneuvers.paper_maneuver()
     r = control.simulate_closed_loop(hs, design_s, man, man.t_final, x0=tps.x, u0=tps.u)
+    flown = control.simulate_closed_loop(hs, control.extend_to(design, hs, tps), man, man.t_final, x0=tps.x, u0=tps.u)
     d = np.degrees
     col = np.concatenate([d(r["theta0"]), d(r["theta0t"])])
     vw = np.concatenate([r["v"], r["w"]])
@@ -529,7 +530,10 @@ def servo_maneuver() -> str:
             f"{d(r['theta']).min():.2f}..{d(r['theta']).max():.2f} deg, roll span {np.ptp(d(r['phi'])):.2f} deg, "
             f"the cyclics spanning at most {cyc:.2f} deg;\naltitude error at most {np.abs(r.error[0]).max():.2f} m. "
             f"The servos stay within {lag:.3f} deg of their commands and move at most {srate:.1f} deg/s\n"
-            f"(the rate limits are 187 and 500 deg/s).\n")
+            f"(the rate limits are 187 and 500 deg/s).\nThe paper's design flown with the servos "
+            f"(`control.extend_to`): altitude error at most {np.abs(flown.error[0]).max():.2f} m, rates within "
+            f"±{max(np.abs(flown[n]).max() for n in ('p', 'q', 'r')):.3f} rad/s, collectives "
+            f"{min(d(flown[n]).min() for n in ('theta0', 'theta0t')):.2f}..{max(d(flown[n]).max() for n in ('theta0', 'theta0t')):.2f} deg.\n")
 
 
 def blocks(text: str):

@@ -208,3 +208,23 @@ def test_paper_maneuver_with_rc_servos(heli_servos, design2_servos, trim2_servos
     paper_checks.assert_inside_published_ranges(r)
     # The servos follow their commands closely in this gentle manoeuvre (far from the rate limit).
     assert np.max(np.abs(r["theta1c_servo_dot"])) < heli_servos.servos.rate_limit
+
+
+def test_paper_design_flown_with_rc_servos(heli, trim2, design2, heli_servos, trim2_servos):
+    """The design without servos, extended to the servo model (zero gain on the servo states),
+    flies the manoeuvre within Figs. 14-20 too; on its own model the extension is the design."""
+    same = control.extend_to(design2, heli, trim2)
+    np.testing.assert_array_equal(same.Kx, design2.Kx)
+    np.testing.assert_allclose(np.sort_complex(same.eigenvalues), np.sort_complex(design2.eigenvalues), rtol=1e-9)
+    flown = control.extend_to(design2, heli_servos, trim2_servos)
+    assert flown.feedback_states[-8:] == list(SERVO_STATES)
+    assert np.all(flown.Kx[:, -8:] == 0.0)
+    for a, b in zip(flown.crossovers, control.loop_crossovers(design2, heli_servos, trim2_servos)):
+        assert a.phase_margin == b.phase_margin
+    man = maneuvers.paper_maneuver()
+    r = control.simulate_closed_loop(heli_servos, flown, man, man.t_final, x0=trim2_servos.x, u0=trim2_servos.u)
+    paper_checks.assert_paper_maneuver_tracks(r)
+    paper_checks.assert_inside_published_ranges(r)
+    with pytest.raises(ValueError, match="does not have"):
+        control.extend_to(flown, heli, trim2)
+

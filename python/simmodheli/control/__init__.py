@@ -39,7 +39,7 @@ from .design import (  # noqa: F401
     Controller, LoopCrossover, LQController, ScheduledController, design_lq, design_scheduled, load_core,
     _augmented,
 )
-from .margins import loop_crossovers  # noqa: F401
+from .margins import extend_to, loop_crossovers  # noqa: F401
 from .closed_loop import (  # noqa: F401
     ACCURACY_PRESETS, ClosedLoopResult, accuracy_options, closed_loop_atol, simulate_closed_loop,
 )
