@@ -2,10 +2,7 @@
 
 #include <arkode/arkode_erkstep.h>
 
-#include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <sstream>
 
 #include "simmodheli/errors.hpp"
 #include "sundials_support.hpp"
@@ -18,12 +15,7 @@ struct ArkodeDeleter {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
 
-std::string flag_name(int flag) {
-  char* name = ERKStepGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
-  std::string out = name ? name : "UNKNOWN";
-  std::free(name);
-  return out;
-}
+const sundials::SolverCalls kArkode{"ARKODE", &ERKStepGetCurrentTime, &ERKStepGetReturnFlagName};
 
 ARKODE_ERKTableID table_id(ErkTable t) {
   switch (t) {
@@ -57,14 +49,8 @@ struct ErkIntegrator::Impl {
   long retries = 0;         // recoverable right-hand-side failures retried by the wrapper
 
   IntegratorStats current_counts() const;
-  [[noreturn]] void fail(const char* function, int flag) {
-    realtype tcur = 0.0;
-    if (mem) ERKStepGetCurrentTime(mem.get(), &tcur);
-    cb.fail("ARKODE", function, flag, flag_name(flag), tcur);
-  }
-  void check(const char* function, int flag) {
-    if (flag < 0) fail(function, flag);
-  }
+  [[noreturn]] void fail(const char* function, int flag) { cb.fail(kArkode, mem.get(), function, flag); }
+  void check(const char* function, int flag) { cb.check(kArkode, mem.get(), function, flag); }
   // SUNDIALS 6.4 has no ERKStepClearStopTime; a stop time at the largest double disables it.
   void clear_stop() { ERKStepSetStopTime(mem.get(), std::numeric_limits<double>::max()); }
 };
@@ -85,9 +71,7 @@ IntegratorStats ErkIntegrator::Impl::current_counts() const {
 ErkIntegrator::ErkIntegrator(std::shared_ptr<OdeSystem> system, double t0,
                              const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options)
     : Integrator(t0, x0, options.max_steps), impl_(std::make_unique<Impl>()) {
-  if (!system) throw std::invalid_argument("ErkIntegrator: system is null");
-  const int n = system->size();
-  if (n <= 0) throw std::invalid_argument("ErkIntegrator: system size must be positive, got " + std::to_string(n));
+  const int n = sundials::checked_size("ErkIntegrator", system.get());
   check_point("ErkIntegrator", t0, x0, n);
   options.validate(n);
   if (options.method != Method::Erk)
@@ -128,15 +112,13 @@ ErkIntegrator::~ErkIntegrator() = default;
 void ErkIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step) {
   Impl& d = *impl_;
   check_point("ErkIntegrator::reinit", t0, x0, d.cb.n);
-  if (!std::isfinite(initial_step) || initial_step < 0.0) {
-    std::ostringstream os;
-    os << "ErkIntegrator::reinit: initial_step = " << initial_step << " must be finite and >= 0";
-    throw std::invalid_argument(os.str());
-  }
+  sundials::check_initial_step("ErkIntegrator::reinit", initial_step);
   // ERKStepReset keeps the counters and, unless an initial step is set, the step size;
   // a restart estimates the first step anew (0) or takes the one given.
   sundials::view(d.y.get()) = x0;
   d.cb.clear();
+  d.cb.stall_failures = 0;
+  d.cb.stall_message.clear();
   d.check("ERKStepReset", ERKStepReset(d.mem.get(), t0, d.y.get()));
   const double h0 = initial_step > 0.0 ? initial_step : d.initial_step;
   d.check("ERKStepSetInitStep", ERKStepSetInitStep(d.mem.get(), h0));
@@ -198,10 +180,7 @@ void ErkIntegrator::step_toward(double t_final) { evolve(t_final, ARK_ONE_STEP, 
 void ErkIntegrator::clear_stop_time() { impl_->clear_stop(); }
 
 void ErkIntegrator::too_much_work(double t_final) {
-  std::ostringstream os;
-  os << "At t = " << t_ << ", mxstep steps taken before reaching t_final = " << t_final
-     << " (max_steps = " << max_steps_ << ")";
-  throw SolverError("ARKODE", "ERKStepEvolve", ARK_TOO_MUCH_WORK, flag_name(ARK_TOO_MUCH_WORK), t_, os.str());
+  impl_->cb.too_much_work(kArkode, "ERKStepEvolve", ARK_TOO_MUCH_WORK, t_, t_final, max_steps_);
 }
 
 const std::vector<std::string>& ErkIntegrator::warnings() const { return impl_->cb.warnings; }

@@ -4,10 +4,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
-#include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <sstream>
 
 #include "simmodheli/errors.hpp"
 #include "sundials_support.hpp"
@@ -23,11 +20,19 @@ struct NonlinearSolverDeleter {
   void operator()(_generic_SUNNonlinearSolver* s) const { SUNNonlinSolFree(s); }
 };
 
-std::string flag_name(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
-  std::string out = name ? name : "UNKNOWN";
-  std::free(name);
-  return out;
+const sundials::SolverCalls kCvode{"CVODE", &CVodeGetCurrentTime, &CVodeGetReturnFlagName};
+
+// The counters (not the last step and order) of b added to a: CVodeReInit zeroes CVODE's.
+void add_counts(IntegratorStats& a, const IntegratorStats& b) {
+  a.steps += b.steps;
+  a.rhs_evals += b.rhs_evals;
+  a.jac_evals += b.jac_evals;
+  a.error_test_failures += b.error_test_failures;
+  a.nonlinear_iterations += b.nonlinear_iterations;
+  a.nonlinear_convergence_failures += b.nonlinear_convergence_failures;
+  a.linear_solver_setups += b.linear_solver_setups;
+  a.rhs_evals_for_jacobian += b.rhs_evals_for_jacobian;
+  a.stability_order_reductions += b.stability_order_reductions;
 }
 
 }  // namespace
@@ -47,14 +52,8 @@ struct CvodeIntegrator::Impl {
   double initial_step = 0.0;  // the option, restored at reinit
 
   IntegratorStats current_counts() const;
-  [[noreturn]] void fail(const char* function, int flag) {
-    realtype tcur = 0.0;
-    if (mem) CVodeGetCurrentTime(mem.get(), &tcur);
-    cb.fail("CVODE", function, flag, flag_name(flag), tcur);
-  }
-  void check(const char* function, int flag) {
-    if (flag < 0) fail(function, flag);
-  }
+  [[noreturn]] void fail(const char* function, int flag) { cb.fail(kCvode, mem.get(), function, flag); }
+  void check(const char* function, int flag) { cb.check(kCvode, mem.get(), function, flag); }
   // SUNDIALS 6.4 has no CVodeClearStopTime; a stop time at the largest double disables it.
   void clear_stop() { CVodeSetStopTime(mem.get(), std::numeric_limits<double>::max()); }
 };
@@ -84,9 +83,7 @@ IntegratorStats CvodeIntegrator::Impl::current_counts() const {
 CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options)
     : Integrator(t0, x0, options.max_steps), impl_(std::make_unique<Impl>()) {
-  if (!system) throw std::invalid_argument("CvodeIntegrator: system is null");
-  const int n = system->size();
-  if (n <= 0) throw std::invalid_argument("CvodeIntegrator: system size must be positive, got " + std::to_string(n));
+  const int n = sundials::checked_size("CvodeIntegrator", system.get());
   check_point("CvodeIntegrator", t0, x0, n);
   options.validate(n);
   if (options.method != Method::Bdf && options.method != Method::Adams)
@@ -146,24 +143,12 @@ CvodeIntegrator::~CvodeIntegrator() = default;
 void CvodeIntegrator::reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step) {
   Impl& d = *impl_;
   check_point("CvodeIntegrator::reinit", t0, x0, d.cb.n);
-  if (!std::isfinite(initial_step) || initial_step < 0.0) {
-    std::ostringstream os;
-    os << "CvodeIntegrator::reinit: initial_step = " << initial_step << " must be finite and >= 0";
-    throw std::invalid_argument(os.str());
-  }
-  // CVodeReInit zeroes CVODE's counters; keep the totals.
-  const IntegratorStats now = d.current_counts();
-  d.base.steps += now.steps;
-  d.base.rhs_evals += now.rhs_evals;
-  d.base.jac_evals += now.jac_evals;
-  d.base.error_test_failures += now.error_test_failures;
-  d.base.nonlinear_iterations += now.nonlinear_iterations;
-  d.base.nonlinear_convergence_failures += now.nonlinear_convergence_failures;
-  d.base.linear_solver_setups += now.linear_solver_setups;
-  d.base.rhs_evals_for_jacobian += now.rhs_evals_for_jacobian;
-  d.base.stability_order_reductions += now.stability_order_reductions;
+  sundials::check_initial_step("CvodeIntegrator::reinit", initial_step);
+  add_counts(d.base, d.current_counts());  // CVodeReInit zeroes CVODE's counters; keep the totals
   sundials::view(d.y.get()) = x0;
   d.cb.clear();
+  d.cb.stall_failures = 0;
+  d.cb.stall_message.clear();
   d.check("CVodeReInit", CVodeReInit(d.mem.get(), t0, d.y.get()));
   // CVodeReInit keeps the optional inputs, so an initial step set here stays until reset.
   const double h0 = initial_step > 0.0 ? initial_step : d.initial_step;
@@ -202,26 +187,14 @@ void CvodeIntegrator::clear_stop_time() { impl_->clear_stop(); }
 
 void CvodeIntegrator::too_much_work(double t_final) {
   // CVODE counts mxstep per call, and a one-step call takes one step: counted by solve_steps.
-  std::ostringstream os;
-  os << "At t = " << t_ << ", mxstep steps taken before reaching t_final = " << t_final
-     << " (max_steps = " << max_steps_ << ")";
-  throw SolverError("CVODE", "CVode", CV_TOO_MUCH_WORK, flag_name(CV_TOO_MUCH_WORK), t_, os.str());
+  impl_->cb.too_much_work(kCvode, "CVode", CV_TOO_MUCH_WORK, t_, t_final, max_steps_);
 }
 
 const std::vector<std::string>& CvodeIntegrator::warnings() const { return impl_->cb.warnings; }
 
 IntegratorStats CvodeIntegrator::stats() const {
   IntegratorStats s = impl_->current_counts();
-  const IntegratorStats& b = impl_->base;
-  s.steps += b.steps;
-  s.rhs_evals += b.rhs_evals;
-  s.jac_evals += b.jac_evals;
-  s.error_test_failures += b.error_test_failures;
-  s.nonlinear_iterations += b.nonlinear_iterations;
-  s.nonlinear_convergence_failures += b.nonlinear_convergence_failures;
-  s.linear_solver_setups += b.linear_solver_setups;
-  s.rhs_evals_for_jacobian += b.rhs_evals_for_jacobian;
-  s.stability_order_reductions += b.stability_order_reductions;
+  add_counts(s, impl_->base);
   return s;
 }
 

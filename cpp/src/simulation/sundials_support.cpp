@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <cstdlib>
 #include <new>
 #include <sstream>
 #include <stdexcept>
@@ -432,9 +433,36 @@ LinearSolver eigen_lu_solver(int n, SUNContext ctx) {
   return ls;
 }
 
+namespace {
+/// Runs a callback's body for SUNDIALS, which must not see an exception: 0 or the body's
+/// code; 1 (recoverable: the solver retries a smaller step) for a RecoverableError; -1
+/// (fatal) for any other exception, kept with the time for the rethrow after the solver
+/// returns. `prefix` starts the kept message ("Jacobian: "), `what` names the callback.
+template <class Fn>
+int guarded(Callbacks* self, realtype t, const char* what, const char* prefix, Fn&& fn) noexcept {
+  try {
+    const int code = fn();
+    return code == 1 ? self->recoverable(t) : code;
+  } catch (const RecoverableError& e) {
+    self->message = e.what();
+    return self->recoverable(t);
+  } catch (const std::exception& e) {
+    self->exception = std::current_exception();
+    self->message = std::string(prefix) + e.what();
+    self->exception_t = t;
+    return -1;
+  } catch (...) {
+    self->exception = std::current_exception();
+    self->message = std::string("unknown exception in the ") + what;
+    self->exception_t = t;
+    return -1;
+  }
+}
+}  // namespace
+
 int Callbacks::rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
   auto* self = static_cast<Callbacks*>(user_data);
-  try {
+  return guarded(self, t, "right-hand side", "", [&] {
     Eigen::Map<const Eigen::VectorXd> xv(N_VGetArrayPointer(y), self->n);
     Eigen::Map<Eigen::VectorXd> dv(N_VGetArrayPointer(ydot), self->n);
     self->system->rhs(t, xv, dv);
@@ -447,46 +475,56 @@ int Callbacks::rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexc
       }
     }
     return 0;
-  } catch (const RecoverableError& e) {
-    self->message = e.what();
-    return 1;
-  } catch (const std::exception& e) {
-    self->exception = std::current_exception();
-    self->message = e.what();
-    self->exception_t = t;
-    return -1;
-  } catch (...) {
-    self->exception = std::current_exception();
-    self->message = "unknown exception in the right-hand side";
-    self->exception_t = t;
-    return -1;
-  }
+  });
 }
 
 int Callbacks::jacobian(realtype t, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector, N_Vector,
                         N_Vector) noexcept {
   auto* self = static_cast<Callbacks*>(user_data);
-  try {
+  return guarded(self, t, "Jacobian", "Jacobian: ", [&] {
     Eigen::Map<const Eigen::VectorXd> xv(N_VGetArrayPointer(y), self->n);
     // SUNDIALS dense matrices are column-major, like Eigen's default.
     Eigen::Map<Eigen::MatrixXd> Jm(SM_DATA_D(J), self->n, self->n);
     Jm.setZero();
     self->system->jacobian(t, xv, Jm);
     return 0;
-  } catch (const RecoverableError& e) {
-    self->message = e.what();
-    return 1;
-  } catch (const std::exception& e) {
-    self->exception = std::current_exception();
-    self->message = std::string("Jacobian: ") + e.what();
-    self->exception_t = t;
-    return -1;
-  } catch (...) {
-    self->exception = std::current_exception();
-    self->message = "unknown exception in the Jacobian";
-    self->exception_t = t;
-    return -1;
+  });
+}
+
+std::string SolverCalls::name_of(int flag) const {
+  char* name = flag_name(flag);
+  std::string out = name ? name : "UNKNOWN";
+  std::free(name);
+  return out;
+}
+
+void check_initial_step(const char* who, double h) {
+  if (!std::isfinite(h) || h < 0.0) {
+    std::ostringstream os;
+    os << who << ": initial_step = " << h << " must be finite and >= 0";
+    throw std::invalid_argument(os.str());
   }
+}
+
+int checked_size(const char* who, const OdeSystem* system) {
+  if (!system) throw std::invalid_argument(std::string(who) + ": system is null");
+  const int n = system->size();
+  if (n <= 0) throw std::invalid_argument(std::string(who) + ": system size must be positive, got " + std::to_string(n));
+  return n;
+}
+
+void Callbacks::too_much_work(const SolverCalls& api, const char* function, int flag, double t, double t_final,
+                              long max_steps) const {
+  std::ostringstream os;
+  os << "At t = " << t << ", mxstep steps taken before reaching t_final = " << t_final << " (max_steps = " << max_steps
+     << ")";
+  throw SolverError(api.solver, function, flag, api.name_of(flag), t, os.str(), stall_message);
+}
+
+void Callbacks::fail(const SolverCalls& api, void* mem, const char* function, int flag) {
+  realtype tcur = 0.0;
+  if (mem) api.current_time(mem, &tcur);
+  fail(api.solver, function, flag, api.name_of(flag), tcur);
 }
 
 void Callbacks::error_handler(int code, const char* module, const char* function, char* msg,
@@ -502,6 +540,25 @@ void Callbacks::error_handler(int code, const char* module, const char* function
   } catch (...) {
     // Out of memory while storing a message: nothing sensible to do in a C callback.
   }
+}
+
+int Callbacks::recoverable(double t) noexcept {
+  if (!(std::abs(t - stall_t) <= kStallSpan)) {
+    stall_t = t;
+    stall_failures = 0;
+  }
+  if (++stall_failures < kStallFailures) return 1;
+  // The solution itself leaves the domain (a state at its bound): the retries would creep
+  // toward the bound with ever smaller steps until max_steps (100000 steps, seconds).
+  try {
+    std::ostringstream os;
+    os << "the solution leaves the model's domain at t = " << t << " (" << kStallFailures
+       << " recoverable failures within " << kStallSpan << " s): " << message;
+    message = os.str();
+    stall_message = message;
+  } catch (...) {
+  }
+  return -1;
 }
 
 void Callbacks::clear() {

@@ -48,6 +48,20 @@ Matrix new_dense_matrix(sunindextype n, SUNContext ctx);
 /// A direct linear solver on Eigen's partial-pivoting LU (no allocation in setup/solve).
 LinearSolver eigen_lu_solver(int n, SUNContext ctx);
 
+/// The solver-specific calls the wrappers' error paths need (CVODE, ARKODE's ERKStep).
+struct SolverCalls {
+  const char* solver;                          // "CVODE"
+  int (*current_time)(void* mem, realtype* t);  // CVodeGetCurrentTime
+  char* (*flag_name)(long flag);                // CVodeGetReturnFlagName (malloc'ed)
+  /// The name of a return flag ("CV_TOO_MUCH_WORK").
+  std::string name_of(int flag) const;
+};
+
+/// std::invalid_argument naming `who` unless the initial step h is finite and >= 0.
+void check_initial_step(const char* who, double h);
+/// The system's size, after checking that it exists and is positive (std::invalid_argument).
+int checked_size(const char* who, const OdeSystem* system);
+
 /// The state shared by an integrator and its C callbacks (user_data points to it).
 struct Callbacks {
   std::shared_ptr<OdeSystem> system;
@@ -70,12 +84,33 @@ struct Callbacks {
   static int jacobian(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector, N_Vector,
                       N_Vector) noexcept;
 
+  /// A recoverable failure at t (message set): 1, the solver retries a smaller step; -1
+  /// (fatal) at the kStallFailures-th within kStallSpan of one another, where the solution
+  /// itself leaves the domain and the retries would only creep toward its edge.
+  int recoverable(double t) noexcept;
+  static constexpr int kStallFailures = 50;
+  static constexpr double kStallSpan = 1e-6;  // [s]
+  double stall_t = -1e300;
+  int stall_failures = 0;
+  std::string stall_message;  // the last stall's message, kept until reinit
+
   /// Forget what the last solver call left behind (before the next one).
   void clear();
   /// Throw SolverError(solver, function, flag, flag_name, t) with the solver's message and
   /// the callback's cause; a callback's own exception becomes the nested one.
   [[noreturn]] void fail(const char* solver, const char* function, int flag, const std::string& flag_name,
                          double t);
+  /// The same at the solver's current time (mem may be null: t = 0).
+  [[noreturn]] void fail(const SolverCalls& api, void* mem, const char* function, int flag);
+  /// fail(api, mem, function, flag) for a negative flag (a SUNDIALS call that failed).
+  void check(const SolverCalls& api, void* mem, const char* function, int flag) {
+    if (flag < 0) fail(api, mem, function, flag);
+  }
+  /// SolverError for max_steps taken before t_final by a one-step loop (solve_steps), which
+  /// the solver's own per-call mxstep count does not see; the cause is a stall at the
+  /// domain's edge if there was one (recoverable()).
+  [[noreturn]] void too_much_work(const SolverCalls& api, const char* function, int flag, double t, double t_final,
+                                  long max_steps) const;
 };
 
 /// Copies between SUNDIALS vectors and Eigen.
