@@ -1,4 +1,5 @@
 // Bindings of the assembled helicopter model (eqs. 1-24).
+#include <limits>
 #include <optional>
 
 #include <pybind11/eigen.h>
@@ -88,6 +89,19 @@ void bind_helicopter(py::module_& m) {
           "The skids' contact points from the centre of mass, body axes (3, 4): front left, front "
           "right, rear left, rear right.")
       .def_property_readonly("state_names", &Helicopter::state_names)
+      .def_property_readonly(
+          "state_bounds",
+          [](const Helicopter& h) {
+            const double big = std::numeric_limits<double>::max(), inf = std::numeric_limits<double>::infinity();
+            Eigen::VectorXd lo(h.n_states()), hi(h.n_states());
+            for (int i = 0; i < h.n_states(); ++i) {
+              lo[i] = h.state_lower_bound(i) == -big ? -inf : h.state_lower_bound(i);
+              hi[i] = h.state_upper_bound(i) == big ? inf : h.state_upper_bound(i);
+            }
+            return py::make_tuple(lo, hi);
+          },
+          "(lower, upper): the physical bounds check_state applies to each state [SI, rad] (+-inf: "
+          "only finite); the rotor speed's lower bound stands for omega > 0.")
       .def_property_readonly("input_names", &Helicopter::input_names)
       .def(
           "derivatives",

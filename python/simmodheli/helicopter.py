@@ -137,6 +137,18 @@ class Helicopter:
         return self._state_names
 
     @property
+    def state_bounds(self) -> tuple:
+        """(lower, upper) arrays: the physical bound of each state (in state_names order,
+        SI units and rad) that every simulation, trim guess and checked evaluation enforces
+        by name: body speeds within the speed of sound (340 m/s), body rates within the
+        rotor speed mr_omega, rotor angles within 1 rad, flapping and bar rates within
+        10 mr_omega rad/s, the rotor speed in (0, 3 mr_omega], servo positions within pi/2
+        rad and servo rates within 10 times their rate limit; +-inf where a state need only
+        be finite (docs/robustness.md)."""
+        lo, hi = self._model.state_bounds
+        return np.array(lo), np.array(hi)
+
+    @property
     def input_names(self) -> tuple:
         return self._input_names
 

@@ -9,6 +9,9 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
 
 using namespace simmodheli;
 
@@ -147,27 +150,76 @@ TEST(Helicopter, IntegratesWithCvode) {
   EXPECT_GT(integ.stats().jac_evals, 0);
 }
 
-// Issue 13: the checked entry points name a flapping or bar angle beyond kMaxRotorAngle,
-// and a non-finite output by its row and column.
-TEST(HelicopterChecks, RotorAngleBeyondTheBoundIsRefusedByName) {
-  Helicopter h(HelicopterParameters{});
-  Eigen::VectorXd x = test_state(h);
-  Eigen::VectorXd f(h.n_states());
-  for (int i : {12, 13, 14, 18, 19}) {
+// Issue 13: the checked entry points name a state beyond its physical bound (rotor angles,
+// body speeds and rates, flapping and bar rates, rotor speed) or not finite, and a
+// non-finite output by its row and column.
+TEST(HelicopterChecks, StateBeyondItsBoundIsRefusedByName) {
+  const HelicopterParameters p;
+  Helicopter h(p, ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder, RotorSpeedModel::Governed});
+  const Eigen::VectorXd x = test_state(h);
+  Eigen::VectorXd f(h.n_states()), u(h.n_inputs());
+  u = kInput;
+  ASSERT_EQ(h.state_bound_violation(x), -1);
+  const double om = p.mr_omega, rate = kMaxRotorRateRatio * om * kMaxRotorAngle;
+  const int omega = h.rotor_speed_offset();
+  // index, a value just inside, one just outside, the message's unit and bound
+  struct Case {
+    int i;
+    double inside, outside;
+    std::string text;
+  };
+  std::ostringstream body_rate, rotor_rate, rotor_speed;
+  body_rate << "rad/s is beyond the bound |rate| <= " << kMaxBodyRateRatio * om << " rad/s of the body rates";
+  rotor_rate << "rad/s is beyond the bound |rate| <= " << rate << " rad/s of the flapping and bar rates";
+  rotor_speed << "rad/s is outside the bound 0 < omega <= " << kMaxRotorSpeedRatio * om << " rad/s of the rotor speed";
+  const std::vector<Case> cases = {
+      {0, 339.0, 341.0, "m/s is beyond the bound |speed| <= 340 m/s"},
+      {2, -339.0, -341.0, "m/s is beyond the bound |speed| <= 340 m/s"},
+      {4, -0.99 * om, -1.01 * om, body_rate.str()},
+      {5, 0.99 * om, 1.01 * om, body_rate.str()},
+      {13, 0.99, 1.01, "rad is beyond the bound |angle| <= 1 rad"},
+      {17, -0.99 * rate, -1.01 * rate, rotor_rate.str()},
+      {19, -0.99, -1.01, "rad is beyond the bound |angle| <= 1 rad"},
+      {20, 0.99 * rate, 1e300, rotor_rate.str()},
+      {omega, 2.99 * om, 3.01 * om, rotor_speed.str()},
+      {omega, 1e-3, 0.0, rotor_speed.str()},
+      {omega, 1e-3, -om, rotor_speed.str()},
+      {7, 0.3, std::nan(""), "is not finite"},
+      {omega + 1, 1e6, std::numeric_limits<double>::infinity(), "is not finite"},
+  };
+  for (const Case& c : cases) {
     Eigen::VectorXd y = x;
-    y[i] = 1.5;
-    EXPECT_EQ(h.rotor_angle_violation(y), i);
+    y[c.i] = c.inside;
+    EXPECT_EQ(h.state_bound_violation(y), -1) << h.state_names()[c.i] << " = " << c.inside;
+    y[c.i] = c.outside;
+    EXPECT_EQ(h.state_bound_violation(y), c.i) << h.state_names()[c.i] << " = " << c.outside;
+    std::ostringstream head;
+    head << "Helicopter: state " << h.state_names()[c.i] << " = " << c.outside << " " << c.text;
     try {
-      h.derivatives(y, kInput, f);
-      ADD_FAILURE() << "accepted " << h.state_names()[i] << " = 1.5";
+      h.derivatives(y, u, f);
+      ADD_FAILURE() << "accepted " << h.state_names()[c.i] << " = " << c.outside;
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("state " + h.state_names()[i] + " = 1.5 rad is beyond the bound"),
-                std::string::npos)
-          << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind(head.str(), 0), 0u) << e.what() << "\nexpected: " << head.str();
+    }
+    // with the argument's name: its index too
+    std::ostringstream named;
+    named << "simulate: x0[" << c.i << "] (" << h.state_names()[c.i] << ") = " << c.outside;
+    try {
+      h.check_state(y, "simulate", "x0");
+      ADD_FAILURE();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(named.str(), 0), 0u) << e.what();
     }
   }
-  x[15] = 1e300;  // a rate: not an angle, not bounded
-  EXPECT_EQ(h.rotor_angle_violation(x), -1);
+  // position, attitude and the governor's integral: only finite (theta's singularity and
+  // the altitude are the model's own checks)
+  Eigen::VectorXd y = x;
+  y[rb::X] = 1e12;
+  y[rb::PSI] = -1e6;
+  y[omega + 1] = 1e30;
+  EXPECT_EQ(h.state_bound_violation(y), -1);
+  EXPECT_DOUBLE_EQ(h.state_upper_bound(20), rate);
+  EXPECT_DOUBLE_EQ(h.state_lower_bound(3), -kMaxBodyRateRatio * om);
 }
 
 TEST(HelicopterChecks, NonFiniteOutputNamedByRowAndColumn) {

@@ -5,6 +5,7 @@
 #include <simmodheli/simulation/simulation.hpp>
 
 #include <memory>
+#include <string>
 
 using namespace simmodheli;
 
@@ -78,6 +79,39 @@ TEST(Simulation, BadArgumentsAndFailures) {
     FAIL();
   } catch (const SolverError& e) {
     EXPECT_NE(std::string(e.what()).find("servo jammed"), std::string::npos) << e.what();
+  }
+}
+
+// Issue 13: an initial state beyond its bound is refused by index, name and value before
+// the integrator starts; one the solution leaves the bounds from is a SolverError naming
+// the state (inside the right-hand side the bound is a recoverable failure).
+TEST(Simulation, InitialStateBeyondItsBoundIsRefusedUpFront) {
+  Eigen::VectorXd x = start();
+  x[20] = 1e300;  // beta1c_flybar_dot
+  auto expect_refused = [](const auto& call, const std::string& head) {
+    try {
+      call();
+      ADD_FAILURE() << "accepted: " << head;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(head, 0), 0u) << e.what();
+    }
+  };
+  const std::string tail = "[20] (beta1c_flybar_dot) = 1e+300 rad/s is beyond the bound |rate| <= ";
+  expect_refused([&] { simulate(model(), x, 0.1, kU); }, "simulate: x0" + tail);
+  expect_refused([&] { simulate(model(), x, 0.1, [](double, const Eigen::VectorXd&) { return kU; }); },
+                 "simulate: x0" + tail);
+  expect_refused([&] { Simulator sim(model(), x); }, "Simulator: x0" + tail);
+  Simulator sim(model(), start());
+  expect_refused([&] { sim.reset(0.0, x); }, "Simulator::reset: x" + tail);
+  EXPECT_EQ(sim.state(), start());
+  // Inside the bound but fast enough to drive the bar's angle past 1 rad within ~1 ms.
+  x[20] = 0.99 * model()->state_upper_bound(20);
+  try {
+    simulate(model(), x, 0.1, kU);
+    ADD_FAILURE() << "a bar angle beyond 1 rad was integrated";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("is beyond the bound"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("state beta"), std::string::npos) << e.what();
   }
 }
 

@@ -37,3 +37,20 @@ TEST(Trim, BadConditionsAndFailures) {
   EXPECT_NE(r.message.find("too many function evaluations"), std::string::npos) << r.message;
   EXPECT_EQ(r.residual_names.size(), static_cast<size_t>(r.residuals.size()));
 }
+
+// Issue 13: a guess is checked as an initial state is (sizes, bounds), by name.
+TEST(Trim, GuessBeyondTheStateBoundsIsRefusedByName) {
+  const Helicopter h(HelicopterParameters{});
+  TrimResult guess = trim(h, TrimCondition{});
+  ASSERT_TRUE(guess.success) << guess.message;
+  guess.x[3] = 1e4;  // p [rad/s]
+  try {
+    trim(h, TrimCondition{}, &guess);
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("trim: guess.x[3] (p) = 10000 rad/s is beyond the bound", 0), 0u)
+        << e.what();
+  }
+  guess.x.conservativeResize(5);
+  EXPECT_THROW(trim(h, TrimCondition{}, &guess), std::invalid_argument);
+}

@@ -103,7 +103,9 @@ def test_rotor_angles_beyond_the_bound_are_refused_by_name(xtreme, name):
     x[h.state_index(name)] = 1e300
     for call in (lambda: h.derivatives(x, tp.u), lambda: h.jacobian(x, tp.u),
                  lambda: s.simulate(h, x, 0.1, tp.u)):
-        with pytest.raises(ValueError, match=rf"state {name} = 1e\+300 rad is beyond the bound \|angle\| <= 1 rad"):
+        # simulate names the argument and its index: "simulate: x0[12] (beta0) = 1e+300 rad ..."
+        with pytest.raises(ValueError, match=rf"(state {name}|x0\[\d+\] \({name}\)) = 1e\+300 rad is beyond "
+                                             r"the bound \|angle\| <= 1 rad"):
             call()
     x[h.state_index(name)] = 0.9  # inside the bound: evaluated
     assert np.all(np.isfinite(h.derivatives(x, tp.u)))
@@ -113,8 +115,13 @@ def test_a_bar_rate_that_drives_the_angle_out_is_a_solver_error_naming_it(xtreme
     h = s.Helicopter(xtreme)
     tp = h.trim(speed=2.0)
     x = tp.x.copy()
-    x[h.state_index("beta1c_flybar_dot")] = 1e300  # was "Atmosphere: altitude = nan m"
+    i = h.state_index("beta1c_flybar_dot")
+    x[i] = 1e300  # was "Atmosphere: altitude = nan m", then "state beta0 = -nan"
+    with pytest.raises(ValueError, match=rf"simulate: x0\[{i}\] \(beta1c_flybar_dot\) = 1e\+300 rad/s is beyond "
+                                         r"the bound \|rate\| <= 1610 rad/s"):
+        s.simulate(h, x, 0.1, tp.u)
+    x[i] = 1600.0  # inside the bound, but it drives the bar's angle past 1 rad in ~1 ms
     with pytest.raises(s.SolverError) as e:
         s.simulate(h, x, 0.1, tp.u)
-    # the first rotor angle driven out (the huge rate spreads through the step) is named
-    assert re.search(r"state beta\w+ = \S+ rad is beyond the bound", str(e.value)), str(e.value)
+    # the first state driven out is named (the rate spreads through the step)
+    assert re.search(r"state beta\w+ = \S+ rad(/s)? is beyond the bound", str(e.value)), str(e.value)

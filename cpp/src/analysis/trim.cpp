@@ -193,7 +193,11 @@ TrimResult trim(const Helicopter& model, const TrimCondition& condition, const T
     throw std::invalid_argument("trim: max_evaluations = " + std::to_string(max_evaluations) + " must be positive");
   const TrimProblem prob(model, condition);
   Eigen::VectorXd z = prob.start();
-  if (guess && guess->x.size() == prob.n && guess->u.size() == prob.m) {
+  if (guess) {  // refused by name, as an initial state is, before the solver starts
+    check_size("trim: guess.x size (states)", prob.n, guess->x.size());
+    check_size("trim: guess.u size (inputs)", prob.m, guess->u.size());
+    model.check_state(guess->x, "trim", "guess.x");
+    model.check_input(guess->u);
     z.head(prob.m) = guess->u;
     const int a = prob.attitude();
     z[a] = guess->x[rb::PHI];

@@ -71,7 +71,7 @@ ClosedLoopOutcome run_case(const ClosedLoopCase& c) {
       x0 = tr.x;
       u0 = tr.u;
     }
-    model->check_state(x0);
+    model->check_state(x0, "run_batch", "x0");
     out.x0 = x0;
     out.u0 = u0;
     if (c.relative_references) {

@@ -94,9 +94,9 @@ void SimulatorBatch::rk4_step(int i, const Eigen::Vector4d& u, double dt) {
     }
     m.x += (h / 6.0) * (m.k1 + 2.0 * m.k2 + 2.0 * m.k3 + m.k4);
     ++m.steps;
-    if (!m.x.allFinite()) {
+    if (const int k = model.state_bound_violation(m.x); k >= 0) {  // not finite or beyond its bound
       std::ostringstream os;
-      os << "RungeKutta4: the state is not finite after the step to t = " << ts + h
+      os << "RungeKutta4: after the step to t = " << ts + h << ", " << model.state_bound_message(m.x, k, "")
          << " (beyond the stability limit of h = " << h << " s? use more substeps)";
       throw std::runtime_error(os.str());
     }

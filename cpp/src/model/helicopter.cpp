@@ -1,5 +1,6 @@
 #include "simmodheli/model/helicopter.hpp"
 
+#include <limits>
 #include <sstream>
 
 #include "simmodheli/errors.hpp"
@@ -46,6 +47,37 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
   }
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
   if (n_inputs_ > kInputs) input_names_.emplace_back("throttle");
+  // check_state's bounds (helicopter.hpp); the rest (position, attitude, the governor's
+  // integral) only finite. theta's Euler singularity and the altitude's atmosphere are
+  // checked where they are used.
+  const double big = std::numeric_limits<double>::max();
+  lower_.fill(-big);
+  upper_.fill(big);
+  auto bound = [this](int first, int count, double b) {
+    for (int i = first; i < first + count; ++i) {
+      lower_[i] = -b;
+      upper_[i] = b;
+    }
+  };
+  bound(rb::U, 3, kMaxBodySpeed);
+  bound(rb::P, 3, kMaxBodyRateRatio * p_.mr_omega);
+  const int fo = flapping_offset(), fb = flybar_offset();
+  const double rotor_rate = kMaxRotorRateRatio * p_.mr_omega * kMaxRotorAngle;
+  if (n_flap_) {
+    bound(fo, 3, kMaxRotorAngle);
+    bound(fo + 3, 3, rotor_rate);
+  }
+  if (n_bar_ >= 2) bound(fb, 2, kMaxRotorAngle);
+  if (n_bar_ == 4) bound(fb + 2, 2, rotor_rate);
+  if (n_speed_) {
+    lower_[rotor_speed_offset()] = std::numeric_limits<double>::min();  // omega > 0
+    upper_[rotor_speed_offset()] = kMaxRotorSpeedRatio * p_.mr_omega;
+  }
+  if (n_servo_) {
+    bound(servo_offset(), kServos, kMaxInputAngle);  // a servo position is the blade pitch
+    for (int i = 0; i < kServos; ++i)
+      bound(servo_offset() + kServos + i, 1, kMaxServoRateRatio * servos_.channel(i).rate_limit);
+  }
 }
 
 namespace {
@@ -64,16 +96,49 @@ void check_finite(const char* what, const std::vector<std::string>& names,
 
 }  // namespace
 
-std::string Helicopter::rotor_angle_message(const Eigen::Ref<const Eigen::VectorXd>& x, int i) const {
+std::string Helicopter::state_bound_message(const Eigen::Ref<const Eigen::VectorXd>& x, int i, const char* who,
+                                            const char* vector) const {
   std::ostringstream os;
-  os << "Helicopter: state " << state_names_[i] << " = " << x[i] << " rad is beyond the bound |angle| <= "
-     << kMaxRotorAngle << " rad of the flapping and bar angles (small-angle rotor theory)";
+  if (*who) os << who << ": ";
+  if (vector)
+    os << vector << "[" << i << "] (" << state_names_[i] << ")";
+  else
+    os << "state " << state_names_[i];
+  os << " = " << x[i];
+  if (!std::isfinite(x[i])) {
+    os << " is not finite";
+    return os.str();
+  }
+  const int fo = flapping_offset(), fb = flybar_offset(), rs = rotor_speed_offset(), so = servo_offset();
+  const bool angle = (n_flap_ && i >= fo && i < fo + 3) || (n_bar_ && i >= fb && i < fb + 2);
+  if (i < rb::P) {
+    os << " m/s is beyond the bound |speed| <= " << kMaxBodySpeed
+       << " m/s of the body velocities (the speed of sound at sea level; the aerodynamics are incompressible)";
+  } else if (i < rb::PHI) {
+    os << " rad/s is beyond the bound |rate| <= " << upper_[i] << " rad/s of the body rates (" << kMaxBodyRateRatio
+       << " mr_omega: the rotor theory takes the body rates as slow against the rotor speed)";
+  } else if (angle) {
+    os << " rad is beyond the bound |angle| <= " << kMaxRotorAngle
+       << " rad of the flapping and bar angles (small-angle rotor theory)";
+  } else if (n_speed_ && i == rs) {
+    os << " rad/s is outside the bound 0 < omega <= " << upper_[i] << " rad/s of the rotor speed ("
+       << kMaxRotorSpeedRatio << " mr_omega)";
+  } else if (n_servo_ && i >= so && i < so + kServos) {
+    os << " rad is beyond the bound |pitch| <= pi/2 rad of the servo positions (the blade pitch)";
+  } else if (n_servo_ && i >= so + kServos) {
+    os << " rad/s is beyond the bound |rate| <= " << upper_[i] << " rad/s of the servo rates (" << kMaxServoRateRatio
+       << " times the servo's rate limit)";
+  } else {
+    os << " rad/s is beyond the bound |rate| <= " << upper_[i] << " rad/s of the flapping and bar rates ("
+       << kMaxRotorRateRatio << " mr_omega x " << kMaxRotorAngle << " rad)";
+  }
   return os.str();
 }
 
-void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  check_finite("state", state_names_, x);
-  if (const int i = rotor_angle_violation(x); i >= 0) throw std::invalid_argument(rotor_angle_message(x, i));
+void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x, const char* who, const char* vector) const {
+  if (x.size() != n_states_)  // build the message only on failure
+    check_size((std::string(who) + ": " + (vector ? vector : "state") + " size").c_str(), n_states_, x.size());
+  if (const int i = state_bound_violation(x); i >= 0) throw std::invalid_argument(state_bound_message(x, i, who, vector));
 }
 
 void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {
@@ -163,7 +228,7 @@ void Helicopter::jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const E
 }
 
 void HelicopterOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
-  if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
+  if (const int i = model_->state_bound_violation(x); i >= 0) throw RecoverableError(model_->state_bound_message(x, i));
   B_.resize(model_->n_states(), model_->n_inputs());
   model_->jacobian(x, u_, J, B_, wind_at(t));
 }

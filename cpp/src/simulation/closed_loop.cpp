@@ -19,7 +19,7 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
           "rotor_speed = Governed (the governor holds the throttle) or Constant";
     throw std::invalid_argument(os.str());
   }
-  model->check_state(x0);
+  model->check_state(x0, "simulate_closed_loop", "x0");
   model->check_input(u0);
   const int n = model->n_states();
   if (controller.max_state_index() >= n) {

@@ -31,13 +31,13 @@ InputVector<double> HelicopterInputOde::input(double t, const Eigen::VectorXd& x
 }
 
 void HelicopterInputOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) {
-  if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
+  if (const int i = model_->state_bound_violation(x); i >= 0) throw RecoverableError(model_->state_bound_message(x, i));
   model_->derivatives<double>(x, input(t, x), xdot, nullptr, calm_ ? nullptr : &wind_);
 }
 
 void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                   Eigen::Ref<Eigen::MatrixXd> J) {
-  if (const int i = model_->rotor_angle_violation(x); i >= 0) throw RecoverableError(model_->rotor_angle_message(x, i));
+  if (const int i = model_->state_bound_violation(x); i >= 0) throw RecoverableError(model_->state_bound_message(x, i));
   B_.resize(model_->n_states(), model_->n_inputs());
   model_->jacobian(x, input(t, x), J, B_, calm_ ? nullptr : &wind_);
 }
@@ -76,7 +76,7 @@ Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const 
                                  double t_final, const Eigen::Ref<const Eigen::VectorXd>& u,
                                  const Eigen::VectorXd& t_eval, const IntegratorOptions& options,
                                  bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
-  model->check_state(x0);
+  model->check_state(x0, "simulate", "x0");
   model->check_input(u);
   check_wind("simulate", wind_ned);
   auto ode = std::make_shared<HelicopterOde>(model, u);
@@ -87,7 +87,7 @@ Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const 
 Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                   double t_final, InputFunction u, const Eigen::VectorXd& t_eval,
                   const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
-  model->check_state(x0);
+  model->check_state(x0, "simulate", "x0");
   check_wind("simulate", wind_ned);
   return run(std::make_shared<HelicopterInputOde>(model, std::move(u), wind_ned), x0, t_final, t_eval, options,
              raise_on_failure);
@@ -95,7 +95,7 @@ Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<cons
 
 Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                      double t0, const IntegratorOptions& options, InputChange on_input_change)
-    : model_((model->check_state(x0), model)),
+    : model_((model->check_state(x0, "Simulator", "x0"), model)),
       ode_(std::make_shared<HelicopterOde>(model_, Eigen::VectorXd::Zero(model_->n_inputs()))),
       integ_(make_integrator(ode_, t0, x0, options)),
       policy_(on_input_change) {}
@@ -162,7 +162,7 @@ const Eigen::VectorXd& Simulator::step(const Eigen::Ref<const Eigen::VectorXd>& 
 }
 
 void Simulator::reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  model_->check_state(x);
+  model_->check_state(x, "Simulator::reset", "x");
   integ_->reinit(t, x);
   held_ = false;
 }

@@ -12,6 +12,7 @@
 // blade pitch the rotor sees). Inputs: theta0 theta1c theta1s theta0t [rad] (with servos,
 // the servos' commands) (and throttle for rotor_speed = Throttle).
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -52,6 +53,30 @@ struct ModelOptions {
 /// so a state beyond it is outside the model: refused by name (check_state), and inside the
 /// integrator a recoverable failure (CVODE retries with a smaller step, then reports it).
 inline constexpr double kMaxRotorAngle = 1.0;
+/// Bounds on the other states, generous physical ones (a state beyond them is a typo, a
+/// unit error or a diverging run, never flight), checked as the rotor angles are:
+/// body velocities |u|, |v|, |w| <= kMaxBodySpeed [m/s], the speed of sound at sea level
+/// (the aerodynamics of eqs. (1)-(33) are incompressible; the rotor tips are supersonic
+/// long before).
+inline constexpr double kMaxBodySpeed = 340.0;
+/// Body rates |p|, |q|, |r| <= kMaxBodyRateRatio mr_omega [rad/s]: the rotor and bar
+/// theory treats the body rates as slow against the rotor speed (they enter the flapping
+/// equations as p / Omega, q / Omega); a body turning as fast as its rotor is outside it
+/// (aerobatic models roll at ~10 rad/s, against Omega ~ 160 rad/s).
+inline constexpr double kMaxBodyRateRatio = 1.0;
+/// Flapping and bar rates |beta_dot| <= kMaxRotorRateRatio mr_omega kMaxRotorAngle
+/// [rad/s]: their modes are near once and twice per revolution (the bar's fast mode is
+/// 2 Omega, eq. (24)), so the angle bound swept at 10 per revolution.
+inline constexpr double kMaxRotorRateRatio = 10.0;
+/// Rotor speed 0 < omega <= kMaxRotorSpeedRatio mr_omega [rad/s] (the rotor_speed
+/// models): the blade loads grow as Omega^2, a rotor at 3 times its speed has burst; at
+/// omega = 0 the rotor theory's advance ratios are undefined.
+inline constexpr double kMaxRotorSpeedRatio = 3.0;
+/// Servo states (the servos option): positions |delta| <= pi/2 rad (kMaxInputAngle, the
+/// blade pitch they are), rates |delta_dot| <= kMaxServoRateRatio times the channel's
+/// rate limit (servo_rate_limit, tail_servo_rate_limit) [rad/s]: the rate follows the
+/// limited command rate, overshooting it only by the servo's own response.
+inline constexpr double kMaxServoRateRatio = 10.0;
 /// Bound on the blade pitch inputs theta0 theta1c theta1s theta0t [rad]: a pitch of 90 deg
 /// or more is no blade pitch (check_input refuses it by name).
 inline constexpr double kMaxInputAngle = 1.5707963267948966;
@@ -139,23 +164,29 @@ class Helicopter {
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                 Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
                 const Eigen::Vector3d* wind_ned = nullptr) const;
-  /// Sizes, finiteness and the rotor angle bound (kMaxRotorAngle); std::invalid_argument
-  /// naming the state and its value.
-  void check_state(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// Sizes, finiteness and the state bounds (kMaxRotorAngle, kMaxBodySpeed,
+  /// kMaxBodyRateRatio, kMaxRotorRateRatio, kMaxRotorSpeedRatio); std::invalid_argument
+  /// naming the state and its value: "<who>: state beta0 = ..." or, given a vector name
+  /// (the argument), "<who>: x0[12] (beta0) = ...".
+  void check_state(const Eigen::Ref<const Eigen::VectorXd>& x, const char* who = "Helicopter",
+                   const char* vector = nullptr) const;
   void check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const;
-  /// The index of the first flapping or bar angle beyond kMaxRotorAngle (or NaN), -1 if none.
-  /// Cheap: the integrator's right-hand side calls it at every evaluation.
+  /// The index of the first state that is not finite or beyond its bound (check_state),
+  /// -1 if none. Cheap: the integrators' right-hand sides call it at every evaluation
+  /// (beyond the bounds a recoverable failure: the integrator retries a smaller step).
   template <class D>
-  int rotor_angle_violation(const Eigen::MatrixBase<D>& x) const {
-    const int fo = flapping_offset(), fb = flybar_offset();
-    for (int i = fo; i < fo + (n_flap_ ? 3 : 0); ++i)
-      if (!(std::abs(x[i]) <= kMaxRotorAngle)) return i;
-    for (int i = fb; i < fb + (n_bar_ ? 2 : 0); ++i)
-      if (!(std::abs(x[i]) <= kMaxRotorAngle)) return i;
+  int state_bound_violation(const Eigen::MatrixBase<D>& x) const {
+    for (int i = 0; i < n_states_; ++i)
+      if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) return i;  // also NaN
     return -1;
   }
-  /// "Helicopter: state beta1c = 1.2 rad is beyond the bound ..." for rotor_angle_violation(x) = i.
-  std::string rotor_angle_message(const Eigen::Ref<const Eigen::VectorXd>& x, int i) const;
+  /// The bounds check_state applies, per state [SI, rad]; +-DBL_MAX for unbounded states.
+  double state_lower_bound(int i) const { return lower_[i]; }
+  double state_upper_bound(int i) const { return upper_[i]; }
+  /// "Helicopter: state beta1c = 1.2 rad is beyond the bound ..." for state_bound_violation(x) = i
+  /// (with a vector name: "simulate: x0[13] (beta1c) = 1.2 rad is beyond ..."; who = "": no prefix).
+  std::string state_bound_message(const Eigen::Ref<const Eigen::VectorXd>& x, int i, const char* who = "Helicopter",
+                                  const char* vector = nullptr) const;
 
  private:
   HelicopterParameters p_;
@@ -173,6 +204,7 @@ class Helicopter {
   Servos servos_;
   Eigen::Vector3d shaft_, inv_inertia_shaft_;  // the shaft axis e in body axes, I^-1 e
   int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_servo_ = 0, n_states_ = 12, n_inputs_ = kInputs;
+  std::array<double, kMaxStates> lower_{}, upper_{};  // check_state's bounds
   template <int N>
   void jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                    Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
@@ -360,8 +392,8 @@ class HelicopterOde final : public OdeSystem {
       : model_(std::move(model)), u_(u) {}
   int size() const override { return model_->n_states(); }
   void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
-    if (const int i = model_->rotor_angle_violation(x); i >= 0)
-      throw RecoverableError(model_->rotor_angle_message(x, i));
+    if (const int i = model_->state_bound_violation(x); i >= 0)
+      throw RecoverableError(model_->state_bound_message(x, i));
     model_->derivatives<double>(x, u_, xdot, nullptr, wind_at(t));
   }
   bool has_jacobian() const override { return true; }
