@@ -6,6 +6,8 @@
 #include <simmodheli/model/helicopter.hpp>
 #include <simmodheli/simulation/integrator.hpp>
 
+#include "support/jacobian_check.hpp"
+
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -38,26 +40,11 @@ class HelicopterOptions : public ::testing::TestWithParam<std::tuple<FlappingMod
 TEST_P(HelicopterOptions, JacobianMatchesCentralDifferences) {
   ModelOptions opt{std::get<0>(GetParam()), std::get<1>(GetParam())};
   Helicopter h(std::get<2>(GetParam()) ? tilted_parameters() : HelicopterParameters{}, opt);
-  const int n = h.n_states();
   const Eigen::VectorXd x = test_state(h);
-  Eigen::VectorXd f(n);
+  Eigen::VectorXd f(h.n_states());
   h.derivatives(x, kInput, f);
   ASSERT_TRUE(f.allFinite());
-  Eigen::MatrixXd A(n, n), B(n, 4);
-  h.jacobian(x, kInput, A, B);
-  for (int j = 0; j < n + 4; ++j) {
-    const double hstep = 1e-6;
-    Eigen::VectorXd xp = x, xm = x, fp(n), fm(n);
-    Eigen::Vector4d up = kInput, um = kInput;
-    if (j < n) { xp[j] += hstep; xm[j] -= hstep; } else { up[j - n] += hstep; um[j - n] -= hstep; }
-    h.derivatives(xp, up, fp);
-    h.derivatives(xm, um, fm);
-    const Eigen::VectorXd fd = (fp - fm) / (2 * hstep);
-    const Eigen::VectorXd ad = j < n ? Eigen::VectorXd(A.col(j)) : Eigen::VectorXd(B.col(j - n));
-    for (int i = 0; i < n; ++i)
-      EXPECT_NEAR(ad[i], fd[i], 1e-5 * (1.0 + std::abs(fd[i])))
-          << "d " << h.state_names()[i] << " / d " << (j < n ? h.state_names()[j] : h.input_names()[j - n]);
-  }
+  simmodheli::testing::expect_jacobian_matches_central_differences(h, x, kInput, 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllOptions, HelicopterOptions,

@@ -5,6 +5,8 @@
 #include <simmodheli/simulation/integrator.hpp>
 #include <simmodheli/components/rigid_body.hpp>
 
+#include "support/jacobian_check.hpp"
+
 #include <memory>
 
 using namespace simmodheli;
@@ -115,17 +117,11 @@ TEST(RigidBody, AutodiffJacobianMatchesCentralDifferences) {
   RigidBodyOde ode(body, Eigen::Vector3d(1.0, -2.0, -70.0), Eigen::Vector3d(0.1, 0.2, -0.3));
   Eigen::VectorXd x(rb::kSize);
   x << 3.0, -0.5, 0.4, 0.2, -0.3, 0.5, 0.1, -0.2, 2.0, 1.0, 2.0, -3.0;
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(rb::kSize, rb::kSize), Jfd(rb::kSize, rb::kSize);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(rb::kSize, rb::kSize);
   ode.jacobian(0.0, x, J);
-  for (int j = 0; j < rb::kSize; ++j) {
-    const double h = 1e-6;
-    Eigen::VectorXd xp = x, xm = x, fp(rb::kSize), fm(rb::kSize);
-    xp[j] += h;
-    xm[j] -= h;
-    ode.rhs(0.0, xp, fp);
-    ode.rhs(0.0, xm, fm);
-    Jfd.col(j) = (fp - fm) / (2 * h);
-  }
+  const Eigen::MatrixXd Jfd = simmodheli::testing::central_differences(
+      [&](const Eigen::VectorXd& z, Eigen::VectorXd& f) { ode.rhs(0.0, z, f); }, x, rb::kSize,
+      Eigen::VectorXd::Constant(rb::kSize, 1e-6));
   EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-7);
 }
 
