@@ -35,15 +35,19 @@ if(SIMMODHELI_BUILD_ALLOCATION_TESTS)
   gtest_discover_tests(simmodheli_no_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
 
-# A separate CMake project links the installed library through find_package.
+# A plain build and install of the library on a machine without GoogleTest, then a
+# separate CMake project linking the installed library through find_package
+# (consumer_test.cmake). The plain build is a second build of the library: with ccache
+# (scripts/test.sh, CI) it is cache hits, without it several minutes.
 add_test(NAME installed_package_consumer
   COMMAND ${CMAKE_COMMAND}
-    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DPLAIN_DIR=${PROJECT_BINARY_DIR}-plain
     -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/cpp
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -DBUILD_TYPE=$<CONFIG>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
-set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 1800)
 
 # The FMU: its variable table, the instance logic, and the binary through dlopen.
 if(SIMMODHELI_BUILD_FMU)
