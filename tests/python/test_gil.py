@@ -5,9 +5,18 @@ was inside a call. On a shared machine a thread is also preempted by the operati
 which has nothing to do with the GIL: a thread that waits for the GIL sleeps on a lock (a
 voluntary context switch), one that is preempted does not. So the ticker counts a pause
 (wall time minus its own CPU time) only when its voluntary context switches went up in it
-(``getrusage(RUSAGE_THREAD)``), and each call is measured a few times, the best attempt
-kept. A call that held the GIL would stall the ticker for the whole call (about 50 ms) in
-every attempt; ``test_the_measure_sees_a_held_gil`` is that negative control.
+(``getrusage(RUSAGE_THREAD)``).
+
+A call that releases the GIL still hands it over twice (at its start and end), and on an
+overloaded machine the thread holding it then can be preempted for a time slice (stalls of
+15-50 ms were seen while landing runs built in parallel). So each attempt also measures a
+baseline right after the call: the same ticker while the main thread sleeps for the call's
+duration (``time.sleep``, a call that releases the GIL perfectly, with the same two
+hand-overs). An attempt passes when the call's stall is within the baseline's plus the
+issue's 5 ms, and below half the call's duration (a held GIL stalls the ticker for the
+whole call, so a baseline that noisy decides nothing); the best of a few attempts is kept.
+``test_the_measure_sees_a_held_gil`` is the negative control: a call holding the GIL fails
+the same judgement.
 """
 from __future__ import annotations
 
@@ -68,16 +77,32 @@ def _stall_once(call):
     return result["stall"], duration
 
 
-def _best_stall(call, enough: float = STALL_LIMIT):
-    """(the smallest stall of up to ATTEMPTS attempts, stopping at one below `enough`, the
-    last duration, every stall)."""
-    stalls = []
+def _attempt(call, handovers: int = 1):
+    """(the call's stall minus its sleeping baseline's [s], the call's stall, the baseline's,
+    the call's duration); the attempt passes when the first is below STALL_LIMIT and the
+    stall below half the duration. A call made of `handovers` C++ calls is compared with
+    as many sleeps, each as long as one of them (as many hand-overs of the GIL)."""
+    stall, duration = _stall_once(call)
+    piece = duration / handovers
+    baseline, _ = _stall_once(lambda: [time.sleep(piece) for _ in range(handovers)])
+    return stall - baseline, stall, baseline, duration
+
+
+def _passes(excess, stall, duration, limit=STALL_LIMIT, guard=True):
+    return excess < limit and (stall < 0.5 * duration or not guard)
+
+
+def _best_stall(call, limit: float = STALL_LIMIT, handovers: int = 1, guard: bool = True):
+    """(whether an attempt passed, the last duration, every attempt as (stall, baseline)
+    in ms): up to ATTEMPTS attempts, stopping at the first that passes. guard=False drops
+    the condition stall < duration / 2, for calls too short for a held GIL to show."""
+    attempts = []
     for _ in range(ATTEMPTS):
-        stall, duration = _stall_once(call)
-        stalls.append(stall)
-        if stall < enough:
-            break
-    return min(stalls), duration, stalls
+        excess, stall, baseline, duration = _attempt(call, handovers)
+        attempts.append((round(1e3 * stall, 1), round(1e3 * baseline, 1)))
+        if _passes(excess, stall, duration, limit, guard):
+            return True, duration, attempts
+    return False, duration, attempts
 
 
 @pytest.fixture(scope="module")
@@ -102,8 +127,8 @@ def _long_simulate(heli, x0, u):
 def test_simulate_releases_the_gil(hover_case):
     heli, tp, u = hover_case
     t_final = _long_simulate(heli, tp.x, u)
-    stall, duration, stalls = _best_stall(lambda: smh.simulate(heli, tp.x, t_final, u, rtol=1e-8, atol=1e-10))
-    assert stall < STALL_LIMIT, f"a {1e3 * duration:.0f} ms simulate stalled another thread: {stalls}"
+    ok, duration, stalls = _best_stall(lambda: smh.simulate(heli, tp.x, t_final, u, rtol=1e-8, atol=1e-10))
+    assert ok, f"a {1e3 * duration:.0f} ms simulate stalled another thread (stall, baseline ms): {stalls}"
 
 
 def test_simulate_with_a_python_input_law_lets_other_threads_run(hover_case):
@@ -116,25 +141,32 @@ def test_simulate_with_a_python_input_law_lets_other_threads_run(hover_case):
     run = lambda: smh.simulate(heli, tp.x, 2.0, law, rtol=1e-8, atol=1e-10)  # noqa: E731
     t0 = time.perf_counter()
     run()
-    stall, duration, stalls = _best_stall(run, enough=0.1 * (time.perf_counter() - t0))
-    assert stall < 0.25 * duration, f"simulate(u=callable), {1e3 * duration:.0f} ms, stalled another thread: {stalls}"
+    ok, duration, stalls = _best_stall(run, limit=0.25 * (time.perf_counter() - t0))
+    assert ok, f"simulate(u=callable), {1e3 * duration:.0f} ms, stalled another thread (stall, baseline ms): {stalls}"
 
 
 def test_simulator_step_releases_the_gil(hover_case):
     heli, tp, u = hover_case
     sim = smh.Simulator(heli, tp.x, rtol=1e-8, atol=1e-10)
-    stall, _, stalls = _best_stall(lambda: [sim.step(u, 0.02) for _ in range(50)])
-    assert stall < STALL_LIMIT, f"Simulator.step stalled another thread: {stalls}"
+    # An input that alternates, so that each step is long (~20-40 ms: a step that held the
+    # GIL would stall the ticker that long, far beyond the 5 ms switch interval).
+    u2 = 2 * tp.u - u
+    ok, _, stalls = _best_stall(lambda: [sim.step(u if k % 2 else u2, 0.2) for k in range(3)], handovers=3)
+    assert ok, f"Simulator.step stalled another thread (stall, baseline ms): {stalls}"
 
 
 def test_closed_loop_and_trim_sweep_release_the_gil(hover_case):
     heli, tp, _ = hover_case
     ctl = control.design_lq(heli, heli.trim(speed=2.0))
     man = maneuvers.paper_maneuver()
-    stall, _, stalls = _best_stall(lambda: control.simulate_closed_loop(heli, ctl, man, 12.0, accuracy="accurate"))
-    assert stall < STALL_LIMIT, f"simulate_closed_loop stalled another thread: {stalls}"
-    stall, _, stalls = _best_stall(lambda: heli.trim_sweep(np.arange(0.0, 10.0), progress=False))
-    assert stall < STALL_LIMIT, f"trim_sweep stalled another thread: {stalls}"
+    ok, _, stalls = _best_stall(lambda: control.simulate_closed_loop(heli, ctl, man, 12.0, accuracy="accurate"))
+    assert ok, f"simulate_closed_loop stalled another thread (stall, baseline ms): {stalls}"
+    # A trim takes ~0.1-1 ms, less than the 5 ms switch interval: one that held the GIL
+    # could not be told from one that does not, so only the excess over the sleeping
+    # baseline is checked (nothing in the sweep may block the other thread).
+    ok, _, stalls = _best_stall(lambda: heli.trim_sweep(np.arange(0.0, 10.0), progress=False), handovers=10,
+                                guard=False)
+    assert ok, f"trim_sweep stalled another thread (stall, baseline ms): {stalls}"
 
 
 def test_the_batch_runner_releases_the_gil(hover_case):
@@ -142,9 +174,9 @@ def test_the_batch_runner_releases_the_gil(hover_case):
 
     heli, tp, u = hover_case
     for threads in (1, 2):
-        stall, _, stalls = _best_stall(lambda: batch.simulate(heli, tp.x, 0.5, u, np.linspace(0.0, 0.5, 11), n=4,
-                                                              rtol=1e-8, atol=1e-10, threads=threads))
-        assert stall < STALL_LIMIT, f"the batch runner ({threads} threads) stalled another thread: {stalls}"
+        ok, _, stalls = _best_stall(lambda: batch.simulate(heli, tp.x, 0.5, u, np.linspace(0.0, 0.5, 11), n=4,
+                                                           rtol=1e-8, atol=1e-10, threads=threads))
+        assert ok, f"the batch runner ({threads} threads) stalled another thread (stall, baseline ms): {stalls}"
 
 
 def test_threads_give_the_serial_results(hover_case):
@@ -196,8 +228,31 @@ def _python_work() -> int:
 
 def test_the_measure_sees_a_held_gil():
     """The negative control: the main thread in a long C loop that holds the GIL (builtin
-    sum over a range never hands it over) stalls the ticker far beyond the limit. Under a
-    heavy load the ticker may also be preempted through a whole attempt (it then never
-    asks for the GIL and sees nothing), so one attempt in three must see it."""
-    stalls = [_stall_once(_python_work)[0] for _ in range(3)]
-    assert max(stalls) > 4 * STALL_LIMIT, stalls
+    sum over a range never hands it over) fails the judgement of the tests above in every
+    attempt that saw the ticker wait (under a heavy load the ticker may be preempted
+    through a whole attempt: it then never asks for the GIL and sees nothing), and one
+    attempt in three must see it."""
+    attempts = [_attempt(_python_work) for _ in range(3)]
+    seen = [a for a in attempts if a[1] > 0.25 * a[3]]
+    assert seen, [(round(1e3 * a[1], 1), round(1e3 * a[2], 1)) for a in attempts]
+    for excess, stall, _, duration in seen:
+        assert not _passes(excess, stall, duration), (excess, stall, duration)
+
+
+def test_the_judgement_tells_a_c_call_that_releases_the_gil_from_one_that_holds_it():
+    """The same C call (libc usleep, 60 ms) through ctypes.CDLL, which releases the GIL
+    around it, passes the judgement of the tests above; through ctypes.PyDLL, which holds
+    it, fails it in every attempt that saw the ticker wait."""
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    if name is None:  # pragma: no cover
+        pytest.skip("no libc for ctypes")
+    released, held = ctypes.CDLL(name).usleep, ctypes.PyDLL(name).usleep
+    ok, _, attempts = _best_stall(lambda: released(60_000))
+    assert ok, attempts
+    seen = [a for a in (_attempt(lambda: held(60_000)) for _ in range(3)) if a[1] > 0.25 * a[3]]
+    assert seen
+    for excess, stall, _, duration in seen:
+        assert not _passes(excess, stall, duration), (excess, stall, duration)
