@@ -46,6 +46,9 @@ void bind_simulator_batch(py::module_& m) {
            "t = 0; options: IntegratorOptions of every member's CVODE; on_input_change: InputChange policy; "
            "rk4_substeps: 0 for CVODE, n >= 1 for the classical Runge-Kutta method with n fixed substeps per "
            "step instead (no error control; options and on_input_change are then unused).")
+      .def_property("threads", &SimulatorBatch::threads, &SimulatorBatch::set_threads,
+                    "Worker threads stepping the members (1: in the calling thread, the default; setting 0 takes one "
+                    "per hardware thread). The results are the same bit for bit whatever the count.")
       .def_property_readonly("rk4_substeps", &SimulatorBatch::rk4_substeps, "0 for CVODE, else RK4 substeps.")
       .def_property_readonly("size", &SimulatorBatch::size, "The number of members N.")
       .def_property_readonly("n_states", &SimulatorBatch::n_states)

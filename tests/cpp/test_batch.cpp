@@ -2,6 +2,7 @@
 // whatever the number of threads; a failed case is marked and the others complete.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <set>
@@ -124,6 +125,12 @@ TEST(ThreadPool, RunsEveryJobOnceAndReportsOnTheCallingThread) {
   std::atomic<int> sum{0};
   pool.parallel_for(10, [&](std::size_t i) { sum += static_cast<int>(i); });
   EXPECT_EQ(sum.load(), 45);
+  // Handed out 7 at a time (many short jobs): every job once, the last grain short.
+  std::vector<std::atomic<int>> runs(100);
+  const auto ran7 = pool.parallel_for(100, [&](std::size_t i) { ++runs[i]; }, {}, 0.1, 7);
+  for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(runs[i].load(), 1) << i;
+  EXPECT_EQ(std::count(ran7.begin(), ran7.end(), true), 100);
+  EXPECT_THROW(pool.parallel_for(3, [](std::size_t) {}, {}, 0.1, 0), std::invalid_argument);
 }
 
 TEST(ThreadPool, CancelsAndRethrowsAndRefusesNesting) {

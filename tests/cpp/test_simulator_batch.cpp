@@ -187,3 +187,38 @@ TEST(SimulatorBatch, RungeKutta4BeyondItsStabilityLimitFailsOneMember) {
   EXPECT_FALSE(ok.failed()[1]) << ok.message(1);
   EXPECT_THROW(SimulatorBatch(models, x0, RungeKutta4{0}), std::invalid_argument);
 }
+
+// Stepped on a thread pool, the members are the serial batch's bit for bit (RK4 and CVODE).
+TEST(SimulatorBatch, ThreadsGiveTheSameMembers) {
+  const int n = 9;
+  std::vector<std::shared_ptr<const Helicopter>> models;
+  RowMatrix x0(n, model()->n_states());
+  for (int i = 0; i < n; ++i) {
+    models.push_back(model(8.0 + 0.1 * i));
+    x0.row(i) = start(*models.back(), 0.5 * i).transpose();
+  }
+  for (int substeps : {4, 0}) {
+    auto make = [&] {
+      return substeps ? SimulatorBatch(models, x0, RungeKutta4{substeps}) : SimulatorBatch(models, x0, fast());
+    };
+    SimulatorBatch serial = make(), threaded = make();
+    threaded.set_threads(3);
+    EXPECT_EQ(threaded.threads(), 3);
+    RowMatrix u(n, 4), wind = RowMatrix::Zero(n, 3);
+    for (int k = 0; k < 10; ++k) {
+      for (int i = 0; i < n; ++i) {
+        u.row(i) = input(i, k).transpose();
+        wind(i, 0) = 0.5 * std::sin(0.4 * k + i);
+      }
+      std::vector<char> active(n, 1);
+      active[k % n] = 0;  // one member sits out each step
+      serial.step(u, 0.02, wind, active);
+      threaded.step(u, 0.02, wind, active);
+      ASSERT_TRUE(serial.states() == threaded.states()) << "substeps " << substeps << ", step " << k;
+    }
+  }
+  SimulatorBatch b(models, x0, RungeKutta4{4});
+  EXPECT_THROW(b.set_threads(-1), std::invalid_argument);
+  b.set_threads(1);
+  EXPECT_EQ(b.threads(), 1);
+}

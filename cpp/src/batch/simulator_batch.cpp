@@ -1,5 +1,6 @@
 #include "simmodheli/batch/simulator_batch.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -139,32 +140,58 @@ void SimulatorBatch::step(const Eigen::Ref<const RowMatrix>& inputs, double dt, 
           throw std::invalid_argument(os.str());
         }
   }
-  Eigen::Vector4d u;
-  for (int i = 0; i < N; ++i) {
-    if (failed_[i] || (!active.empty() && !active[i])) continue;
-    u = inputs.row(i).transpose();
-    if (substeps_ > 0) {
-      RkMember& m = rk_[i];
-      if (with_wind) m.wind = wind.row(i).transpose();
-      try {
-        rk4_step(i, u, dt);
-      } catch (const std::runtime_error& e) {
-        failed_[i] = 1;
-        messages_[i] = e.what();
-      }
-      states_.row(i) = m.x.transpose();
-      continue;
-    }
-    Simulator& sim = *members_[i];
-    if (with_wind) sim.set_wind(wind.row(i).transpose());
+  auto member = [&](std::size_t k) {
+    const int i = static_cast<int>(k);
+    if (!failed_[i] && (active.empty() || active[i])) advance(i, inputs, dt, wind);
+  };
+  if (pool_ && N > 1) {
+    // A few hand-outs per worker: the members' costs are alike and a hand-out per member
+    // would cost about as much as the member.
+    const std::size_t grain = std::max<std::size_t>(1, static_cast<std::size_t>(N) / (2 * pool_->size()));
+    pool_->parallel_for(static_cast<std::size_t>(N), member, {}, 0.1, grain);
+  } else {
+    for (int i = 0; i < N; ++i) member(static_cast<std::size_t>(i));
+  }
+}
+
+// Member i by one sample; it writes its own row, flag and message only.
+void SimulatorBatch::advance(int i, const Eigen::Ref<const RowMatrix>& inputs, double dt,
+                             const Eigen::Ref<const RowMatrix>& wind) {
+  const Eigen::Vector4d u = inputs.row(i).transpose();
+  const bool with_wind = wind.size() > 0;
+  if (substeps_ > 0) {
+    RkMember& m = rk_[i];
+    if (with_wind) m.wind = wind.row(i).transpose();
     try {
-      states_.row(i) = sim.step(u, dt).transpose();
-    } catch (const SolverError& e) {
+      rk4_step(i, u, dt);
+    } catch (const std::runtime_error& e) {
       failed_[i] = 1;
       messages_[i] = e.what();
-      states_.row(i) = sim.state().transpose();
     }
+    states_.row(i) = m.x.transpose();
+    return;
   }
+  Simulator& sim = *members_[i];
+  if (with_wind) sim.set_wind(wind.row(i).transpose());
+  try {
+    states_.row(i) = sim.step(u, dt).transpose();
+  } catch (const SolverError& e) {
+    failed_[i] = 1;
+    messages_[i] = e.what();
+    states_.row(i) = sim.state().transpose();
+  }
+}
+
+void SimulatorBatch::set_threads(int threads) {
+  if (threads < 0) {
+    std::ostringstream os;
+    os << "SimulatorBatch::set_threads: threads = " << threads << " must be >= 0 (0: one per hardware thread, "
+       << "1: in the calling thread)";
+    throw std::invalid_argument(os.str());
+  }
+  const int n = threads == 0 ? ThreadPool::default_threads() : threads;
+  if (n == this->threads()) return;
+  pool_ = n > 1 ? std::make_unique<ThreadPool>(n) : nullptr;
 }
 
 void SimulatorBatch::reset(int i, const Eigen::Ref<const Eigen::VectorXd>& x, double t) {

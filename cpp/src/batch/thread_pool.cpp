@@ -1,5 +1,6 @@
 #include "simmodheli/batch/thread_pool.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <sstream>
@@ -46,33 +47,36 @@ void ThreadPool::work() {
     seen = generation_;
     ++busy_;
     while (!cancelled_ && next_ < n_) {
-      const std::size_t i = next_++;
-      (*ran_)[i] = true;
+      const std::size_t begin = next_, end = std::min(n_, begin + grain_);
+      next_ = end;
+      for (std::size_t i = begin; i < end; ++i) (*ran_)[i] = true;
       const auto* job = job_;
       lock.unlock();
-      try {
-        (*job)(i);
-      } catch (...) {
-        lock.lock();
-        if (!error_) error_ = std::current_exception();
-        lock.unlock();
+      for (std::size_t i = begin; i < end; ++i) {
+        try {
+          (*job)(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> guard(mutex_);
+          if (!error_) error_ = std::current_exception();
+        }
       }
       lock.lock();
-      ++done_;
-      finished_.notify_all();
+      done_ += end - begin;
+      if (finished()) finished_.notify_all();  // the caller wakes for progress on its own
     }
     --busy_;
-    finished_.notify_all();
+    if (finished()) finished_.notify_all();
   }
 }
 
 bool ThreadPool::finished() const { return busy_ == 0 && done_ == next_ && (next_ == n_ || cancelled_); }
 
 std::vector<bool> ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t)>& job,
-                                           const ProgressFunction& progress, double interval) {
+                                           const ProgressFunction& progress, double interval, std::size_t grain) {
   if (on_pool_worker) throw std::logic_error("ThreadPool::parallel_for: called from inside a job of a pool");
   if (!job) throw std::invalid_argument("ThreadPool::parallel_for: the job is empty");
   if (!(interval > 0.0)) throw std::invalid_argument("ThreadPool::parallel_for: interval must be positive");
+  if (grain < 1) throw std::invalid_argument("ThreadPool::parallel_for: grain must be >= 1");
   std::vector<bool> ran(n, false);
   std::unique_lock<std::mutex> lock(mutex_);
   if (running_) throw std::logic_error("ThreadPool::parallel_for: the pool is running another batch");
@@ -80,6 +84,7 @@ std::vector<bool> ThreadPool::parallel_for(std::size_t n, const std::function<vo
   job_ = &job;
   ran_ = &ran;
   n_ = n;
+  grain_ = grain;
   next_ = done_ = 0;
   cancelled_ = false;
   error_ = nullptr;

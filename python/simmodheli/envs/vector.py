@@ -31,13 +31,17 @@ class HelicopterVectorEnv(VectorEnv):
         DISABLED (reset with ``reset(options={"reset_mask": mask})``).
     max_episode_steps : truncate after this many steps if it comes before the end of the
         episode's duration (``gymnasium.make_vec`` passes the registered value).
+    threads : C++ worker threads stepping the helicopters (1, the default: in the calling
+        thread; 0: one per core), for machines with free cores. The results are the same
+        bit for bit whatever the count; waking the workers at every step costs CPU time
+        (docs/envs.md).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25, "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int, task: str = "hover", *,
                  autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
-                 max_episode_steps: Optional[int] = None, **options: Any):
+                 max_episode_steps: Optional[int] = None, threads: int = 1, **options: Any):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs = {num_envs!r} must be a positive integer")
         if isinstance(autoreset_mode, str):
@@ -54,7 +58,10 @@ class HelicopterVectorEnv(VectorEnv):
         self.render_mode = self.config.render_mode
         self.metadata = dict(self.metadata, autoreset_mode=autoreset_mode)
         self.autoreset_mode = autoreset_mode
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+            raise ValueError(f"threads = {threads!r} must be an integer >= 0 (0: one per core)")
         self._fleet = Fleet(self.config, self.num_envs)
+        self._fleet.batch.threads = int(threads)
         self._limit = self.config.n_steps if max_episode_steps is None else min(int(max_episode_steps),
                                                                                  self.config.n_steps)
         self.single_observation_space = observation_space()

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "simmodheli/batch/thread_pool.hpp"
 #include "simmodheli/simulation/simulation.hpp"
 
 namespace simmodheli {
@@ -47,6 +48,12 @@ class SimulatorBatch {
                  RungeKutta4 method);
 
   int size() const { return static_cast<int>(models_.size()); }
+  /// Step the members on `threads` worker threads (0: one per hardware thread; 1, the
+  /// default: in the calling thread). The members are independent, so the results are
+  /// the same bit for bit whatever the count; a step must then not be called from a job
+  /// of another ThreadPool (std::logic_error).
+  void set_threads(int threads);
+  int threads() const { return pool_ ? pool_->size() : 1; }
   int n_states() const { return n_; }
   /// 0 for CVODE, else the RK4 substeps per sample.
   int rk4_substeps() const { return substeps_; }
@@ -91,6 +98,8 @@ class SimulatorBatch {
   void init(std::vector<std::shared_ptr<const Helicopter>>& models, const Eigen::Ref<const RowMatrix>& x0);
   void check_member(const char* who, int i) const;
   void rk4_step(int i, const Eigen::Vector4d& u, double dt);
+  void advance(int i, const Eigen::Ref<const RowMatrix>& inputs, double dt, const Eigen::Ref<const RowMatrix>& wind);
+  std::unique_ptr<ThreadPool> pool_;
   std::vector<std::shared_ptr<const Helicopter>> models_;
   std::vector<std::unique_ptr<Simulator>> members_;  // CVODE
   std::vector<RkMember> rk_;                         // RK4

@@ -1,7 +1,9 @@
 #pragma once
 // A small fixed-size thread pool for independent jobs. parallel_for(n, job) hands the
 // indices 0..n-1 out one at a time (a shared counter), so that jobs of unequal cost
-// balance over the workers; the calling thread waits and reports progress. What each
+// balance over the workers, or `grain` at a time for many short jobs (N helicopters
+// stepped by one sample: a hand-out per job would cost as much as the job); the calling
+// thread waits (woken at the end, and every progress interval) and reports progress. What each
 // job computes depends only on its index, never on which worker runs it or when, so a
 // batch gives the same results whatever the number of threads.
 #include <condition_variable>
@@ -34,9 +36,11 @@ class ThreadPool {
   /// a cancellation: when the started ones have). Returns ran, ran[i] saying whether job i
   /// ran (false only after a cancellation). If a job throws, the others still run and the
   /// first exception is rethrown at the end. One parallel_for at a time per pool (another
-  /// thread's call throws std::logic_error, as does a call from inside a job).
+  /// thread's call throws std::logic_error, as does a call from inside a job). grain:
+  /// consecutive indices handed out together (>= 1; a cancellation stops at a grain's end).
   std::vector<bool> parallel_for(std::size_t n, const std::function<void(std::size_t)>& job,
-                                 const ProgressFunction& progress = {}, double interval = 0.1);
+                                 const ProgressFunction& progress = {}, double interval = 0.1,
+                                 std::size_t grain = 1);
 
   /// The number of threads 0 stands for (at least 1).
   static int default_threads();
@@ -50,7 +54,7 @@ class ThreadPool {
   std::condition_variable wake_, finished_;
   // The batch being run (guarded by mutex_ except the counters read by run_jobs).
   const std::function<void(std::size_t)>* job_ = nullptr;
-  std::size_t n_ = 0, next_ = 0, done_ = 0;
+  std::size_t n_ = 0, next_ = 0, done_ = 0, grain_ = 1;
   std::vector<bool>* ran_ = nullptr;
   int busy_ = 0;
   unsigned long generation_ = 0;
