@@ -92,12 +92,21 @@ def _passes(excess, stall, duration, limit=STALL_LIMIT, guard=True):
     return excess < limit and (stall < 0.5 * duration or not guard)
 
 
-def _best_stall(call, limit: float = STALL_LIMIT, handovers: int = 1, guard: bool = True):
+def _best_stall(call, limit: float = STALL_LIMIT, handovers: int = 1, guard: bool = True,
+                relative: float = 0.0):
     """(whether an attempt passed, the last duration, every attempt as (stall, baseline)
     in ms): up to ATTEMPTS attempts, stopping at the first that passes. guard=False drops
-    the condition stall < duration / 2, for calls too short for a held GIL to show."""
+    the condition stall < duration / 2, for calls too short for a held GIL to show.
+    relative > 0: an attempt passes when the stall is below that fraction of its duration
+    (no baseline: for a call that hands the GIL over thousands of times)."""
     attempts = []
     for _ in range(ATTEMPTS):
+        if relative > 0.0:
+            stall, duration = _stall_once(call)
+            attempts.append((round(1e3 * stall, 1), None))
+            if stall < relative * duration:
+                return True, duration, attempts
+            continue
         excess, stall, baseline, duration = _attempt(call, handovers)
         attempts.append((round(1e3 * stall, 1), round(1e3 * baseline, 1)))
         if _passes(excess, stall, duration, limit, guard):
@@ -139,9 +148,7 @@ def test_simulate_with_a_python_input_law_lets_other_threads_run(hover_case):
     heli, tp, u = hover_case
     law = lambda t, x: u  # noqa: E731
     run = lambda: smh.simulate(heli, tp.x, 2.0, law, rtol=1e-8, atol=1e-10)  # noqa: E731
-    t0 = time.perf_counter()
-    run()
-    ok, duration, stalls = _best_stall(run, limit=0.25 * (time.perf_counter() - t0))
+    ok, duration, stalls = _best_stall(run, relative=0.25)
     assert ok, f"simulate(u=callable), {1e3 * duration:.0f} ms, stalled another thread (stall, baseline ms): {stalls}"
 
 
