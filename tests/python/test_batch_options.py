@@ -86,3 +86,12 @@ def test_throttle_models_in_open_loop_batches_and_trims():
     for f in (batch.closed_loop, control.simulate_closed_loop):
         with pytest.raises(ValueError, match="other states"):
             f(heli, lq, _maneuver(), T_FINAL, x0=tp.x, u0=tp.u[:4])
+
+
+def test_servo_cases_are_their_single_runs():
+    """An option the batch code never names (the servos, added after it) reaches the cases
+    through the model's ModelOptions and parameters."""
+    heli = smh.Helicopter(servos="rc_standard")
+    lq = control.design_lq(heli, heli.trim(speed=2.0))
+    ref = _check_cases_are_single_runs(heli, lq)
+    assert "theta0_servo" in ref and heli.n_states == 30
