@@ -39,6 +39,7 @@ import numpy as np
 
 import simmodheli
 from simmodheli import control, maneuvers, wind
+from simmodheli.control import closed_loop
 import time
 
 
@@ -134,7 +135,7 @@ class Case:
 
 
 class ClosedLoopCase(Case):
-    def __init__(self, name, heli, gusts=None, wind_interpolation="linear"):
+    def __init__(self, name, heli, gusts=None, wind_interpolation=None):
         super().__init__(name, heli, 12.0)
         self.tp = heli.trim(speed=2.0)
         self.ctl = control.design_lq(heli, self.tp)
@@ -143,8 +144,9 @@ class ClosedLoopCase(Case):
         self.wind_interpolation = wind_interpolation
 
     def run(self, **kw):
-        extra = (dict(wind=self.gusts, seed=1, wind_interpolation=self.wind_interpolation)
-                 if self.gusts is not None else {})
+        extra = dict(wind=self.gusts, seed=1) if self.gusts is not None else {}
+        if self.gusts is not None and self.wind_interpolation is not None:  # None: simulate_closed_loop's default
+            extra["wind_interpolation"] = self.wind_interpolation
         r = control.simulate_closed_loop(self.heli, self.ctl, self.man, self.duration, x0=self.tp.x, u0=self.tp.u,
                                          max_steps=10 ** 6, **extra, **kw)
         if not r.success:
@@ -254,8 +256,9 @@ def main(argv=None) -> int:
     heli = simmodheli.Helicopter()
     gust = wind.DrydenTurbulence.low_altitude(airspeed=2.0, altitude=10.0, wind_20ft=5.0)
     all_cases = {"paper": lambda: ClosedLoopCase("paper", heli),
-                 "gusty": lambda: ClosedLoopCase("gusty", heli, gust),
-                 "gusty-hold": lambda: ClosedLoopCase("gusty-hold", heli, gust, wind_interpolation="hold"),
+                 "gusty": lambda: ClosedLoopCase("gusty", heli, gust, wind_interpolation=None),
+                 **{f"gusty-{w}": (lambda w=w: ClosedLoopCase(f"gusty-{w}", heli, gust, wind_interpolation=w))
+                    for w in closed_loop.WIND_INTERPOLATION},
                  "doublet": lambda: DoubletCase(heli)}
     cfgs = configs(args.explore)
     import fnmatch
@@ -265,7 +268,7 @@ def main(argv=None) -> int:
     print(f"model: {heli!r}, xtreme preset; reference: rtol 1e-10, atol 1e-12, restart at every sample; "
           f"best of {args.repeat}")
 
-    speed = {}
+    speed, steps = {}, {}
     for cname in args.cases.split(","):
         case = all_cases[cname]()
         ref = case.reference()
@@ -312,6 +315,7 @@ def main(argv=None) -> int:
             st = outs[k][3]
             rt = case.duration / best[k]
             speed[(cname, k)] = case.duration / best_cpu[k]
+            steps[(cname, k)] = st["steps"]
             base = best_cpu.get("today-balanced", float("nan"))
             print(f"{k:20s} {rt:6.0f} {case.duration / best_cpu[k]:6.0f} {base / best_cpu[k]:5.2f} "
                   f"{best_cpu[k] / (nyq * c_rhs):6.1f} {st['steps']:6d} {st['rhs_evals']:6d} | "
@@ -320,12 +324,15 @@ def main(argv=None) -> int:
               "excursion |x_ref - x_ref(0)|; x RT = simulated time / wall time (cpu: / this process's CPU time); "
               "/bal = speed (CPU) over today-balanced's in this run; floor = CPU time over the physical floor's; "
               "rhs = evaluations by the integrator")
-    for gusty in ("gusty", "gusty-hold"):
-        if ("paper", chosen[0]) in speed and (gusty, chosen[0]) in speed:
-            print()
-            print(f"cost of the gusts ({gusty}: CPU time gusty / calm, target <= 2): "
-                  + ", ".join(f"{k} {speed[('paper', k)] / speed[(gusty, k)]:.2f}" for k in chosen
-                              if (gusty, k) in speed and ("paper", k) in speed))
+    gusty_cases = [c for c in args.cases.split(",") if c.startswith("gusty")]
+    if gusty_cases and "paper" in args.cases.split(","):
+        print()
+        print("cost of the gusts (the gusty case over paper's at the same configuration, same run; target <= 2): "
+              "CPU time, and steps in ()")
+        for gusty in gusty_cases:
+            print(f"  {gusty:14s} " + ", ".join(
+                f"{k} {speed[('paper', k)] / speed[(gusty, k)]:.2f} ({steps[(gusty, k)] / steps[('paper', k)]:.2f})"
+                for k in chosen if (gusty, k) in speed and ("paper", k) in speed))
     return 0
 
 

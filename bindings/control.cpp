@@ -114,7 +114,19 @@ void bind_control(py::module_& m) {
   py::enum_<WindInterpolation>(m, "WindInterpolation", "How the closed loop's wind samples are seen between samples.")
       .value("hold", WindInterpolation::Hold, "Held over each sample: wind (3, N).")
       .value("linear", WindInterpolation::Linear,
-             "Linear between samples (continuous): wind (3, N + 1), the last at the end time.");
+             "Linear between samples (continuous): wind (3, N + 1), the last at the end time.")
+      .value("hermite", WindInterpolation::Hermite,
+             "Cubic Hermite (Catmull-Rom) through the samples (C1): wind (3, N + 1).")
+      .value("spline", WindInterpolation::Spline,
+             "Natural cubic spline through the samples (C2): wind (3, N + 1).");
+  m.def(
+      "wind_pieces",
+      [](const Eigen::MatrixXd& samples, double sample_time, WindInterpolation interpolation) {
+        return wind_pieces(samples, sample_time, interpolation);
+      },
+      "samples"_a, "sample_time"_a, "interpolation"_a,
+      "The interpolant's piece over each sample as Taylor coefficients at its start, (12, N): wind, rate, "
+      "acceleration, jerk (NED), from samples (3, N) held or (3, N + 1) interpolated.");
 
   m.def(
       "simulate_closed_loop",
@@ -130,8 +142,8 @@ void bind_control(py::module_& m) {
       "on_input_change"_a = InputChange::Continue, "raise_on_failure"_a = true,
       "wind_interpolation"_a = WindInterpolation::Hold,
       "Sampled-data closed loop in C++: references (4, N) per sample, noise (n, N) or empty, wind NED or "
-      "empty: (3, N) held over each sample, or with wind_interpolation=linear (3, N + 1) interpolated "
-      "linearly (continuous); the controller is copied and reset to (x0, u0).");
+      "empty: (3, N) held over each sample, or with wind_interpolation linear/hermite/spline (3, N + 1) "
+      "interpolated between them; the controller is copied and reset to (x0, u0).");
 }
 
 }  // namespace simmodheli::bindings

@@ -85,13 +85,16 @@ void bind_simulation(py::module_& m) {
            "on_input_change: InputChange policy at a changed input.")
       .def(
           "set_wind",
-          [](BoundSimulator& s, const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate) {
+          [](BoundSimulator& s, const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate,
+             const Eigen::Vector3d& acceleration, const Eigen::Vector3d& jerk) {
             BusyGuard guard(s.busy, "Simulator.set_wind");
-            s.set_wind(wind_ned, rate);
+            s.set_wind(wind_ned, rate, acceleration, jerk);
           },
-          "wind_ned"_a, "rate"_a = Eigen::Vector3d::Zero().eval(),
-          "The uniform wind (north, east, down) [m/s] from the next step on: held, or with rate [m/s^2] varying "
-          "linearly from wind_ned now (give each step the last one's end value for a continuous wind).")
+          "wind_ned"_a, "rate"_a = Eigen::Vector3d::Zero().eval(), "acceleration"_a = Eigen::Vector3d::Zero().eval(),
+          "jerk"_a = Eigen::Vector3d::Zero().eval(),
+          "The uniform wind (north, east, down) [m/s] from the next step on: held, or varying from wind_ned now "
+          "with rate [m/s^2], acceleration [m/s^3] and jerk [m/s^4] (a cubic in time; give each step the last "
+          "one's end value for a continuous wind).")
       .def_property_readonly("wind", &BoundSimulator::wind, "The wind now (NED) [m/s].")
       .def_property_readonly("wind_rate", &BoundSimulator::wind_rate, "Its rate of change [m/s^2].")
       .def(

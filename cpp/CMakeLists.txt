@@ -20,6 +20,7 @@ add_library(simmodheli_objects OBJECT
   src/simulation/arkode_integrator.cpp
   src/simulation/simulation.cpp
   src/simulation/closed_loop.cpp
+  src/simulation/wind_interpolation.cpp
   src/analysis/trim.cpp
   src/control/controller.cpp
   src/batch/simulator_batch.cpp

@@ -407,14 +407,20 @@ class Simulator:
                                     max_order, stability_limit_detection, default_policy="restart")
         self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), opts, policy)
 
-    def set_wind(self, wind_ned, rate=None) -> None:
+    def set_wind(self, wind_ned, rate=None, acceleration=None, jerk=None) -> None:
         """A uniform wind (north, east, down) [m/s] from the next step on: held, or varying
-        linearly from ``wind_ned`` now at ``rate`` (3 values, [m/s^2]); giving each step the
-        last one's end value makes the wind continuous (no step in the air velocity)."""
-        if rate is None:
+        from ``wind_ned`` now as the cubic wind_ned + rate s + acceleration s^2 / 2 +
+        jerk s^3 / 6 (3 values each, [m/s^2], [m/s^3], [m/s^4]; missing ones zero); giving
+        each step the last one's end value makes the wind continuous (no step in the air
+        velocity). ``simmodheli._core.wind_pieces`` gives these for the samples of a
+        turbulence (linear, cubic Hermite or spline)."""
+        if rate is None and acceleration is None and jerk is None:
             self._sim.set_wind(Helicopter._wind(wind_ned))
-        else:
-            self._sim.set_wind(Helicopter._wind(wind_ned), _check.vector("rate", rate, 3))
+            return
+        zero = np.zeros(3)
+        self._sim.set_wind(Helicopter._wind(wind_ned),
+                           *(zero if v is None else _check.vector(name, v, 3)
+                             for name, v in (("rate", rate), ("acceleration", acceleration), ("jerk", jerk))))
 
     def step(self, u, dt: float) -> np.ndarray:
         """Hold u over [t, t + dt]; return the state at t + dt. A failed step raises

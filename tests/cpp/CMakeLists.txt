@@ -21,6 +21,7 @@ add_executable(simmodheli_cpp_tests
   test_simulation.cpp
   test_simulator_batch.cpp
   test_trim.cpp
+  test_wind_interpolation.cpp
 )
 target_link_libraries(simmodheli_cpp_tests PRIVATE simmodheli::simmodheli GTest::gtest GTest::gtest_main)
 gtest_discover_tests(simmodheli_cpp_tests DISCOVERY_TIMEOUT 60)

@@ -97,6 +97,35 @@ def test_closed_loop_wind_is_continuous_between_samples(loop):
         control.simulate_closed_loop(heli, design, man, 0.4, wind_interpolation="cubic", **steady)
 
 
+def test_smooth_interpolations_see_the_same_samples(loop):
+    """"hermite" (C1) and "spline" (C2) interpolate the same samples of the exact
+    discretisation as "linear" (so the turbulence statistics are unchanged); a steady wind
+    is the same under every interpolation, bit for bit; the batch runner follows."""
+    from simmodheli import batch, control
+
+    heli, tp, design, man = loop
+    gust = wind.DrydenTurbulence.low_altitude(airspeed=2.0, altitude=10.0, wind_20ft=5.0)
+    kw = dict(x0=tp.x, u0=tp.u, wind=gust, seed=5, accuracy="fast")
+    runs = {w: control.simulate_closed_loop(heli, design, man, 0.6, wind_interpolation=w, **kw)
+            for w in ("linear", "hermite", "spline")}
+    t = np.arange(31) * 0.02
+    for w, r in runs.items():
+        assert r.success, w
+        np.testing.assert_array_equal(r["wind"], gust.sample(t, np.random.default_rng(5)))
+    assert 1e-9 < np.abs(runs["spline"].x - runs["linear"].x).max() < 1e-2
+    assert 1e-9 < np.abs(runs["spline"].x - runs["hermite"].x).max() < 1e-2
+    steady = dict(x0=tp.x, u0=tp.u, wind=[1.0, -0.5, 0.2], accuracy="fast")
+    a = control.simulate_closed_loop(heli, design, man, 0.4, wind_interpolation="hold", **steady)
+    for w in ("linear", "hermite", "spline"):
+        np.testing.assert_array_equal(a.x, control.simulate_closed_loop(heli, design, man, 0.4,
+                                                                        wind_interpolation=w, **steady).x)
+    # A batch case is the serial run bit for bit.
+    w = runs["spline"]["wind"]
+    b = batch.closed_loop(heli, design, man, 0.6, n=2, x0=tp.x, u0=tp.u, wind=np.stack([w, w]), accuracy="fast",
+                          wind_interpolation="spline")
+    np.testing.assert_array_equal(np.asarray(b.x)[1], runs["spline"].x)
+
+
 def test_simulator_follows_a_wind_ramp(loop):
     """Simulator.set_wind(w, rate): the wind at the end of a step is w + rate dt, and the
     run lies between holding the start and the end value."""

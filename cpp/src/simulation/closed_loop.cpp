@@ -43,12 +43,13 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
        << in.noise.cols() << ")";
     throw std::invalid_argument(os.str());
   }
-  const bool linear = in.wind_interpolation == WindInterpolation::Linear;
-  const Eigen::Index n_wind = linear ? N + 1 : N;
+  const bool hold = in.wind_interpolation == WindInterpolation::Hold;
+  const Eigen::Index n_wind = wind_samples_needed(in.wind_interpolation, N);
   if (windy && (in.wind.rows() != 3 || in.wind.cols() != n_wind)) {
     std::ostringstream os;
     os << "simulate_closed_loop: wind: expected shape (3, " << n_wind << ")"
-       << (linear ? " (linear interpolation: one sample per sample time and the end time)" : "") << ", got ("
+       << (hold ? "" : " (" + to_string(in.wind_interpolation) + " interpolation: one sample per sample time and the end time)")
+       << ", got ("
        << in.wind.rows() << ", " << in.wind.cols() << ")";
     throw std::invalid_argument(os.str());
   }
@@ -56,6 +57,8 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
     throw std::invalid_argument("simulate_closed_loop: the noise or the wind is not all finite");
 
   const double T = controller.sample_time();
+  // The wind's piece over each sample (Taylor coefficients at its start).
+  const Eigen::MatrixXd wind = windy ? wind_pieces(in.wind, T, in.wind_interpolation) : Eigen::MatrixXd();
   controller.reset(x0, u0);
   Simulator sim(model, x0, 0.0, options, on_input_change);
   ClosedLoopSolution out;
@@ -78,10 +81,8 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
   try {
     measure(0, x0);
     for (k = 0; k < N; ++k) {
-      if (windy && linear)
-        sim.set_wind(in.wind.col(k), (in.wind.col(k + 1) - in.wind.col(k)) / T);
-      else if (windy)
-        sim.set_wind(in.wind.col(k));
+      if (windy)
+        sim.set_wind(wind.block<3, 1>(0, k), wind.block<3, 1>(3, k), wind.block<3, 1>(6, k), wind.block<3, 1>(9, k));
       // Integrate to the next sample time exactly (k T, not an accumulated sum).
       const Eigen::VectorXd& x = sim.step(out.u.col(k), static_cast<double>(k + 1) * T - sim.time());
       measure(k + 1, x);

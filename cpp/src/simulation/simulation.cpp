@@ -100,19 +100,23 @@ Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<c
       integ_(make_integrator(ode_, t0, x0, options)),
       policy_(on_input_change) {}
 
-void Simulator::set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate) {
+void Simulator::set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate,
+                         const Eigen::Vector3d& acceleration, const Eigen::Vector3d& jerk) {
   check_wind("Simulator::set_wind", wind_ned);
   check_wind("Simulator::set_wind (rate)", rate);
-  if (rate.isZero(0.0) && ode_->wind_rate().isZero(0.0)) {
+  check_wind("Simulator::set_wind (acceleration)", acceleration);
+  check_wind("Simulator::set_wind (jerk)", jerk);
+  const bool varies = !rate.isZero(0.0) || !acceleration.isZero(0.0) || !jerk.isZero(0.0);
+  if (!varies && !ode_->wind_varies()) {
     if (wind_ned != ode_->wind()) {  // held: a change is a jump
       ode_->set_wind(wind_ned);
       changed_ = true;
     }
     return;
   }
-  // A new slope: the right-hand side changes here (its value too unless wind_ned continues
-  // the last ramp), so the integrator is told as for a new input.
-  ode_->set_wind(wind_ned, rate, time());
+  // A new piece: the right-hand side changes here (its value too unless wind_ned continues
+  // the last piece), so the integrator is told as for a new input.
+  ode_->set_wind(wind_ned, rate, time(), acceleration, jerk);
   changed_ = true;
 }
 

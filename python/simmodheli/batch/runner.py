@@ -126,8 +126,8 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     x0, u0 : the start, one for all or one row per case; None: each case from its own trim
         in level flight at the initial reference speed (as simulate_closed_loop).
     noise : (n, n_states, N) sensor noise per sample, or None; wind : NED, (n, 3, N + 1)
-        at every sample time, interpolated linearly (``wind_interpolation="linear"``, the
-        default), or (n, 3, N) held over each sample ("hold"), or None (N = t_final /
+        at every sample time, interpolated (``wind_interpolation="linear"``, the default,
+        "hermite" or "spline"), or (n, 3, N) held over each sample ("hold"), or None (N = t_final /
         sample time).
     states : the states to return (default all).
     progress : progress(done, n), called on this thread; False from it cancels the rest.
@@ -158,11 +158,11 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps)
     if wind_interpolation not in WIND_INTERPOLATION:
         raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
-    linear = wind_interpolation == "linear"
+    interpolated = wind_interpolation != "hold"
     nthreads, pool = _threads(threads)
     raw = _core.run_closed_loop_batch(
         _model(heli), keys, values, controller.to_core(schedule_on), np.ascontiguousarray(refs[:, :-1]), relative,
-        _cases_of(noise, n, "noise", len(names), times.size - 1), _cases_of(wind, n, "wind", 3, times.size if linear else times.size - 1),
+        _cases_of(noise, n, "noise", len(names), times.size - 1), _cases_of(wind, n, "wind", 3, times.size if interpolated else times.size - 1),
         trim, x0s, u0s, opts, policy, idx,
         threads=nthreads, pool=pool, progress=progress, wind_interpolation=WIND_INTERPOLATION[wind_interpolation])
     x0_out = raw["x0"]

@@ -45,11 +45,14 @@ ACCURACY_PRESETS = {
 }
 
 
-#: How the model sees the wind samples between two samples: "linear" (the default: the wind
-#: is continuous in time, interpolated between the samples of the exact discretisation of
-#: the turbulence, one more sample at the end time) or "hold" (zero-order hold: a step in
-#: the air velocity at every sample, which excites the rotor and bar modes).
-WIND_INTERPOLATION = {"linear": _core.WindInterpolation.linear, "hold": _core.WindInterpolation.hold}
+#: How the model sees the wind samples between two samples (docs/integrators.md, "Gusts"):
+#: "spline" (a natural cubic spline through the samples of the exact discretisation of the
+#: turbulence, one more sample at the end time: the wind and its rate and acceleration are
+#: continuous), "hermite" (cubic Hermite, C1), "linear" (continuous, kinked at every
+#: sample) or "hold" (zero-order hold: a step in the air velocity at every sample, which
+#: excites the rotor and bar modes). The samples, and so their statistics, are the same.
+WIND_INTERPOLATION = {"spline": _core.WindInterpolation.spline, "hermite": _core.WindInterpolation.hermite,
+                      "linear": _core.WindInterpolation.linear, "hold": _core.WindInterpolation.hold}
 
 
 def accuracy_options(heli, accuracy: str = "balanced", max_steps: int = 100000):
@@ -102,8 +105,11 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         "restart_keep_step" (see :class:`simmodheli.Simulator`).
     method, max_order, stability_limit_detection : override the preset's method ("bdf",
         "adams" or an explicit Runge-Kutta table of ``simmodheli.ERK_TABLES``).
-    wind_interpolation : "linear" (default: the wind is continuous, linear between its
-        samples, which include the end time) or "hold" (held over each sample).
+    wind_interpolation : how the model sees the wind between its samples (which include
+        the end time): "linear" (default: continuous), "hermite" (cubic Hermite, C1),
+        "spline" (natural cubic spline, C2) or "hold" (held over each sample); the samples,
+        and hence the turbulence statistics, are the same (``WIND_INTERPOLATION``;
+        docs/integrators.md measures what each costs).
 
     Returns
     -------
@@ -206,12 +212,12 @@ def _checked_references(r, times) -> np.ndarray:
 def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "linear"):
     """The sensor noise (n_states, N) and the wind of a run over the sample times (N + 1 of
     them), drawn from ``rng`` in that order (empty arrays for none): (3, N + 1) at every
-    sample time with ``wind_interpolation="linear"``, (3, N) held over each sample with
-    "hold"."""
+    sample time when interpolated (``wind_interpolation`` "linear", "hermite", "spline"),
+    (3, N) held over each sample with "hold"."""
     if wind_interpolation not in WIND_INTERPOLATION:
         raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
     n_samples = times.size - 1
-    n_wind = times.size if wind_interpolation == "linear" else n_samples
+    n_wind = n_samples if wind_interpolation == "hold" else times.size
     nz = np.zeros((0, 0))
     noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
     if wind is None:

@@ -402,32 +402,55 @@ class HelicopterOde final : public OdeSystem {
   const InputVector<double>& input() const { return u_; }
   /// A uniform wind in earth axes (NED) [m/s], held constant.
   void set_wind(const Eigen::Vector3d& wind_ned) { set_wind(wind_ned, Eigen::Vector3d::Zero(), 0.0); }
-  /// A uniform wind varying linearly in time: wind_ned + rate (t - t_ref) [m/s], rate in
-  /// [m/s^2] (a piecewise-linear, continuous wind between samples of a turbulence process).
-  void set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate, double t_ref) {
+  /// A uniform wind given by its Taylor polynomial about t_ref (at most cubic):
+  /// wind_ned + rate s + acceleration s^2 / 2 + jerk s^3 / 6, s = t - t_ref, in [m/s],
+  /// [m/s^2], [m/s^3], [m/s^4]: held (all rates zero), linear, or one piece of a cubic
+  /// interpolant between samples of a turbulence process.
+  void set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate, double t_ref,
+                const Eigen::Vector3d& acceleration = Eigen::Vector3d::Zero(),
+                const Eigen::Vector3d& jerk = Eigen::Vector3d::Zero()) {
     wind_ = wind_ned;
-    rate_ = rate;
+    c_.col(0) = rate;
+    c_.col(1) = 0.5 * acceleration;
+    c_.col(2) = jerk / 6.0;
     t_ref_ = t_ref;
-    ramp_ = !rate.isZero(0.0);
-    calm_ = !ramp_ && wind_ned.isZero(0.0);
+    degree_ = !jerk.isZero(0.0) ? 3 : !acceleration.isZero(0.0) ? 2 : !rate.isZero(0.0) ? 1 : 0;
+    calm_ = degree_ == 0 && wind_ned.isZero(0.0);
   }
-  /// The wind at t_ref and its rate.
+  /// The wind at t_ref and its rate there.
   const Eigen::Vector3d& wind() const { return wind_; }
-  const Eigen::Vector3d& wind_rate() const { return rate_; }
+  Eigen::Vector3d wind_rate() const { return c_.col(0); }
   double wind_time() const { return t_ref_; }
+  /// The wind at time t [m/s] and its rate [m/s^2].
+  Eigen::Vector3d wind(double t) const {
+    const double s = t - t_ref_;
+    return wind_ + s * (c_.col(0) + s * (c_.col(1) + s * c_.col(2)));
+  }
+  Eigen::Vector3d wind_rate(double t) const {
+    const double s = t - t_ref_;
+    return c_.col(0) + s * (2.0 * c_.col(1) + 3.0 * s * c_.col(2));
+  }
+  /// True when the wind varies in time (a polynomial of degree >= 1).
+  bool wind_varies() const { return degree_ > 0; }
 
  private:
   std::shared_ptr<const Helicopter> model_;
   InputVector<double> u_;
   // The wind the right-hand side sees at t (nullptr: calm air).
   const Eigen::Vector3d* wind_at(double t) {
-    if (!ramp_) return calm_ ? nullptr : &wind_;
-    wind_t_ = wind_ + rate_ * (t - t_ref_);
+    if (degree_ == 0) return calm_ ? nullptr : &wind_;
+    const double s = t - t_ref_;
+    if (degree_ == 1)
+      wind_t_ = wind_ + s * c_.col(0);
+    else
+      wind_t_ = wind_ + s * (c_.col(0) + s * (c_.col(1) + s * c_.col(2)));  // Horner
     return &wind_t_;
   }
-  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero(), rate_ = Eigen::Vector3d::Zero(), wind_t_;
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero(), wind_t_;
+  Eigen::Matrix3d c_ = Eigen::Matrix3d::Zero();  // columns: rate, acceleration / 2, jerk / 6
   double t_ref_ = 0.0;
-  bool calm_ = true, ramp_ = false;
+  bool calm_ = true;
+  int degree_ = 0;
   Eigen::MatrixXd B_;  // scratch
 };
 

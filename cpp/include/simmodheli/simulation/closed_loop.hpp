@@ -11,27 +11,17 @@
 #include "simmodheli/model/helicopter.hpp"
 #include "simmodheli/simulation/integrator.hpp"
 #include "simmodheli/simulation/simulation.hpp"
+#include "simmodheli/simulation/wind_interpolation.hpp"
 
 namespace simmodheli {
-
-/// How the model sees the wind between the samples of ClosedLoopInputs::wind.
-enum class WindInterpolation {
-  /// Held over each sample (zero-order hold), wind (3, n_samples): a step in the air
-  /// velocity at every sample, which excites the rotor and bar modes (and costs the
-  /// integrator a transient per sample).
-  Hold,
-  /// Linear between samples, wind (3, n_samples + 1), the last at the end time: the wind is
-  /// continuous in time. For samples of a process with a continuous path (Dryden: forming
-  /// filters of relative degree 1), the interpolation between exact samples.
-  Linear,
-};
 
 /// Per-sample signals of a run of n_samples samples (sample k at t = k T).
 struct ClosedLoopInputs {
   Eigen::MatrixXd references;  ///< (4, n_samples): z_c, psi_c, u_c, v_c
   Eigen::MatrixXd noise;       ///< (n_states, n_samples) added to the measured state, or empty
   /// Wind in earth axes (NED) [m/s] at the samples, or empty: (3, n_samples) held over each
-  /// sample, or (3, n_samples + 1) interpolated linearly (wind_interpolation).
+  /// sample, or (3, n_samples + 1), the last at the end time, interpolated between them
+  /// (wind_interpolation: linear, cubic Hermite or natural cubic spline).
   Eigen::MatrixXd wind;
   WindInterpolation wind_interpolation = WindInterpolation::Hold;
 };

@@ -94,13 +94,17 @@ class Simulator {
   void reset(double t, const Eigen::Ref<const Eigen::VectorXd>& x);
   /// The wind in earth axes (NED) [m/s], held like the input from the next step on.
   void set_wind(const Eigen::Vector3d& wind_ned) { set_wind(wind_ned, Eigen::Vector3d::Zero()); }
-  /// A wind varying linearly in time from the next step on: wind_ned at the current time,
-  /// changing at `rate` [m/s^2]. Giving each sample the previous one's end value makes the
-  /// wind continuous (piecewise linear) across samples: no step in the air velocity.
-  void set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate);
+  /// A wind varying in time from the next step on, given by its Taylor polynomial about the
+  /// current time t: wind_ned + rate s + acceleration s^2 / 2 + jerk s^3 / 6 at t + s
+  /// ([m/s], [m/s^2], [m/s^3], [m/s^4]). Giving each sample the previous piece's end value
+  /// (and end rate, ...) makes the wind continuous (and smooth) across samples: no step in
+  /// the air velocity (or in its rate).
+  void set_wind(const Eigen::Vector3d& wind_ned, const Eigen::Vector3d& rate,
+                const Eigen::Vector3d& acceleration = Eigen::Vector3d::Zero(),
+                const Eigen::Vector3d& jerk = Eigen::Vector3d::Zero());
   /// The wind at the current time (or, held, the wind) and its rate.
-  Eigen::Vector3d wind() const { return ode_->wind() + ode_->wind_rate() * (time() - ode_->wind_time()); }
-  const Eigen::Vector3d& wind_rate() const { return ode_->wind_rate(); }
+  Eigen::Vector3d wind() const { return ode_->wind(time()); }
+  Eigen::Vector3d wind_rate() const { return ode_->wind_rate(time()); }
   InputChange on_input_change() const { return policy_; }
   /// Samples that the Continue policy had to redo with a restart after a solver failure.
   long restarts_after_failure() const { return restarts_after_failure_; }
