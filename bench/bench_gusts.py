@@ -10,6 +10,7 @@ The default ``simmodheli.Helicopter()`` (xtreme preset) from the 2 m/s trim, 12 
   cut-offs, and under a sinusoidal 0.5 m/s longitudinal gust of a few frequencies;
 * ``closed loop``: the paper's manoeuvre (``control.simulate_closed_loop``, the LQ design
   at the trim) in the same winds;
+  and with the sensor noise of ``simmodheli montecarlo`` (alone and with the Dryden wind);
 * ``groups`` (closed loop): the steps when only one state group keeps the preset's
   absolute tolerance and all the others are loosened 100x: which group's accuracy asks
   for the steps.
@@ -96,6 +97,7 @@ def main(argv=None) -> int:
 
     def closed(w=None, interp="linear", **kw):
         extra = {} if w is None else dict(wind=Given(w), wind_interpolation=interp)
+        extra["seed"] = 1
         r = control.simulate_closed_loop(heli, design, man, N * T, x0=tp.x, u0=tp.u, accuracy=args.preset,
                                          max_steps=10 ** 6, **extra, **kw)
         return r.stats["steps"]
@@ -109,6 +111,11 @@ def main(argv=None) -> int:
         for fc in CUTOFFS:
             s = closed(low_passed(dryden, fc), "spline")
             print(f"  Dryden low-passed at {fc:4g} Hz, spline {s:6d} ({s / calm:.2f})")
+        from simmodheli.montecarlo_cli import DEFAULT_NOISE
+        s = closed(noise=DEFAULT_NOISE)
+        print(f"  the Monte Carlo's sensor noise, calm air {s:6d} ({s / calm:.2f})")
+        s = closed(dryden, "linear", noise=DEFAULT_NOISE)
+        print(f"  the same noise and Dryden, linear {s:6d} ({s / calm:.2f})")
 
     if "groups" in sections:
         opts, _ = control.accuracy_options(heli, args.preset)
