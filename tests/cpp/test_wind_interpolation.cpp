@@ -58,7 +58,7 @@ TEST(WindInterpolation, EveryInterpolantPassesThroughTheSamplesAsSmoothAsItSays)
   }
   // Natural spline: no acceleration at the ends; linear: the chords, as the closed loop had them.
   const Eigen::MatrixXd s = wind_pieces(w, kT, WindInterpolation::Spline);
-  EXPECT_EQ(s.block<3, 1>(6, 0).norm(), 0.0);
+  EXPECT_EQ(s.middleRows(6, 3).col(0).norm(), 0.0);
   EXPECT_LT(at(s, n - 1, kT).col(2).norm(), 1e-9);
   const Eigen::MatrixXd l = wind_pieces(w, kT, WindInterpolation::Linear);
   for (int k = 0; k < n; ++k) EXPECT_EQ(Eigen::Vector3d(l.block<3, 1>(3, k)), Eigen::Vector3d((w.col(k + 1) - w.col(k)) / kT));
