@@ -66,9 +66,10 @@ class Helicopter:
         governor) or "free" (state ``omega``: the engine disengaged, the rotor driven by the
         air, for autorotation). See docs/rotor_speed.md.
     ground : False (default: the paper's model, no ground) or True: the skid landing gear on
-        flat terrain at ``ground_altitude`` (four spring-damper contact points with
-        regularised Coulomb friction) and ground effect on the main rotor's inflow
-        (Cheeseman & Bennett); no states added. See docs/ground.md.
+        flat terrain at ``ground_altitude`` (four spring-damper contact points with LuGre
+        friction, whose bristle deflections ``bristle_fl_x`` ... ``bristle_rr_y`` are 8
+        more states) and ground effect on the main rotor's inflow (Cheeseman & Bennett).
+        ``rest_state`` finds the helicopter at rest on its skids. See docs/ground.md.
     servos : None (default: the paper's model, the inputs are the blade pitch), "rc_standard"
         (digital RC servos, :meth:`simmodheli.servos.ServoModel.rc_standard`), a
         :class:`simmodheli.servos.ServoModel`, or True / "airframe" (the parameter set's own
@@ -177,6 +178,12 @@ class Helicopter:
         for k, v in values.items():
             x[self.state_index(k)] = v
         return x
+
+    def rest_state(self, u=None, **kwargs):
+        """The helicopter at rest on its skids (ground option): a RestPoint with the state
+        whose every derivative is zero; see :func:`simmodheli.ground.rest_state`."""
+        from .ground import rest_state
+        return rest_state(self, u, **kwargs)
 
     def replace(self, **changes) -> "Helicopter":
         """The same model with some parameters changed."""

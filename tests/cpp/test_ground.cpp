@@ -30,6 +30,8 @@ Eigen::VectorXd on_ground(const Helicopter& h) {
   x.head(12) << 0.3, -0.2, 0.05, 0.02, -0.03, 0.1, 0.01, -0.008, 0.4, 0.0, 0.0,
       -p.ground_altitude - p.gear_z + 0.008;
   for (int i = 12; i < h.n_states(); ++i) x[i] = 0.01 * ((i % 3) - 1) + 0.005;
+  if (h.options().ground)  // bristles strained by a fraction of a millimetre, both signs
+    for (int i = h.ground_offset(); i < h.n_states(); ++i) x[i] = 4e-4 * ((i % 3) - 1) + 1e-4;
   if (h.variable_rotor_speed()) x[h.rotor_speed_offset()] = 0.97 * p.mr_omega;
   return x;
 }
@@ -43,33 +45,68 @@ Eigen::VectorXd input(const Helicopter& h) {
 
 }  // namespace
 
-TEST(LandingGear, StaticContactAndFriction) {
+using Bristles = Eigen::Matrix<double, LandingGear::kStates, 1>;
+
+TEST(LandingGear, StaticContact) {
   HelicopterParameters p;
   const LandingGear gear(p);
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const double d = 0.005;  // level, every point 5 mm in, at rest
   const Eigen::Vector3d pos(0.0, 0.0, -p.gear_z + d), zero = Eigen::Vector3d::Zero();
+  const Bristles z0 = Bristles::Zero();
+  Bristles zd;
   double pen = 0.0;
-  const Loads<double> rest = gear.evaluate<double>(I, pos, zero, zero, 0.0, &pen);
+  const Loads<double> rest = gear.evaluate<double>(I, pos, zero, zero, 0.0, z0, zd, &pen);
   EXPECT_NEAR(pen, d, 1e-15);
   EXPECT_NEAR(rest.force.z(), -4.0 * p.gear_stiffness * d, 1e-9);
-  EXPECT_NEAR(rest.force.x(), 0.0, 1e-12);
+  EXPECT_EQ(rest.force.x(), 0.0);
+  EXPECT_EQ(zd.norm(), 0.0);  // unstrained at rest: nothing moves
   EXPECT_NEAR(rest.moment.norm(), 0.0, 1e-9);  // symmetric points
-  // Sliding forward at 1 m/s (>> gear_slip_velocity): the friction is mu N backwards.
-  const Loads<double> slide = gear.evaluate<double>(I, pos, Eigen::Vector3d(1.0, 0.0, 0.0), zero, 0.0);
-  const double N = 4.0 * p.gear_stiffness * d;
-  EXPECT_NEAR(slide.force.x(), -p.gear_friction * N / std::sqrt(1.0 + std::pow(p.gear_slip_velocity, 2)), 1e-9);
-  // A pitching moment: friction below the c.g. pitches the nose down (negative M for forward slip
-  // with the points below: r x F with r_z > 0 and F_x < 0 gives M_y = r_z F_x < 0).
-  EXPECT_LT(slide.moment.y(), 0.0);
-  // Lifted 1 mm: nothing at all, and the height of the lowest point is reported.
-  const Loads<double> air = gear.evaluate<double>(I, Eigen::Vector3d(0.0, 0.0, -p.gear_z - 0.001), zero, zero, 0.0, &pen);
+  // Lifted 1 mm: no force, and the bristles relax towards zero.
+  const Bristles z1 = Bristles::Constant(1e-4);
+  const Loads<double> air = gear.evaluate<double>(I, Eigen::Vector3d(0.0, 0.0, -p.gear_z - 0.001), zero, zero, 0.0,
+                                                  z1, zd, &pen);
   EXPECT_EQ(air.force.norm(), 0.0);
   EXPECT_NEAR(pen, -0.001, 1e-15);
+  EXPECT_NEAR(zd[0], -1e-4 / kBristleRelaxation, 1e-15);
   // Moving up out of the ground fast: the damper cannot pull (N >= 0).
-  const Loads<double> leaving = gear.evaluate<double>(I, pos, Eigen::Vector3d(0.0, 0.0, -5.0), zero, 0.0);
+  const double N = 4.0 * p.gear_stiffness * d;
+  const Loads<double> leaving = gear.evaluate<double>(I, pos, Eigen::Vector3d(0.0, 0.0, -5.0), zero, 0.0, z0, zd);
   EXPECT_LE(leaving.force.z(), 0.0);
   EXPECT_GT(leaving.force.z(), -1e-6 * N);
+}
+
+TEST(LandingGear, LuGreSticksBelowTheFrictionLimitAndSlidesAtIt) {
+  HelicopterParameters p;
+  const LandingGear gear(p);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const double d = 0.005, N = 4.0 * p.gear_stiffness * d;
+  const Eigen::Vector3d pos(0.0, 0.0, -p.gear_z + d), zero = Eigen::Vector3d::Zero();
+  Bristles zd;
+  // At rest with the bristles deflected by half the presliding displacement mu / sigma0
+  // along y: half the friction limit, opposing, and nothing moves (a rest with no creep).
+  Bristles z = Bristles::Zero();
+  const double half = 0.5 * p.gear_friction / p.gear_bristle_stiffness;
+  for (int i = 0; i < LandingGear::kPoints; ++i) z[2 * i + 1] = half;
+  const Loads<double> stick = gear.evaluate<double>(I, pos, zero, zero, 0.0, z, zd);
+  EXPECT_NEAR(stick.force.y(), -0.5 * p.gear_friction * N, 1e-9);
+  EXPECT_EQ(zd.norm(), 0.0);
+  // Sliding forward at 1 m/s with the bristles at their steady deflection
+  // mu v / (sigma0 |v|_e): z' = 0 and the friction is Coulomb's mu N backwards.
+  const double v = 1.0, speed = std::sqrt(v * v + kSlipBand * kSlipBand) - kSlipBand;
+  Bristles zs = Bristles::Zero();
+  for (int i = 0; i < LandingGear::kPoints; ++i) zs[2 * i] = p.gear_friction * v / (p.gear_bristle_stiffness * speed);
+  const Loads<double> slide = gear.evaluate<double>(I, pos, Eigen::Vector3d(v, 0.0, 0.0), zero, 0.0, zs, zd);
+  EXPECT_NEAR(zd.norm(), 0.0, 1e-12);
+  EXPECT_NEAR(slide.force.x(), -p.gear_friction * N * v / speed, 1e-9);
+  EXPECT_NEAR(slide.force.x(), -p.gear_friction * N, 1e-3 * N);
+  // A pitching moment: friction below the c.g. pitches the nose down (r_z > 0, F_x < 0:
+  // M_y = r_z F_x < 0).
+  EXPECT_LT(slide.moment.y(), 0.0);
+  // Frictionless skids carry no tangential load whatever the bristles.
+  p.gear_friction = 0.0;
+  const LandingGear ice(p);
+  EXPECT_EQ(ice.evaluate<double>(I, pos, Eigen::Vector3d(v, 0.0, 0.0), zero, 0.0, zs, zd).force.x(), 0.0);
 }
 
 TEST(Ground, JacobianMatchesCentralDifferencesInContact) {
@@ -90,16 +127,25 @@ TEST(Ground, HighAboveTheGroundOnlyTheFadedGroundEffectRemains) {
   Eigen::VectorXd x = on_ground(plain);
   x[rb::Z] = -500.0;
   const Eigen::VectorXd u = input(plain);
-  Eigen::VectorXd f0(plain.n_states()), f1(plain.n_states());
+  const int n = plain.n_states(), go = ground.ground_offset();
+  ASSERT_EQ(go, n);
+  ASSERT_EQ(ground.n_states(), n + LandingGear::kStates);
+  Eigen::VectorXd xg = Eigen::VectorXd::Zero(ground.n_states());
+  xg.head(n) = x;
+  xg.tail(LandingGear::kStates).setConstant(2e-4);  // strained bristles relax in the air
+  Eigen::VectorXd f0(n), f1(ground.n_states());
   plain.derivatives(x, u, f0);
-  ground.derivatives(x, u, f1);
-  const ComponentLoads<double> c = ground.component_loads(x, u);
+  ground.derivatives(xg, u, f1);
+  const ComponentLoads<double> c = ground.component_loads(xg, u);
   EXPECT_EQ(c.landing_gear.force.norm(), 0.0);
   EXPECT_LT(c.gear_penetration, -400.0);
   const double g = std::pow(p.mr_radius / (4.0 * c.rotor_height), 2);
   EXPECT_NEAR(c.ground_effect, g, 1e-15);
   EXPECT_LT(g, 1e-5);
-  EXPECT_LT((f1 - f0).norm(), 1e-3 * f0.norm());
+  EXPECT_LT((f1.head(n) - f0).norm(), 1e-3 * f0.norm());
+  for (int i = go; i < ground.n_states(); ++i) EXPECT_NEAR(f1[i], -2e-4 / kBristleRelaxation, 1e-15) << i;
+  EXPECT_EQ(ground.state_names()[go], "bristle_fl_x");
+  EXPECT_EQ(ground.state_names().back(), "bristle_rr_y");
 }
 
 TEST(Ground, OptionOffIsThePapersModel) {

@@ -42,9 +42,10 @@ def _penetration(heli, res, u):
     return np.array([heli.component_loads(res.x[:, k], u)["gear_penetration"] for k in range(res.x.shape[1])])
 
 
-def test_option_adds_no_states_and_round_trips(heli):
+def test_option_adds_the_bristle_states_and_round_trips(heli):
     plain = sm.Helicopter(XTREME)
-    assert heli.state_names == plain.state_names and heli.input_names == plain.input_names
+    bristles = [f"bristle_{p}_{a}" for p in ("fl", "fr", "rl", "rr") for a in "xy"]
+    assert heli.state_names == plain.state_names + bristles and heli.input_names == plain.input_names
     assert heli.options["ground"] is True and plain.options["ground"] is False
     assert "ground=True" in repr(heli) and "ground" not in repr(plain)
     assert pickle.loads(pickle.dumps(heli)) == heli != plain
@@ -52,6 +53,51 @@ def test_option_adds_no_states_and_round_trips(heli):
     assert heli.core.gear_points.shape == (3, 4)
     with pytest.raises(ValueError, match="ground = 'yes'"):
         sm.Helicopter(XTREME, ground="yes")
+
+
+def test_rest_on_the_skids_is_an_equilibrium_with_no_drift(heli):
+    """At flat pitch the rotor's torque and in-plane forces are held by the skids' LuGre
+    friction through elastically deflected bristles: every derivative is zero, and 10 s
+    later the helicopter has not moved (the regularised Coulomb friction it replaced let
+    the X-Treme creep sideways at 1.2 mm/s and yaw at 0.3 deg/s)."""
+    rest = heli.rest_state()
+    assert rest.residual < 1e-10
+    assert 0.0 < rest.friction_use < 1.0
+    assert rest.penetration == pytest.approx(M * G / K, rel=0.5)  # the weight on four springs
+    assert -rest.gear_force[2] > 0.5 * M * G
+    res = sm.simulate(heli, rest.x, 10.0, rest.u, t_eval=[0.0, 10.0], rtol=1e-8, atol=1e-10)
+    assert res.success
+    moved = res.x[:, -1] - rest.x
+    for name in ("x", "y", "z"):
+        assert abs(moved[heli.state_index(name)]) < 1e-6, name
+    assert abs(moved[heli.state_index("psi")]) < 1e-6
+    # Elsewhere on the field, heading east: the same rest, moved and turned.
+    east = heli.rest_state(x=3.0, y=-2.0, psi=math.pi / 2)
+    assert east.penetration == pytest.approx(rest.penetration, rel=1e-6)
+    assert east.x[heli.state_index("y")] == -2.0 and east.x[heli.state_index("psi")] == math.pi / 2
+
+
+def test_rest_refuses_a_model_without_ground_and_a_sliding_load(heli):
+    with pytest.raises(ValueError, match="no ground"):
+        sm.Helicopter(XTREME).rest_state()
+    with pytest.raises(ValueError, match="u"):
+        heli.rest_state(u=[0.0, 0.0])
+    # Full tail rotor pitch at rest yaws the helicopter: more than friction holds.
+    with pytest.raises(sm.SolverError, match="slide|no rest"):
+        heli.rest_state(u=[0.0, 0.0, 0.0, math.radians(20.0)])
+
+
+def test_skids_break_away_beyond_the_friction_limit(heli):
+    """Below the friction limit the skids stick (the rest under a small tail pitch holds);
+    beyond it they slide, at Coulomb's mu N: the helicopter yaws under full tail pitch."""
+    held = heli.rest_state(u=[0.0, 0.0, 0.0, math.radians(2.0)])
+    assert held.friction_use < 1.0
+    rest = heli.rest_state()
+    u = np.array([0.0, 0.0, 0.0, math.radians(20.0)])
+    res = sm.simulate(heli, rest.x, 1.0, u, t_eval=np.linspace(0.0, 1.0, 11))
+    assert res.success
+    assert abs(res["r"][-1]) > math.radians(5.0)  # turning on the ground
+    assert abs(res["psi"][-1] - rest.x[heli.state_index("psi")]) > math.radians(1.0)
 
 
 def test_drop_from_half_a_metre_settles_without_gaining_energy(heli, hover):

@@ -25,7 +25,8 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
   n_bar_ = opt_.flybar == FlybarModel::SecondOrder ? 4 : (opt_.flybar == FlybarModel::FirstOrder ? 2 : 0);
   n_speed_ = opt_.rotor_speed == RotorSpeedModel::Governed ? 2 : (opt_.rotor_speed == RotorSpeedModel::Constant ? 0 : 1);
   n_servo_ = opt_.servos ? 2 * kServos : 0;
-  n_states_ = 12 + n_flap_ + n_bar_ + n_speed_ + n_servo_;
+  n_gear_ = opt_.ground ? LandingGear::kStates : 0;
+  n_states_ = 12 + n_flap_ + n_bar_ + n_speed_ + n_servo_ + n_gear_;
   n_inputs_ = opt_.rotor_speed == RotorSpeedModel::Throttle ? kInputs + 1 : kInputs;
   shaft_ = mr_.hub_axes().col(2);  // the shaft axis (e_z untilted) couples Omega with the body rates
   inv_inertia_shaft_ = body_.inertia_inverse() * shaft_;
@@ -45,10 +46,13 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
     for (const char* s : {"theta0_servo_dot", "theta1c_servo_dot", "theta1s_servo_dot", "theta0t_servo_dot"})
       state_names_.emplace_back(s);
   }
+  if (n_gear_)
+    for (const char* point : LandingGear::point_names())
+      for (const char* axis : {"_x", "_y"}) state_names_.emplace_back(std::string("bristle_") + point + axis);
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};
   if (n_inputs_ > kInputs) input_names_.emplace_back("throttle");
   // check_state's bounds (helicopter.hpp); the rest (position, attitude, the governor's
-  // integral) only finite. theta's Euler singularity and the altitude's atmosphere are
+  // integral, the skids' bristle deflections) only finite. theta's Euler singularity and the altitude's atmosphere are
   // checked where they are used.
   const double big = std::numeric_limits<double>::max();
   lower_.fill(-big);
@@ -125,7 +129,7 @@ std::string Helicopter::state_bound_message(const Eigen::Ref<const Eigen::Vector
        << kMaxRotorSpeedRatio << " mr_omega)";
   } else if (n_servo_ && i >= so && i < so + kServos) {
     os << " rad is beyond the bound |pitch| <= pi/2 rad of the servo positions (the blade pitch)";
-  } else if (n_servo_ && i >= so + kServos) {
+  } else if (n_servo_ && i >= so + kServos && i < so + 2 * kServos) {
     os << " rad/s is beyond the bound |rate| <= " << upper_[i] << " rad/s of the servo rates (" << kMaxServoRateRatio
        << " times the servo's rate limit)";
   } else {
@@ -193,6 +197,8 @@ void Helicopter::jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, const Eige
   // their 26 directions; the extended ones take the most any option needs.
   if (n_states_ + n_inputs_ <= kPaperDirections)
     jacobian_ad<kPaperDirections>(x, u, A, B, wind_ned);
+  else if (n_states_ + n_inputs_ <= kOneExtensionDirections)
+    jacobian_ad<kOneExtensionDirections>(x, u, A, B, wind_ned);
   else
     jacobian_ad<kMaxStates + kMaxInputs>(x, u, A, B, wind_ned);
 }

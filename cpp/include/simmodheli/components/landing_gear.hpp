@@ -1,6 +1,7 @@
 #pragma once
 // Skid landing gear on flat terrain (docs/ground.md): four contact points, the ends of the
-// two skids, each a spring-damper normal to the ground with regularised Coulomb friction.
+// two skids, each a spring-damper normal to the ground with LuGre friction in the ground
+// plane (a bristle deflection state per point and direction, so that a skid can stick).
 //
 // At a point r_i of the body (from the centre of mass), earth height z_i = z + (R r_i)_z
 // (NED, down positive) and earth velocity v_i = R (v + w x r_i), the penetration into the
@@ -10,14 +11,21 @@
 // components/smooth.hpp), s the C1 smoothstep fading the damper in over the first
 // d_b = 1 mm (no force jump at touchdown, as Hunt & Crossley's penetration-proportional
 // damping, J. Appl. Mech. 42, 1975, avoids it) and the outer pos letting the skid leave the
-// ground without being pulled back (the spring-damper's sticking artefact). Friction, in
-// the ground plane, opposes the slip velocity v_t of the point:
-//   F_t = -mu N v_t / sqrt(|v_t|^2 + v_eps^2)
-// Coulomb's law regularised over the slip velocity v_eps (gear_slip_velocity), one of the
-// smooth friction laws reviewed by Pennestri et al. (Nonlinear Dynamics 83, 2016): smooth
-// for CVODE (its slope mu N / v_eps at rest is a stiff but linear damper that
-// the BDF method handles with the exact Jacobian); the price is creep: under a tangential
-// load F < mu N the point slides at v_eps F / sqrt(mu^2 N^2 - F^2) instead of sticking.
+// ground without being pulled back (the spring-damper's sticking artefact).
+//
+// Friction: the LuGre model (Canudas de Wit, Olsson, Astrom & Lischinsky, "A new model
+// for control of systems with friction", IEEE TAC 40(3), 1995, eqs. (1)-(3)) in the
+// ground plane, per unit normal load and without the Stribeck peak (static coefficient =
+// Coulomb coefficient mu). The bristle deflection z_i (earth x, y) of a point slipping at v_t:
+//   z' = v_t - sigma0 |v_t|_e z / mu,     F_t = -N (sigma0 z + sigma1 z')
+// A point under a tangential load below mu N sticks elastically (z' = 0 at v_t = 0: a rest
+// with no drift, where regularised Coulomb friction creeps); a point sliding steadily feels
+// mu N against its slip (z = mu v_t / (sigma0 |v_t|_e)). sigma0 (gear_bristle_stiffness,
+// 1/m) sets the presliding displacement mu / sigma0; sigma1 (gear_bristle_damping, s/m)
+// damps the sticking mode (omega = sqrt(g sigma0) for the whole gear on flat ground).
+// |v|_e = sqrt(|v|^2 + e^2) - e (e = kSlipBand) is |v| made smooth at rest and exactly 0
+// there. Off the ground (the contact factor s(d / d_b) fading out) the bristles relax to
+// zero over kBristleRelaxation, so that a skid touches down unstrained.
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -32,53 +40,82 @@ namespace simmodheli {
 
 /// The penetration over which the spring rounds off and the damper fades in [m].
 inline constexpr double kContactBand = 1e-3;
+/// The slip speed below which |v_t| is rounded off (slower points stick) [m/s].
+inline constexpr double kSlipBand = 1e-4;
+/// Time constant of the bristles' relaxation off the ground [s].
+inline constexpr double kBristleRelaxation = 0.02;
 
 class LandingGear {
  public:
   static constexpr int kPoints = 4;
+  /// Bristle states: the earth x and y deflections of each point, in points() order [m].
+  static constexpr int kStates = 2 * kPoints;
 
   explicit LandingGear(const HelicopterParameters& p)
-      : k_(p.gear_stiffness), c_(p.gear_damping), mu_(p.gear_friction), v_eps_(p.gear_slip_velocity) {
+      : k_(p.gear_stiffness), c_(p.gear_damping), mu_(p.gear_friction), sigma0_(p.gear_bristle_stiffness),
+        sigma1_(p.gear_bristle_damping) {
     points_ = {Eigen::Vector3d(p.gear_x_front, -p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_front, p.gear_y, p.gear_z),
                Eigen::Vector3d(p.gear_x_rear, -p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_rear, p.gear_y, p.gear_z)};
   }
   /// The contact points from the centre of mass, body axes: front left, front right, rear
   /// left, rear right.
   const std::array<Eigen::Vector3d, kPoints>& points() const { return points_; }
+  /// Names of the points in points() order, for the state names.
+  static constexpr std::array<const char*, kPoints> point_names() { return {"fl", "fr", "rl", "rr"}; }
 
   /// Contact loads at the centre of mass in body axes. Rm: body to earth rotation; pos: the
   /// NED position of the centre of mass; v, w: the inertial body velocity and rates;
-  /// ground_z: the terrain's NED z (-altitude). max_penetration: the deepest point's
-  /// penetration [m] (negative: the height of the lowest point above the ground).
-  template <class S>
+  /// ground_z: the terrain's NED z (-altitude); z: the kStates bristle deflections and
+  /// z_dot (out) their derivatives. max_penetration: the deepest point's penetration [m]
+  /// (negative: the height of the lowest point above the ground).
+  template <class S, class DZ, class DZD>
   Loads<S> evaluate(const Matrix3<S>& Rm, const Eigen::Matrix<S, 3, 1>& pos, const Eigen::Matrix<S, 3, 1>& v,
-                    const Eigen::Matrix<S, 3, 1>& w, double ground_z, S* max_penetration = nullptr) const {
+                    const Eigen::Matrix<S, 3, 1>& w, double ground_z, const Eigen::MatrixBase<DZ>& z,
+                    Eigen::MatrixBase<DZD>& z_dot, S* max_penetration = nullptr) const {
     using std::sqrt;
     Loads<S> out;
     double deepest = -HUGE_VAL;
-    for (const Eigen::Vector3d& r : points_) {
+    for (int i = 0; i < kPoints; ++i) {
+      const Eigen::Vector3d& r = points_[i];
+      const S zx = z[2 * i], zy = z[2 * i + 1];
       const Eigen::Matrix<S, 3, 1> re = Rm * r.cast<S>();
       const S d = pos.z() + re.z() - S(ground_z);
       if (value_of(d) > deepest) {
         deepest = value_of(d);
         if (max_penetration) *max_penetration = d;
       }
-      if (!(value_of(d) > 0.0)) continue;  // above the ground: no force, no derivative
+      if (!(value_of(d) > 0.0)) {  // above the ground: no force, the bristles relax
+        z_dot[2 * i] = -zx / S(kBristleRelaxation);
+        z_dot[2 * i + 1] = -zy / S(kBristleRelaxation);
+        continue;
+      }
       const Eigen::Matrix<S, 3, 1> ve = Rm * point_velocity<S>(v, w, r);
+      const S contact = smoothstep<S>(d / S(kContactBand));
       const S spring = S(k_) * smooth_positive<S>(d, kContactBand);
-      const S damper = S(c_) * ve.z() * smoothstep<S>(d / S(kContactBand));
+      const S damper = S(c_) * ve.z() * contact;
       const S N = smooth_positive<S>(spring + damper, 1e-3 * k_ * kContactBand);
-      const S slip2 = ve.x() * ve.x() + ve.y() * ve.y() + S(v_eps_ * v_eps_);
-      const S slip = sqrt(slip2);
-      const S ft = S(-mu_) * N / slip;
-      const Eigen::Matrix<S, 3, 1> fe(ft * ve.x(), ft * ve.y(), -N);
+      // TAC 1995 eq. (1) per unit normal load (g(v) = mu), faded in with the contact.
+      const S speed = sqrt(ve.x() * ve.x() + ve.y() * ve.y() + S(kSlipBand * kSlipBand)) - S(kSlipBand);
+      S relax = S(0.0) * speed;
+      if (mu_ > 0.0) relax = S(sigma0_ / mu_) * speed;
+      const S off = (S(1.0) - contact) / S(kBristleRelaxation);
+      const S zdx = contact * (ve.x() - relax * zx) - off * zx;
+      const S zdy = contact * (ve.y() - relax * zy) - off * zy;
+      z_dot[2 * i] = zdx;
+      z_dot[2 * i + 1] = zdy;
+      // Eq. (2) with sigma2 = 0 (no viscous term), opposing the deflection, times N;
+      // frictionless skids (mu = 0) carry no tangential load.
+      S scale = S(0.0) * N;
+      if (mu_ > 0.0) scale = -N;
+      const Eigen::Matrix<S, 3, 1> fe(scale * (S(sigma0_) * zx + S(sigma1_) * zdx),
+                                      scale * (S(sigma0_) * zy + S(sigma1_) * zdy), -N);
       out.add_force_at(Rm.transpose() * fe, r);
     }
     return out;
   }
 
  private:
-  double k_, c_, mu_, v_eps_;
+  double k_, c_, mu_, sigma0_, sigma1_;
   std::array<Eigen::Vector3d, kPoints> points_;
 };
 

@@ -9,8 +9,10 @@
 // (first-order bar: the first two only), then with a variable rotor speed omega (and for
 // the governor governor_integral), then with servos the servo positions theta0_servo
 // theta1c_servo theta1s_servo theta0t_servo and their rates theta0_servo_dot ... (the
-// blade pitch the rotor sees). Inputs: theta0 theta1c theta1s theta0t [rad] (with servos,
-// the servos' commands) (and throttle for rotor_speed = Throttle).
+// blade pitch the rotor sees), then with the ground the skids' bristle deflections
+// bristle_fl_x bristle_fl_y ... bristle_rr_y (components/landing_gear.hpp). Inputs: theta0
+// theta1c theta1s theta0t [rad] (with servos, the servos' commands) (and throttle for
+// rotor_speed = Throttle).
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -40,7 +42,7 @@ struct ModelOptions {
   FlybarModel flybar = FlybarModel::SecondOrder;
   RotorSpeedModel rotor_speed = RotorSpeedModel::Constant;
   /// Skid landing gear on flat terrain at ground_altitude and ground effect on the main
-  /// rotor's inflow (docs/ground.md); no states added.
+  /// rotor's inflow (docs/ground.md); adds the 8 bristle states of the skids' friction.
   bool ground = false;
   /// Each blade-pitch input through a rate- and position-limited second-order servo
   /// (docs/servos.md): eight states, the servo positions and rates.
@@ -81,8 +83,8 @@ inline constexpr double kMaxServoRateRatio = 10.0;
 /// or more is no blade pitch (check_input refuses it by name).
 inline constexpr double kMaxInputAngle = 1.5707963267948966;
 /// The most states of any model option: rigid body 12, flapping 6, bar 4, rotor speed 2,
-/// servos 8.
-inline constexpr int kMaxStates = 32;
+/// servos 8, ground 8.
+inline constexpr int kMaxStates = 40;
 /// The blade-pitch inputs theta0 theta1c theta1s theta0t (the controllers' actuators).
 inline constexpr int kInputs = 4;
 /// The most inputs: the blade pitch and, for rotor_speed = Throttle, the throttle.
@@ -90,6 +92,9 @@ inline constexpr int kMaxInputs = 5;
 /// Derivative directions of the exact Jacobian of the paper's models (22 states, 4
 /// inputs); the extended models use kMaxStates + kMaxInputs (Helicopter::jacobian picks).
 inline constexpr int kPaperDirections = 26;
+/// Directions enough for the rotor speed and one of the servos or the ground (24 + 8 states,
+/// 5 inputs): every model but the fullest, whose Jacobian takes kMaxStates + kMaxInputs.
+inline constexpr int kOneExtensionDirections = 37;
 template <class S>
 using StateVector = Eigen::Matrix<S, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
 template <class S>
@@ -132,6 +137,8 @@ class Helicopter {
   /// Index of the first servo state (theta0_servo; the rates follow the four positions).
   int servo_offset() const { return 12 + n_flap_ + n_bar_ + n_speed_; }
   bool has_servos() const { return opt_.servos; }
+  /// Index of the first bristle state (ground option): LandingGear::kStates of them.
+  int ground_offset() const { return 12 + n_flap_ + n_bar_ + n_speed_ + n_servo_; }
   const std::vector<std::string>& state_names() const { return state_names_; }
   const std::vector<std::string>& input_names() const { return input_names_; }
   const RigidBody& body() const { return body_; }
@@ -203,7 +210,7 @@ class Helicopter {
   LandingGear gear_;
   Servos servos_;
   Eigen::Vector3d shaft_, inv_inertia_shaft_;  // the shaft axis e in body axes, I^-1 e
-  int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_servo_ = 0, n_states_ = 12, n_inputs_ = kInputs;
+  int n_flap_ = 0, n_bar_ = 0, n_speed_ = 0, n_servo_ = 0, n_gear_ = 0, n_states_ = 12, n_inputs_ = kInputs;
   std::array<double, kMaxStates> lower_{}, upper_{};  // check_state's bounds
   template <int N>
   void jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -247,7 +254,11 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     const double ground_z = -p_.ground_altitude;  // NED
     hub_height = S(ground_z) - (pos.z() + (Rg * mr_.hub().cast<S>()).z());
     in.ground = mr_.ground_coefficient<S>(hub_height);
-    gear = gear_.evaluate<S>(Rg, pos, vb, w, ground_z, &penetration);  // inertial velocity
+    const int go = ground_offset();
+    Eigen::Matrix<S, LandingGear::kStates, 1> z, z_dot;
+    for (int i = 0; i < LandingGear::kStates; ++i) z[i] = S(x[go + i]);
+    gear = gear_.evaluate<S>(Rg, pos, vb, w, ground_z, z, z_dot, &penetration);  // inertial velocity
+    for (int i = 0; i < LandingGear::kStates; ++i) xdot[go + i] = z_dot[i];
   }
   const int fb = flybar_offset();
   Eigen::Matrix<S, 2, 1> sigma;

@@ -117,7 +117,8 @@ struct HelicopterParameters {
   double gear_stiffness = 2011.0;   ///< normal stiffness per contact point: m g / (4 x 1 cm) [N/m]
   double gear_damping = 64.2;       ///< normal damping per contact point: zeta 0.5 on m/4 [N s/m]
   double gear_friction = 0.5;       ///< Coulomb friction coefficient, skid on the ground
-  double gear_slip_velocity = 0.01; ///< regularisation of the friction: the slip speed of full friction [m/s]
+  double gear_bristle_stiffness = 500.0; ///< LuGre sigma0 per unit normal load: mu / presliding 1 mm [1/m]
+  double gear_bristle_damping = 14.3;    ///< LuGre sigma1 per unit normal load: 2 sqrt(sigma0 / g) [s/m]
   double ground_altitude = 0.0;     ///< altitude of the flat terrain (its NED z is -ground_altitude) [m]
 
   // --- servo actuators (servos option; docs/servos.md): the swashplate's (theta0, theta1c,

@@ -1,0 +1,134 @@
+"""A helicopter at rest on its skids (the ground option; docs/ground.md, section 3).
+
+With the LuGre friction of the skids (components/landing_gear.hpp) a helicopter standing on
+the ground under a steady input is an equilibrium: its rotor turns, the skids are pressed
+in by the weight the rotor does not carry, and the friction holds the rotor's in-plane
+forces and torque through elastically deflected bristles, with no creep. ``rest_state``
+finds that equilibrium: every derivative of the state is zero.
+
+The bristle deflections of four contact points are not fixed by the three in-plane balance
+equations alone (the skids are statically indeterminate in the ground plane); the rest
+takes the deflections of a small rigid displacement of the helicopter from where its skids
+touched down unstrained (dx, dy and a yaw dpsi), which is what a helicopter set down and
+then loaded by its rotor does.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, Optional
+
+import numpy as np
+from scipy import optimize
+
+from . import _check
+from ._core import SolverError
+
+__all__ = ["RestPoint", "rest_state"]
+
+
+@dataclass(frozen=True)
+class RestPoint:
+    """The helicopter at rest on its skids under the input ``u``.
+
+    x: the state (zero velocities and rates); u: the input; penetration: the deepest
+    contact point's penetration [m]; gear_force: the skids' load at the centre of mass in
+    body axes [N]; friction_use: the largest |tangential force| / (mu N) of the contact
+    points (below 1: every skid sticks); residual: the largest |dx/dt| entry left."""
+
+    x: np.ndarray
+    u: np.ndarray
+    penetration: float
+    gear_force: np.ndarray
+    friction_use: float
+    residual: float
+
+    def __repr__(self) -> str:
+        return (f"RestPoint(penetration={1e3 * self.penetration:.1f} mm, "
+                f"friction_use={self.friction_use:.3f}, residual={self.residual:.1e})")
+
+
+def rest_state(heli, u=None, *, x: float = 0.0, y: float = 0.0, psi: float = 0.0,
+               tol: float = 1e-10) -> RestPoint:
+    """The helicopter resting on its skids under the input ``u`` (default: zero blade pitch,
+    the rotor turning at its speed model's rate; a throttle input must be given), at the
+    earth position (x, y) and heading ``psi`` [rad] on the terrain at ``ground_altitude``.
+
+    Raises ValueError for a model without the ground option or a bad argument, and
+    SolverError when no rest exists (the rotor lifts the helicopter off, or a skid slides:
+    friction_use >= 1) or the solver does not converge."""
+    if not heli.options.get("ground"):
+        raise ValueError("rest_state: the model has no ground (build it with ground=True)")
+    x_e, y_e, psi = (_check.real(name, v) for name, v in (("x", x), ("y", y), ("psi", psi)))
+    tol = _check.real("tol", tol, positive=True)
+    if u is None:
+        if heli.n_inputs > 4:
+            raise ValueError("rest_state: u must be given for a model with a throttle input")
+        u = np.zeros(heli.n_inputs)
+    u = _check.vector("u", u, heli.n_inputs)
+    core, p = heli.core, heli.parameters
+    names = heli.state_names
+    go = names.index("bristle_fl_x")
+    idx = {k: names.index(k) for k in ("phi", "theta", "psi", "x", "y", "z")}
+    rotor = list(range(12, go))  # flapping, bar, rotor speed, governor
+    points = np.asarray(core.gear_points)  # (3, 4) body axes from the c.g.
+
+    def state(q: np.ndarray) -> np.ndarray:
+        s = np.zeros(heli.n_states)
+        s[idx["x"]], s[idx["y"]], s[idx["psi"]] = x_e, y_e, psi
+        s[idx["z"]], s[idx["phi"]], s[idx["theta"]] = q[0], q[1], q[2]
+        dx, dy, dpsi = q[3:6]
+        s[rotor] = q[6:]
+        # The bristles of a small rigid displacement (dx, dy, dpsi) in the ground plane.
+        R = _rotation(q[1], q[2], psi)
+        r_e = R @ points
+        s[go:go + 8:2] = dx - dpsi * r_e[1]
+        s[go + 1:go + 8:2] = dy + dpsi * r_e[0]
+        return s
+
+    balance = list(range(6)) + rotor  # u v w p q r and the rotor states' derivatives
+
+    def residual(q: np.ndarray) -> np.ndarray:
+        return heli.derivatives(state(q), u)[balance]
+
+    # Start with the skids pressed in by the weight, level, the rotor at rest in its
+    # frame (omega at its nominal value for a variable rotor speed).
+    q0 = np.zeros(6 + len(rotor))
+    q0[0] = -p.ground_altitude - p.gear_z + p.mass * p.gravity / (4 * p.gear_stiffness)
+    for k, i in enumerate(rotor):
+        if names[i] == "omega":
+            q0[6 + k] = p.mr_omega
+    sol = optimize.root(residual, q0, method="hybr", options={"xtol": 1e-13})
+    xs = state(sol.x)
+    f = heli.derivatives(xs, u)
+    res = float(np.max(np.abs(f)))
+    if not sol.success or res > tol:
+        raise SolverError(f"rest_state: no rest on the skids found under u = {np.round(u, 6).tolist()}: "
+                          f"{sol.message} (largest derivative {res:.3g})")
+    loads = heli.component_loads(xs, u)
+    use = _friction_use(heli, xs)
+    if use >= 1.0:
+        raise SolverError(f"rest_state: the skids slide under u = {np.round(u, 6).tolist()} "
+                          f"(tangential load {use:.3f} of the friction limit mu N)")
+    if loads["gear_penetration"] <= 0.0:
+        raise SolverError(f"rest_state: the rotor lifts the helicopter off under u = {np.round(u, 6).tolist()}")
+    return RestPoint(x=xs, u=u.copy(), penetration=float(loads["gear_penetration"]),
+                     gear_force=np.asarray(loads["landing_gear"]["force"], dtype=float).copy(),
+                     friction_use=use, residual=res)
+
+
+def _rotation(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Body to earth (NED) for the Euler angles (z-y-x)."""
+    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
+    return np.array([[ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
+                     [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
+                     [-st, sf * ct, cf * ct]])
+
+
+def _friction_use(heli, x: np.ndarray) -> float:
+    """The largest |F_t| / (mu N) of the contact points at rest (F_t = N sigma0 |z|)."""
+    p = heli.parameters
+    go = heli.state_names.index("bristle_fl_x")
+    z = x[go:go + 8].reshape(4, 2)
+    if p.gear_friction == 0.0:
+        return 0.0 if not np.any(z) else float("inf")
+    return float(np.max(np.hypot(z[:, 0], z[:, 1])) * p.gear_bristle_stiffness / p.gear_friction)
