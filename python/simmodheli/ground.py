@@ -65,7 +65,7 @@ def rest_state(heli, u=None, *, x: float = 0.0, y: float = 0.0, psi: float = 0.0
             raise ValueError("rest_state: u must be given for a model with a throttle input")
         u = np.zeros(heli.n_inputs)
     u = _check.vector("u", u, heli.n_inputs)
-    core, p = heli.core, heli.parameters
+    core, p = heli.core, heli.params
     names = heli.state_names
     go = names.index("bristle_fl_x")
     idx = {k: names.index(k) for k in ("phi", "theta", "psi", "x", "y", "z")}
@@ -126,7 +126,7 @@ def _rotation(phi: float, theta: float, psi: float) -> np.ndarray:
 
 def _friction_use(heli, x: np.ndarray) -> float:
     """The largest |F_t| / (mu N) of the contact points at rest (F_t = N sigma0 |z|)."""
-    p = heli.parameters
+    p = heli.params
     go = heli.state_names.index("bristle_fl_x")
     z = x[go:go + 8].reshape(4, 2)
     if p.gear_friction == 0.0:

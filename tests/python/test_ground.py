@@ -45,7 +45,7 @@ def _penetration(heli, res, u):
 def test_option_adds_the_bristle_states_and_round_trips(heli):
     plain = sm.Helicopter(XTREME)
     bristles = [f"bristle_{p}_{a}" for p in ("fl", "fr", "rl", "rr") for a in "xy"]
-    assert heli.state_names == plain.state_names + bristles and heli.input_names == plain.input_names
+    assert list(heli.state_names) == list(plain.state_names) + bristles and heli.input_names == plain.input_names
     assert heli.options["ground"] is True and plain.options["ground"] is False
     assert "ground=True" in repr(heli) and "ground" not in repr(plain)
     assert pickle.loads(pickle.dumps(heli)) == heli != plain
@@ -146,7 +146,7 @@ def test_open_loop_crash_stops_on_the_ground(heli, hover):
     u = hover.u.copy()
     u[0] = 0.0
     t = np.linspace(0.0, 6.0, 601)
-    through = sm.simulate(sm.Helicopter(XTREME), hover.x, 6.0, u, t_eval=t)
+    through = sm.simulate(sm.Helicopter(XTREME), hover.x[:-8], 6.0, u, t_eval=t)
     assert through["z"][-1] > 10.0  # metres below the terrain
     res = sm.simulate(heli, hover.x, 6.0, u, t_eval=t)
     assert res.success

@@ -70,6 +70,8 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale, 
       a = 1e-4;  // servo rates [rad/s]: up to the rate limit of a few rad/s
     else if (is_servo_position(s))
       a = 1e-5;  // servo positions, the blade pitch [rad]: 6e-4 deg, as the flapping angles
+    else if (s.rfind("bristle_", 0) == 0)
+      a = 1e-7;  // the skids' LuGre bristle deflections [m]: 1e-4 of the 1 mm presliding range
     else
       throw std::invalid_argument("state_atol: no tolerance rule for state '" + s + "'");
     a *= scale;
