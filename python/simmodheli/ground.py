@@ -30,10 +30,11 @@ __all__ = ["RestPoint", "rest_state"]
 class RestPoint:
     """The helicopter at rest on its skids under the input ``u``.
 
-    x: the state (zero velocities and rates); u: the input; penetration: the deepest
-    contact point's penetration [m]; gear_force: the skids' load at the centre of mass in
-    body axes [N]; friction_use: the largest |tangential force| / (mu N) of the contact
-    points (below 1: every skid sticks); residual: the largest |dx/dt| entry left."""
+    ``x``: the state (zero velocities and rates); ``u``: the input; ``penetration``: the
+    deepest contact point's penetration [m]; ``gear_force``: the skids' load at the centre
+    of mass in body axes [N]; ``friction_use``: the largest tangential force over mu N of
+    the contact points (below 1: every skid sticks); ``residual``: the largest derivative
+    of the state left."""
 
     x: np.ndarray
     u: np.ndarray

@@ -216,13 +216,14 @@ TEST(RunBatch, ClosedLoopCarriesEveryModelOption) {
   const auto out = run_batch(cases, two);
   for (std::size_t i = 0; i < ref.size(); ++i) {
     ASSERT_TRUE(ref[i].success) << ref[i].message;
-    EXPECT_EQ(ref[i].solution.x.rows(), 24);
+    EXPECT_EQ(ref[i].solution.x.rows(), 32);  // 22 + omega, governor_integral + 8 bristles
     expect_identical(out[i], ref[i]);
     expect_single_run(cases[i], ref[i]);
   }
   // The options act: the same case without the ground trims to another collective (ground effect).
-  ClosedLoopCase free_air = cases[0];
-  free_air.model.options.ground = false;
+  ModelOptions no_ground = options;
+  no_ground.ground = false;
+  const ClosedLoopCase free_air = closed_loop_cases(3, 60, no_ground, 1.0)[0];
   const auto other = run_batch(std::vector<ClosedLoopCase>{free_air}, serial);
   ASSERT_TRUE(other[0].success) << other[0].message;
   EXPECT_GT(other[0].u0[0], ref[0].u0[0]);
