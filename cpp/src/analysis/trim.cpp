@@ -47,9 +47,14 @@ struct TrimProblem {
   TrimProblem(const Helicopter& mod, const TrimCondition& cond)
       : model(mod), c(cond), with_heading(has_heading(cond)), n(mod.n_states()), m(mod.n_inputs()) {
     if (mod.options().rotor_speed == RotorSpeedModel::Throttle) held = mod.rotor_speed_offset();
+    // The skids' bristles are no unknowns: a trim is a flight off the ground, where they
+    // relax to zero (components/landing_gear.hpp); a rest on the ground is rest_state's.
     for (int i = 12; i < n; ++i)
-      if (i != held) free_states.push_back(i);
+      if (i != held && !bristle(i)) free_states.push_back(i);
     nz = m + 2 + (with_heading ? 1 : 0) + static_cast<int>(free_states.size());
+  }
+  bool bristle(int i) const {
+    return model.options().ground && i >= model.ground_offset() && i < model.ground_offset() + LandingGear::kStates;
   }
   int attitude() const { return m; }
   int rotor() const { return m + 2 + (with_heading ? 1 : 0); }
@@ -91,7 +96,8 @@ struct TrimProblem {
     for (int i = 0; i < 6; ++i) r[i] = xdot[rb::U + i];  // eq. (25)
     int k = 6;
     if (with_heading) r[k++] = x[rb::V] / S(c.speed) - S(std::sin(c.sideslip));
-    for (int i = 12; i < n; ++i) r[k++] = xdot[i];
+    for (int i = 12; i < n; ++i)
+      if (!bristle(i)) r[k++] = xdot[i];
   }
 
   /// The starting point without a guess: a hover-like collective and tail collective, level
@@ -115,7 +121,8 @@ struct TrimProblem {
   std::vector<std::string> names() const {
     std::vector<std::string> out = {"u_dot", "v_dot", "w_dot", "p_dot", "q_dot", "r_dot"};
     if (with_heading) out.push_back("sideslip");
-    for (int i = 12; i < n; ++i) out.push_back(model.state_names()[i] + "_dot");
+    for (int i = 12; i < n; ++i)
+      if (!bristle(i)) out.push_back(model.state_names()[i] + "_dot");
     return out;
   }
 };
