@@ -21,7 +21,7 @@ import numpy as np
 from scipy import optimize
 
 from . import _check
-from ._core import SolverError
+from ._core import SolverError, rotation_body_to_earth
 
 __all__ = ["RestPoint", "rest_state"]
 
@@ -80,7 +80,7 @@ def rest_state(heli, u=None, *, x: float = 0.0, y: float = 0.0, psi: float = 0.0
         dx, dy, dpsi = q[3:6]
         s[rotor] = q[6:]
         # The bristles of a small rigid displacement (dx, dy, dpsi) in the ground plane.
-        R = _rotation(q[1], q[2], psi)
+        R = np.asarray(rotation_body_to_earth(q[1], q[2], psi))
         r_e = R @ points
         s[go:go + 8:2] = dx - dpsi * r_e[1]
         s[go + 1:go + 8:2] = dy + dpsi * r_e[0]
@@ -106,7 +106,7 @@ def rest_state(heli, u=None, *, x: float = 0.0, y: float = 0.0, psi: float = 0.0
         raise SolverError(f"rest_state: no rest on the skids found under u = {np.round(u, 6).tolist()}: "
                           f"{sol.message} (largest derivative {res:.3g})")
     loads = heli.component_loads(xs, u)
-    use = _friction_use(heli, xs)
+    use = _friction_use(p, xs[go:go + 8])
     if use >= 1.0:
         raise SolverError(f"rest_state: the skids slide under u = {np.round(u, 6).tolist()} "
                           f"(tangential load {use:.3f} of the friction limit mu N)")
@@ -117,19 +117,9 @@ def rest_state(heli, u=None, *, x: float = 0.0, y: float = 0.0, psi: float = 0.0
                      friction_use=use, residual=res)
 
 
-def _rotation(phi: float, theta: float, psi: float) -> np.ndarray:
-    """Body to earth (NED) for the Euler angles (z-y-x)."""
-    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
-    return np.array([[ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-                     [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
-                     [-st, sf * ct, cf * ct]])
-
-
-def _friction_use(heli, x: np.ndarray) -> float:
+def _friction_use(p, bristles: np.ndarray) -> float:
     """The largest |F_t| / (mu N) of the contact points at rest (F_t = N sigma0 |z|)."""
-    p = heli.params
-    go = heli.state_names.index("bristle_fl_x")
-    z = x[go:go + 8].reshape(4, 2)
+    z = bristles.reshape(4, 2)
     if p.gear_friction == 0.0:
         return 0.0 if not np.any(z) else float("inf")
     return float(np.max(np.hypot(z[:, 0], z[:, 1])) * p.gear_bristle_stiffness / p.gear_friction)
