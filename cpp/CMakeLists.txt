@@ -18,6 +18,7 @@ add_library(simmodheli_objects OBJECT
   src/simulation/sundials_support.cpp
   src/simulation/cvode_integrator.cpp
   src/simulation/arkode_integrator.cpp
+  src/simulation/rk4_integrator.cpp
   src/simulation/simulation.cpp
   src/simulation/closed_loop.cpp
   src/simulation/wind_interpolation.cpp

@@ -351,7 +351,7 @@ _INPUT_CHANGE = {"restart": "restart", "restart_keep_step": "restart_keep_step",
 ACCURACIES = ("fast", "balanced", "accurate")
 
 
-def _run_options(state_names, accuracy: Optional[str], rtol, atol, max_steps: int,
+def _run_options(heli, accuracy: Optional[str], rtol, atol, max_steps: int,
                  on_input_change: Optional[str], method: Optional[str], max_order: Optional[int],
                  stability_limit_detection: Optional[bool], default_policy: str):
     """(IntegratorOptions, InputChange) of a sampled-data run: the accuracy preset's (or, with
@@ -362,7 +362,7 @@ def _run_options(state_names, accuracy: Optional[str], rtol, atol, max_steps: in
     else:
         if accuracy not in ACCURACIES:
             raise ValueError(f"accuracy = {accuracy!r}: expected one of {list(ACCURACIES)}")
-        opts, policy = _core.accuracy_preset(list(state_names), accuracy)
+        opts, policy = _core.accuracy_preset(heli.core, accuracy)
         if rtol is not None:
             opts.rtol = _check.real("rtol", rtol, positive=True)
         if atol is not None:
@@ -410,7 +410,7 @@ class Simulator:
         if not isinstance(heli, Helicopter):
             raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
         self.heli = heli
-        opts, policy = _run_options(heli.state_names, accuracy, rtol, atol, max_steps, on_input_change, method,
+        opts, policy = _run_options(heli, accuracy, rtol, atol, max_steps, on_input_change, method,
                                     max_order, stability_limit_detection, default_policy="restart")
         self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), opts, policy)
 

@@ -300,7 +300,7 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
     if noise is not None:
         _noise_matrix(heli, noise, 1, probe)
     _disturbances(heli, None, wind, times[:2], probe, wind_interpolation)
-    control.closed_loop._solver_settings(heli.state_names, accuracy, rtol, atol, on_input_change, max_steps)
+    control.closed_loop._solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps)
     kept_states, kept_series = _select_outputs(heli, outputs)
     root = _root_seed(seed)
     spec = _Spec(heli=heli, controller=controller, maneuver=maneuver, t_final=float(t_final),

@@ -21,9 +21,24 @@ std::shared_ptr<const Helicopter> full_model() {
 TEST(Accuracy, PresetsByName) {
   const auto heli = full_model();
   const AccuracyPreset fast = accuracy_preset(*heli, accuracy_from_string("fast"));
-  EXPECT_EQ(fast.options.method, Method::Bdf);
-  EXPECT_EQ(fast.options.max_order, 2);
+  EXPECT_EQ(fast.options.method, Method::Rk4);
+  EXPECT_DOUBLE_EQ(fast.options.max_step, 0.7 / heli->parameters().mr_omega);
   EXPECT_EQ(fast.on_input_change, InputChange::Continue);
+  // By names, "fast" needs the rotor speed that sets its step.
+  EXPECT_DOUBLE_EQ(accuracy_preset(heli->state_names(), Accuracy::Fast, 150.0).options.max_step, 0.7 / 150.0);
+  try {
+    accuracy_preset(heli->state_names(), Accuracy::Fast);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rotor_speed = 0"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(accuracy_preset(heli->state_names(), Accuracy::Balanced));
+  // The skids' bristles are stiff while sliding: "fast" is then BDF2.
+  ModelOptions on_skids{FlappingModel::Dynamic, FlybarModel::SecondOrder};
+  on_skids.ground = true;
+  const AccuracyPreset grounded = accuracy_preset(Helicopter(HelicopterParameters{}, on_skids), Accuracy::Fast);
+  EXPECT_EQ(grounded.options.method, Method::Bdf);
+  EXPECT_EQ(grounded.options.max_order, 2);
   const AccuracyPreset balanced = accuracy_preset(*heli, Accuracy::Balanced);
   EXPECT_EQ(balanced.options.method, Method::Erk);
   EXPECT_EQ(balanced.options.erk_table, ErkTable::Ark436L2SA_6_3_4);

@@ -29,6 +29,11 @@ bool ends_with(const std::string& s, const std::string& tail) {
 }
 bool is_servo_position(const std::string& s) { return s.rfind("theta", 0) == 0 && ends_with(s, "_servo"); }
 bool is_servo_rate(const std::string& s) { return s.rfind("theta", 0) == 0 && ends_with(s, "_servo_dot"); }
+bool has_bristles(const std::vector<std::string>& names) {
+  for (const auto& s : names)
+    if (s.rfind("bristle_", 0) == 0) return true;
+  return false;
+}
 }  // namespace
 
 Eigen::VectorXd state_atol(const Helicopter& model, double scale, double rotor_rate_atol) {
@@ -82,10 +87,10 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale, 
 }
 
 AccuracyPreset accuracy_preset(const Helicopter& model, Accuracy accuracy) {
-  return accuracy_preset(model.state_names(), accuracy);
+  return accuracy_preset(model.state_names(), accuracy, model.parameters().mr_omega);
 }
 
-AccuracyPreset accuracy_preset(const std::vector<std::string>& names, Accuracy accuracy) {
+AccuracyPreset accuracy_preset(const std::vector<std::string>& names, Accuracy accuracy, double rotor_speed) {
   // Measured by bench/bench_accuracy.py (paper manoeuvre and doublet against an rtol 1e-10
   // reference); docs/integrators.md gives the figures and the reasons.
   AccuracyPreset p;
@@ -94,16 +99,39 @@ AccuracyPreset accuracy_preset(const std::vector<std::string>& names, Accuracy a
   o.max_steps = 1000000;
   switch (accuracy) {
     case Accuracy::Fast: {
-      // BDF capped at order 2 (A-stable: BDF3..5 are unstable near the imaginary axis, where
-      // the bar's and the advancing flap's 51 Hz modes lie), steps of ~2 samples' worth of
-      // the slow dynamics; the rotor angles' absolute tolerance tight enough that a sharp
-      // input (the doublet) keeps every state group within a quarter of its excursion.
-      o.method = Method::Bdf;
-      o.max_order = 2;
-      o.rtol = 3e-4;
-      o.atol_vector = state_atol(names, 2.0, 3e-2);
-      for (std::size_t i = 0; i < names.size(); ++i)
-        if (is_rotor_angle(names[i])) o.atol_vector[static_cast<Eigen::Index>(i)] = 2e-6;
+      if (has_bristles(names)) {
+        // The skids' LuGre bristles relax at sigma0 |v| / mu (thousands per second while
+        // sliding): stiff, beyond any explicit method's stability. BDF capped at order 2
+        // (A-stable: BDF3..5 are unstable near the imaginary axis, where the 51 Hz rotor
+        // and bar modes lie); the tight rotor-angle tolerance keeps a sharp input within a
+        // quarter of each group's excursion.
+        o.method = Method::Bdf;
+        o.max_order = 2;
+        o.rtol = 3e-4;
+        o.atol_vector = state_atol(names, 2.0, 3e-2);
+        for (std::size_t i = 0; i < names.size(); ++i)
+          if (is_rotor_angle(names[i])) o.atol_vector[static_cast<Eigen::Index>(i)] = 2e-6;
+        break;
+      }
+      // The classical RK4 with fixed steps: a cost known in advance, the same in calm air,
+      // in gusts and under sensor noise (an error-controlled method resolves every rotor
+      // transient that a jump of the held command starts, and with sensor noise the command
+      // jumps at every sample). The step is set by the 51 Hz modes (the advancing flap and
+      // the bar, at about 2 Omega): h = 0.7 / Omega puts 2 Omega h at 1.4, half RK4's
+      // imaginary-axis interval 2.83, where its dissipation and dispersion keep the rotor
+      // and bar rates of the doublet within a quarter of their excursion (at 2 Omega h =
+      // 2.1, 3 steps a sample, the flapping rates are 84 % off; bench/bench_accuracy.py).
+      // A 50 Hz sample takes 5 steps on both presets (Omega 161 and 167 rad/s).
+      if (!(rotor_speed > 0.0) || !std::isfinite(rotor_speed)) {
+        std::ostringstream os;
+        os << "accuracy_preset: 'fast' sets its fixed step from the rotor speed, but rotor_speed = " << rotor_speed
+           << " rad/s (give the model, or its mr_omega)";
+        throw std::invalid_argument(os.str());
+      }
+      o.method = Method::Rk4;
+      o.max_step = kFastStepTimesOmega / rotor_speed;
+      o.rtol = 1e-4;  // unused by RK4; set for a user who switches the method
+      o.atol_vector = state_atol(names, 1.0);
       break;
     }
     case Accuracy::Balanced:

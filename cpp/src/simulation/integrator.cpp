@@ -12,10 +12,11 @@ namespace simmodheli {
 
 namespace {
 
-constexpr std::array<std::pair<Method, const char*>, 3> kMethods{{
+constexpr std::array<std::pair<Method, const char*>, 4> kMethods{{
     {Method::Bdf, "bdf"},
     {Method::Adams, "adams"},
     {Method::Erk, "erk"},
+    {Method::Rk4, "rk4"},
 }};
 
 struct TableInfo {
@@ -100,6 +101,8 @@ void IntegratorOptions::validate(int n) const {
   }
   if (max_steps <= 0) bad("max_steps", static_cast<double>(max_steps), "must be positive");
   if (!(max_step >= 0.0)) bad("max_step", max_step, "must be >= 0 (0 means unbounded)");
+  if (method == Method::Rk4 && (!(max_step > 0.0) || !std::isfinite(max_step)))
+    bad("max_step", max_step, "is the fixed-step rk4's step bound and must be positive and finite");
   if (!(initial_step >= 0.0) || !std::isfinite(initial_step))
     bad("initial_step", initial_step, "must be finite and >= 0 (0 means automatic)");
   if (method == Method::Bdf && (max_order < 0 || max_order > 5))
@@ -206,6 +209,7 @@ std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, d
                                             const Eigen::Ref<const Eigen::VectorXd>& x0,
                                             const IntegratorOptions& options) {
   if (options.method == Method::Erk) return std::make_unique<ErkIntegrator>(std::move(system), t0, x0, options);
+  if (options.method == Method::Rk4) return std::make_unique<Rk4Integrator>(std::move(system), t0, x0, options);
   return std::make_unique<CvodeIntegrator>(std::move(system), t0, x0, options);
 }
 

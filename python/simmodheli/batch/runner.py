@@ -155,7 +155,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
             raise ValueError("u0 is needed with x0 (e.g. the trim point's u)")
         x0s = _stack("x0", x0, n, (len(names),))
         u0s = _stack("u0", u0, n, (4,))
-    opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps)
+    opts, policy = _solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps)
     if wind_interpolation not in WIND_INTERPOLATION:
         raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
     interpolated = wind_interpolation != "hold"

@@ -58,7 +58,7 @@ WIND_INTERPOLATION = {"spline": _core.WindInterpolation.spline, "hermite": _core
 def accuracy_options(heli, accuracy: str = "balanced", max_steps: int = 100000):
     """(IntegratorOptions, InputChange) of an accuracy preset for ``heli`` (a Helicopter),
     ``max_steps`` per sample."""
-    return _solver_settings(heli.state_names, accuracy, max_steps=max_steps)
+    return _solver_settings(heli, accuracy, max_steps=max_steps)
 
 
 def closed_loop_atol(state_names, scale: float = 1.0, rotor_rate_atol: Optional[float] = None) -> np.ndarray:
@@ -138,7 +138,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     refs = _reference_array(references, times, float(x0[names.index("z")]), float(x0[names.index("psi")]))
     noise_m, wind_m = _disturbances(heli, noise, wind, times, rng, wind_interpolation)
     core = controller.to_core(schedule_on)
-    opts, policy = _solver_settings(names, accuracy, rtol, atol, on_input_change, max_steps, method, max_order,
+    opts, policy = _solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps, method, max_order,
                                     stability_limit_detection)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
                                      policy, raise_on_failure, WIND_INTERPOLATION[wind_interpolation])
@@ -232,14 +232,15 @@ def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "line
     return noise_m, wind_m
 
 
-def _solver_settings(state_names, accuracy: str, rtol=None, atol=None, on_input_change=None,
+def _solver_settings(heli, accuracy: str, rtol=None, atol=None, on_input_change=None,
                      max_steps: int = 100000, method=None, max_order=None, stability_limit_detection=None):
-    """(IntegratorOptions, InputChange) of an accuracy preset with the overrides."""
+    """(IntegratorOptions, InputChange) of an accuracy preset for ``heli`` (a Helicopter: its
+    states set the tolerances, its rotor speed the fixed step of "fast") with the overrides."""
     from ..helicopter import _run_options
 
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
-    return _run_options(state_names, accuracy, rtol, atol, max_steps, on_input_change, method, max_order,
+    return _run_options(heli, accuracy, rtol, atol, max_steps, on_input_change, method, max_order,
                         stability_limit_detection, default_policy="continue")
 
 

@@ -15,7 +15,7 @@
 namespace simmodheli {
 
 enum class Accuracy {
-  Fast,      ///< BDF capped at order 2: the cheapest; on a sharp input each state group within a quarter of its excursion
+  Fast,      ///< the classical RK4 with fixed steps of 0.7 / Omega: a cost independent of gusts and noise (BDF2 with the skids' bristles)
   Balanced,  ///< the default: ARKODE's ARK4(3)6L explicit table, within today's balanced errors at about twice its speed
   Accurate,  ///< ARKODE's Fehlberg 8(7): errors below 1e-6 of each group's excursion
 };
@@ -39,9 +39,15 @@ Eigen::VectorXd state_atol(const Helicopter& model, double scale = 1.0, double r
 /// The same by state names (Helicopter::state_names()).
 Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale = 1.0, double rotor_rate_atol = 0.0);
 
-/// The preset's options for this model (its state names set the absolute tolerances).
+/// "fast"'s fixed step times the nominal rotor speed mr_omega: h = 0.7 / Omega.
+inline constexpr double kFastStepTimesOmega = 0.7;
+
+/// The preset's options for this model (its state names set the absolute tolerances, its
+/// rotor speed mr_omega the fixed step of "fast").
 AccuracyPreset accuracy_preset(const Helicopter& model, Accuracy accuracy);
-/// The same by state names (Helicopter::state_names()).
-AccuracyPreset accuracy_preset(const std::vector<std::string>& state_names, Accuracy accuracy);
+/// The same by state names (Helicopter::state_names()) and the nominal rotor speed [rad/s],
+/// which only "fast" needs (std::invalid_argument unless positive and finite for it).
+AccuracyPreset accuracy_preset(const std::vector<std::string>& state_names, Accuracy accuracy,
+                               double rotor_speed = 0.0);
 
 }  // namespace simmodheli

@@ -60,6 +60,7 @@ enum class Method {
   Bdf,    ///< CVODE, backward differentiation formulas (orders 1..5), Newton with a dense direct solver
   Adams,  ///< CVODE, Adams-Moulton (orders 1..12), fixed-point iteration (no Jacobian)
   Erk,    ///< ARKODE ERKStep, an explicit Runge-Kutta method with an embedded error estimate
+  Rk4,    ///< the classical Runge-Kutta method with fixed steps of at most max_step (rk4_integrator.hpp)
 };
 
 /// ARKODE's built-in explicit Butcher tables (ARKODE_<NAME>_<stages>_<embedding>_<order>).
@@ -85,7 +86,7 @@ enum class LinearSolver {
   SundialsDense,  ///< SUNDIALS' SUNLinSol_Dense
 };
 
-/// Names used in messages and by the Python interface: "bdf", "adams", "erk"; the tables
+/// Names used in messages and by the Python interface: "bdf", "adams", "erk", "rk4"; the tables
 /// by ARKODE's names in lower case: "heun_euler_2_1_2", ..., "dormand_prince_7_4_5",
 /// "verner_8_5_6", "fehlberg_13_7_8", "ark324l2sa_erk_4_2_3", "ark436l2sa_erk_6_3_4".
 std::string to_string(Method m);
@@ -104,7 +105,9 @@ struct IntegratorOptions {
   /// Per-component absolute tolerances (size n) if not empty.
   Eigen::VectorXd atol_vector;
   long max_steps = 100000;    ///< between two output times
-  double max_step = 0.0;      ///< 0: unbounded
+  /// 0: unbounded. With Method::Rk4 the step bound itself (> 0): each interval between
+  /// output times is divided into the fewest equal steps no longer than it.
+  double max_step = 0.0;
   double initial_step = 0.0;  ///< 0: the solver's estimate
   /// The largest order of the multistep methods: BDF 1..5, Adams 1..12 (0: the method's
   /// largest, 5 or 12). Not used by the explicit Runge-Kutta methods (the table sets it).
@@ -186,7 +189,7 @@ class Integrator {
   virtual IntegratorStats stats() const = 0;
   /// The solver's warnings (e.g. "t + h = t") received since construction.
   virtual const std::vector<std::string>& warnings() const = 0;
-  /// "CVODE" or "ARKODE".
+  /// "CVODE", "ARKODE" or "RK4".
   virtual const char* solver_name() const = 0;
 
  protected:
@@ -206,7 +209,8 @@ class Integrator {
   long max_steps_ = 0;
 };
 
-/// The integrator options.method names: CvodeIntegrator (Bdf, Adams) or ErkIntegrator (Erk).
+/// The integrator options.method names: CvodeIntegrator (Bdf, Adams), ErkIntegrator (Erk) or
+/// Rk4Integrator (Rk4).
 std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, double t0,
                                             const Eigen::Ref<const Eigen::VectorXd>& x0,
                                             const IntegratorOptions& options = {});
@@ -215,3 +219,4 @@ std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, d
 
 #include "simmodheli/simulation/arkode_integrator.hpp"  // IWYU pragma: export
 #include "simmodheli/simulation/cvode_integrator.hpp"   // IWYU pragma: export
+#include "simmodheli/simulation/rk4_integrator.hpp"     // IWYU pragma: export
