@@ -306,7 +306,8 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
              stability_limit_detection: bool = False) -> SimulationResult:
     """Simulate the helicopter from (t = 0, x0) to t_final, by default with CVODE (BDF, exact
     Jacobian). ``method``: "bdf" (``max_order`` 1..5, ``stability_limit_detection``),
-    "adams", or one of ARKODE's explicit Runge-Kutta tables (``simmodheli.ERK_TABLES``,
+    "adams", "rk4" (the classical Runge-Kutta method with fixed steps of at most ``max_step``,
+    which it needs), or one of ARKODE's explicit Runge-Kutta tables (``simmodheli.ERK_TABLES``,
     e.g. "ark436l2sa_erk_6_3_4"); docs/integrators.md says which suits what.
 
     ``wind_ned``: a steady uniform wind (north, east, down) [m/s], or None for still air

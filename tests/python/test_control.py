@@ -426,7 +426,11 @@ def test_accuracy_presets(heli, design2, trim2):
         steps[preset] = r.stats["steps"]
         assert np.max(np.abs(r["w"] - ref["w"])) < w_tol, preset
         assert np.degrees(np.max(np.abs(r.u - ref.u))) < u_tol, preset
-    assert steps["fast"] < steps["balanced"] < steps["accurate"]
+    assert steps["balanced"] < steps["accurate"]
+    # fast: the classical RK4 with fixed steps, 5 to a 20 ms sample (h = 0.7 / Omega), so its
+    # cost is known in advance: 4 evaluations a step.
+    r = control.simulate_closed_loop(heli, design2, man, 4.0, accuracy="fast", **kw)
+    assert steps["fast"] == 5 * 200 and r.stats["rhs_evals"] == 4 * steps["fast"] and r.stats["jac_evals"] == 0
     with pytest.raises(ValueError, match="accuracy = 'sloppy'"):
         control.simulate_closed_loop(heli, design2, man, 1.0, accuracy="sloppy")
 
@@ -488,7 +492,7 @@ def test_random_commands_never_crash(heli, design2, trim2):
         assert np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.u))
         assert np.all(np.abs(res.u) <= LIMIT + 1e-15)
         if not res.success:
-            assert "CVODE" in res.message or "inflow" in res.message
+            assert any(solver in res.message for solver in ("CVODE", "ARKODE", "RK4")) or "inflow" in res.message
 
     check()
 

@@ -114,7 +114,8 @@ def test_presets_on_the_start_of_the_paper_manoeuvre(heli):
         assert e_balanced[g] <= e_former[g], (g, e_balanced[g], e_former[g])
         assert e_accurate[g] < 1e-6, (g, e_accurate[g])
     assert balanced.stats["jac_evals"] == 0  # explicit: no Jacobian, no linear algebra
-    assert run(accuracy="fast").stats["jac_evals"] > 0  # BDF
+    fast = run(accuracy="fast")  # the fixed-step RK4: 5 steps a sample, no Jacobian
+    assert fast.stats["jac_evals"] == 0 and fast.stats["steps"] == 5 * 150
 
 
 def test_method_options_reach_the_integrator(heli):
@@ -136,3 +137,63 @@ def test_method_options_reach_the_integrator(heli):
     opts, policy = control.accuracy_options(heli, "balanced")
     assert opts.method == "erk" and opts.erk_table == "ark436l2sa_erk_6_3_4"
     assert set(control.ACCURACY_PRESETS) == {"fast", "balanced", "accurate"}
+
+
+# ------------------------------------------------------------------------------------------
+# The fixed-step classical Runge-Kutta method ("rk4") and the "fast" preset built on it.
+
+def test_rk4_takes_equal_fixed_steps_and_needs_its_step(heli):
+    tp = heli.trim(speed=0.0)
+    r = smh.simulate(heli, tp.x, 0.1, tp.u, method="rk4", max_step=0.004)
+    assert r.success and r.njev == 0
+    assert r.stats["steps"] == 25 and r.stats["rhs_evals"] == 100
+    np.testing.assert_allclose(np.diff(r.t), 0.004, rtol=1e-12)  # every step an output (t_eval None)
+    np.testing.assert_allclose(r.x[:, -1], tp.x, atol=1e-6)
+    # The same run with outputs every 10 ms: 3 equal steps of 3.33 ms in each.
+    r2 = smh.simulate(heli, tp.x, 0.1, tp.u, t_eval=np.linspace(0.0, 0.1, 11), method="rk4", max_step=0.004)
+    assert r2.stats["steps"] == 30
+    with pytest.raises(ValueError, match="max_step = 0 is invalid: is the fixed-step rk4's step bound"):
+        smh.simulate(heli, tp.x, 0.1, tp.u, method="rk4")
+
+
+def test_fast_costs_the_same_in_gusts_and_under_sensor_noise(heli):
+    """The issue's target: a gusty run at most 2x the calm one at the same preset. With the
+    fixed-step RK4 the evaluations are the same whatever excites the rotor: 5 steps of 4
+    evaluations a sample."""
+    from simmodheli import wind
+
+    tp = heli.trim(speed=2.0)
+    ctl = control.design_lq(heli, tp)
+    man = maneuvers.paper_maneuver()
+    gusts = wind.DrydenTurbulence.low_altitude(airspeed=2.0, altitude=10.0, wind_20ft=5.0)
+
+    def run(**kw):
+        r = control.simulate_closed_loop(heli, ctl, man, 2.0, x0=tp.x, u0=tp.u, accuracy="fast", seed=1, **kw)
+        assert r.success, r.message
+        return r
+
+    calm = run()
+    gusty = run(wind=gusts, noise={"u": 0.02, "w": 0.02, "q": 0.01, "theta": 0.002, "z": 0.02})
+    assert calm.stats["rhs_evals"] == gusty.stats["rhs_evals"] == 4 * 5 * 100
+    assert np.max(np.abs(gusty.x - calm.x)) > 1e-3  # the gusts and the noise did act
+
+
+@pytest.mark.parametrize("preset", ["xtreme", "xcell60"])
+def test_the_fast_step_keeps_every_mode_inside_rk4s_stability_region(preset):
+    """The fast step (0.7 / Omega, the equal division of a 20 ms sample) against the linear
+    model's spectrum at hover and at 10 m/s, with the paper's options and with servos and a
+    governed rotor speed: RK4's stability function |R(h lambda)| <= 1 for every decaying
+    mode, and the fastest mode at h |lambda| < 1.6 (RK4's imaginary-axis interval is 2.83)."""
+    for options in ({}, {"servos": "rc_standard", "rotor_speed": "governed"}):
+        heli = smh.Helicopter(smh.load_preset(preset), **options)
+        opts, _ = control.accuracy_options(heli, "fast")
+        assert opts.method == "rk4"
+        h = 0.02 / math.ceil(0.02 / opts.max_step)
+        assert math.isclose(h, 0.004)  # 5 steps a sample on both presets
+        for speed in (0.0, 10.0):
+            lam = heli.linearize(heli.trim(speed=speed)).eigenvalues()
+            z = h * lam
+            growth = np.abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
+            decaying = lam.real < 0
+            assert np.all(growth[decaying] <= 1.0), (preset, options, speed, lam[decaying][growth[decaying] > 1])
+            assert np.max(np.abs(z)) < 1.6, (preset, options, speed, np.max(np.abs(lam)))

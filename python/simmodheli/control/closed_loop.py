@@ -35,9 +35,10 @@ def _noise_matrix(heli, noise, n_samples, rng):
 #: bench/bench_accuracy.py against an rtol 1e-10 reference on the paper's 12 s manoeuvre
 #: and an open-loop theta1c doublet from hover; docs/integrators.md gives the figures:
 ACCURACY_PRESETS = {
-    "fast": "CVODE BDF capped at order 2 (A-stable), rtol 3e-4, loose atol but rotor angles 2e-6 rad: "
-            "the cheapest (about today's 'fast' speed); on a sharp input every state group within a "
-            "quarter of its excursion (BDF up to order 5 left the bar rates 110 % off)",
+    "fast": "the classical RK4 with fixed steps of 0.7 / Omega (5 to a 50 Hz sample): a cost known in advance, "
+            "the same in calm air, in gusts and under sensor noise (the Monte Carlo preset); on a sharp input "
+            "every state group within a quarter of its excursion (CVODE BDF2 when the skids' stiff bristles "
+            "are states)",
     "balanced": "ARKODE explicit ARK4(3)6L table, rtol 1e-5, closed_loop_atol x 0.1: the default; errors "
                 "0.25-0.65 x the former BDF 'balanced' on every state group, about twice its speed",
     "accurate": "ARKODE explicit Fehlberg 8(7), rtol 5e-8, atol 5e-10: every group within 1e-6 of its "
