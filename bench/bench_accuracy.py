@@ -74,6 +74,17 @@ def today_options(names, preset):
                 stability_limit_detection=False)
 
 
+def bdf2_fast_options(names):
+    """The "fast" preset before the fixed-step RK4 (CVODE BDF capped at order 2, rtol 3e-4,
+    closed_loop_atol x 2, rotor and bar rates 3e-2, rotor and bar angles 2e-6 rad), spelled
+    out: the cheapest in calm air, where the held command hardly moves."""
+    atol = np.array(control.closed_loop_atol(names, 2.0, 3e-2))
+    for i, s in enumerate(names):
+        if s.startswith("beta") and not s.endswith("_dot"):
+            atol[i] = 2e-6
+    return dict(rtol=3e-4, atol=atol, on_input_change="continue", method="bdf", max_order=2)
+
+
 def explicit(names, rtol, scale=None, rate=None, policy="continue", method="bdf", **kw):
     """A configuration spelled out: rtol, the per-state atol of closed_loop_atol(names, scale,
     rate) (or, with rate="flat", the scalar atol scale), the input-change policy and the
@@ -202,6 +213,7 @@ def configs(explore=False):
     out = {}
     for p in TODAY:
         out[f"today-{p}"] = (lambda p: lambda c: c.today(p))(p)
+    out["bdf2-fast"] = lambda c: c.run(**bdf2_fast_options(list(c.heli.state_names)))
     for p in control.ACCURACY_PRESETS:
         out[p] = (lambda p: lambda c: c.preset(p))(p)
     if explore:

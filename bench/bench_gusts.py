@@ -15,7 +15,11 @@ The default ``simmodheli.Helicopter()`` (xtreme preset) from the 2 m/s trim, 12 
   absolute tolerance and all the others are loosened 100x: which group's accuracy asks
   for the steps.
 
-    python bench/bench_gusts.py [--preset fast] [--sections open,closed,groups]
+``--preset``: an accuracy preset, or ``bdf2-fast`` (the default), the former "fast" (CVODE
+BDF capped at order 2, ``bench_accuracy.bdf2_fast_options``), whose cost the gusts and the
+noise raise; the "fast" preset is now the fixed-step RK4, whose steps they do not change.
+
+    python bench/bench_gusts.py [--preset bdf2-fast] [--sections open,closed,groups]
 """
 from __future__ import annotations
 
@@ -27,6 +31,9 @@ import numpy as np
 import simmodheli
 from simmodheli import _core, control, maneuvers, wind
 from simmodheli.control import closed_loop
+
+sys.path.insert(0, __import__("os").path.dirname(__file__))
+from bench_accuracy import bdf2_fast_options  # noqa: E402
 
 T, N = 0.02, 600
 CUTOFFS = (10.0, 3.0, 1.0)  # Hz
@@ -56,7 +63,7 @@ class Given:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--preset", default="fast", help="accuracy preset (default fast)")
+    ap.add_argument("--preset", default="bdf2-fast", help="accuracy preset, or bdf2-fast (the default)")
     ap.add_argument("--sections", default="open,closed,groups", help="comma-separated sections")
     args = ap.parse_args(argv)
     heli = simmodheli.Helicopter()
@@ -66,9 +73,16 @@ def main(argv=None) -> int:
     dryden = np.asarray(gust.sample(t, np.random.default_rng(1)))
     sections = args.sections.split(",")
     print(f"model: {heli!r}, xtreme preset, preset {args.preset!r}; steps (ratio to calm)")
+    if args.preset == "bdf2-fast":
+        solver = bdf2_fast_options(list(heli.state_names))
+        base_rtol, base_atol = solver["rtol"], np.asarray(solver["atol"])
+    else:
+        solver = dict(accuracy=args.preset)
+        opts, _ = control.accuracy_options(heli, args.preset)
+        base_rtol, base_atol = opts.rtol, np.array(opts.atol_vector)
 
     def open_loop(w=None, interp="linear"):
-        sim = simmodheli.Simulator(heli, tp.x, accuracy=args.preset, on_input_change="continue")
+        sim = simmodheli.Simulator(heli, tp.x, **{**solver, "on_input_change": "continue"})
         P = None if w is None else np.asarray(_core.wind_pieces(w, T, closed_loop.WIND_INTERPOLATION[interp]))
         for k in range(N):
             if P is not None:
@@ -98,8 +112,8 @@ def main(argv=None) -> int:
     def closed(w=None, interp="linear", **kw):
         extra = {} if w is None else dict(wind=Given(w), wind_interpolation=interp)
         extra["seed"] = 1
-        r = control.simulate_closed_loop(heli, design, man, N * T, x0=tp.x, u0=tp.u, accuracy=args.preset,
-                                         max_steps=10 ** 6, **extra, **kw)
+        r = control.simulate_closed_loop(heli, design, man, N * T, x0=tp.x, u0=tp.u,
+                                         max_steps=10 ** 6, **extra, **{**solver, **kw})
         return r.stats["steps"]
 
     if "closed" in sections:
@@ -118,14 +132,13 @@ def main(argv=None) -> int:
         print(f"  the same noise and Dryden, linear {s:6d} ({s / calm:.2f})")
 
     if "groups" in sections:
-        opts, _ = control.accuracy_options(heli, args.preset)
-        atol = np.array(opts.atol_vector)
-        print(f"\n--- closed loop, only one group at the preset's atol (the others x100), rtol {opts.rtol:g}")
+        atol = base_atol
+        print(f"\n--- closed loop, only one group at the preset's atol (the others x100), rtol {base_rtol:g}")
         for g, sl in GROUPS.items():
             a = 100.0 * atol
             a[sl] = atol[sl]
-            c = closed(rtol=opts.rtol, atol=a)
-            s = closed(dryden, "linear", rtol=opts.rtol, atol=a)
+            c = closed(rtol=base_rtol, atol=a)
+            s = closed(dryden, "linear", rtol=base_rtol, atol=a)
             print(f"  {g:26s} calm {c:6d}, Dryden linear {s:6d} ({s / c:.2f})")
     return 0
 

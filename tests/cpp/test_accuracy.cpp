@@ -109,10 +109,11 @@ TEST(Accuracy, DoubletWithinEachPreset) {
     int first, count;
   } groups[] = {{"flapping", fo, 3}, {"flapping rates", fo + 3, 3}, {"bar", fb, 2}, {"bar rates", fb + 2, 2}};
   // Of the excursion: fast, balanced, accurate. The struct-default airframe (not a preset)
-  // has a lighter-damped bar than the xtreme preset, on which "fast" keeps every group
-  // within the 25 % (tests/python/test_integrators.py, bench/bench_accuracy.py):
-  // here its bar rates are within 55 %.
-  const double bound[] = {0.55, 0.06, 1e-6};
+  // has a lighter-damped bar than the xtreme preset, on which "fast" (RK4, 5 fixed steps a
+  // sample) keeps every group within the 25 % (tests/python/test_integrators.py,
+  // bench/bench_accuracy.py: 16 % and 13 % in the flapping and bar rates): here its
+  // flapping rates are 19 % off and its bar rates, whose ringing lasts longer, 54 %.
+  const double bound[] = {0.6, 0.06, 1e-6};
   int i = 0;
   for (Accuracy a : {Accuracy::Fast, Accuracy::Balanced, Accuracy::Accurate}) {
     const AccuracyPreset p = accuracy_preset(*heli, a);
