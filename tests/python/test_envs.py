@@ -149,7 +149,9 @@ def test_make_vec_and_track_vector():
 
 
 def test_solver_failure_terminates_with_info():
-    env = HoverEnv(integrator="cvode", max_solver_steps=20, gusts=None)
+    # An error-controlled preset (the fast one is the fixed-step RK4, 5 steps a sample): ARKODE's
+    # ARK4(3)6L, which after a jump of the inputs needs more than 10 steps in a sample.
+    env = HoverEnv(integrator="cvode", accuracy="balanced", max_solver_steps=10, gusts=None)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     for _ in range(200):
@@ -157,13 +159,13 @@ def test_solver_failure_terminates_with_info():
         if "solver_error" in info:
             break
     assert "solver_error" in info and term and not trunc and r == 0.0
-    assert "CVode" in info["solver_error"]
+    assert "ARKODE" in info["solver_error"] and "ARK_TOO_MUCH_WORK" in info["solver_error"]
     obs, _ = env.reset(seed=1)  # a reset clears the failure
     assert np.all(np.isfinite(obs))
-    # The vector environment flags the member, the others go on (at the trim CVODE needs
-    # fewer than 40 steps per sample, the first one from a restart included, after a jump
-    # of the inputs more).
-    vec = HelicopterVectorEnv(2, "hover", integrator="cvode", max_solver_steps=40, gusts=None)
+    # The vector environment flags the member, the others go on (at the trim Fehlberg 8(7)
+    # needs fewer than 40 steps per sample, after a jump of the inputs more).
+    vec = HelicopterVectorEnv(2, "hover", integrator="cvode", accuracy="accurate", max_solver_steps=40,
+                              gusts=None)
     vec.reset(seed=0)
     a = np.zeros((2, 4), dtype=np.float32)
     for _ in range(200):
@@ -254,3 +256,16 @@ def test_track_reference_follows_the_maneuver():
     # The path's position is the integral of its velocity.
     step = np.diff(ref.position[:, :2], axis=0)
     assert np.allclose(step, 0.5 * 0.02 * (ref.velocity[1:, :2] + ref.velocity[:-1, :2]))
+
+
+def test_vector_env_threads_give_the_same_episodes():
+    """The C++ threads stepping the helicopters change the wall time, not the numbers."""
+    opts = dict(duration=0.5, gusts=5.0, randomize=RANDOMIZE)
+    a, b = HelicopterVectorEnv(5, "hover", **opts), HelicopterVectorEnv(5, "hover", threads=2, **opts)
+    assert b._fleet.batch.threads == 2 and a._fleet.batch.threads == 1
+    assert np.array_equal(a.reset(seed=3)[0], b.reset(seed=3)[0])
+    for act in _random_actions(5, 40, 9):
+        for x, y in zip(a.step(act)[:4], b.step(act)[:4]):
+            assert np.array_equal(x, y)
+    with pytest.raises(ValueError, match="threads"):
+        HelicopterVectorEnv(2, "hover", threads=-1)
