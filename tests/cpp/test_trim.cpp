@@ -54,3 +54,99 @@ TEST(Trim, GuessBeyondTheStateBoundsIsRefusedByName) {
   guess.x.conservativeResize(5);
   EXPECT_THROW(trim(h, TrimCondition{}, &guess), std::invalid_argument);
 }
+
+// The trim solver does not depend on what the heap held before it. Eigen 3.4.0's r1updt
+// (the QR update of HybridNonLinearSolver's Broyden steps) left the Givens rotation of a
+// zero spike element uninitialised (and overwrote another with the identity), so a solve
+// could fail with a NaN, or converge elsewhere, after the heap had held other values;
+// simmodheli/detail/eigen_r1updt_fix.hpp specializes r1updt with the fix, and trim.cpp
+// includes it. Freed blocks of the sizes the solver's vectors take are filled with NaN,
+// 1e300, zeros and -3.7 before each solve: every result must be the same, bit for bit.
+#include <simmodheli/detail/eigen_r1updt_fix.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace {
+void poison_heap(double value) {
+  std::vector<std::vector<Eigen::JacobiRotation<double>>> rotations;
+  std::vector<std::vector<double>> doubles;
+  for (int n = 1; n <= 48; ++n)
+    for (int copies = 0; copies < 8; ++copies) {
+      rotations.emplace_back(static_cast<std::size_t>(n), Eigen::JacobiRotation<double>(value, value));
+      doubles.emplace_back(static_cast<std::size_t>(2 * n), value);
+    }
+}
+
+// f = (x0^2 - 2, x1 - 1, x2^3 - 8) from (1, 1, 1): x1 is solved from the start, so every
+// step leaves it alone and the Broyden update's spike has an exact zero (w[1] = 0), the
+// case Eigen 3.4.0's r1updt got wrong.
+struct Decoupled {
+  int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    f.resize(3);
+    f << x[0] * x[0] - 2.0, x[1] - 1.0, x[2] * x[2] * x[2] - 8.0;
+    return 0;
+  }
+  int df(const Eigen::VectorXd& x, Eigen::MatrixXd& J) const {
+    J.setZero(3, 3);
+    J(0, 0) = 2.0 * x[0];
+    J(1, 1) = 1.0;
+    J(2, 2) = 3.0 * x[2] * x[2];
+    return 0;
+  }
+};
+}  // namespace
+
+TEST(TrimSolver, ABroydenStepWithAZeroSpikeElementUsesNoUninitialisedRotation) {
+  std::vector<Eigen::VectorXd> results;
+  for (double garbage : {std::numeric_limits<double>::quiet_NaN(), 1e300, 0.0, -3.7}) {
+    Decoupled f;
+    Eigen::HybridNonLinearSolver<Decoupled> solver(f);
+    solver.parameters.xtol = 1e-12;
+    Eigen::VectorXd x = Eigen::Vector3d::Ones();
+    poison_heap(garbage);
+    const int status = solver.solve(x);
+    EXPECT_EQ(status, Eigen::HybridNonLinearSolverSpace::RelativeErrorTooSmall) << "garbage " << garbage;
+    EXPECT_NEAR(x[0], std::sqrt(2.0), 1e-10) << "garbage " << garbage;
+    EXPECT_EQ(x[1], 1.0);
+    EXPECT_NEAR(x[2], 2.0, 1e-10) << "garbage " << garbage;
+    results.push_back(x);
+  }
+  for (const auto& x : results) EXPECT_EQ(x, results[0]);
+}
+
+TEST(TrimSolver, TheTrimDoesNotDependOnWhatTheHeapHeld) {
+  std::vector<std::pair<ModelOptions, TrimCondition>> cases;
+  const ModelOptions paper{FlappingModel::Dynamic, FlybarModel::SecondOrder};
+  for (double speed : {0.0, 2.0, 5.0, 10.0, 20.0}) {
+    TrimCondition c;
+    c.speed = speed;
+    c.altitude = 10.0;
+    cases.push_back({paper, c});
+  }
+  ModelOptions grounded = paper;
+  grounded.ground = true;
+  TrimCondition low;
+  low.altitude = 1.0;
+  cases.push_back({grounded, low});
+  ModelOptions governed = paper;
+  governed.rotor_speed = RotorSpeedModel::Governed;
+  TrimCondition cruise;
+  cruise.speed = 5.0;
+  cases.push_back({governed, cruise});
+  for (const auto& [options, condition] : cases) {
+    const Helicopter heli(HelicopterParameters{}, options);
+    std::vector<TrimResult> results;
+    for (double garbage : {std::numeric_limits<double>::quiet_NaN(), 1e300, 0.0, -3.7}) {
+      poison_heap(garbage);
+      results.push_back(trim(heli, condition));
+    }
+    for (const TrimResult& r : results) {
+      ASSERT_TRUE(r.success) << "speed " << condition.speed << ", ground " << options.ground << ": " << r.message;
+      EXPECT_EQ(r.x, results[0].x) << "speed " << condition.speed;
+      EXPECT_EQ(r.u, results[0].u) << "speed " << condition.speed;
+      EXPECT_EQ(r.iterations, results[0].iterations);
+    }
+  }
+}

@@ -1,9 +1,11 @@
 #include "simmodheli/analysis/trim.hpp"
 
-#include <unsupported/Eigen/NonLinearOptimization>
-
 #include <cmath>
 #include <sstream>
+
+// Before anything instantiates Eigen's HybridNonLinearSolver: the fixed r1updt.
+#include "simmodheli/detail/eigen_r1updt_fix.hpp"
+
 
 #include "simmodheli/errors.hpp"
 
