@@ -158,7 +158,7 @@ def main(argv=None) -> int:
                 if ex != "serial" or n == args.n:
                     best[preset] = min(best.get(preset, (np.inf, "")), (scaled, ex))
                 steps = float(ds.steps.where(ds.success).mean())
-            print(f"  CVODE steps per flight (mean): {steps:.0f}; {np.mean(ds.refused_draws):.2f} unphysical draws "
+            print(f"  integrator steps per flight (mean): {steps:.0f}; {np.mean(ds.refused_draws):.2f} unphysical draws "
                   f"redrawn per flight")
 
         # Overhead per task: m one-sample flights as m tasks against as one task per worker.

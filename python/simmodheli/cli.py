@@ -138,7 +138,7 @@ def cmd_fly(args: argparse.Namespace) -> int:
         e = np.abs(res.error)
         gusts = f", Dryden gusts {args.gusts:g} m/s at 20 ft (seed {args.seed})" if args.gusts is not None else ""
         lines = [f"SimModHeli {__version__}: {man.description}, preset {args.preset}, accuracy {args.accuracy}{gusts}",
-                 f"  {'ok' if res.success else 'FAILED: ' + res.message}; {res.stats['steps']} CVODE steps",
+                 f"  {'ok' if res.success else 'FAILED: ' + res.message}; {res.stats['steps']} integrator steps",
                  f"  max |e|: z {e[0].max():.3f} m, psi {e[1].max():.4f} rad, u {e[2].max():.3f} m/s, "
                  f"v {e[3].max():.3f} m/s",
                  f"  commands {np.degrees(res.u.min()):.2f}..{np.degrees(res.u.max()):.2f} deg"]

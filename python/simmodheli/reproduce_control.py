@@ -225,7 +225,7 @@ def summary_lines(report: Dict[str, object]) -> List[str]:
     lines.append(f"| altitude tracking, max and final error [m] | (Fig. 15) | {np.abs(e[0]).max():.3f}, {abs(e[0, -1]):.4f} | |")
     lines.append(f"| forward speed tracking, max and final error [m/s] | (Fig. 14) | {np.abs(e[2]).max():.3f}, "
                  f"{abs(e[2, -1]):.4f} | |")
-    lines.append(f"| solver | | {res.stats['steps']} CVODE steps for {res.t[-1]:.0f} s | |")
+    lines.append(f"| solver | | {res.stats['steps']} integrator steps for {res.t[-1]:.0f} s | |")
     for stem, r in report["extra"].items():
         lines.append(f"| {stem}: max altitude error [m], max \\|v\\| [m/s], commands [deg] | (beyond the paper) | "
                      f"{np.abs(r.error[0]).max():.3f}, {np.abs(r['v']).max():.3f}, "
