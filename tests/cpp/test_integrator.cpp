@@ -4,6 +4,8 @@
 
 #include <simmodheli/errors.hpp>
 #include <simmodheli/simulation/integrator.hpp>
+
+#include "support/test_systems.hpp"
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
@@ -98,14 +100,7 @@ TEST(Integrator, ThrowingRightHandSideBecomesSolverErrorWithCvodeMessage) {
 
 TEST(Integrator, RecoverableErrorIsRetried) {
   int failures_left = 3;
-  auto sys = std::make_shared<FunctionOdeSystem>(
-      1, [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        if (t > 0.3 && failures_left > 0) {
-          --failures_left;
-          throw RecoverableError("step too large, try again");
-        }
-        d = -x;
-      });
+  auto sys = test::flaky_decay(failures_left, "step too large, try again");
   IntegratorOptions opts;
   opts.rtol = 1e-9;
   opts.atol = 1e-12;
@@ -324,14 +319,7 @@ TEST(Integrator, ErkFailuresAreSolverErrorsWithArkodesMessage) {
 
   // A recoverable failure is retried with a smaller step (by the wrapper: ERKStep does not).
   int failures_left = 3;
-  auto flaky = std::make_shared<FunctionOdeSystem>(
-      1, [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        if (t > 0.3 && failures_left > 0) {
-          --failures_left;
-          throw RecoverableError("try again");
-        }
-        d = -x;
-      });
+  auto flaky = test::flaky_decay(failures_left);
   ErkIntegrator retry(flaky, 0.0, Eigen::VectorXd::Ones(1), erk(ErkTable::Ark436L2SA_6_3_4, 1e-9, 1e-12));
   EXPECT_NEAR(retry.advance_to(1.0)[0], std::exp(-1.0), 1e-7);
   EXPECT_EQ(failures_left, 0);
@@ -382,10 +370,7 @@ TEST(Integrator, ErkGoesOnExactlyAcrossAJumpOfTheRightHandSide) {
 
 TEST(Integrator, ErkRetriesARecoverableFailureWithASmallerStep) {
   // ERKStep itself gives up on a recoverable failure; the wrapper retries like CVODE.
-  auto sys = std::make_shared<FunctionOdeSystem>(
-      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        d[0] = t > 0.5 && x[0] < 0.55 ? std::nan("") : -x[0];  // undefined below x = 0.55 after t = 0.5
-      });
+  auto sys = test::decay_undefined_below_055();
   ErkIntegrator integ(sys, 0.0, Eigen::VectorXd::Ones(1), erk(ErkTable::DormandPrince_7_4_5, 1e-6, 1e-8));
   try {
     integ.advance_to(1.0);

@@ -7,6 +7,8 @@
 #include <simmodheli/errors.hpp>
 #include <simmodheli/simulation/integrator.hpp>
 
+#include "support/test_systems.hpp"
+
 #include <cmath>
 #include <complex>
 #include <memory>
@@ -109,14 +111,7 @@ TEST(Rk4Integrator, EveryIntervalIsDividedIntoEqualStepsEndingAtTheOutput) {
 
 TEST(Rk4Integrator, ARecoverableFailureIsRetriedWithMoreSteps) {
   int failures_left = 2;
-  auto flaky = std::make_shared<FunctionOdeSystem>(
-      1, [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        if (t > 0.3 && failures_left > 0) {
-          --failures_left;
-          throw RecoverableError("try again");
-        }
-        d = -x;
-      });
+  auto flaky = test::flaky_decay(failures_left);
   Rk4Integrator integ(flaky, 0.0, Eigen::VectorXd::Ones(1), rk4(0.01));
   EXPECT_NEAR(integ.advance_to(1.0)[0], std::exp(-1.0), 1e-9);
   EXPECT_EQ(failures_left, 0);
@@ -125,10 +120,7 @@ TEST(Rk4Integrator, ARecoverableFailureIsRetriedWithMoreSteps) {
   EXPECT_GT(integ.stats().steps, 400);
 
   // Undefined below x = 0.55 after t = 0.5: every retry fails, and the error says where and why.
-  auto bounded = std::make_shared<FunctionOdeSystem>(
-      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        d[0] = t > 0.5 && x[0] < 0.55 ? std::nan("") : -x[0];
-      });
+  auto bounded = test::decay_undefined_below_055();
   Rk4Integrator stuck(bounded, 0.0, Eigen::VectorXd::Ones(1), rk4(0.01));
   stuck.advance_to(0.5);
   try {

@@ -1,0 +1,35 @@
+#pragma once
+// Small ODE systems shared by the integrator tests (CVODE, ARKODE, the fixed-step RK4):
+// the failure paths every integrator must take the same way.
+#include <simmodheli/errors.hpp>
+#include <simmodheli/simulation/integrator.hpp>
+
+#include <cmath>
+#include <memory>
+
+namespace simmodheli::test {
+
+/// x' = -x whose right-hand side throws RecoverableError (`message`) on its first
+/// `failures_left` calls after t = 0.3, counting them down: a retried step must succeed.
+inline std::shared_ptr<FunctionOdeSystem> flaky_decay(int& failures_left, const char* message = "try again") {
+  return std::make_shared<FunctionOdeSystem>(
+      1, [&failures_left, message](double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   Eigen::Ref<Eigen::VectorXd> d) {
+        if (t > 0.3 && failures_left > 0) {
+          --failures_left;
+          throw RecoverableError(message);
+        }
+        d = -x;
+      });
+}
+
+/// x' = -x, undefined (a NaN derivative) below x = 0.55 after t = 0.5: the solution
+/// leaves the domain at t = ln(1 / 0.55) = 0.598, and every retry fails.
+inline std::shared_ptr<FunctionOdeSystem> decay_undefined_below_055() {
+  return std::make_shared<FunctionOdeSystem>(
+      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+        d[0] = t > 0.5 && x[0] < 0.55 ? std::nan("") : -x[0];
+      });
+}
+
+}  // namespace simmodheli::test
