@@ -197,3 +197,25 @@ def test_the_fast_step_keeps_every_mode_inside_rk4s_stability_region(preset):
             decaying = lam.real < 0
             assert np.all(growth[decaying] <= 1.0), (preset, options, speed, lam[decaying][growth[decaying] > 1])
             assert np.max(np.abs(z)) < 1.6, (preset, options, speed, np.max(np.abs(lam)))
+
+
+def test_the_fast_step_follows_a_fast_servo():
+    """With servos the fast step is also at most 1.4 / omega_n of the fastest servo, so a
+    stiff servo stays inside RK4's stability region too (rc_standard's 10 Hz does not
+    shorten the rotor's step)."""
+    from simmodheli.servos import ServoModel
+
+    standard = smh.Helicopter(servos="rc_standard")
+    assert control.accuracy_options(standard, "fast")[0].max_step == pytest.approx(0.7 / standard.params["mr_omega"])
+    stiff = ServoModel(natural_frequency=1200.0, damping=0.3, rate_limit=20.0)
+    heli = smh.Helicopter(servos=stiff)
+    opts, _ = control.accuracy_options(heli, "fast")
+    assert opts.max_step == pytest.approx(1.4 / 1200.0)
+    h = 0.02 / math.ceil(0.02 / opts.max_step)
+    lam = heli.linearize(heli.trim(speed=0.0)).eigenvalues()
+    z = h * lam
+    growth = np.abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
+    assert np.all(growth[lam.real < 0] <= 1.0)
+    # At the rotor's step alone (5 a sample) the servo's poles would be outside it.
+    z5 = 0.004 * lam
+    assert np.any(np.abs(1 + z5 + z5 ** 2 / 2 + z5 ** 3 / 6 + z5 ** 4 / 24)[lam.real < 0] > 1.0)

@@ -1,5 +1,6 @@
 #include "simmodheli/simulation/accuracy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -87,7 +88,16 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale, 
 }
 
 AccuracyPreset accuracy_preset(const Helicopter& model, Accuracy accuracy) {
-  return accuracy_preset(model.state_names(), accuracy, model.parameters().mr_omega);
+  AccuracyPreset p = accuracy_preset(model.state_names(), accuracy, model.parameters().mr_omega);
+  if (p.options.method == Method::Rk4 && model.options().servos) {
+    // A servo's poles lie at |lambda| = omega_n, arccos(zeta) from the negative real axis,
+    // where RK4's stability region reaches at least 2.78: h omega_n <= 1.4 keeps a fast
+    // servo (the 10 Hz rc_standard is at 0.25) inside it with the rotor's margin.
+    const HelicopterParameters& q = model.parameters();
+    const double w = std::max(q.servo_frequency, q.tail_servo_frequency);
+    p.options.max_step = std::min(p.options.max_step, kFastStepTimesServoFrequency / w);
+  }
+  return p;
 }
 
 AccuracyPreset accuracy_preset(const std::vector<std::string>& names, Accuracy accuracy, double rotor_speed) {

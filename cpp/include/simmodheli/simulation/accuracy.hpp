@@ -41,9 +41,12 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale =
 
 /// "fast"'s fixed step times the nominal rotor speed mr_omega: h = 0.7 / Omega.
 inline constexpr double kFastStepTimesOmega = 0.7;
+/// With servos, "fast"'s step is also at most this over the fastest servo's natural
+/// frequency [rad/s]: h = min(0.7 / Omega, 1.4 / omega_n).
+inline constexpr double kFastStepTimesServoFrequency = 1.4;
 
 /// The preset's options for this model (its state names set the absolute tolerances, its
-/// rotor speed mr_omega the fixed step of "fast").
+/// rotor speed mr_omega and, with servos, their natural frequencies the fixed step of "fast").
 AccuracyPreset accuracy_preset(const Helicopter& model, Accuracy accuracy);
 /// The same by state names (Helicopter::state_names()) and the nominal rotor speed [rad/s],
 /// which only "fast" needs (std::invalid_argument unless positive and finite for it).
