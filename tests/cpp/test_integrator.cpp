@@ -66,11 +66,7 @@ TEST(Integrator, StiffLinearSystemMatchesMatrixExponential) {
 }
 
 TEST(Integrator, ThrowingRightHandSideBecomesSolverErrorWithCvodeMessage) {
-  auto sys = std::make_shared<FunctionOdeSystem>(
-      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        if (t > 0.5) throw std::runtime_error("rotor exploded");
-        d = -x;
-      });
+  auto sys = test::decay_exploding_after_05();
   CvodeIntegrator integ(sys, 0.0, Eigen::VectorXd::Ones(1));
   try {
     integ.advance_to(1.0);
@@ -291,11 +287,7 @@ TEST(Integrator, StabilityLimitDetectionLowersTheBdfOrderOnALightlyDampedMode) {
 }
 
 TEST(Integrator, ErkFailuresAreSolverErrorsWithArkodesMessage) {
-  auto sys = std::make_shared<FunctionOdeSystem>(
-      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        if (t > 0.5) throw std::runtime_error("rotor exploded");
-        d = -x;
-      });
+  auto sys = test::decay_exploding_after_05();
   ErkIntegrator integ(sys, 0.0, Eigen::VectorXd::Ones(1), erk(ErkTable::DormandPrince_7_4_5, 1e-8, 1e-10));
   try {
     integ.advance_to(1.0);

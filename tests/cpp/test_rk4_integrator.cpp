@@ -139,11 +139,7 @@ TEST(Rk4Integrator, ARecoverableFailureIsRetriedWithMoreSteps) {
 }
 
 TEST(Rk4Integrator, AFatalRightHandSideIsASolverErrorWithTheNestedCause) {
-  auto sys = std::make_shared<FunctionOdeSystem>(
-      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-        if (t > 0.5) throw std::runtime_error("rotor exploded");
-        d = -x;
-      });
+  auto sys = test::decay_exploding_after_05();
   auto integ = make_integrator(sys, 0.0, Eigen::VectorXd::Ones(1), rk4(0.01));
   EXPECT_STREQ(integ->solver_name(), "RK4");
   try {

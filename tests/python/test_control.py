@@ -418,19 +418,20 @@ def test_accuracy_presets(heli, design2, trim2):
     man = maneuvers.paper_maneuver()
     kw = dict(x0=trim2.x, u0=trim2.u)
     ref = control.simulate_closed_loop(heli, design2, man, 4.0, accuracy="accurate", rtol=1e-9, atol=1e-11, **kw)
-    steps = {}
+    steps, stats = {}, {}
     bounds = {"fast": (1e-2, 0.03), "balanced": (2e-3, 0.01), "accurate": (1e-6, 1e-5)}  # w [m/s], commands [deg]
     for preset, (w_tol, u_tol) in bounds.items():
         r = control.simulate_closed_loop(heli, design2, man, 4.0, accuracy=preset, **kw)
         assert r.success
         steps[preset] = r.stats["steps"]
+        stats[preset] = r.stats
         assert np.max(np.abs(r["w"] - ref["w"])) < w_tol, preset
         assert np.degrees(np.max(np.abs(r.u - ref.u))) < u_tol, preset
     assert steps["balanced"] < steps["accurate"]
     # fast: the classical RK4 with fixed steps, 5 to a 20 ms sample (h = 0.7 / Omega), so its
     # cost is known in advance: 4 evaluations a step.
-    r = control.simulate_closed_loop(heli, design2, man, 4.0, accuracy="fast", **kw)
-    assert steps["fast"] == 5 * 200 and r.stats["rhs_evals"] == 4 * steps["fast"] and r.stats["jac_evals"] == 0
+    assert steps["fast"] == 5 * 200 and stats["fast"]["rhs_evals"] == 4 * steps["fast"]
+    assert stats["fast"]["jac_evals"] == 0
     with pytest.raises(ValueError, match="accuracy = 'sloppy'"):
         control.simulate_closed_loop(heli, design2, man, 1.0, accuracy="sloppy")
 

@@ -124,46 +124,40 @@ bool Rk4Integrator::try_interval(double t_out, long n) {
   return true;
 }
 
-void Rk4Integrator::fail(const char* function, const char* flag_name, double t, const std::string& cause) {
-  const int flag = std::string(flag_name) == "RK4_TOO_MUCH_WORK" ? kTooMuchWork : kRepeatedRecoverable;
-  std::ostringstream os;
-  if (flag == kTooMuchWork)
-    os << "At t = " << t << ", mxstep steps taken before reaching tout.";
-  else
-    os << "At t = " << t << ", the right-hand side failed recoverably " << (kRecoverableRetries + 1)
-       << " times, with up to " << (1 << kRecoverableRetries) << " times the steps.";
-  throw SolverError("RK4", function, flag, flag_name, t, os.str(), cause);
+void Rk4Integrator::interval(const char* function, double t_out, long n) {
+  for (int attempt = 0;; ++attempt) {
+    if (n > max_steps_) too_much_work(t_out);
+    if (try_interval(t_out, n)) return;
+    if (attempt == kRecoverableRetries) {
+      std::ostringstream os;
+      os << "At t = " << failure_t_ << ", the right-hand side failed recoverably " << (kRecoverableRetries + 1)
+         << " times, with up to " << (1 << kRecoverableRetries) << " times the steps.";
+      throw SolverError("RK4", function, kRepeatedRecoverable, "RK4_REPTD_RHSFUNC_ERR", failure_t_, os.str(),
+                        failure_);
+    }
+    n *= 2;
+  }
 }
 
 const Eigen::VectorXd& Rk4Integrator::advance_to(double t_out, bool /*stop*/) {
   check_advance(t_out);
   if (t_out == t_) return x_;
-  long n = steps_for(t_out);
-  if (n > max_steps_) too_much_work(t_out);
-  for (int attempt = 0;; ++attempt) {
-    if (try_interval(t_out, n)) return x_;
-    if (attempt == kRecoverableRetries) fail("advance_to", "RK4_REPTD_RHSFUNC_ERR", failure_t_, failure_);
-    n *= 2;
-    if (n > max_steps_) too_much_work(t_out);
-  }
+  interval("advance_to", t_out, steps_for(t_out));
+  return x_;
 }
 
 void Rk4Integrator::step_toward(double t_final) {
   // One step of the equal division of [t_, t_final] (solve_steps' one-step mode).
   const long n = steps_for(t_final);
-  const double target = n == 1 ? t_final : t_ + (t_final - t_) / static_cast<double>(n);
-  long m = 1;
-  for (int attempt = 0;; ++attempt) {
-    if (try_interval(target, m)) return;
-    if (attempt == kRecoverableRetries) fail("step", "RK4_REPTD_RHSFUNC_ERR", failure_t_, failure_);
-    m *= 2;
-  }
+  interval("step", n == 1 ? t_final : t_ + (t_final - t_) / static_cast<double>(n), 1);
 }
 
 void Rk4Integrator::too_much_work(double t_final) {
   std::ostringstream os;
-  os << "mxstep = " << max_steps_ << " steps of at most " << max_step_ << " s do not reach t = " << t_final;
-  fail("advance_to", "RK4_TOO_MUCH_WORK", t_, os.str());
+  os << "At t = " << t_ << ", mxstep steps taken before reaching tout.";
+  std::ostringstream cause;
+  cause << "mxstep = " << max_steps_ << " steps of at most " << max_step_ << " s do not reach t = " << t_final;
+  throw SolverError("RK4", "advance_to", kTooMuchWork, "RK4_TOO_MUCH_WORK", t_, os.str(), cause.str());
 }
 
 }  // namespace simmodheli

@@ -35,7 +35,8 @@ def _noise_matrix(heli, noise, n_samples, rng):
 #: bench/bench_accuracy.py against an rtol 1e-10 reference on the paper's 12 s manoeuvre
 #: and an open-loop theta1c doublet from hover; docs/integrators.md gives the figures:
 ACCURACY_PRESETS = {
-    "fast": "the classical RK4 with fixed steps of 0.7 / Omega (5 to a 50 Hz sample): a cost known in advance, "
+    "fast": "the classical RK4 with fixed steps of at most 0.7 / Omega (5 to a 50 Hz sample; with servos also "
+            "1.4 / their omega_n): a cost known in advance, "
             "the same in calm air, in gusts and under sensor noise (the Monte Carlo preset); on a sharp input "
             "every state group within a quarter of its excursion (CVODE BDF2 when the skids' stiff bristles "
             "are states)",

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
 namespace simmodheli::test {
 
@@ -29,6 +30,16 @@ inline std::shared_ptr<FunctionOdeSystem> decay_undefined_below_055() {
   return std::make_shared<FunctionOdeSystem>(
       1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
         d[0] = t > 0.5 && x[0] < 0.55 ? std::nan("") : -x[0];
+      });
+}
+
+/// x' = -x whose right-hand side throws std::runtime_error("rotor exploded") after t = 0.5:
+/// a fatal failure, to be rethrown as the solver's SolverError with it nested.
+inline std::shared_ptr<FunctionOdeSystem> decay_exploding_after_05() {
+  return std::make_shared<FunctionOdeSystem>(
+      1, [](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+        if (t > 0.5) throw std::runtime_error("rotor exploded");
+        d = -x;
       });
 }
 

@@ -45,6 +45,9 @@ class Rk4Integrator final : public Integrator {
   void step_toward(double t_final) override;
   void clear_stop_time() override {}
   [[noreturn]] void too_much_work(double t_final) override;
+  /// n equal steps from (t_, x_) to t_out, retried with twice the steps after a
+  /// recoverable failure; SolverError (named for `function`) when the retries fail.
+  void interval(const char* function, double t_out, long n);
   /// n equal steps from (t_, x_) to t_out; false (t_, x_ restored) on a recoverable failure.
   bool try_interval(double t_out, long n);
   /// One step of size h from (t, x) into x_next; false on a recoverable failure.
@@ -52,7 +55,6 @@ class Rk4Integrator final : public Integrator {
   void evaluate(double t, const Eigen::VectorXd& x, Eigen::VectorXd& k);
   /// The number of equal steps of at most max_step over [t_, t_out].
   long steps_for(double t_out) const;
-  [[noreturn]] void fail(const char* function, const char* flag_name, double t, const std::string& cause);
 
   std::shared_ptr<OdeSystem> system_;
   double max_step_ = 0.0;
