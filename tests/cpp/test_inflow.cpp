@@ -5,6 +5,7 @@
 #include <simmodheli/autodiff.hpp>
 #include <simmodheli/errors.hpp>
 #include <simmodheli/components/inflow.hpp>
+#include <simmodheli/components/main_rotor.hpp>
 
 #include <cstdlib>
 
@@ -508,4 +509,64 @@ TEST(Inflow, GlauertsThreeRootRegionLiesInsideTheAxialBand) {
   }
   EXPECT_NEAR(e_max, 0.5099, 2e-3);
   EXPECT_LT(e_max, inflow_detail::kBlendAxial);
+}
+
+// The main rotor's inflow iteration uses the blade-element thrust as an affine function of
+// the inflow (MainRotor::thrust_inflow_coefficients, taken once per evaluation). That is
+// exact only if the thrust is affine in (lambda0, lambda1c, lambda1s): check it against the
+// full thrust at inflows far apart, for both flapping models, in hover, in forward flight,
+// in climb and descent, with the rotor's rates and flapping (rates) nonzero.
+TEST(Inflow, MainRotorThrustIsAffineInTheInflow) {
+  const HelicopterParameters p;
+  for (const FlappingModel fl : {FlappingModel::Dynamic, FlappingModel::QuasiSteady}) {
+    const MainRotor mr(p, fl);
+    for (const double mu : {0.0, 0.04, 0.15}) {
+      for (const double mz : {-0.03, 0.0, 0.02}) {
+        MainRotorInput<double> in;
+        mr.kinematics<double>(Eigen::Vector3d(mu * mr.tip_speed(), -0.3 * mu * mr.tip_speed(), mz * mr.tip_speed()),
+                              Eigen::Vector3d(0.4, -0.3, 0.2), in);
+        in.theta0 = 0.09;
+        in.theta1c = -0.02;
+        in.theta1s = 0.03;
+        in.beta0 = 0.03;
+        in.beta1c = -0.01;
+        in.beta1s = 0.015;
+        in.dbeta0 = 0.002;
+        in.dbeta1c = -0.004;
+        in.dbeta1s = 0.003;
+        in.rho = 1.2;
+        const Eigen::Vector4d c = mr.thrust_inflow_coefficients(in);
+        for (const double l0 : {-0.05, 0.0, 0.03, 0.2}) {
+          for (const double l1c : {-0.04, 0.0, 0.07}) {
+            const double l1s = 0.5 * l1c - 0.02;
+            const double ct = mr.thrust_at<double>(in, l0, l1c, l1s);
+            const double affine = c[0] + c[1] * l0 + c[2] * l1c + c[3] * l1s;
+            EXPECT_NEAR(affine, ct, 1e-14 * std::max(1.0, std::abs(c[1])))
+                << "flapping " << int(fl) << " mu " << mu << " mu_z " << mz << " lambda " << l0 << ", " << l1c;
+          }
+        }
+        // The inflow slope is blade-element theory's -sigma a / 4 (the U_P term).
+        const double sigma = p.mr_blades * p.mr_chord / (M_PI * p.mr_radius);
+        if (fl == FlappingModel::Dynamic) EXPECT_NEAR(c[1], -sigma * p.mr_lift_slope / 4.0, 1e-15);
+      }
+    }
+  }
+}
+
+// Momentum theory's branches at a vanishing hover inflow (|Xc| = |V_c| / v_h huge, a
+// near-zero thrust in a fast climb or descent): x ~ 1 / |Xc| with the slope -+1 / Xc^2, where
+// the difference form -Xc/2 -+ sqrt(Xc^2/4 -+ 1) cancels to 0. A zero-thrust solve in
+// descent (Inflow.SolutionContinuousThroughZeroThrust) converges into that corner.
+TEST(Inflow, MomentumBranchesKeepTheirDigitsAtAVanishingHoverInflow) {
+  using A = AutoDiff<1>;
+  for (const double xc : {-2e8, -3e4, 5e4, 2e8}) {
+    const double x = axial_inflow_ratio<double>(xc);
+    const double big = std::abs(xc) / 2 + std::sqrt(xc * xc / 4 + (xc > 0 ? 1.0 : -1.0));  // the other root's size
+    EXPECT_NEAR(x, 1.0 / big, 1e-15 / big) << xc;
+    EXPECT_GT(x, 0.0);
+    const A xa = axial_inflow_ratio<A>(A(xc, Eigen::Matrix<double, 1, 1>::Ones()));
+    // d/dXc of 1 / (|Xc|/2 + sqrt(Xc^2/4 -+ 1)) = -(sgn Xc) x / (2 sqrt(Xc^2/4 -+ 1)).
+    const double slope = -(xc > 0 ? 1.0 : -1.0) * x / 2.0 / std::sqrt(xc * xc / 4 + (xc > 0 ? 1.0 : -1.0));
+    EXPECT_NEAR(xa.derivatives()(0), slope, 1e-12 * std::abs(slope)) << xc;
+  }
 }

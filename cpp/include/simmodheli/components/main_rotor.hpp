@@ -179,12 +179,19 @@ class MainRotor {
     return out;
   }
 
-  /// The blade-element thrust coefficient alone at the inflow lambda0 (the inflow
-  /// iteration's function): no flapping matrices unless the flapping is quasi-steady.
+  /// The blade-element thrust coefficient alone at the inflow lambda0 and its wake skew
+  /// (the inflow iteration's function, for AD scalars): no flapping matrices unless the
+  /// flapping is quasi-steady.
   template <class T>
   T thrust_coefficient(const MainRotorInput<T>& in, const T& lambda0) const {
     T l1c, l1s;
     wake_skew<T>(lambda0, in.mu_x, in.mu_y, in.mu_z, l1c, l1s);
+    return thrust_at<T>(in, lambda0, l1c, l1s);
+  }
+
+  /// The blade-element thrust coefficient at the inflow (lambda0, lambda1c, lambda1s).
+  template <class T>
+  T thrust_at(const MainRotorInput<T>& in, const T& lambda0, const T& l1c, const T& l1s) const {
     Eigen::Matrix<T, 3, 1> beta, dbeta;
     if (flapping_ == FlappingModel::QuasiSteady) {
       const closed_form::FlapMatrices<T> fm = flap_matrices<T>(in);
@@ -197,13 +204,35 @@ class MainRotor {
     return closed_form::thrust_coefficient_hub<T>(hub_input<T>(in, lambda0, l1c, l1s, beta, dbeta));
   }
 
+  /// The blade-element thrust at the plain values of `in` as an affine function of the
+  /// inflow: C_T = c0 + c1 lambda0 + c2 lambda1c + c3 lambda1s. Blade-element theory with
+  /// a linear lift curve is linear in the normal velocity U_P, hence in the inflow, and the
+  /// quasi-steady flapping of eq. (5) is linear in it too (tested: Inflow.
+  /// MainRotorThrustIsAffineInTheInflow). Taken once per evaluation, by one pass in three AD
+  /// directions, it leaves the inflow iteration only the wake skew's few operations.
+  template <class S>
+  Eigen::Vector4d thrust_inflow_coefficients(const MainRotorInput<S>& in) const {
+    using A3 = AutoDiff<3>;
+    MainRotorInput<A3> iv;
+    cast_values(in, iv);
+    using D = Eigen::Matrix<double, 3, 1>;
+    const A3 ct = thrust_at<A3>(iv, A3(0.0, D::Unit(0)), A3(0.0, D::Unit(1)), A3(0.0, D::Unit(2)));
+    return Eigen::Vector4d(ct.value(), ct.derivatives()[0], ct.derivatives()[1], ct.derivatives()[2]);
+  }
+
   /// Full evaluation: inflow solved to convergence, flapping, loads at the centre of mass.
   template <class S>
   MainRotorOutput<S> evaluate(const MainRotorInput<S>& in) const {
     using A = AutoDiff<1>;
-    MainRotorInput<A> iv;  // the plain values, for the Newton iteration
-    cast_values(in, iv);
-    auto thrust_values = [&](const A& l) -> A { return thrust_coefficient<A>(iv, l); };
+    // The iteration's thrust, on the plain values: the affine form in the inflow with the
+    // wake skew of the iterate (thrust_inflow_coefficients).
+    const Eigen::Vector4d c = thrust_inflow_coefficients(in);
+    const A mx(value_of(in.mu_x)), my(value_of(in.mu_y)), mzv(value_of(in.mu_z));
+    auto thrust_values = [&](const A& l) -> A {
+      A l1c, l1s;
+      wake_skew<A>(l, mx, my, mzv, l1c, l1s);
+      return A(c[0]) + A(c[1]) * l + A(c[2]) * l1c + A(c[3]) * l1s;
+    };
     auto thrust_s = [&](const S& l) -> S { return thrust_coefficient<S>(in, l); };
     // Start from the thrust of a typical hover (sigma a / 2 * 0.02); the bracketed Newton
     // iteration does not depend on it for convergence.
@@ -216,7 +245,7 @@ class MainRotor {
       // In ground effect the iteration runs on the inflow out of ground effect l (momentum
       // theory unchanged); the blade element sees lambda_IGE(l).
       const A m2v(value_of(mu2)), gv(value_of(in.ground));
-      auto ge_values = [&](const A& l) -> A { return thrust_coefficient<A>(iv, ground_effect_inflow<A>(l, m2v, gv)); };
+      auto ge_values = [&](const A& l) -> A { return thrust_values(ground_effect_inflow<A>(l, m2v, gv)); };
       auto ge_s = [&](const S& l) -> S { return thrust_coefficient<S>(in, ground_effect_inflow<S>(l, mu2, in.ground)); };
       const S l_oge = solve_inflow<S>(ge_values, ge_s, mu2, in.mu_z, ct_guess, "main rotor inflow").second;
       lambda0 = ground_effect_inflow<S>(l_oge, mu2, in.ground);
@@ -308,9 +337,9 @@ class MainRotor {
     return h;
   }
 
-  template <class S>
-  static void cast_values(const MainRotorInput<S>& in, MainRotorInput<AutoDiff<1>>& out) {
-    using A = AutoDiff<1>;
+  template <class S, int N>
+  static void cast_values(const MainRotorInput<S>& in, MainRotorInput<AutoDiff<N>>& out) {
+    using A = AutoDiff<N>;
     out.mu_x = A(value_of(in.mu_x));
     out.mu_y = A(value_of(in.mu_y));
     out.mu_z = A(value_of(in.mu_z));
