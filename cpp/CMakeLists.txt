@@ -39,6 +39,9 @@ find_package(Threads REQUIRED)  # the batch runner's thread pool
 target_link_libraries(simmodheli_objects PUBLIC Eigen3::Eigen Threads::Threads PRIVATE SUNDIALS::cvode SUNDIALS::arkode)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(simmodheli_objects PRIVATE -Wall -Wextra -Wpedantic)
+  # The library never reads errno: without it the compiler may treat sqrt, sin, cos as pure
+  # (inlined sqrt, shared sin/cos of one angle), as clang does by default on Darwin.
+  target_compile_options(simmodheli_objects PRIVATE -fno-math-errno)
   # The environments' arithmetic equals numpy's bit for bit: no fused multiply-adds.
   set_source_files_properties(src/batch/env_step.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()

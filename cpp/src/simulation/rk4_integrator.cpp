@@ -33,7 +33,9 @@ Rk4Integrator::Rk4Integrator(std::shared_ptr<OdeSystem> system, double t0,
     throw std::invalid_argument("Rk4Integrator: method = " + to_string(options.method) +
                                 " is not the fixed-step rk4; use make_integrator");
   max_step_ = options.max_step;  // validate(): positive and finite for rk4
-  for (Eigen::VectorXd* v : {&k1_, &k2_, &k3_, &k4_, &stage_, &x_next_, &x_start_}) v->resize(n);
+  work_.resize(n);
+  x_next_.resize(n);
+  x_start_.resize(n);
   stats_.last_order = 4;
 }
 
@@ -61,6 +63,7 @@ long Rk4Integrator::steps_for(double t_out) const {
 void Rk4Integrator::evaluate(double t, const Eigen::VectorXd& x, Eigen::VectorXd& k) {
   system_->rhs(t, x, k);
   ++stats_.rhs_evals;
+  if (k.allFinite()) return;
   for (Eigen::Index i = 0; i < k.size(); ++i) {
     if (!std::isfinite(k[i])) {
       std::ostringstream os;
@@ -72,14 +75,8 @@ void Rk4Integrator::evaluate(double t, const Eigen::VectorXd& x, Eigen::VectorXd
 
 bool Rk4Integrator::step(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& x_next) {
   // Kutta's classical scheme: c = (0, 1/2, 1/2, 1), b = (1/6, 1/3, 1/3, 1/6).
-  evaluate(t, x, k1_);
-  stage_.noalias() = x + (0.5 * h) * k1_;
-  evaluate(t + 0.5 * h, stage_, k2_);
-  stage_.noalias() = x + (0.5 * h) * k2_;
-  evaluate(t + 0.5 * h, stage_, k3_);
-  stage_.noalias() = x + h * k3_;
-  evaluate(t + h, stage_, k4_);
-  x_next.noalias() = x + (h / 6.0) * (k1_ + 2.0 * (k2_ + k3_) + k4_);
+  rk4_step([this](double ts, const Eigen::VectorXd& xs, Eigen::VectorXd& k) { evaluate(ts, xs, k); }, t, h, x,
+           x_next, work_);
   return x_next.allFinite();
 }
 

@@ -183,8 +183,12 @@ class Helicopter {
   /// (beyond the bounds a recoverable failure: the integrator retries a smaller step).
   template <class D>
   int state_bound_violation(const Eigen::MatrixBase<D>& x) const {
+    // One pass without early exit (the compiler vectorises it), the index only on a violation.
+    bool inside = true;
+    for (int i = 0; i < n_states_; ++i) inside &= (x[i] >= lower_[i]) & (x[i] <= upper_[i]);  // false for NaN
+    if (inside) return -1;
     for (int i = 0; i < n_states_; ++i)
-      if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) return i;  // also NaN
+      if (!(x[i] >= lower_[i] && x[i] <= upper_[i])) return i;
     return -1;
   }
   /// The bounds check_state applies, per state [SI, rad]; +-DBL_MAX for unbounded states.
