@@ -60,7 +60,8 @@ SimulatorBatch::SimulatorBatch(std::vector<std::shared_ptr<const Helicopter>> mo
   for (std::size_t i = 0; i < models_.size(); ++i) {
     RkMember& m = rk_[i];
     m.x = x0.row(i).transpose();
-    for (Eigen::VectorXd* v : {&m.k1, &m.k2, &m.k3, &m.k4, &m.tmp}) v->resize(n_);
+    m.x_next.resize(n_);
+    m.work.resize(n_);
   }
 }
 
@@ -81,19 +82,15 @@ void SimulatorBatch::rk4_step(int i, const Eigen::Vector4d& u, double dt) {
   for (int s = 0; s < substeps_; ++s) {
     const double ts = t0 + s * h;
     try {
-      model.derivatives<double>(m.x, u, m.k1, nullptr, wind);
-      m.tmp = m.x + (0.5 * h) * m.k1;
-      model.derivatives<double>(m.tmp, u, m.k2, nullptr, wind);
-      m.tmp = m.x + (0.5 * h) * m.k2;
-      model.derivatives<double>(m.tmp, u, m.k3, nullptr, wind);
-      m.tmp = m.x + h * m.k3;
-      model.derivatives<double>(m.tmp, u, m.k4, nullptr, wind);
+      simmodheli::rk4_step(
+          [&](double, const Eigen::VectorXd& xs, Eigen::VectorXd& k) { model.derivatives<double>(xs, u, k, nullptr, wind); },
+          ts, h, m.x, m.x_next, m.work);
     } catch (const std::exception& e) {
       std::ostringstream os;
       os << "RungeKutta4: the model failed at t = " << ts << ": " << e.what();
       throw std::runtime_error(os.str());
     }
-    m.x += (h / 6.0) * (m.k1 + 2.0 * m.k2 + 2.0 * m.k3 + m.k4);
+    m.x.swap(m.x_next);
     ++m.steps;
     if (const int k = model.state_bound_violation(m.x); k >= 0) {  // not finite or beyond its bound
       std::ostringstream os;

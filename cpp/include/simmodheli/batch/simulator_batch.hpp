@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "simmodheli/batch/thread_pool.hpp"
+#include "simmodheli/simulation/rk4_step.hpp"
 #include "simmodheli/simulation/simulation.hpp"
 
 namespace simmodheli {
@@ -90,7 +91,8 @@ class SimulatorBatch {
 
  private:
   struct RkMember {
-    Eigen::VectorXd x, k1, k2, k3, k4, tmp;
+    Eigen::VectorXd x, x_next;
+    Rk4Work work;
     Eigen::Vector3d wind = Eigen::Vector3d::Zero();
     double t = 0.0;
     long steps = 0;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "simmodheli/simulation/integrator.hpp"
+#include "simmodheli/simulation/rk4_step.hpp"
 
 namespace simmodheli {
 
@@ -58,7 +59,8 @@ class Rk4Integrator final : public Integrator {
 
   std::shared_ptr<OdeSystem> system_;
   double max_step_ = 0.0;
-  Eigen::VectorXd k1_, k2_, k3_, k4_, stage_, x_next_, x_start_;
+  Rk4Work work_;
+  Eigen::VectorXd x_next_, x_start_;
   IntegratorStats stats_;
   std::vector<std::string> warnings_;
   std::string failure_;  // the last recoverable failure's message
