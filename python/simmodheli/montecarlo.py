@@ -138,7 +138,7 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
     keys = list(unc.names) if unc is not None else []
     values = np.empty((m, len(keys)))
     refused = np.zeros(m, dtype=np.int64)
-    noises, winds = [], []
+    noise = wind = None  # (cases, ...) arrays, filled case by case (no list to stack: a copy)
     root = np.random.SeedSequence(spec.entropy, spawn_key=spec.spawn_key, pool_size=spec.pool_size)
     for j, i in enumerate(range(start, stop)):
         param_seed, run_seed = case_seeds(root, i)
@@ -147,10 +147,14 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
             values[j] = [drawn[k] for k in keys]
         nm, wm = _disturbances(spec.heli, spec.noise, spec.wind, times, np.random.default_rng(run_seed),
                                spec.wind_interpolation)
-        noises.append(nm)
-        winds.append(wm)
-    noise = np.stack(noises) if spec.noise is not None else None
-    wind = np.stack(winds) if spec.wind is not None else None
+        if spec.noise is not None:
+            if noise is None:
+                noise = np.empty((m,) + nm.shape)
+            noise[j] = nm
+        if spec.wind is not None:
+            if wind is None:
+                wind = np.empty((m,) + wm.shape)
+            wind[j] = wm
     return keys, values, refused, noise, wind
 
 
