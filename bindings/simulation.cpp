@@ -70,16 +70,6 @@ void bind_simulation(py::module_& m) {
       "model"_a, "accuracy"_a,
       "(IntegratorOptions, InputChange) of the accuracy preset 'fast', 'balanced' or 'accurate' for this "
       "model (its states set the absolute tolerances, its rotor speed mr_omega the fixed step of 'fast').");
-  m.def(
-      "accuracy_preset",
-      [](const std::vector<std::string>& state_names, const std::string& name, double rotor_speed) {
-        const AccuracyPreset p = accuracy_preset(state_names, accuracy_from_string(name), rotor_speed);
-        return py::make_tuple(p.options, p.on_input_change);
-      },
-      "state_names"_a, "accuracy"_a, "rotor_speed"_a = 0.0,
-      "(IntegratorOptions, InputChange) of the accuracy preset 'fast', 'balanced' or 'accurate' for a model "
-      "with these states (Helicopter.state_names: they set the absolute tolerances) and this nominal rotor "
-      "speed [rad/s] (only 'fast' needs it: its fixed step is 0.7 / rotor_speed).");
   m.def("state_atol", py::overload_cast<const std::vector<std::string>&, double, double>(&state_atol),
         "state_names"_a, "scale"_a = 1.0, "rotor_rate_atol"_a = 0.0,
         "Absolute tolerances by state name (for rtol 1e-4) times scale; rotor_rate_atol > 0 replaces "
