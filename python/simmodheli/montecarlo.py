@@ -138,19 +138,17 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
     keys = list(unc.names) if unc is not None else []
     values = np.empty((m, len(keys)))
     refused = np.zeros(m, dtype=np.int64)
-    noise = wind = None  # (cases, ...) arrays, filled case by case (no list to stack: a copy)
+    # (cases, ...) arrays filled case by case: the noise drawn into its row, the wind copied.
+    noise = np.empty((m, spec.heli.n_states, times.size - 1)) if spec.noise is not None else None
+    wind = None
     root = np.random.SeedSequence(spec.entropy, spawn_key=spec.spawn_key, pool_size=spec.pool_size)
     for j, i in enumerate(range(start, stop)):
         param_seed, run_seed = case_seeds(root, i)
         if unc is not None:
             drawn, refused[j] = _draw(spec, unc, param_seed)
             values[j] = [drawn[k] for k in keys]
-        nm, wm = _disturbances(spec.heli, spec.noise, spec.wind, times, np.random.default_rng(run_seed),
-                               spec.wind_interpolation)
-        if spec.noise is not None:
-            if noise is None:
-                noise = np.empty((m,) + nm.shape)
-            noise[j] = nm
+        _, wm = _disturbances(spec.heli, spec.noise, spec.wind, times, np.random.default_rng(run_seed),
+                              spec.wind_interpolation, noise_out=noise[j] if noise is not None else None)
         if spec.wind is not None:
             if wind is None:
                 wind = np.empty((m,) + wm.shape)

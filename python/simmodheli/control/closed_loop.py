@@ -10,7 +10,10 @@ from .. import _check, _core
 from ..results import SimulationResult
 from .design import UNFED_STATES, Controller, LQController, ScheduledController
 
-def _noise_matrix(heli, noise, n_samples, rng):
+def _noise_matrix(heli, noise, n_samples, rng, out=None):
+    """The sensor noise (n_states, n_samples): standard deviations by state name (or all of
+    them) times standard normal draws from ``rng``; drawn into ``out`` when given (the same
+    draws, without a temporary)."""
     names = list(heli.state_names)
     sd = np.zeros(len(names))
     if isinstance(noise, dict):
@@ -27,7 +30,11 @@ def _noise_matrix(heli, noise, n_samples, rng):
                              f"got shape {sd.shape}")
         if not np.all(np.isfinite(sd)) or np.any(sd < 0):
             raise ValueError("noise: the standard deviations must be finite and >= 0")
-    return sd[:, None] * rng.standard_normal((len(names), n_samples))
+    if out is None:
+        return sd[:, None] * rng.standard_normal((len(names), n_samples))
+    rng.standard_normal(out=out)
+    out *= sd[:, None]
+    return out
 
 
 #: The accuracy presets of the sampled-data runs (simulate_closed_loop, Simulator,
@@ -211,17 +218,17 @@ def _checked_references(r, times) -> np.ndarray:
     return r
 
 
-def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "linear"):
+def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "linear", noise_out=None):
     """The sensor noise (n_states, N) and the wind of a run over the sample times (N + 1 of
     them), drawn from ``rng`` in that order (empty arrays for none): (3, N + 1) at every
     sample time when interpolated (``wind_interpolation`` "linear", "hermite", "spline"),
-    (3, N) held over each sample with "hold"."""
+    (3, N) held over each sample with "hold". The noise is drawn into ``noise_out`` when given."""
     if wind_interpolation not in WIND_INTERPOLATION:
         raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
     n_samples = times.size - 1
     n_wind = n_samples if wind_interpolation == "hold" else times.size
     nz = np.zeros((0, 0))
-    noise_m = _noise_matrix(heli, noise, n_samples, rng) if noise is not None else nz
+    noise_m = _noise_matrix(heli, noise, n_samples, rng, noise_out) if noise is not None else nz
     if wind is None:
         wind_m = nz
     elif hasattr(wind, "sample"):
