@@ -226,12 +226,23 @@ class MainRotor {
     using A = AutoDiff<1>;
     // The iteration's thrust, on the plain values: the affine form in the inflow with the
     // wake skew of the iterate (thrust_inflow_coefficients).
+    // With the wake skew of wake_skew, lambda1c = P k mu_x and lambda1s = -P k mu_y with
+    // k = lambda0 / (V + |lambda0 - mu_z|), V = sqrt(mu^2 + (lambda0 - mu_z)^2), the thrust is
+    // c0 + c1 lambda0 + K k, K = P (c2 mu_x - c3 mu_y): in plain doubles with its slope.
     const Eigen::Vector4d c = thrust_inflow_coefficients(in);
-    const A mx(value_of(in.mu_x)), my(value_of(in.mu_y)), mzv(value_of(in.mu_z));
+    const double mxv = value_of(in.mu_x), myv = value_of(in.mu_y), mzv = value_of(in.mu_z);
+    const double m2v = mxv * mxv + myv * myv, K = kPittPetersFactor * (c[2] * mxv - c[3] * myv);
     auto thrust_values = [&](const A& l) -> A {
-      A l1c, l1s;
-      wake_skew<A>(l, mx, my, mzv, l1c, l1s);
-      return A(c[0]) + A(c[1]) * l + A(c[2]) * l1c + A(c[3]) * l1s;
+      const double lv = l.value(), lam = lv - mzv, V = std::sqrt(m2v + lam * lam), den = V + std::abs(lam);
+      double k = 0.0, dk = 0.0;
+      if (den > 0.0) {
+        const double dden = (V > 0.0 ? lam / V : 0.0) + (lam > 0.0 ? 1.0 : lam < 0.0 ? -1.0 : 0.0);
+        k = lv / den;
+        dk = (1.0 - k * dden) / den;
+      }
+      A t(c[0] + c[1] * lv + K * k);
+      t.derivatives() = (c[1] + K * dk) * l.derivatives();
+      return t;
     };
     auto thrust_s = [&](const S& l) -> S { return thrust_coefficient<S>(in, l); };
     // Start from the thrust of a typical hover (sigma a / 2 * 0.02); the bracketed Newton

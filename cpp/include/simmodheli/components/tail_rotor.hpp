@@ -64,8 +64,15 @@ class TailRotor {
     }
     const S mu_z = -va * inv;  // positive when the flow comes from the thrust side
     const S mu2 = (vt.squaredNorm() - va * va) * inv * inv;
-    const A th(value_of(theta0t)), m2(value_of(mu2)), mz(value_of(mu_z));
-    auto thrust_values = [&](const A& l) -> A { return thrust_coefficient<A>(th, m2, mz, l); };
+    // The thrust is affine in the inflow (thrust_coefficient): its value at 0 and its slope
+    // -sigma a / 4, once, make each iterate two operations.
+    const double t0 = thrust_coefficient<double>(value_of(theta0t), value_of(mu2), value_of(mu_z), 0.0);
+    const double t1 = -sigma_ * p_.tr_lift_slope / 4.0;
+    auto thrust_values = [&](const A& l) -> A {
+      A t(t0 + t1 * l.value());
+      t.derivatives() = t1 * l.derivatives();
+      return t;
+    };
     auto thrust_s = [&](const S& l) -> S { return thrust_coefficient<S>(theta0t, mu2, mu_z, l); };
     const auto [CT, lambda0] = solve_inflow<S>(thrust_values, thrust_s, mu2, mu_z, 0.005, "tail rotor inflow");
     TailRotorOutput<S> out;
