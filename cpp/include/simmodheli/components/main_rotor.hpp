@@ -224,11 +224,11 @@ class MainRotor {
   template <class S>
   MainRotorOutput<S> evaluate(const MainRotorInput<S>& in) const {
     using A = AutoDiff<1>;
-    // The iteration's thrust, on the plain values: the affine form in the inflow with the
-    // wake skew of the iterate (thrust_inflow_coefficients).
-    // With the wake skew of wake_skew, lambda1c = P k mu_x and lambda1s = -P k mu_y with
-    // k = lambda0 / (V + |lambda0 - mu_z|), V = sqrt(mu^2 + (lambda0 - mu_z)^2), the thrust is
-    // c0 + c1 lambda0 + K k, K = P (c2 mu_x - c3 mu_y): in plain doubles with its slope.
+    // The iteration's thrust on the plain values, in doubles with its slope: the affine form
+    // of thrust_inflow_coefficients with wake_skew's lambda1c = P k mu_x, lambda1s = -P k mu_y,
+    // k = lambda0 / (V + |lambda0 - mu_z|), V = sqrt(mu^2 + (lambda0 - mu_z)^2), written out:
+    // c0 + c1 lambda0 + K k with K = P (c2 mu_x - c3 mu_y) (keep it in step with wake_skew;
+    // the AD path's final Newton step calls wake_skew itself, through thrust_s).
     const Eigen::Vector4d c = thrust_inflow_coefficients(in);
     const double mxv = value_of(in.mu_x), myv = value_of(in.mu_y), mzv = value_of(in.mu_z);
     const double m2v = mxv * mxv + myv * myv, K = kPittPetersFactor * (c[2] * mxv - c[3] * myv);
