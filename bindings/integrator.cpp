@@ -81,8 +81,10 @@ void bind_integrator(py::module_& m) {
            "rtol: relative tolerance; atol: scalar absolute tolerance (or atol_vector, one per "
            "state); max_steps: steps allowed between two output times; max_step: largest step "
            "(0: unbounded); initial_step (0: the solver's estimate); max_order: BDF 1..5 or Adams "
-           "1..12 (0: the largest); method: 'bdf' (CVODE), 'adams' (CVODE) or 'erk' (ARKODE "
-           "explicit Runge-Kutta with erk_table, e.g. 'ark436l2sa_erk_6_3_4', 'dormand_prince_7_4_5'); "
+           "1..12 (0: the largest); method: 'bdf' (CVODE), 'adams' (CVODE), 'erk' (ARKODE "
+           "explicit Runge-Kutta with erk_table, e.g. 'ark436l2sa_erk_6_3_4', 'dormand_prince_7_4_5'), "
+           "'rk4' (classical Runge-Kutta, fixed steps of at most max_step) or 'etdrk4' (Cox & Matthews' "
+           "exponential RK4 with the Jacobian at the start frozen, fixed steps of at most max_step); "
            "stability_limit_detection: CVODE's BDF stability-limit detection.")
       .def_readwrite("rtol", &IntegratorOptions::rtol)
       .def_readwrite("atol", &IntegratorOptions::atol)

@@ -18,7 +18,10 @@ add_library(simmodheli_objects OBJECT
   src/simulation/sundials_support.cpp
   src/simulation/cvode_integrator.cpp
   src/simulation/arkode_integrator.cpp
+  src/simulation/fixed_step_integrator.cpp
   src/simulation/rk4_integrator.cpp
+  src/simulation/exponential_integrator.cpp
+  src/simulation/phi_functions.cpp
   src/simulation/simulation.cpp
   src/simulation/closed_loop.cpp
   src/simulation/wind_interpolation.cpp

@@ -307,7 +307,8 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     """Simulate the helicopter from (t = 0, x0) to t_final, by default with CVODE (BDF, exact
     Jacobian). ``method``: "bdf" (``max_order`` 1..5, ``stability_limit_detection``),
     "adams", "rk4" (the classical Runge-Kutta method with fixed steps of at most ``max_step``,
-    which it needs), or one of ARKODE's explicit Runge-Kutta tables (``simmodheli.ERK_TABLES``,
+    which it needs), "etdrk4" (Cox & Matthews' exponential RK4: the Jacobian at ``x0`` integrated
+    exactly, fixed steps of at most ``max_step``), or one of ARKODE's explicit Runge-Kutta tables (``simmodheli.ERK_TABLES``,
     e.g. "ark436l2sa_erk_6_3_4"); docs/integrators.md says which suits what.
 
     ``wind_ned``: a steady uniform wind (north, east, down) [m/s], or None for still air
@@ -354,9 +355,10 @@ ACCURACIES = ("fast", "balanced", "accurate")
 
 def _run_options(heli, accuracy: Optional[str], rtol, atol, max_steps: int,
                  on_input_change: Optional[str], method: Optional[str], max_order: Optional[int],
-                 stability_limit_detection: Optional[bool], default_policy: str):
+                 stability_limit_detection: Optional[bool], default_policy: str, max_step: Optional[float] = None):
     """(IntegratorOptions, InputChange) of a sampled-data run: the accuracy preset's (or, with
-    accuracy None, BDF at rtol 1e-6, atol 1e-8 and default_policy), then the overrides."""
+    accuracy None, BDF at rtol 1e-6, atol 1e-8 and default_policy), then the overrides
+    (``max_step``: the largest step, the step bound of the fixed-step "rk4" and "etdrk4")."""
     if accuracy is None:
         opts = _options(1e-6 if rtol is None else rtol, 1e-8 if atol is None else atol, max_steps, 0.0)
         policy = input_change_policy(on_input_change or default_policy)
@@ -372,6 +374,8 @@ def _run_options(heli, accuracy: Optional[str], rtol, atol, max_steps: int,
         if on_input_change is not None:
             policy = input_change_policy(on_input_change)
     _set_method(opts, method, max_order, stability_limit_detection)
+    if max_step is not None:
+        opts.max_step = _check.real("max_step", max_step, non_negative=True)
     return opts, policy
 
 
@@ -395,7 +399,7 @@ class Simulator:
     def __init__(self, heli: Helicopter, x0, t0: float = 0.0, rtol: Optional[float] = None, atol=None,
                  max_steps: int = 100000, on_input_change: Optional[str] = None, method: Optional[str] = None,
                  max_order: Optional[int] = None, stability_limit_detection: Optional[bool] = None,
-                 accuracy: Optional[str] = None):
+                 accuracy: Optional[str] = None, max_step: Optional[float] = None):
         """accuracy: an accuracy preset ("fast", "balanced", "accurate"; see
         :data:`simmodheli.control.ACCURACY_PRESETS`) for the method, tolerances and input-change
         policy, which the other arguments then override; without one, CVODE's BDF with
@@ -407,12 +411,14 @@ class Simulator:
         restart; the integrator stops exactly at each sample and goes on: CVODE with its
         history, every step still passing the local error test, several times cheaper; an
         explicit Runge-Kutta method evaluates f anew at the sample, which is exact).
-        method, max_order, stability_limit_detection: as for :func:`simulate`."""
+        method, max_order, stability_limit_detection, max_step: as for :func:`simulate` (None:
+        the preset's)."""
         if not isinstance(heli, Helicopter):
             raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
         self.heli = heli
         opts, policy = _run_options(heli, accuracy, rtol, atol, max_steps, on_input_change, method,
-                                    max_order, stability_limit_detection, default_policy="restart")
+                                    max_order, stability_limit_detection, default_policy="restart",
+                                    max_step=max_step)
         self._sim = _core.Simulator(heli.core, heli._x(x0), float(t0), opts, policy)
 
     def set_wind(self, wind_ned, rate=None, acceleration=None, jerk=None) -> None:

@@ -23,12 +23,13 @@ def _times(t_eval) -> np.ndarray:
     return t
 
 
-#: The methods by name: CVODE's "bdf" and "adams", the fixed-step classical "rk4" (steps of at
-#: most max_step), and ARKODE's explicit Runge-Kutta tables.
+#: The methods by name: CVODE's "bdf" and "adams", the fixed-step classical "rk4" and
+#: exponential "etdrk4" (Cox & Matthews' ETDRK4 with the Jacobian at the start as its exact
+#: linear part; both steps of at most max_step), and ARKODE's explicit Runge-Kutta tables.
 ERK_TABLES = ("heun_euler_2_1_2", "bogacki_shampine_4_2_3", "zonneveld_5_3_4", "cash_karp_6_4_5",
               "fehlberg_6_4_5", "dormand_prince_7_4_5", "verner_8_5_6", "fehlberg_13_7_8",
               "ark324l2sa_erk_4_2_3", "ark436l2sa_erk_6_3_4")
-METHODS = ("bdf", "adams", "rk4") + ERK_TABLES
+METHODS = ("bdf", "adams", "rk4", "etdrk4") + ERK_TABLES
 
 
 def _set_method(opts, method: Optional[str] = None, max_order: Optional[int] = None,
@@ -86,8 +87,10 @@ def integrate(
 ) -> SimulationResult:
     """Integrate ``x' = fun(t, x)`` from ``t_eval[0]``, output at ``t_eval``, with CVODE's BDF
     (``method="bdf"``, the default; ``max_order`` 1..5, ``stability_limit_detection``),
-    CVODE's Adams-Moulton (``"adams"``) or one of ARKODE's explicit Runge-Kutta tables
-    (``ERK_TABLES``, e.g. ``"ark436l2sa_erk_6_3_4"``, ``"dormand_prince_7_4_5"``).
+    CVODE's Adams-Moulton (``"adams"``), one of ARKODE's explicit Runge-Kutta tables
+    (``ERK_TABLES``, e.g. ``"ark436l2sa_erk_6_3_4"``, ``"dormand_prince_7_4_5"``), or the
+    fixed-step ``"rk4"`` and ``"etdrk4"`` (steps of at most ``max_step``; ``"etdrk4"`` takes its
+    linear part from ``jac`` at the start, or from forward differences).
 
     ``jac(t, x)`` gives the exact Jacobian (used by BDF); without it CVODE uses difference quotients.
     A failure raises :class:`simmodheli.SolverError` (with CVODE's message; an exception

@@ -16,6 +16,7 @@ add_executable(simmodheli_cpp_tests
   test_inflow.cpp
   test_integrator.cpp
   test_rk4_integrator.cpp
+  test_exponential_integrator.cpp
   test_parameters.cpp
   test_rigid_body.cpp
   test_servo.cpp

@@ -21,11 +21,11 @@ std::shared_ptr<const Helicopter> full_model() {
 TEST(Accuracy, PresetsByName) {
   const auto heli = full_model();
   const AccuracyPreset fast = accuracy_preset(*heli, accuracy_from_string("fast"));
-  EXPECT_EQ(fast.options.method, Method::Rk4);
-  EXPECT_DOUBLE_EQ(fast.options.max_step, 0.7 / heli->parameters().mr_omega);
+  EXPECT_EQ(fast.options.method, Method::Etdrk4);
+  EXPECT_DOUBLE_EQ(fast.options.max_step, 3.5 / heli->parameters().mr_omega);
   EXPECT_EQ(fast.on_input_change, InputChange::Continue);
   // By names, "fast" needs the rotor speed that sets its step.
-  EXPECT_DOUBLE_EQ(accuracy_preset(heli->state_names(), Accuracy::Fast, 150.0).options.max_step, 0.7 / 150.0);
+  EXPECT_DOUBLE_EQ(accuracy_preset(heli->state_names(), Accuracy::Fast, 150.0).options.max_step, 3.5 / 150.0);
   try {
     accuracy_preset(heli->state_names(), Accuracy::Fast);
     FAIL();
@@ -109,11 +109,11 @@ TEST(Accuracy, DoubletWithinEachPreset) {
     int first, count;
   } groups[] = {{"flapping", fo, 3}, {"flapping rates", fo + 3, 3}, {"bar", fb, 2}, {"bar rates", fb + 2, 2}};
   // Of the excursion: fast, balanced, accurate. The struct-default airframe (not a preset)
-  // has a lighter-damped bar than the xtreme preset, on which "fast" (RK4, 5 fixed steps a
-  // sample) keeps every group within the 25 % (tests/python/test_integrators.py,
-  // bench/bench_accuracy.py: 16 % and 13 % in the flapping and bar rates): here its
-  // flapping rates are 19 % off and its bar rates, whose ringing lasts longer, 54 %.
-  const double bound[] = {0.6, 0.06, 1e-6};
+  // has a lighter-damped bar than the xtreme preset. "fast" (ETDRK4, one fixed step a
+  // sample, the 51 Hz modes in its exact linear part) has its flapping rates 0.08 % off and
+  // its bar rates 4e-6 (the classical RK4 with 5 steps a sample, the former "fast": 19 %
+  // and 54 %).
+  const double bound[] = {0.005, 0.06, 1e-6};
   int i = 0;
   for (Accuracy a : {Accuracy::Fast, Accuracy::Balanced, Accuracy::Accurate}) {
     const AccuracyPreset p = accuracy_preset(*heli, a);

@@ -1,6 +1,7 @@
 // The right-hand side Helicopter::derivatives<double> does not allocate: 100 calls for
 // each of the 6 flapping/bar combinations and with a variable rotor speed, at a hover-like and a forward-flight state,
-// with exactly 0 heap allocations. Deterministic and untimed.
+// with exactly 0 heap allocations; nor do the fixed-step integrators' samples in a
+// Simulator after the first. Deterministic and untimed.
 //
 // This is its own executable (simmodheli_no_allocation_tests): it replaces operator
 // new/delete and the malloc family (Eigen allocates through malloc) for the whole
@@ -10,8 +11,11 @@
 #include <gtest/gtest.h>
 
 #include <simmodheli/model/helicopter.hpp>
+#include <simmodheli/simulation/accuracy.hpp>
+#include <simmodheli/simulation/simulation.hpp>
 
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <tuple>
 
@@ -162,5 +166,30 @@ TEST(NoAllocationServos, DerivativesWithServosDoNotAllocate) {
     Eigen::VectorXd u(h.n_inputs());
     u << 2.0 * p.limit_theta0, 0.01, 0.05, 0.05;
     EXPECT_EQ(rhs_allocations(h, x, u), 0) << "allocations in 100 calls with servos";
+  }
+}
+
+TEST(NoAllocationFixedStep, SimulatorStepsDoNotAllocateAfterTheFirst) {
+  // The fixed-step presets' samples in a Simulator: ETDRK4 ("fast": its Jacobian and phi
+  // functions are taken at the first step, then every step is matrix-vector products into
+  // work vectors sized once) and the classical RK4, each sample a new held input.
+  const auto h = std::make_shared<const Helicopter>(HelicopterParameters{},
+                                                    ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder});
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(h->n_states());
+  x[0] = 1.0;
+  Eigen::VectorXd u(h->n_inputs());
+  u << 0.1, 0.0, 0.0, 0.05;
+  for (Method m : {Method::Etdrk4, Method::Rk4}) {
+    IntegratorOptions o = accuracy_preset(*h, Accuracy::Fast).options;
+    o.method = m;
+    if (m == Method::Rk4) o.max_step = 0.7 / h->parameters().mr_omega;
+    Simulator sim(h, x, 0.0, o, InputChange::Continue);
+    int k = 0;
+    EXPECT_EQ(allocations([&] {
+                u[1] = 1e-3 * ((++k) % 3);
+                sim.step(u, 0.02);
+              }),
+              0)
+        << to_string(m) << ": allocations in 100 samples";
   }
 }

@@ -428,10 +428,10 @@ def test_accuracy_presets(heli, design2, trim2):
         assert np.max(np.abs(r["w"] - ref["w"])) < w_tol, preset
         assert np.degrees(np.max(np.abs(r.u - ref.u))) < u_tol, preset
     assert steps["balanced"] < steps["accurate"]
-    # fast: the classical RK4 with fixed steps, 5 to a 20 ms sample (h = 0.7 / Omega), so its
-    # cost is known in advance: 4 evaluations a step.
-    assert steps["fast"] == 5 * 200 and stats["fast"]["rhs_evals"] == 4 * steps["fast"]
-    assert stats["fast"]["jac_evals"] == 0
+    # fast: ETDRK4 with fixed steps, one to a 20 ms sample (h <= 3.5 / Omega), so its cost is
+    # known in advance: 4 evaluations a step and the Jacobian once (the frozen linear part).
+    assert steps["fast"] == 200 and stats["fast"]["rhs_evals"] == 4 * steps["fast"]
+    assert stats["fast"]["jac_evals"] == 1
     with pytest.raises(ValueError, match="accuracy = 'sloppy'"):
         control.simulate_closed_loop(heli, design2, man, 1.0, accuracy="sloppy")
 

@@ -149,7 +149,7 @@ def test_make_vec_and_track_vector():
 
 
 def test_solver_failure_terminates_with_info():
-    # An error-controlled preset (the fast one is the fixed-step RK4, 5 steps a sample): ARKODE's
+    # An error-controlled preset (the fast one is the fixed-step ETDRK4, one step a sample): ARKODE's
     # ARK4(3)6L, which after a jump of the inputs needs more than 10 steps in a sample.
     env = HoverEnv(integrator="cvode", accuracy="balanced", max_solver_steps=10, gusts=None)
     env.reset(seed=0)

@@ -114,8 +114,11 @@ def test_presets_on_the_start_of_the_paper_manoeuvre(heli):
         assert e_balanced[g] <= e_former[g], (g, e_balanced[g], e_former[g])
         assert e_accurate[g] < 1e-6, (g, e_accurate[g])
     assert balanced.stats["jac_evals"] == 0  # explicit: no Jacobian, no linear algebra
-    fast = run(accuracy="fast")  # the fixed-step RK4: 5 steps a sample, no Jacobian
-    assert fast.stats["jac_evals"] == 0 and fast.stats["steps"] == 5 * 150
+    fast = run(accuracy="fast")  # the fixed-step ETDRK4: one step a sample, one Jacobian (the first step's)
+    assert fast.stats["jac_evals"] == 1 and fast.stats["steps"] == 150 and fast.stats["rhs_evals"] == 4 * 150
+    e_fast = relative_errors(names, fast.x, ref.x, fast.u, ref.u)
+    for g in e_fast:
+        assert e_fast[g] < 0.01, (g, e_fast[g])  # within 1 % of every group's excursion
 
 
 def test_method_options_reach_the_integrator(heli):
@@ -156,9 +159,40 @@ def test_rk4_takes_equal_fixed_steps_and_needs_its_step(heli):
         smh.simulate(heli, tp.x, 0.1, tp.u, method="rk4")
 
 
+def test_etdrk4_takes_equal_fixed_steps_with_the_jacobian_once(heli):
+    """The exponential method through simulate: fixed equal steps, 4 evaluations each, the
+    exact Jacobian once (at x0), and close to a tight run after a disturbance of the rotor
+    and bar (which excites their 51 Hz modes: at these 20 ms steps RK4 would diverge)."""
+    tp = heli.trim(speed=0.0)
+    x0 = np.array(tp.x)
+    for name in heli.state_names:
+        if name.startswith("beta") and name.endswith("_dot"):
+            x0[heli.state_index(name)] += 0.5  # rad/s
+    r = smh.simulate(heli, x0, 0.2, tp.u, method="etdrk4", max_step=0.02)
+    assert r.success and r.stats["steps"] == 10 and r.stats["rhs_evals"] == 40 and r.njev == 1
+    ref = smh.simulate(heli, x0, 0.2, tp.u, t_eval=r.t, rtol=1e-11, atol=1e-13)
+    names = list(heli.state_names)
+    err = relative_errors(names, r.x, ref.x)
+    assert max(err.values()) < 0.01, err
+    with pytest.raises(ValueError, match="max_step = 0 is invalid: is the fixed-step etdrk4's step bound"):
+        smh.simulate(heli, tp.x, 0.1, tp.u, method="etdrk4")
+
+
+def test_the_former_fast_preset_by_method_and_max_step(heli):
+    """simulate_closed_loop's method and max_step overrides: the classical RK4 with 5 steps a
+    sample (h = 0.7 / Omega, the "fast" preset before ETDRK4), as bench/bench_accuracy.py runs it."""
+    tp = heli.trim(speed=2.0)
+    ctl = control.design_lq(heli, tp)
+    r = control.simulate_closed_loop(heli, ctl, maneuvers.paper_maneuver(), 0.4, x0=tp.x, u0=tp.u, accuracy="fast",
+                                     method="rk4", max_step=0.7 / heli.params["mr_omega"])
+    assert r.success and r.stats["steps"] == 5 * 20 and r.stats["jac_evals"] == 0
+    with pytest.raises(ValueError, match="max_step = -1"):
+        smh.Simulator(heli, tp.x, accuracy="fast", max_step=-1.0)
+
+
 def test_fast_costs_the_same_in_gusts_and_under_sensor_noise(heli):
     """The issue's target: a gusty run at most 2x the calm one at the same preset. With the
-    fixed-step RK4 the evaluations are the same whatever excites the rotor: 5 steps of 4
+    fixed-step ETDRK4 the evaluations are the same whatever excites the rotor: one step of 4
     evaluations a sample."""
     from simmodheli import wind
 
@@ -174,48 +208,93 @@ def test_fast_costs_the_same_in_gusts_and_under_sensor_noise(heli):
 
     calm = run()
     gusty = run(wind=gusts, noise={"u": 0.02, "w": 0.02, "q": 0.01, "theta": 0.002, "z": 0.02})
-    assert calm.stats["rhs_evals"] == gusty.stats["rhs_evals"] == 4 * 5 * 100
+    assert calm.stats["rhs_evals"] == gusty.stats["rhs_evals"] == 4 * 100
     assert np.max(np.abs(gusty.x - calm.x)) > 1e-3  # the gusts and the noise did act
 
 
+def _etdrk4_amplification(L, J, h):
+    """The matrix of one ETDRK4 step (Cox & Matthews 2002) on y' = J y split as L y + (J - L) y:
+    the frozen linear part L, the remainder (J - L) y by the four stages."""
+    import scipy.linalg as sla
+
+    n = L.shape[0]
+
+    def phis(M):
+        Z = np.zeros((4 * n, 4 * n))
+        Z[:n, :n] = M
+        for k in range(3):
+            Z[k * n:(k + 1) * n, (k + 1) * n:(k + 2) * n] = np.eye(n)
+        E = sla.expm(Z)
+        return [E[:n, k * n:(k + 1) * n] for k in range(4)]
+
+    E, p1, p2, p3 = phis(h * L)
+    E2, q1, _, _ = phis(0.5 * h * L)
+    D = J - L
+    Q = 0.5 * h * q1
+    a = E2 + Q @ D
+    b = E2 + Q @ D @ a
+    c = E2 @ a + Q @ (2 * D @ b - D)
+    return E + h * ((p1 - 3 * p2 + 4 * p3) @ D + (2 * p2 - 4 * p3) @ D @ (a + b) + (4 * p3 - p2) @ D @ c)
+
+
 @pytest.mark.parametrize("preset", ["xtreme", "xcell60"])
-def test_the_fast_step_keeps_every_mode_inside_rk4s_stability_region(preset):
-    """The fast step (0.7 / Omega, the equal division of a 20 ms sample) against the linear
-    model's spectrum at hover and at 10 m/s, with the paper's options and with servos and a
-    governed rotor speed: RK4's stability function |R(h lambda)| <= 1 for every decaying
-    mode, and the fastest mode at h |lambda| < 1.6 (RK4's imaginary-axis interval is 2.83)."""
+def test_the_fast_step_keeps_every_mode_with_the_jacobian_frozen_at_hover(preset):
+    """The fast step (3.5 / Omega: one step a 20 ms sample) with the linear part frozen at
+    the hover trim, on the linear model at hover and at 10 m/s, with the paper's options and
+    with servos and a governed rotor speed: the step's eigenvalues are those of the exact
+    flow exp(h lambda) (within 0.02), so no mode is lost or made unstable as the flight
+    moves away from where the Jacobian was taken (RK4 at this step would be far outside
+    its stability interval: h |lambda| = 6.5 for the 51 Hz modes)."""
     for options in ({}, {"servos": "rc_standard", "rotor_speed": "governed"}):
         heli = smh.Helicopter(smh.load_preset(preset), **options)
         opts, _ = control.accuracy_options(heli, "fast")
-        assert opts.method == "rk4"
+        assert opts.method == "etdrk4"
         h = 0.02 / math.ceil(0.02 / opts.max_step)
-        assert math.isclose(h, 0.004)  # 5 steps a sample on both presets
+        assert math.isclose(h, 0.02)  # one step a sample on both presets
+        hover = heli.trim(speed=0.0)
+        L, _ = heli.jacobian(hover.x, hover.u)
         for speed in (0.0, 10.0):
-            lam = heli.linearize(heli.trim(speed=speed)).eigenvalues()
-            z = h * lam
-            growth = np.abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
-            decaying = lam.real < 0
-            assert np.all(growth[decaying] <= 1.0), (preset, options, speed, lam[decaying][growth[decaying] > 1])
-            assert np.max(np.abs(z)) < 1.6, (preset, options, speed, np.max(np.abs(lam)))
+            tp = heli.trim(speed=speed)
+            J, _ = heli.jacobian(tp.x, tp.u)
+            mu = np.linalg.eigvals(_etdrk4_amplification(L, J, h))
+            exact = np.exp(h * np.linalg.eigvals(J))
+            # Each step eigenvalue next to an exact one, and none growing faster than the flow.
+            gap = np.array([np.min(np.abs(m - exact)) for m in mu])
+            assert np.max(gap) < 0.02, (preset, options, speed, mu[np.argmax(gap)], np.max(gap))
+            assert np.max(np.abs(mu)) <= np.max(np.abs(exact)) + 0.01, (preset, options, speed)
 
 
 def test_the_fast_step_follows_a_fast_servo():
-    """With servos the fast step is also at most 1.4 / omega_n of the fastest servo, so a
-    stiff servo stays inside RK4's stability region too (rc_standard's 10 Hz does not
-    shorten the rotor's step)."""
+    """With servos the fast step is also at most 1.4 / omega_n of the fastest servo (the 10 Hz
+    rc_standard does not shorten the rotor's step). ETDRK4 integrates a linear servo exactly,
+    but a rate-limited one moves its poles into the explicitly integrated remainder: on a
+    doublet that saturates a 1200 rad/s servo's 1 rad/s rate, the rule keeps the servo and
+    rotor rates within 10 % of a tight run, where the rotor's step alone is 70 % off."""
     from simmodheli.servos import ServoModel
 
     standard = smh.Helicopter(servos="rc_standard")
-    assert control.accuracy_options(standard, "fast")[0].max_step == pytest.approx(0.7 / standard.params["mr_omega"])
-    stiff = ServoModel(natural_frequency=1200.0, damping=0.3, rate_limit=20.0)
+    assert control.accuracy_options(standard, "fast")[0].max_step == pytest.approx(3.5 / standard.params["mr_omega"])
+    stiff = ServoModel(natural_frequency=1200.0, damping=0.3, rate_limit=1.0)
     heli = smh.Helicopter(servos=stiff)
     opts, _ = control.accuracy_options(heli, "fast")
     assert opts.max_step == pytest.approx(1.4 / 1200.0)
-    h = 0.02 / math.ceil(0.02 / opts.max_step)
-    lam = heli.linearize(heli.trim(speed=0.0)).eigenvalues()
-    z = h * lam
-    growth = np.abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24)
-    assert np.all(growth[lam.real < 0] <= 1.0)
-    # At the rotor's step alone (5 a sample) the servo's poles would be outside it.
-    z5 = 0.004 * lam
-    assert np.any(np.abs(1 + z5 + z5 ** 2 / 2 + z5 ** 3 / 6 + z5 ** 4 / 24)[lam.real < 0] > 1.0)
+    tp = heli.trim(speed=0.0)
+    U = np.repeat(np.asarray(tp.u)[:, None], 50, axis=1)
+    U[0, 10:20] += math.radians(2.0)
+    U[1, 20:30] -= math.radians(2.0)
+
+    def run(**kw):
+        sim = smh.Simulator(heli, tp.x, max_steps=10 ** 6, **kw)
+        return np.array([sim.x] + [sim.step(U[:, k], (k + 1) * 0.02 - sim.t) for k in range(U.shape[1])]).T
+
+    ref = run(rtol=1e-10, atol=1e-12)
+    servo = [i for i, s in enumerate(heli.state_names) if "servo" in s]
+    rates = [i for i, s in enumerate(heli.state_names) if s.startswith("beta") and s.endswith("_dot")]
+
+    def err(X, idx):
+        return np.max(np.abs(X[idx] - ref[idx])) / np.max(np.abs(ref[idx] - ref[idx, :1]))
+
+    fast = run(accuracy="fast")
+    assert err(fast, servo) < 0.1 and err(fast, rates) < 0.1, (err(fast, servo), err(fast, rates))
+    rotor_step = run(accuracy="fast", max_step=3.5 / heli.params["mr_omega"])
+    assert err(rotor_step, servo) > 0.5, err(rotor_step, servo)

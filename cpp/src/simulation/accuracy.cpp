@@ -89,10 +89,12 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale, 
 
 AccuracyPreset accuracy_preset(const Helicopter& model, Accuracy accuracy) {
   AccuracyPreset p = accuracy_preset(model.state_names(), accuracy, model.parameters().mr_omega);
-  if (p.options.method == Method::Rk4 && model.options().servos) {
-    // A servo's poles lie at |lambda| = omega_n, arccos(zeta) from the negative real axis,
-    // where RK4's stability region reaches at least 2.78: h omega_n <= 1.4 keeps a fast
-    // servo (the 10 Hz rc_standard is at 0.25) inside it with the rotor's margin.
+  if (p.options.method == Method::Etdrk4 && model.options().servos) {
+    // A servo's poles lie at |lambda| = omega_n, arccos(zeta) from the negative real axis.
+    // ETDRK4 integrates them exactly while the servo is linear, but a rate-limited servo
+    // moves its linear part into the explicitly integrated remainder: h omega_n <= 1.4
+    // keeps that inside the stability region of the underlying four-stage scheme (RK4's
+    // reaches at least 2.78 there). The 10 Hz rc_standard servo is at 1.4 at 22 ms.
     const HelicopterParameters& q = model.parameters();
     const double w = std::max(q.servo_frequency, q.tail_servo_frequency);
     p.options.max_step = std::min(p.options.max_step, kFastStepTimesServoFrequency / w);
@@ -123,24 +125,26 @@ AccuracyPreset accuracy_preset(const std::vector<std::string>& names, Accuracy a
           if (is_rotor_angle(names[i])) o.atol_vector[static_cast<Eigen::Index>(i)] = 2e-6;
         break;
       }
-      // The classical RK4 with fixed steps: a cost known in advance, the same in calm air,
-      // in gusts and under sensor noise (an error-controlled method resolves every rotor
-      // transient that a jump of the held command starts, and with sensor noise the command
-      // jumps at every sample). The step is set by the 51 Hz modes (the advancing flap and
-      // the bar, at about 2 Omega): h = 0.7 / Omega puts 2 Omega h at 1.4, half RK4's
-      // imaginary-axis interval 2.83, where its dissipation and dispersion keep the rotor
-      // and bar rates of the doublet within a quarter of their excursion (at 2 Omega h =
-      // 2.1, 3 steps a sample, the flapping rates are 84 % off; bench/bench_accuracy.py).
-      // A 50 Hz sample takes 5 steps on both presets (Omega 161 and 167 rad/s).
+      // Cox & Matthews' ETDRK4 with fixed steps and the Jacobian at the first step as its
+      // exact linear part: a cost known in advance, the same in calm air, in gusts and under
+      // sensor noise (an error-controlled method resolves every rotor transient that a jump
+      // of the held command starts, and with sensor noise the command jumps at every
+      // sample). The 51 Hz rotor and bar modes, which bound every explicit method's step
+      // (the classical RK4 needed h = 0.7 / Omega, 5 steps a 50 Hz sample, for a quarter of
+      // the doublet's rotor-rate excursion), are integrated exactly; the remainder varies on
+      // the body's time scales. h = 3.5 / Omega (0.56 of a revolution, 21.7 ms at 161 rad/s)
+      // takes a 50 Hz sample in one step of 4 evaluations, with the rotor and bar rates of
+      // the doublet and the paper manoeuvre within 1 % of their excursion
+      // (bench/bench_accuracy.py; docs/integrators.md).
       if (!(rotor_speed > 0.0) || !std::isfinite(rotor_speed)) {
         std::ostringstream os;
         os << "accuracy_preset: 'fast' sets its fixed step from the rotor speed, but rotor_speed = " << rotor_speed
            << " rad/s (give the model, or its mr_omega)";
         throw std::invalid_argument(os.str());
       }
-      o.method = Method::Rk4;
+      o.method = Method::Etdrk4;
       o.max_step = kFastStepTimesOmega / rotor_speed;
-      o.rtol = 1e-4;  // unused by RK4; set for a user who switches the method
+      o.rtol = 1e-4;  // unused by ETDRK4; set for a user who switches the method
       o.atol_vector = state_atol(names, 1.0);
       break;
     }

@@ -12,11 +12,12 @@ namespace simmodheli {
 
 namespace {
 
-constexpr std::array<std::pair<Method, const char*>, 4> kMethods{{
+constexpr std::array<std::pair<Method, const char*>, 5> kMethods{{
     {Method::Bdf, "bdf"},
     {Method::Adams, "adams"},
     {Method::Erk, "erk"},
     {Method::Rk4, "rk4"},
+    {Method::Etdrk4, "etdrk4"},
 }};
 
 struct TableInfo {
@@ -101,8 +102,9 @@ void IntegratorOptions::validate(int n) const {
   }
   if (max_steps <= 0) bad("max_steps", static_cast<double>(max_steps), "must be positive");
   if (!(max_step >= 0.0)) bad("max_step", max_step, "must be >= 0 (0 means unbounded)");
-  if (method == Method::Rk4 && (!(max_step > 0.0) || !std::isfinite(max_step)))
-    bad("max_step", max_step, "is the fixed-step rk4's step bound and must be positive and finite");
+  if ((method == Method::Rk4 || method == Method::Etdrk4) && (!(max_step > 0.0) || !std::isfinite(max_step)))
+    bad("max_step", max_step,
+        ("is the fixed-step " + to_string(method) + "'s step bound and must be positive and finite").c_str());
   if (!(initial_step >= 0.0) || !std::isfinite(initial_step))
     bad("initial_step", initial_step, "must be finite and >= 0 (0 means automatic)");
   if (method == Method::Bdf && (max_order < 0 || max_order > 5))
@@ -210,6 +212,8 @@ std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, d
                                             const IntegratorOptions& options) {
   if (options.method == Method::Erk) return std::make_unique<ErkIntegrator>(std::move(system), t0, x0, options);
   if (options.method == Method::Rk4) return std::make_unique<Rk4Integrator>(std::move(system), t0, x0, options);
+  if (options.method == Method::Etdrk4)
+    return std::make_unique<ExponentialRk4Integrator>(std::move(system), t0, x0, options);
   return std::make_unique<CvodeIntegrator>(std::move(system), t0, x0, options);
 }
 

@@ -42,11 +42,11 @@ def _noise_matrix(heli, noise, n_samples, rng, out=None):
 #: bench/bench_accuracy.py against an rtol 1e-10 reference on the paper's 12 s manoeuvre
 #: and an open-loop theta1c doublet from hover; docs/integrators.md gives the figures:
 ACCURACY_PRESETS = {
-    "fast": "the classical RK4 with fixed steps of at most 0.7 / Omega (5 to a 50 Hz sample; with servos also "
-            "1.4 / their omega_n): a cost known in advance, "
-            "the same in calm air, in gusts and under sensor noise (the Monte Carlo preset); on a sharp input "
-            "every state group within a quarter of its excursion (CVODE BDF2 when the skids' stiff bristles "
-            "are states)",
+    "fast": "Cox & Matthews' exponential RK4 (ETDRK4: the Jacobian at the first step integrated exactly, "
+            "the remainder by four stages) with fixed steps of at most 3.5 / Omega (one to a 50 Hz sample; with "
+            "servos also 1.4 / their omega_n): a cost known in advance, the same in calm air, in gusts and under "
+            "sensor noise (the Monte Carlo preset); on a sharp input every state group within 1 % of its "
+            "excursion (CVODE BDF2 when the skids' stiff bristles are states)",
     "balanced": "ARKODE explicit ARK4(3)6L table, rtol 1e-5, closed_loop_atol x 0.1: the default; errors "
                 "0.25-0.65 x the former BDF 'balanced' on every state group, about twice its speed",
     "accurate": "ARKODE explicit Fehlberg 8(7), rtol 5e-8, atol 5e-10: every group within 1e-6 of its "
@@ -87,7 +87,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
                          schedule_on: str = "reference",
                          max_steps: int = 100000, raise_on_failure: bool = True, method: Optional[str] = None,
                          max_order: Optional[int] = None, stability_limit_detection: Optional[bool] = None,
-                         wind_interpolation: str = "linear"):
+                         wind_interpolation: str = "linear", max_step: Optional[float] = None):
     """The sampled-data closed loop: the full nonlinear model integrated between the
     controller's samples (zero-order hold), the D-methodology controller at each sample,
     entirely in C++.
@@ -113,7 +113,9 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         goes on; a sample on which that fails is redone with a restart), "restart" or
         "restart_keep_step" (see :class:`simmodheli.Simulator`).
     method, max_order, stability_limit_detection : override the preset's method ("bdf",
-        "adams" or an explicit Runge-Kutta table of ``simmodheli.ERK_TABLES``).
+        "adams", "rk4", "etdrk4" or an explicit Runge-Kutta table of ``simmodheli.ERK_TABLES``).
+    max_step : override the preset's largest step [s] (the step bound of "rk4" and "etdrk4";
+        e.g. ``method="rk4", max_step=0.7 / heli.params["mr_omega"]``, the former "fast").
     wind_interpolation : how the model sees the wind between its samples (which include
         the end time): "linear" (default: continuous), "hermite" (cubic Hermite, C1),
         "spline" (natural cubic spline, C2) or "hold" (held over each sample); the samples,
@@ -148,7 +150,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     noise_m, wind_m = _disturbances(heli, noise, wind, times, rng, wind_interpolation)
     core = controller.to_core(schedule_on)
     opts, policy = _solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps, method, max_order,
-                                    stability_limit_detection)
+                                    stability_limit_detection, max_step)
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
                                      policy, raise_on_failure, WIND_INTERPOLATION[wind_interpolation])
     m = np.asarray(sol.t).size
@@ -242,7 +244,8 @@ def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "line
 
 
 def _solver_settings(heli, accuracy: str, rtol=None, atol=None, on_input_change=None,
-                     max_steps: int = 100000, method=None, max_order=None, stability_limit_detection=None):
+                     max_steps: int = 100000, method=None, max_order=None, stability_limit_detection=None,
+                     max_step=None):
     """(IntegratorOptions, InputChange) of an accuracy preset for ``heli`` (a Helicopter: its
     states set the tolerances, its rotor speed the fixed step of "fast") with the overrides."""
     from ..helicopter import _run_options
@@ -250,7 +253,7 @@ def _solver_settings(heli, accuracy: str, rtol=None, atol=None, on_input_change=
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
     return _run_options(heli, accuracy, rtol, atol, max_steps, on_input_change, method, max_order,
-                        stability_limit_detection, default_policy="continue")
+                        stability_limit_detection, default_policy="continue", max_step=max_step)
 
 
 class ClosedLoopResult(SimulationResult):

@@ -15,7 +15,7 @@
 namespace simmodheli {
 
 enum class Accuracy {
-  Fast,      ///< the classical RK4 with fixed steps of min(0.7 / Omega, 1.4 / servo omega_n): a cost independent of gusts and noise (BDF2 with the skids' bristles)
+  Fast,      ///< ETDRK4 (exact linear part) with fixed steps of min(3.5 / Omega, 1.4 / servo omega_n): a cost independent of gusts and noise (BDF2 with the skids' bristles)
   Balanced,  ///< the default: ARKODE's ARK4(3)6L explicit table, within today's balanced errors at about twice its speed
   Accurate,  ///< ARKODE's Fehlberg 8(7): errors below 1e-6 of each group's excursion
 };
@@ -39,8 +39,9 @@ Eigen::VectorXd state_atol(const Helicopter& model, double scale = 1.0, double r
 /// The same by state names (Helicopter::state_names()).
 Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale = 1.0, double rotor_rate_atol = 0.0);
 
-/// "fast"'s fixed step times the nominal rotor speed mr_omega: h = 0.7 / Omega.
-inline constexpr double kFastStepTimesOmega = 0.7;
+/// "fast"'s fixed step times the nominal rotor speed mr_omega: h = 3.5 / Omega, one step a
+/// 50 Hz sample up to 175 rad/s (1670 rpm), two above.
+inline constexpr double kFastStepTimesOmega = 3.5;
 /// With servos, "fast"'s step is also at most this over the fastest servo's natural
 /// frequency [rad/s]: h = min(0.7 / Omega, 1.4 / omega_n).
 inline constexpr double kFastStepTimesServoFrequency = 1.4;

@@ -2,7 +2,9 @@
 // The integrators of the library behind one interface (Integrator): SUNDIALS' CVODE
 // (BDF with a dense direct linear solver and the user's exact Jacobian, or Adams-Moulton
 // with fixed-point iteration; cvode_integrator.hpp) and ARKODE's explicit Runge-Kutta
-// methods (ERKStep with a built-in Butcher table; arkode_integrator.hpp). make_integrator
+// methods (ERKStep with a built-in Butcher table; arkode_integrator.hpp), and two
+// fixed-step methods of the library's own, the classical and the exponential RK4
+// (rk4_integrator.hpp, exponential_integrator.hpp: FixedStepIntegrator below). make_integrator
 // builds the one that IntegratorOptions::method names. Every SUNDIALS handle is owned
 // (RAII) and the SUNContext is destroyed last. Callbacks never let a C++ exception cross
 // into C: it is caught, the solver gets a fatal (or, for RecoverableError, a recoverable)
@@ -61,6 +63,7 @@ enum class Method {
   Adams,  ///< CVODE, Adams-Moulton (orders 1..12), fixed-point iteration (no Jacobian)
   Erk,    ///< ARKODE ERKStep, an explicit Runge-Kutta method with an embedded error estimate
   Rk4,    ///< the classical Runge-Kutta method with fixed steps of at most max_step (rk4_integrator.hpp)
+  Etdrk4, ///< Cox & Matthews' exponential RK4, fixed steps of at most max_step, L frozen (exponential_integrator.hpp)
 };
 
 /// ARKODE's built-in explicit Butcher tables (ARKODE_<NAME>_<stages>_<embedding>_<order>).
@@ -86,7 +89,7 @@ enum class LinearSolver {
   SundialsDense,  ///< SUNDIALS' SUNLinSol_Dense
 };
 
-/// Names used in messages and by the Python interface: "bdf", "adams", "erk", "rk4"; the tables
+/// Names used in messages and by the Python interface: "bdf", "adams", "erk", "rk4", "etdrk4"; the tables
 /// by ARKODE's names in lower case: "heun_euler_2_1_2", ..., "dormand_prince_7_4_5",
 /// "verner_8_5_6", "fehlberg_13_7_8", "ark324l2sa_erk_4_2_3", "ark436l2sa_erk_6_3_4".
 std::string to_string(Method m);
@@ -105,8 +108,8 @@ struct IntegratorOptions {
   /// Per-component absolute tolerances (size n) if not empty.
   Eigen::VectorXd atol_vector;
   long max_steps = 100000;    ///< between two output times
-  /// 0: unbounded. With Method::Rk4 the step bound itself (> 0): each interval between
-  /// output times is divided into the fewest equal steps no longer than it.
+  /// 0: unbounded. With Method::Rk4 and Method::Etdrk4 the step bound itself (> 0): each
+  /// interval between output times is divided into the fewest equal steps no longer than it.
   double max_step = 0.0;
   double initial_step = 0.0;  ///< 0: the solver's estimate
   /// The largest order of the multistep methods: BDF 1..5, Adams 1..12 (0: the method's
@@ -189,7 +192,7 @@ class Integrator {
   virtual IntegratorStats stats() const = 0;
   /// The solver's warnings (e.g. "t + h = t") received since construction.
   virtual const std::vector<std::string>& warnings() const = 0;
-  /// "CVODE", "ARKODE" or "RK4".
+  /// "CVODE", "ARKODE", "RK4" or "ETDRK4".
   virtual const char* solver_name() const = 0;
 
  protected:
@@ -209,8 +212,74 @@ class Integrator {
   long max_steps_ = 0;
 };
 
-/// The integrator options.method names: CvodeIntegrator (Bdf, Adams), ErkIntegrator (Erk) or
-/// Rk4Integrator (Rk4).
+// What the fixed-step one-step methods share (Rk4Integrator, ExponentialRk4Integrator):
+// between the current time and each output time the fewest equal steps no longer than
+// IntegratorOptions::max_step, so every output (every sample of a zero-order hold) is a
+// step's end, a held input that changes there never falls inside a step, and no
+// right-hand side is evaluated beyond it; no error estimate, so the cost is known in
+// advance. A recoverable failure of the right-hand side (RecoverableError, a non-finite
+// derivative or state) is retried from the start of the interval with twice as many
+// steps, up to four times; the failures are SolverErrors of the method's solver name
+// (<NAME>_REPTD_RHSFUNC_ERR, <NAME>_RHSFUNC_FAIL with the right-hand side's exception
+// nested, <NAME>_TOO_MUCH_WORK), with ARKODE's numbers for the same failures.
+class FixedStepIntegrator : public Integrator {
+ public:
+  /// Moves the point; a method with state of its own adjusts it in restarted().
+  void reinit(double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, double initial_step = 0.0) override;
+  /// Nothing to do: every step starts with a fresh evaluation of f.
+  void rhs_changed() override {}
+  /// Equal steps no longer than max_step from the current time to exactly t_out (stop is
+  /// implied: no evaluation beyond t_out).
+  const Eigen::VectorXd& advance_to(double t_out, bool stop = false) override;
+  IntegratorStats stats() const override { return stats_; }
+  const std::vector<std::string>& warnings() const override { return warnings_; }
+  const char* solver_name() const override { return solver_; }
+  /// The largest step (IntegratorOptions::max_step).
+  double max_step() const { return max_step_; }
+
+ protected:
+  /// Checks the system, the point and the options (options.method must be `method`, and
+  /// max_step positive and finite): std::invalid_argument naming the offending value.
+  FixedStepIntegrator(const char* solver, const char* who, Method method, std::shared_ptr<OdeSystem> system,
+                      double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options);
+
+  /// One step of size h from (t, x) into x_next (never x itself); may throw
+  /// RecoverableError. A non-finite x_next is treated as a recoverable failure.
+  virtual void step(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& x_next) = 0;
+  /// Called before the steps of an interval, at (t_, x_), with their size h.
+  virtual void begin_interval(double /*h*/) {}
+  /// Called by reinit() after the point moved (moved: it is not the previous one).
+  virtual void restarted(bool /*moved*/) {}
+  /// f(t, x) into k, counted; RecoverableError naming a non-finite component.
+  void evaluate(double t, const Eigen::VectorXd& x, Eigen::VectorXd& k);
+
+  std::shared_ptr<OdeSystem> system_;
+  IntegratorStats stats_;
+
+ private:
+  void step_toward(double t_final) override;
+  void clear_stop_time() override {}
+  [[noreturn]] void too_much_work(double t_final) override;
+  /// n equal steps from (t_, x_) to t_out, retried with twice the steps after a
+  /// recoverable failure; SolverError (named for `function`) when the retries fail.
+  void interval(const char* function, double t_out, long n);
+  /// n equal steps from (t_, x_) to t_out; false (t_, x_ restored) on a recoverable failure.
+  bool try_interval(double t_out, long n);
+  /// The number of equal steps of at most max_step over [t_, t_out].
+  long steps_for(double t_out) const;
+  std::string flag(const char* what) const { return std::string(solver_) + "_" + what; }
+
+  const char* solver_;
+  const char* who_;
+  double max_step_ = 0.0;
+  Eigen::VectorXd x_next_, x_start_;
+  std::vector<std::string> warnings_;
+  std::string failure_;  // the last recoverable failure's message
+  double failure_t_ = 0.0;
+};
+
+/// The integrator options.method names: CvodeIntegrator (Bdf, Adams), ErkIntegrator (Erk),
+/// Rk4Integrator (Rk4) or ExponentialRk4Integrator (Etdrk4).
 std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, double t0,
                                             const Eigen::Ref<const Eigen::VectorXd>& x0,
                                             const IntegratorOptions& options = {});
@@ -219,4 +288,5 @@ std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, d
 
 #include "simmodheli/simulation/arkode_integrator.hpp"  // IWYU pragma: export
 #include "simmodheli/simulation/cvode_integrator.hpp"   // IWYU pragma: export
+#include "simmodheli/simulation/exponential_integrator.hpp"  // IWYU pragma: export
 #include "simmodheli/simulation/rk4_integrator.hpp"     // IWYU pragma: export

@@ -1,0 +1,136 @@
+#include "simmodheli/simulation/exponential_integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "simmodheli/errors.hpp"
+#include "simmodheli/simulation/phi_functions.hpp"
+
+namespace simmodheli {
+
+namespace {
+constexpr int kJacobianFailed = -6;  // ARK_LSETUP_FAIL: the linear part could not be set up
+}  // namespace
+
+ExponentialRk4Integrator::ExponentialRk4Integrator(std::shared_ptr<OdeSystem> system, double t0,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                                   const IntegratorOptions& options)
+    : FixedStepIntegrator("ETDRK4", "ExponentialRk4Integrator", Method::Etdrk4, std::move(system), t0, x0,
+                          options) {
+  for (Eigen::VectorXd* v : {&d_, &a_, &b_, &c_, &n1_, &n2_, &n3_, &n4_, &stage_, &f_, &tmp_}) v->resize(size());
+  // Linearized at the first step, with the input the system then holds (a Simulator sets
+  // its first input after building the integrator).
+}
+
+void ExponentialRk4Integrator::linearize(double t, const Eigen::VectorXd& x) {
+  const Eigen::Index n = x.size();
+  L_.setZero(n, n);
+  try {
+    if (system_->has_jacobian()) {
+      system_->jacobian(t, x, L_);
+      ++stats_.jac_evals;
+    } else {
+      // Forward differences, as CVODE's dense difference quotients (sqrt(eps) relative).
+      system_->rhs(t, x, f_);
+      ++stats_.rhs_evals_for_jacobian;
+      const double srur = std::sqrt(std::numeric_limits<double>::epsilon());
+      stage_ = x;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const double dx = srur * std::max(std::abs(x[j]), 1.0);
+        stage_[j] = x[j] + dx;
+        system_->rhs(t, stage_, tmp_);
+        ++stats_.rhs_evals_for_jacobian;
+        L_.col(j) = (tmp_ - f_) / dx;
+        stage_[j] = x[j];
+      }
+      ++stats_.jac_evals;
+    }
+  } catch (const SolverError&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string cause = e.what();
+    SolverError err("ETDRK4", "linearize", kJacobianFailed, "ETDRK4_LSETUP_FAIL", t,
+                    "The Jacobian of the linear part could not be evaluated.", cause);
+    std::throw_with_nested(err);
+  }
+  if (!L_.allFinite()) {
+    Eigen::Index i = 0, j = 0;
+    for (j = 0; j < n; ++j) {
+      for (i = 0; i < n; ++i)
+        if (!std::isfinite(L_(i, j))) break;
+      if (i < n) break;
+    }
+    std::ostringstream cause;
+    cause << "df/dx(" << i << ", " << j << ") = " << L_(i, j) << " at t = " << t;
+    throw SolverError("ETDRK4", "linearize", kJacobianFailed, "ETDRK4_LSETUP_FAIL", t,
+                      "The Jacobian of the linear part is not finite.", cause.str());
+  }
+  x_lin_ = x;
+  for (StepMatrices& m : cache_) m.h = 0.0;
+  stale_ = false;
+}
+
+void ExponentialRk4Integrator::begin_interval(double h) {
+  if (stale_) linearize(t_, x_);
+  // Sample intervals (t0 + T) - t0 differ from T by a few ulps of t0: matrices for a step
+  // within 1e-10 of h are reused. That is a step h' for an interval of h, a relative error
+  // of 1e-10 in the step's increment, far below the method's truncation error.
+  for (const StepMatrices& m : cache_)
+    if (std::abs(m.h - h) <= 1e-10 * h) {
+      m_ = &m;
+      return;
+    }
+  StepMatrices& m = cache_[cache_next_];
+  cache_next_ = 1 - cache_next_;
+  const PhiFunctions p = phi_functions(h * L_);
+  m.E = p.phi0;
+  m.E2 = p.half_phi0;
+  m.Q = (0.5 * h) * p.half_phi1;
+  m.B1 = h * (p.phi1 - 3.0 * p.phi2 + 4.0 * p.phi3);
+  m.B2 = h * (2.0 * p.phi2 - 4.0 * p.phi3);
+  m.B4 = h * (4.0 * p.phi3 - p.phi2);
+  m.h = h;
+  m_ = &m;
+}
+
+void ExponentialRk4Integrator::remainder(double t, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  evaluate(t, x, out);
+  tmp_ = x - x_lin_;
+  out.noalias() -= L_ * tmp_;
+}
+
+void ExponentialRk4Integrator::step(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& x_next) {
+  // Cox & Matthews (2002), eq. (26)-(29), in the deviation d = x - x_L:
+  //   a = e^{hL/2} d + h/2 phi1(hL/2) N(x)          b = e^{hL/2} d + h/2 phi1(hL/2) N(a)
+  //   c = e^{hL/2} a + h/2 phi1(hL/2) (2 N(b) - N(x))
+  //   d' = e^{hL} d + h [b1 N(x) + b2 (N(a) + N(b)) + b4 N(c)].
+  const StepMatrices& m = *m_;  // begin_interval's, for this h
+  d_ = x - x_lin_;
+  remainder(t, x, n1_);
+  f_.noalias() = m.E2 * d_;
+  a_ = f_;
+  a_.noalias() += m.Q * n1_;
+  stage_ = x_lin_ + a_;
+  remainder(t + 0.5 * h, stage_, n2_);
+  b_ = f_;
+  b_.noalias() += m.Q * n2_;
+  stage_ = x_lin_ + b_;
+  remainder(t + 0.5 * h, stage_, n3_);
+  c_.noalias() = m.E2 * a_;
+  tmp_ = 2.0 * n3_ - n1_;
+  c_.noalias() += m.Q * tmp_;
+  stage_ = x_lin_ + c_;
+  remainder(t + h, stage_, n4_);
+  x_next = x_lin_;
+  x_next.noalias() += m.E * d_;
+  x_next.noalias() += m.B1 * n1_;
+  tmp_ = n2_ + n3_;
+  x_next.noalias() += m.B2 * tmp_;
+  x_next.noalias() += m.B4 * n4_;
+}
+
+}  // namespace simmodheli
