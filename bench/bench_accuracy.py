@@ -214,6 +214,8 @@ def configs(explore=False):
     for p in TODAY:
         out[f"today-{p}"] = (lambda p: lambda c: c.today(p))(p)
     out["bdf2-fast"] = lambda c: c.run(**bdf2_fast_options(list(c.heli.state_names)))
+    # The "fast" preset before ETDRK4: the classical RK4, 5 fixed steps a 50 Hz sample.
+    out["rk4-fast"] = lambda c: c.run(accuracy="fast", method="rk4", max_step=0.7 / c.heli.params["mr_omega"])
     for p in control.ACCURACY_PRESETS:
         out[p] = (lambda p: lambda c: c.preset(p))(p)
     if explore:
@@ -280,7 +282,7 @@ def main(argv=None) -> int:
     print(f"model: {heli!r}, xtreme preset; reference: rtol 1e-10, atol 1e-12, restart at every sample; "
           f"best of {args.repeat}")
 
-    speed, steps = {}, {}
+    speed, steps, errs = {}, {}, {}
     for cname in args.cases.split(","):
         case = all_cases[cname]()
         ref = case.reference()
@@ -324,6 +326,7 @@ def main(argv=None) -> int:
                 print(f"{k:20s} failed: {failed[k]}")
                 continue
             rows = group_errors(case, ref, outs[k])
+            errs[(cname, k)] = {label: r for label, _, r, _, _ in rows}
             st = outs[k][3]
             rt = case.duration / best[k]
             speed[(cname, k)] = case.duration / best_cpu[k]
@@ -345,7 +348,42 @@ def main(argv=None) -> int:
             print(f"  {gusty:14s} " + ", ".join(
                 f"{k} {speed[('paper', k)] / speed[(gusty, k)]:.2f} ({steps[(gusty, k)] / steps[('paper', k)]:.2f})"
                 for k in chosen if (gusty, k) in speed and ("paper", k) in speed))
+    verdicts = targets(speed, errs)
+    if verdicts:
+        print()
+        print("targets (issue 9):")
+        for line in verdicts:
+            print("  " + line)
     return 0
+
+
+def targets(speed, errs):
+    """The issue's targets that this run measured, each with its figure and met / NOT met."""
+    out = []
+
+    def say(ok, text):
+        out.append(f"{'met' if ok else 'NOT met'}: {text}")
+
+    default = "balanced"  # simulate_closed_loop's default accuracy
+    if ("paper", default) in speed:
+        say(speed[("paper", default)] >= 1000, f"the default ({default}) at {speed[('paper', default)]:.0f}x real time "
+            "on the paper manoeuvre (>= 1000x)")
+    for case in ("paper", "doublet"):
+        if (case, default) in errs and (case, "today-balanced") in errs:
+            worse = [g for g, r in errs[(case, default)].items() if r > errs[(case, "today-balanced")][g]]
+            say(not worse, f"{case}: no group of the default less accurate than today-balanced's"
+                + (f" (worse: {', '.join(worse)})" if worse else ""))
+    if ("paper", "fast") in speed:
+        say(speed[("paper", "fast")] >= 2500, f"fast at {speed[('paper', 'fast')]:.0f}x real time on the paper "
+            "manoeuvre (>= 2500x)")
+    if ("doublet", "fast") in errs:
+        g, r = max(errs[("doublet", "fast")].items(), key=lambda kv: kv[1])
+        say(r <= 0.25, f"fast on the doublet: the largest group error {100 * r:.2g} % of its excursion ({g}; <= 25 %)")
+    for case in ("paper", "doublet"):
+        if (case, "accurate") in errs:
+            g, r = max(errs[(case, "accurate")].items(), key=lambda kv: kv[1])
+            say(r < 1e-6, f"accurate on {case}: the largest group error {r:.1e} of its excursion ({g}; < 1e-6)")
+    return out
 
 
 if __name__ == "__main__":

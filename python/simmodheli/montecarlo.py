@@ -343,7 +343,7 @@ def _dataset(xr, heli, spec: _Spec, unc, r: Dict[str, Any], times, kept_series, 
     data["success"] = ("case", r["success"], {"long_name": "the flight reached its end time"})
     data["message"] = ("case", np.array(r["message"], dtype=str), {"long_name": "the run's or the failure's message"})
     data["samples"] = ("case", r["samples"], {"long_name": "samples completed"})
-    data["steps"] = ("case", r["steps"], {"long_name": "integrator steps (CVODE, ARKODE or RK4)"})
+    data["steps"] = ("case", r["steps"], {"long_name": "integrator steps (CVODE, ARKODE, RK4 or ETDRK4)"})
     data["start_inputs"] = (("case", "input"), r["u0"], {"units": "rad", "long_name": "trim inputs at the start"})
     if unc is not None:
         data["refused_draws"] = ("case", r["refused_draws"], {"long_name": "parameter draws refused before this "
