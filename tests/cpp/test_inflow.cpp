@@ -570,3 +570,25 @@ TEST(Inflow, MomentumBranchesKeepTheirDigitsAtAVanishingHoverInflow) {
     EXPECT_NEAR(xa.derivatives()(0), slope, 1e-12 * std::abs(slope)) << xc;
   }
 }
+
+// The wake skew's ratio k = lambda0 / (V + |lambda0 - mu_z|) and the slope that the inflow
+// iteration's plain-double thrust uses (MainRotor::wake_skew_ratio): the slope against the
+// AD derivative of the same function, in hover, forward flight, climb and descent, on both
+// sides of lambda0 = mu_z (the kink of |lambda0 - mu_z|), and 0 with no flow at all.
+TEST(Inflow, WakeSkewRatioSlopeMatchesAutoDiff) {
+  using A = AutoDiff<1>;
+  const Eigen::Matrix<double, 1, 1> one = Eigen::Matrix<double, 1, 1>::Ones();
+  for (double mu2 : {0.0, 1e-4, 0.01, 0.09})
+    for (double mz : {0.0, 0.03, -0.05})
+      for (double l0 : {0.04, -0.02, 0.031, 0.029, 1e-6}) {
+        if (mu2 == 0.0 && l0 == mz) continue;  // the kink in hover, where no slope exists
+        double slope = -1.0;
+        const double k = MainRotor::wake_skew_ratio<double>(l0, mu2, mz, &slope);
+        const A ka = MainRotor::wake_skew_ratio<A>(A(l0, one), A(mu2), A(mz));
+        EXPECT_DOUBLE_EQ(k, ka.value()) << mu2 << " " << mz << " " << l0;
+        EXPECT_NEAR(slope, ka.derivatives()(0), 1e-12 * (1.0 + std::abs(slope))) << mu2 << " " << mz << " " << l0;
+      }
+  double slope = -1.0;
+  EXPECT_EQ(MainRotor::wake_skew_ratio<double>(0.0, 0.0, 0.0, &slope), 0.0);
+  EXPECT_EQ(slope, 0.0);
+}

@@ -136,19 +136,34 @@ class MainRotor {
   /// through the disc: no division by mu, smooth in hover.
   template <class T>
   static void wake_skew(const T& lambda0, const T& mu_x, const T& mu_y, const T& mu_z, T& l1c, T& l1s) {
+    const T k = T(kPittPetersFactor) * wake_skew_ratio<T>(lambda0, mu_x * mu_x + mu_y * mu_y, mu_z);
+    l1c = k * mu_x;
+    l1s = -k * mu_y;
+  }
+
+  /// wake_skew's k / (15 pi/32) = lambda0 / (V + |lambda0 - mu_z|), V = sqrt(mu2 +
+  /// (lambda0 - mu_z)^2), with mu2 = mu_x^2 + mu_y^2; 0 where the denominator vanishes (no
+  /// flow through or along the disc). With `slope` (plain doubles: the inflow iteration's
+  /// thrust), its derivative in lambda0 too, (1 - k dden/dlambda0) / den (tested against AD:
+  /// Inflow.WakeSkewRatioSlopeMatchesAutoDiff).
+  template <class T>
+  static T wake_skew_ratio(const T& lambda0, const T& mu2, const T& mu_z, double* slope = nullptr) {
     using std::abs;
     using std::sqrt;
     const T lam = lambda0 - mu_z;
-    const T V = sqrt(mu_x * mu_x + mu_y * mu_y + lam * lam);
+    const T V = sqrt(mu2 + lam * lam);
     const T den = V + abs(lam);
     if (value_of(den) == 0.0) {
-      l1c = T(0.0);
-      l1s = T(0.0);
-      return;
+      if (slope) *slope = 0.0;
+      return T(0.0);
     }
-    const T k = T(kPittPetersFactor) * lambda0 / den;
-    l1c = k * mu_x;
-    l1s = -k * mu_y;
+    const T k = lambda0 / den;
+    if (slope) {
+      const double lv = value_of(lam), Vv = value_of(V);
+      const double dden = (Vv > 0.0 ? lv / Vv : 0.0) + (lv > 0.0 ? 1.0 : lv < 0.0 ? -1.0 : 0.0);
+      *slope = (1.0 - value_of(k) * dden) / value_of(den);
+    }
+    return k;
   }
 
   /// Everything at a given uniform inflow lambda0: wake skew, flapping (eq. 5 when
@@ -225,22 +240,16 @@ class MainRotor {
   MainRotorOutput<S> evaluate(const MainRotorInput<S>& in) const {
     using A = AutoDiff<1>;
     // The iteration's thrust on the plain values, in doubles with its slope: the affine form
-    // of thrust_inflow_coefficients with wake_skew's lambda1c = P k mu_x, lambda1s = -P k mu_y,
-    // k = lambda0 / (V + |lambda0 - mu_z|), V = sqrt(mu^2 + (lambda0 - mu_z)^2), written out:
-    // c0 + c1 lambda0 + K k with K = P (c2 mu_x - c3 mu_y) (keep it in step with wake_skew;
-    // the AD path's final Newton step calls wake_skew itself, through thrust_s).
+    // of thrust_inflow_coefficients with wake_skew's lambda1c = P k mu_x, lambda1s = -P k mu_y
+    // (k = wake_skew_ratio): c0 + c1 lambda0 + K k with K = P (c2 mu_x - c3 mu_y). The AD
+    // path's final Newton step calls wake_skew itself, through thrust_s.
     const Eigen::Vector4d c = thrust_inflow_coefficients(in);
     const double mxv = value_of(in.mu_x), myv = value_of(in.mu_y), mzv = value_of(in.mu_z);
     const double m2v = mxv * mxv + myv * myv, K = kPittPetersFactor * (c[2] * mxv - c[3] * myv);
     auto thrust_values = [&](const A& l) -> A {
-      const double lv = l.value(), lam = lv - mzv, V = std::sqrt(m2v + lam * lam), den = V + std::abs(lam);
-      double k = 0.0, dk = 0.0;
-      if (den > 0.0) {
-        const double dden = (V > 0.0 ? lam / V : 0.0) + (lam > 0.0 ? 1.0 : lam < 0.0 ? -1.0 : 0.0);
-        k = lv / den;
-        dk = (1.0 - k * dden) / den;
-      }
-      A t(c[0] + c[1] * lv + K * k);
+      double dk = 0.0;
+      const double k = wake_skew_ratio<double>(l.value(), m2v, mzv, &dk);
+      A t(c[0] + c[1] * l.value() + K * k);
       t.derivatives() = (c[1] + K * dk) * l.derivatives();
       return t;
     };
