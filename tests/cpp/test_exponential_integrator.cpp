@@ -56,8 +56,8 @@ TEST(PhiFunctions, MatchTheAugmentedExponential) {
   std::normal_distribution<double> g;
   Eigen::MatrixXd R(6, 6);
   for (Eigen::Index i = 0; i < R.size(); ++i) R.data()[i] = g(gen);
-  // A random matrix, a defective one (a Jordan block: no eigenvector basis), a stiff
-  // oscillator at the step of "fast" (h w = 6.5, norm ~ 2000 before balancing) and zero.
+  // A random matrix, a defective one (a Jordan block: no eigenvector basis) and zero; the
+  // stiff oscillator below is checked against its closed form instead.
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, 3);
   J << -1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0;
   for (const Eigen::MatrixXd& M : {Eigen::MatrixXd(0.7 * R), Eigen::MatrixXd(4.0 * J),

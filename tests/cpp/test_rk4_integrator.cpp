@@ -59,8 +59,8 @@ TEST(Rk4Integrator, FourthOrderOnAnOscillator) {
 }
 
 TEST(Rk4Integrator, EachStepMultipliesALinearModeByTheStabilityFunction) {
-  // A 51.7 Hz mode (the helicopter's advancing flap, -32 +- 325j) at the "fast" preset's
-  // 3 steps per 20 ms sample: after n steps the amplitude is |R(h lambda)|^n exactly, and
+  // A 51.7 Hz mode (the helicopter's advancing flap, -32 +- 325j) at 3 RK4 steps per
+  // 20 ms sample: after n steps the amplitude is |R(h lambda)|^n exactly, and
   // beyond the imaginary-axis interval 2 sqrt(2) the method grows where the mode decays.
   const double sigma = -32.0, omega = 325.0, h = 0.02 / 3.0;
   Rk4Integrator integ(mode(sigma, omega), 0.0, Eigen::Vector2d(1.0, 0.0), rk4(h));
