@@ -584,6 +584,82 @@ def option_table() -> str:
     return "\n".join(out) + "\n"
 
 
+@functools.lru_cache(maxsize=None)
+def _blade360cfx():
+    from simmodheli.sysid.hybrid import load_identified
+    from simmodheli.sysid.validation import validate
+
+    ident = load_identified("blade360cfx")
+    return ident, validate(smh.Helicopter(smh.load_preset("blade360cfx"), flybar="none"), ident)
+
+
+@generator
+def blade360cfx_derivatives() -> str:
+    """validation.md §2: the identified derivatives beside the preset's (3 significant figures)."""
+    from simmodheli.sysid.hybrid import HYBRID_DERIVATIVES
+
+    _, v = _blade360cfx()
+    rows = ["| derivative | unit | identified | model | model / identified |", "|---|---|---|---|---|"]
+    for k, (a, b) in v.derivatives.items():
+        rows.append(f"| `{k}` | {HYBRID_DERIVATIVES[k][2]} | {_g(a)} | {_g(b)} | {_g(b / a, 2)} |")
+    rc = v.rate_coupling
+    rows += ["", f"The reduced flapping rows' rate terms, which the identified structure fixes at -1 and 0: "
+             f"a' per q {_g(rc['a_q'])}, b' per p {_g(rc['b_p'])}, a' per p {_g(rc['a_p'], 2)}, "
+             f"b' per q {_g(rc['b_q'], 2)}."]
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def blade360cfx_costs() -> str:
+    """validation.md §3: Tischler's J per response, the fitted ones marked."""
+    from simmodheli.sysid.validation import FIT_RESPONSES, RESPONSES
+
+    _, v = _blade360cfx()
+    fitted = {(o, i) for o, i, _, _ in FIT_RESPONSES}
+    rows = ["| response | frequencies [rad/s] | J | in the fit |", "|---|---|---|---|"]
+    for o, i, lo, hi in RESPONSES:
+        rows.append(f"| {o} / {i} | {_g(lo, 2)}-{_g(hi, 2)} | {v.costs[(o, i)]:.0f} | {'yes' if (o, i) in fitted else 'no'} |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def blade360cfx_modes() -> str:
+    """validation.md §4: the hover rotor-body modes of the identified model and the preset."""
+    _, v = _blade360cfx()
+
+    def two(ev):
+        ev = ev[(ev.imag > 0) & (np.abs(ev) > 5) & (np.abs(ev) < 200)]
+        return sorted(ev, key=abs)
+
+    rows = ["| mode | identified: wn [rad/s], zeta | full model | reduced model |", "|---|---|---|---|"]
+    for name, a, b, c in zip(("pitch-flap", "roll-flap"), two(v.identified_eigenvalues), two(v.model_eigenvalues),
+                             two(v.reduced_eigenvalues)):
+        cell = lambda e: f"{_g(abs(e))}, {-e.real / abs(e):.2f}"
+        rows.append(f"| {name} | {cell(a)} | {cell(b)} | {cell(c)} |")
+    return "\n".join(rows) + "\n"
+
+
+@generator
+def blade360cfx_fit() -> str:
+    """validation.md §1: the fitted values and what the parts give."""
+    ident, _ = _blade360cfx()
+    p = smh.load_preset("blade360cfx")
+    from simmodheli.mass_properties import load_components
+
+    blades = load_components("blade360cfx")[0]["main_blades"]
+    i_parts = blades.spin_inertia / blades.count
+    lock = lambda i: p.sea_level_density * p.mr_lift_slope * p.mr_chord * p.mr_radius ** 4 / i
+    g = ident.input_gain
+    return "\n".join([
+        f"- hub flapping spring `mr_hinge_stiffness` = {_g(p.mr_hinge_stiffness)} N m/rad "
+        f"(lambda_beta^2 - 1 = {_g(p.mr_hinge_stiffness / (p.mr_flap_inertia * p.mr_omega ** 2), 2)});",
+        f"- equivalent flapping inertia `mr_flap_inertia` = {_g(p.mr_flap_inertia)} kg m^2, a Lock number of "
+        f"{_g(lock(p.mr_flap_inertia), 2)}; the parts' 25 g blades give {_g(i_parts)} kg m^2 and {_g(lock(i_parts), 2)};",
+        f"- blade pitch per unit input [rad/unit]: lat {_g(g['lat'])}, lon {_g(g['lon'])}, col {_g(g['col'])}, "
+        f"ped {_g(g['ped'])}.",
+    ]) + "\n"
+
+
 def blocks(text: str):
     return list(BLOCK.finditer(text))
 

@@ -42,7 +42,7 @@ from ._io import read_toml
 __all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
 
 #: The allowed values of ``source`` in a TOML file.
-SOURCES = ("published", "public-spec", "implied-by-paper", "estimated", "calibrated")
+SOURCES = ("published", "public-spec", "identified", "implied-by-paper", "estimated", "calibrated")
 #: The keys, in the declaration order of the C++ struct.
 KEYS: Tuple[str, ...] = tuple(_core.HelicopterParameters.keys())
 #: key -> unit ("" for dimensionless).

@@ -53,6 +53,24 @@ def test_the_xtreme_preset_is_its_component_model():
     assert abs(p.mr_hub_x) < 1e-3  # balanced on the main shaft
 
 
+
+def test_the_blade360cfx_preset_is_its_component_model():
+    """The flybarless preset's mass, inertias and layout are its component file's, which
+    adds up to the identified helicopter's flying weight and balances on the shaft; its
+    blade flapping inertia is the fitted equivalent one (docs/validation.md), not the parts'."""
+    p = smh.load_preset("blade360cfx")
+    values = model_parameters("blade360cfx")
+    assert "mr_flap_inertia" not in values
+    for key, value in values.items():
+        assert p[key] == pytest.approx(value, rel=1e-5, abs=1e-9), key
+    comps, _ = load_components("blade360cfx")
+    assert sum(c.total_mass for c in comps.values()) == pytest.approx(1.41)
+    blades, tail = comps["main_blades"], comps["tail_rotor"]
+    assert blades.size[1] == p.mr_radius and blades.count == p.mr_blades
+    assert tail.size[1] == p.tr_radius and tail.count == p.tr_blades and tail.axis == "y"
+    assert abs(p.mr_hub_x) < 1e-3
+    assert p.sources["mr_flap_inertia"] == "calibrated" and p.mr_flap_inertia > blades.spin_inertia / blades.count
+
 def test_xtreme_components_near_the_scaled_x_cell():
     """A sanity band: the X-Cell 60's published inertias scaled by mass and size (m L^2,
     L = 0.9 / 0.775) are within a factor 1.6 of the component model's."""

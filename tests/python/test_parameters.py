@@ -44,7 +44,7 @@ def test_keys_match_the_cpp_struct():
 
 
 def test_available_presets():
-    assert smh.available_presets() == ["xcell60", "xtreme"]
+    assert smh.available_presets() == ["blade360cfx", "xcell60", "xtreme"]
 
 
 @pytest.mark.parametrize("name", ["xtreme", "XTreme", "xcell60", "XCELL60"])

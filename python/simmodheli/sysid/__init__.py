@@ -1,6 +1,6 @@
 """System identification: excitation signals, sweep flights, frequency responses with
 coherence, low-order equivalent systems and physical-parameter fits with error bounds
-(docs/sysid.md)."""
+(docs/sysid.md); the model against identified helicopters (docs/validation.md)."""
 from .record import FlightRecord
 from .signals import (MultisineDesign, chirp, chirp_dwell, chirp_frequency, chirp_phase, doublet,
                       input_3211, multisine, multisine_design, relative_peak_factor)
@@ -14,6 +14,8 @@ from .swashplate import SwashplateMapping
 from .logs import read_log
 from .log_check import Finding, LogCheck, check_log
 from .handling import Bandwidth, bandwidth, froude_scale
+from .hybrid import HybridModel, IdentifiedHelicopter, identified_models, load_identified, reduce_to_hybrid
+from .validation import Validation, fit_to_identified, validate
 
 __all__ = ["FlightRecord",
            "chirp", "chirp_frequency", "chirp_phase", "chirp_dwell", "multisine", "multisine_design",
@@ -24,4 +26,6 @@ __all__ = ["FlightRecord",
            "sweep_flight", "excitation_name", "command_name", "specific_force", "MEASURED_STATES", "ACCELERATIONS",
            "replay", "fit", "FitResult", "FitError", "verify", "frequency_responses", "coherent_band", "ON_AXIS",
            "SwashplateMapping", "read_log", "check_log", "LogCheck", "Finding",
-           "bandwidth", "froude_scale", "Bandwidth"]
+           "bandwidth", "froude_scale", "Bandwidth",
+           "HybridModel", "IdentifiedHelicopter", "identified_models", "load_identified", "reduce_to_hybrid",
+           "validate", "Validation", "fit_to_identified"]
