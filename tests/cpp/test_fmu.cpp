@@ -12,8 +12,10 @@
 
 #include <cstdarg>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "fmi2Functions.h"
@@ -124,6 +126,76 @@ TEST(FmuSlave, DoubletMatchesTheSimulatorAndStartsAtTheTrim) {
   h.initialise();
   EXPECT_NEAR(h.get_real(vr("mr_thrust")), -h.get_real(vr("main_rotor_force_z")), 0.05 * 8.2 * 9.81);
   EXPECT_NEAR(h.get_real(vr("total_force_z")), 0.0, 1e-6);
+}
+
+TEST(FmuVariables, EveryModelOptionIsAParameter) {
+  // ModelOptions::fields(): an enumeration per enum, a Boolean per flag, in field order.
+  int i = 0;
+  const ModelOptions defaults;
+  ModelOptions::fields([&](const char* name, auto member, const char*) {
+    using T = std::decay_t<decltype(defaults.*member)>;
+    const F::Variable* v = F::find(name);
+    ASSERT_NE(v, nullptr) << name;
+    EXPECT_EQ(v->value_reference, F::value_reference(F::Group::Option, i++)) << name;
+    EXPECT_EQ(v->causality, F::Causality::Parameter) << name;
+    EXPECT_EQ(v->type, (std::is_same_v<T, bool> ? F::Type::Boolean : F::Type::Enumeration)) << name;
+  });
+  // Every state of every block is an output, with its unit (the rotor speed's in rad/s).
+  for (const char* name : {"omega", "governor_integral", "theta0_servo", "theta0t_servo_dot", "beta1s_flybar"})
+    EXPECT_NE(F::find(name), nullptr) << name;
+  EXPECT_EQ(F::find("omega")->unit, "rad/s");
+  const std::string xml = F::describe().model_description;
+  EXPECT_NE(xml.find("<SimpleType name=\"RotorSpeed\""), std::string::npos);
+  EXPECT_NE(xml.find("name=\"servos\""), std::string::npos);
+}
+
+TEST(FmuSlave, EveryOptionFliesAsTheSimulatorDoes) {
+  // Options the FMU once lacked: a governed rotor with servos, on the ground model trimmed
+  // 3 m up; the FMU's states are the Simulator's, the rotor speed is an output.
+  std::map<std::string, double> starts = {{"rotor_speed", 2.0}, {"ground", 1.0}, {"servos", 1.0},
+                                          {"trim_altitude", 3.0}, {"start_at_trim", 1.0}};
+  F::Slave s = fresh(starts);
+  s.initialise();
+  ModelOptions o;
+  o.rotor_speed = RotorSpeedModel::Governed;
+  o.ground = o.servos = true;
+  auto model = std::make_shared<const Helicopter>(HelicopterParameters{}, o);
+  TrimCondition c;
+  c.altitude = 3.0;
+  const TrimResult tp = trim(*model, c);
+  ASSERT_TRUE(tp.success) << tp.message;
+  IntegratorOptions io;
+  io.rtol = 1e-6;
+  io.atol = 1e-8;
+  Simulator sim(model, tp.x, 0.0, io);
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Vector4d u = doublet(tp.u, k);
+    for (int i = 0; i < 4; ++i) s.set_real(vr(model->input_names()[i]), u[i]);
+    s.do_step(0.02 * k, 0.02);
+    sim.step(u, 0.02);
+  }
+  for (int i = 0; i < model->n_states(); ++i)
+    EXPECT_EQ(s.get_real(vr(model->state_names()[i])), sim.state()[i]) << model->state_names()[i];
+  EXPECT_NEAR(s.get_real(vr("omega")), HelicopterParameters{}.mr_omega, 5.0);
+
+  // Constant speed, no servos: omega reports mr_omega, a servo position its command.
+  F::Slave plain;
+  plain.initialise();
+  EXPECT_EQ(plain.get_real(vr("omega")), HelicopterParameters{}.mr_omega);
+  EXPECT_EQ(plain.get_real(vr("theta1s_servo")), plain.get_real(vr("theta1s")));
+
+  // The throttle: a fifth input with rotor_speed = throttle, trimmed like the others.
+  F::Slave t = fresh({{"rotor_speed", 3.0}});
+  t.initialise();
+  const double throttle = t.get_real(vr("trim_throttle"));
+  EXPECT_GT(throttle, 0.0);
+  EXPECT_LT(throttle, 1.0);
+  EXPECT_EQ(t.get_real(vr("throttle")), throttle);  // its start value is the trim's
+  for (int k = 0; k < 10; ++k) t.do_step(0.02 * k, 0.02);
+  const double omega_trim = t.get_real(vr("omega"));
+  t.set_real(vr("throttle"), 0.0);  // the engine cut: the rotor slows
+  for (int k = 10; k < 60; ++k) t.do_step(0.02 * k, 0.02);
+  EXPECT_LT(t.get_real(vr("omega")), omega_trim - 1.0);
 }
 
 TEST(FmuSlave, BadParametersAreRefusedByName) {

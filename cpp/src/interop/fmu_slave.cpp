@@ -6,6 +6,7 @@
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "simmodheli/analysis/trim.hpp"
 #include "simmodheli/errors.hpp"
@@ -85,7 +86,7 @@ std::vector<int> state_positions(const Helicopter& model) {
   return out;
 }
 
-constexpr char kMagic[8] = {'S', 'M', 'H', 'F', 'M', 'U', '2', '\0'};
+constexpr char kMagic[8] = {'S', 'M', 'H', 'F', 'M', 'U', '3', '\0'};
 
 }  // namespace
 
@@ -201,9 +202,15 @@ HelicopterParameters Slave::airframe() const {
 
 ModelOptions Slave::model_options() const {
   ModelOptions o;
-  // Enumeration values 1, 2, ...: the EnumTable's items in order (fmu_variables.cpp).
-  o.flapping = EnumTable<FlappingModel>::kItems[static_cast<int>(param(Group::Option, 0)) - 1].value;
-  o.flybar = EnumTable<FlybarModel>::kItems[static_cast<int>(param(Group::Option, 1)) - 1].value;
+  int i = 0;
+  ModelOptions::fields([&](const char*, auto member, const char*) {
+    using T = std::decay_t<decltype(o.*member)>;
+    const double x = param(Group::Option, i++);
+    if constexpr (std::is_same_v<T, bool>)
+      o.*member = x != 0.0;
+    else  // enumeration values 1, 2, ...: the EnumTable's items in order (fmu_variables.cpp)
+      o.*member = EnumTable<T>::kItems[static_cast<std::size_t>(x) - 1].value;
+  });
   return o;
 }
 
@@ -218,10 +225,13 @@ IntegratorOptions Slave::integrator_options(int n) const {
   return o;
 }
 
-Eigen::Vector4d Slave::inputs() const {
-  Eigen::Vector4d u;
-  for (int i = 0; i < 4; ++i) u[i] = value(lookup(value_reference(Group::Input, i)));
-  if (param(Group::Trim, 6) != 0.0) u += trim_u_;  // deviations from the trim
+Eigen::VectorXd Slave::inputs() const {
+  // The four blade pitches, and the throttle when the model takes it (rotor_speed = throttle).
+  const int n = model_ ? model_->n_inputs() : kInputs;
+  Eigen::VectorXd u(n);
+  for (int i = 0; i < kInputs; ++i) u[i] = value(lookup(value_reference(Group::Input, i)));
+  if (n > kInputs) u[kInputs] = value(lookup(value_reference(Group::Input, 7)));
+  if (param(Group::Trim, 6) != 0.0) u += trim_u_.head(n);  // deviations from the trim
   return u;
 }
 
@@ -244,7 +254,7 @@ void Slave::ensure_model() {
   const int n = model->n_states();
   std::vector<int> state_index = state_positions(*model);
   Eigen::VectorXd x0(n);
-  Eigen::Vector4d trim_u = Eigen::Vector4d::Zero();
+  TrimInputs trim_u = TrimInputs::Zero();
   std::string info;
   if (param(Group::Trim, 0) != 0.0) {
     TrimCondition c;
@@ -267,9 +277,10 @@ void Slave::ensure_model() {
     if (!r.success)
       throw SolverError("trim", "FMU initialisation", -1, "TRIM_NOT_CONVERGED", t0_, "the " + os.str() + " failed");
     x0 = r.x;
-    trim_u = r.u;
+    trim_u.head(r.u.size()) = r.u;
     info = os.str() + "; inputs theta0 = " + show(r.u[0]) + ", theta1c = " + show(r.u[1]) +
-           ", theta1s = " + show(r.u[2]) + ", theta0t = " + show(r.u[3]) + " rad";
+           ", theta1s = " + show(r.u[2]) + ", theta0t = " + show(r.u[3]) + " rad" +
+           (r.u.size() > kInputs ? ", throttle = " + show(r.u[kInputs]) : std::string());
   } else {
     for (const auto& v : variables()) {
       if (v.group != Group::InitialState) continue;
@@ -278,8 +289,8 @@ void Slave::ensure_model() {
       if (i >= 0)
         x0[i] = x;
       else if (x != 0.0)
-        throw std::invalid_argument("FMU: " + v.name + " = " + show(x) + " is invalid: the model (flapping, flybar) "
-                                    "has no state " + v.name.substr(0, v.name.size() - 2) + ", so it must be 0");
+        throw std::invalid_argument("FMU: " + v.name + " = " + show(x) + " is invalid: the model's options "
+                                    "have no state " + v.name.substr(0, v.name.size() - 2) + ", so it must be 0");
     }
   }
   const IntegratorOptions opts = integrator_options(n);
@@ -332,7 +343,7 @@ void Slave::refresh_outputs() {
   ensure_model();
   if (!outputs_dirty_) return;
   const Eigen::VectorXd& x = sim_->state();
-  const Eigen::Vector4d u = inputs();
+  const Eigen::VectorXd u = inputs();
   const Eigen::Vector3d w = wind();
   model_->check_state(x);
   model_->check_input(u);
@@ -366,6 +377,11 @@ double Slave::output(const Variable& v) {
           refresh_outputs();
           return loads_.beta[k];
         }
+      if (name == "omega") return model_->parameters().mr_omega;  // constant rotor speed
+      // A servo position without servos: the blade pitch is the command.
+      const std::vector<std::string>& in = model_->input_names();
+      for (int k = 0; k < kInputs; ++k)
+        if (name == in[static_cast<std::size_t>(k)] + "_servo") return inputs()[k];
       return 0.0;
     }
     case Group::Load:
@@ -441,7 +457,7 @@ std::vector<char> Slave::serialize(const State& s) {
   put(out, s.t);
   put<std::uint64_t>(out, static_cast<std::uint64_t>(s.x.size()));
   for (Eigen::Index i = 0; i < s.x.size(); ++i) put(out, s.x[i]);
-  for (int i = 0; i < 4; ++i) put(out, s.trim_u[i]);
+  for (int i = 0; i < s.trim_u.size(); ++i) put(out, s.trim_u[i]);
   return out;
 }
 
@@ -470,7 +486,7 @@ Slave::State Slave::deserialize(const char* data, std::size_t size) {
   if (nx > static_cast<std::uint64_t>(kMaxStates)) throw std::invalid_argument("FMU: the serialized state has a wrong size");
   s.x.resize(static_cast<Eigen::Index>(nx));
   for (Eigen::Index i = 0; i < s.x.size(); ++i) s.x[i] = r.get<double>();
-  for (int i = 0; i < 4; ++i) s.trim_u[i] = r.get<double>();
+  for (int i = 0; i < s.trim_u.size(); ++i) s.trim_u[i] = r.get<double>();
   if (r.left != 0) throw std::invalid_argument("FMU: the serialized state has trailing bytes");
   return s;
 }

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <unordered_map>
 
 #include "simmodheli/interop/fmu_slave.hpp"
@@ -39,28 +40,61 @@ unsigned base(Group g) {
   return 0;
 }
 
-// The full 22-state model's rows (state_table.hpp): the FMU's state outputs and their start
-// values; a reduced model (Slave) reports the quasi-steady or zero value of a row it lacks.
+// Every block's rows, each block at its largest option (state_table.hpp): the FMU's state
+// outputs and their start values; a model with fewer options (Slave) reports the
+// quasi-steady, nominal or zero value of a row it lacks.
+ModelOptions full_options() {
+  ModelOptions full;
+  full.flapping = FlappingModel::Dynamic;
+  full.flybar = FlybarModel::SecondOrder;
+  full.rotor_speed = RotorSpeedModel::Governed;
+  full.ground = true;
+  full.servos = true;
+  return full;
+}
+
 const std::vector<StateTableEntry>& full_state_rows() {
-  static const std::vector<StateTableEntry> rows = [] {
-    ModelOptions full;
-    full.flapping = FlappingModel::Dynamic;
-    full.flybar = FlybarModel::SecondOrder;
-    return Helicopter(HelicopterParameters{}, full).state_rows();
-  }();
+  static const std::vector<StateTableEntry> rows = Helicopter(HelicopterParameters{}, full_options()).state_rows();
   return rows;
 }
 
-// A row's meaning, with what a reduced model reports for it.
+bool ends_with(const std::string& s, const char* tail) {
+  const std::string t(tail);
+  return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
+}
+
+// A row's meaning, with what a model without its block reports for it.
 std::string state_description(const StateTableEntry& e) {
   std::string d = e.row->doc;
-  const std::string block = e.block->name;
+  const std::string block = e.block->name, name = e.row->name;
   if (block == "flapping")
     d += e.row->rotor == RotorRole::Angle ? " (quasi-steady value with flapping = quasi_steady)"
                                            : " (0 with flapping = quasi_steady)";
   else if (block == "flybar")
     d += " (0 with flybar = none)";
+  else if (block == "rotor_speed")
+    d += name == "omega" ? " (mr_omega with rotor_speed = constant)" : " (0 without the governor)";
+  else if (block == "servos")
+    d += ends_with(name, "_dot") ? " (0 with servos = false)" : " (the command with servos = false)";
+  else if (block == "ground")
+    d += " (0 with ground = false)";
   return d;
+}
+
+// The FMI enumeration type of an option's enum: its EnumTable name without "Model".
+template <class E>
+std::string enum_type_name() {
+  std::string n = EnumTable<E>::kName;
+  if (ends_with(n, "Model")) n.resize(n.size() - 5);
+  return n;
+}
+
+template <class E>
+int enum_index(E value) {  // FMI enumeration values 1, 2, ... in the EnumTable's order
+  const auto& items = EnumTable<E>::kItems;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (items[i].value == value) return static_cast<int>(i) + 1;
+  return 1;
 }
 
 std::vector<Variable> build_table() {
@@ -102,6 +136,9 @@ std::vector<Variable> build_table() {
     add(Group::Input, 4 + i, wind[i], Type::Real, Causality::Input, Variability::Continuous, "m/s",
         std::string("uniform wind, earth axes (NED), ") + (i == 0 ? "north" : i == 1 ? "east" : "down") +
             " component, held over each step");
+  range(add(Group::Input, 7, "throttle", Type::Real, Causality::Input, Variability::Continuous, "",
+            "engine throttle, 0 to 1 (used with rotor_speed = throttle, ignored otherwise)", 0.0),
+        0.0, 1.0);
 
   const auto& states = full_state_rows();
   for (std::size_t i = 0; i < states.size(); ++i)
@@ -114,6 +151,8 @@ std::vector<Variable> build_table() {
   for (int i = 0; i < kInputs; ++i)
     add(Group::TrimInput, i, "trim_" + inputs[i], Type::Real, Causality::Output, Variability::Discrete, "rad",
         std::string("trim value of ") + inputs[i] + " (start_at_trim; 0 otherwise)");
+  add(Group::TrimInput, kInputs, "trim_throttle", Type::Real, Causality::Output, Variability::Discrete, "",
+      "trim value of throttle (start_at_trim with rotor_speed = throttle; 0 otherwise)");
 
   const auto& fields = HelicopterParameters::fields();
   const HelicopterParameters defaults;
@@ -126,12 +165,21 @@ std::vector<Variable> build_table() {
           f.range.min, f.range.max);
   }
 
-  add(Group::Option, 0, "flapping", Type::Enumeration, Causality::Parameter, Variability::Fixed, "",
-      EnumTable<FlappingModel>::kDoc, 1.0)
-      .declared_type = "Flapping";
-  add(Group::Option, 1, "flybar", Type::Enumeration, Causality::Parameter, Variability::Fixed, "",
-      EnumTable<FlybarModel>::kDoc, 1.0)
-      .declared_type = "Flybar";
+  // One parameter per model option (ModelOptions::fields()): an enumeration per enum, a
+  // Boolean per flag, starting at the option's default.
+  int option = 0;
+  const ModelOptions default_options;
+  ModelOptions::fields([&](const char* name, auto member, const char* doc) {
+    using T = std::decay_t<decltype(default_options.*member)>;
+    if constexpr (std::is_same_v<T, bool>) {
+      add(Group::Option, option++, name, Type::Boolean, Causality::Parameter, Variability::Fixed, "", doc,
+          (default_options.*member) ? 1.0 : 0.0);
+    } else {
+      add(Group::Option, option++, name, Type::Enumeration, Causality::Parameter, Variability::Fixed, "", doc,
+          enum_index(default_options.*member))
+          .declared_type = enum_type_name<T>();
+    }
+  });
 
   const IntegratorOptions io;
   range(add(Group::Solver, 0, "rtol", Type::Real, Causality::Parameter, Variability::Fixed, "",
@@ -314,23 +362,28 @@ const std::vector<Variable>& variables() {
 namespace {
 // An option's enumeration from its EnumTable (state_table.hpp): values 1, 2, ... in its order.
 template <class E>
-Enumeration from_table(const char* name) {
-  Enumeration e{name, EnumTable<E>::kDoc, {}};
+Enumeration from_table() {
+  Enumeration e{enum_type_name<E>(), EnumTable<E>::kDoc, {}};
   for (const auto& item : EnumTable<E>::kItems) e.items.push_back({item.name, item.doc});
   return e;
 }
 }  // namespace
 
 const std::vector<Enumeration>& enumerations() {
-  static const std::vector<Enumeration> e = {
-      from_table<FlappingModel>("Flapping"),
-      from_table<FlybarModel>("Flybar"),
-      {"InputChange",
+  static const std::vector<Enumeration> e = [] {
+    std::vector<Enumeration> out;
+    const ModelOptions o;
+    ModelOptions::fields([&](const char*, auto member, const char*) {
+      using T = std::decay_t<decltype(o.*member)>;
+      if constexpr (!std::is_same_v<T, bool>) out.push_back(from_table<T>());
+    });
+    out.push_back({"InputChange",
        "CVODE's treatment of an input change at a communication point",
        {{"restart", "CVodeReInit with CVODE's first-step estimate"},
         {"restart_keep_step", "CVodeReInit with the last step as the first"},
-        {"continue", "no restart: stop exactly at the point and go on with CVODE's history"}}},
-  };
+        {"continue", "no restart: stop exactly at the point and go on with CVODE's history"}}});
+    return out;
+  }();
   return e;
 }
 
@@ -422,7 +475,8 @@ Description describe(const std::map<std::string, double>& starts, const Descript
   for (const auto& v : variables()) {
     if (v.causality != Causality::Parameter && v.causality != Causality::Input) continue;
     double s = probe.get(v.name);
-    if (trimmed && !relative && v.group == Group::Input && v.index < kInputs && !starts.count(v.name))
+    if (trimmed && !relative && v.group == Group::Input && (v.index < kInputs || v.name == "throttle") &&
+        !starts.count(v.name))
       s = probe.get("trim_" + v.name);
     start[position(v)] = s;
     sv << v.value_reference << " " << number(s) << " " << v.name << "\n";

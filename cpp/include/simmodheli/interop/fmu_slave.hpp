@@ -62,6 +62,8 @@ class Slave {
   /// from it agrees with the uninterrupted run to the integration tolerance, and exactly
   /// when the uninterrupted run restarted there too (the input or wind changed at that
   /// point under the default input_change = restart).
+  /// The trim's inputs: the four blade pitches and the throttle (0 unless rotor_speed = throttle).
+  using TrimInputs = Eigen::Matrix<double, kInputs + 1, 1>;
   struct State {
     std::vector<double> values;
     bool initialised = false;
@@ -69,7 +71,7 @@ class Slave {
     bool has_point = false;  ///< a model was built: (t, x) and trim_u hold
     double t = 0.0;
     Eigen::VectorXd x;
-    Eigen::Vector4d trim_u = Eigen::Vector4d::Zero();
+    TrimInputs trim_u = TrimInputs::Zero();
   };
   State get_state() const;
   void set_state(const State& s);
@@ -87,7 +89,7 @@ class Slave {
   HelicopterParameters airframe() const;
   ModelOptions model_options() const;
   IntegratorOptions integrator_options(int n) const;
-  Eigen::Vector4d inputs() const;
+  Eigen::VectorXd inputs() const;
   Eigen::Vector3d wind() const;
   void ensure_model();
   void rebuild_if_tuned();
@@ -102,7 +104,7 @@ class Slave {
   std::shared_ptr<const Helicopter> model_;
   std::unique_ptr<Simulator> sim_;
   std::vector<int> state_index_;  ///< full-model state -> index in the model, -1 if absent
-  Eigen::Vector4d trim_u_ = Eigen::Vector4d::Zero();
+  TrimInputs trim_u_ = TrimInputs::Zero();
   ComponentLoads<double> loads_;
   Eigen::VectorXd xdot_;
   std::string info_;
