@@ -14,6 +14,7 @@ then loaded by its rotor does.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Dict, Optional
 
@@ -23,7 +24,47 @@ from scipy import optimize
 from . import _check
 from ._core import SolverError, rotation_body_to_earth
 
-__all__ = ["RestPoint", "rest_state"]
+__all__ = ["RestPoint", "rest_state", "skid_depth", "clear_altitude"]
+
+
+def skid_depth(heli, altitude: float, x=None) -> float:
+    """How deep [m] the lowest skid point is below the terrain (negative: its height above
+    it) with the centre of mass at ``altitude``, level, or at the attitude of the state
+    ``x`` when given; the terrain is at ``ground_altitude``."""
+    points = np.asarray(heli.core.gear_points)  # (3, 4) body axes from the c.g.
+    if x is not None:
+        names = heli.state_names
+        R = np.asarray(rotation_body_to_earth(*(float(x[names.index(k)]) for k in ("phi", "theta", "psi"))))
+        points = R @ points
+    return float(-altitude + np.max(points[2]) + heli.params.ground_altitude)
+
+
+def clear_altitude(heli) -> float:
+    """The altitude [m] of the centre of mass, level, at which the skids just touch the
+    terrain: a trim in the air is above it."""
+    return skid_depth(heli, 0.0)
+
+
+def check_airborne(heli, altitude: float, what: str, x=None, remedy: str = "") -> None:
+    """ValueError when the skids of a ground model are in the terrain at ``altitude`` (level,
+    or at the attitude of ``x``): a trim is of free flight. (At altitude 0, the default, the
+    X-Treme's skids are 0.21 m deep, which a trim meets with the collective pushing the
+    helicopter into the ground, theta0 = -38.9 deg.) ``what`` opens the message, ``remedy``
+    replaces its advice."""
+    if not heli.options.get("ground"):
+        return
+    depth = skid_depth(heli, altitude, x)
+    if depth <= 0.0:
+        return
+    attitude = "at the trim's attitude" if x is not None else "level"
+    hover = math.ceil(100.0 * (clear_altitude(heli) + 2.0)) / 100.0
+    remedy = remedy or (f"trim higher (e.g. altitude={hover:g}, the skids 2 m up), or use rest_state() for the "
+                        f"helicopter on its skids")
+    raise ValueError(
+        f"{what}altitude = {altitude:g} m puts the skids {depth:.3f} m into the terrain ({attitude}; the terrain "
+        f"at ground_altitude = {heli.params.ground_altitude:g} m, the skids gear_z = {heli.params.gear_z:g} m "
+        f"below the centre of mass): a trim is of the helicopter in the air, above altitude "
+        f"{altitude + depth:.3f} m where its skids clear the terrain; {remedy}")
 
 
 @dataclass(frozen=True)

@@ -359,6 +359,10 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     res = SimulationResult.from_solution(sol, heli.state_names)
     res.extras.update({name: inputs[i] for i, name in enumerate(heli.input_names)})
     res.extras["inputs"] = inputs
+    res.input_names = tuple(heli.input_names)
+    res.attrs = {"model": repr(heli), "method": method, "rtol": float(opts.rtol),
+                 "inputs": "u(t, x)" if callable(u) else "constant",
+                 "wind": "none" if wind_ned is None else repr(wind.tolist())}
     return res
 
 

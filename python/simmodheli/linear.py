@@ -242,7 +242,7 @@ def modes_of(A: np.ndarray, names: Sequence[str], rotor_speed: float, n_dominant
     return out
 
 
-@dataclass
+@dataclass(repr=False)
 class LinearModel:
     """x' = A x + B u about a trim point (deviations from it), with named states and inputs."""
 
@@ -254,6 +254,14 @@ class LinearModel:
     rotor_speed: float
 
     __eq__ = dataclass_eq
+
+    def __repr__(self) -> str:
+        # One line (the generated repr printed A, B and the trim point, about 110 lines).
+        lam = self.eigenvalues()
+        condition = getattr(self.trim_point, "condition", None)
+        about = f", about {condition}" if condition is not None else ""
+        return (f"LinearModel({len(self.state_names)} states, {len(self.input_names)} inputs{about}, "
+                f"largest real part of an eigenvalue {lam.real.max():.4g} 1/s)")
 
     def to_statespace(self):
         """A ``control.StateSpace`` with the state and input names; the outputs are the states."""

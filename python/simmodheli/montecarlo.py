@@ -33,11 +33,12 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _dataset as _dataset_names
 from . import control
-from ._tables import STATE_UNITS
 from .batch import executors, runner
-from .control.closed_loop import _disturbances, _noise_matrix, _reference_array, _sample_times
-from .control.design import TRACKED
+from .control.closed_loop import (_disturbances, _noise_matrix, _reference_array, _sample_times, run_attrs,
+                                   tracking_error, tracking_metrics)
+from .control.design import ERROR_NAMES, REFERENCE_NAMES, TRACKED
 from .uncertainty import Uncertainty
 
 __all__ = ["closed_loop", "case_seeds", "CHANNELS", "METRICS"]
@@ -46,8 +47,6 @@ __all__ = ["closed_loop", "case_seeds", "CHANNELS", "METRICS"]
 CHANNELS = TRACKED
 #: The per-case metrics of the Dataset.
 METRICS = ("max_abs_error", "rms_error", "saturation_fraction", "success", "message", "samples")
-REFERENCE_NAMES = tuple(f"{c}_c" for c in CHANNELS)
-ERROR_NAMES = tuple(f"e_{c}" for c in CHANNELS)
 #: The accuracy preset when none is given: simulate_closed_loop's default.
 DEFAULT_ACCURACY = inspect.signature(control.simulate_closed_loop).parameters["accuracy"].default
 
@@ -157,29 +156,20 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
     return keys, values, refused, noise, wind
 
 
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    return np.arctan2(np.sin(angle), np.cos(angle))
-
-
 def _metrics(batch: runner.ClosedLoopBatch, tracked: List[int]) -> Dict[str, np.ndarray]:
     """Per case, over its recorded samples: max |e| and RMS of the tracking error e = r - x
     (the true state, heading wrapped), and the fraction of samples at which each actuator
-    was at a limit. Computed case by case (the same arithmetic whatever the chunk)."""
+    was at a limit, as a single run's (ClosedLoopResult.metrics). Computed case by case (the
+    same arithmetic whatever the chunk)."""
     n = len(batch)
     out = {"max_abs_error": np.full((n, 4), np.nan), "rms_error": np.full((n, 4), np.nan),
            "saturation_fraction": np.full((n, 4), np.nan), "error": np.full((n, 4, batch.t.size), np.nan)}
     for i in range(n):
         x = batch.x[i][tracked]
         m = int(np.count_nonzero(np.isfinite(x[0])))
-        e = batch.references[i] - x
-        e[1] = _wrap(e[1])
-        out["error"][i] = e
-        if m == 0:
-            continue
-        ei = e[:, :m]
-        out["max_abs_error"][i] = np.max(np.abs(ei), axis=1)
-        out["rms_error"][i] = np.sqrt(np.mean(ei * ei, axis=1))
-        out["saturation_fraction"][i] = np.mean(batch.saturated[i][:, :m], axis=1)
+        out["error"][i] = e = tracking_error(batch.references[i], x)
+        out["max_abs_error"][i], out["rms_error"][i], out["saturation_fraction"][i] = tracking_metrics(
+            e[:, :m], batch.saturated[i][:, :m])
     return out
 
 
@@ -313,47 +303,39 @@ def _dataset(xr, heli, spec: _Spec, unc, r: Dict[str, Any], times, kept_series, 
     case_time = ("case", "time")
     data: Dict[str, Any] = {}
     for j, s in enumerate(spec.states):
-        data[s] = (case_time, r["x"][:, j], {"units": STATE_UNITS[s], "long_name": f"state {s}"})
+        data[s] = (case_time, r["x"][:, j], _dataset_names.state_attrs(s))
     for k, name in enumerate(inputs):
         if name in kept_series:
-            data[name] = (case_time, r["u"][:, k], {"units": "rad", "long_name": f"command {name}"})
+            data[name] = (case_time, r["u"][:, k], _dataset_names.input_attrs(name))
     for k, c in enumerate(CHANNELS):
         if REFERENCE_NAMES[k] in kept_series:
-            data[REFERENCE_NAMES[k]] = (case_time, r["references"][:, k], {"units": STATE_UNITS[c],
-                                                                           "long_name": f"reference of {c}"})
+            data[REFERENCE_NAMES[k]] = (case_time, r["references"][:, k], _dataset_names.reference_attrs(c))
         if ERROR_NAMES[k] in kept_series:
-            data[ERROR_NAMES[k]] = (case_time, r["error"][:, k], {
-                "units": STATE_UNITS[c], "long_name": f"tracking error {c}_c - {c} (true state)"})
+            data[ERROR_NAMES[k]] = (case_time, r["error"][:, k], _dataset_names.error_attrs(c))
+    metric = _dataset_names.metric_attrs
     if "saturated" in kept_series:
-        data["saturated"] = (("case", "input", "time"), r["saturated"], {"long_name": "actuator at a limit"})
-    data["max_abs_error"] = (("case", "channel"), r["max_abs_error"],
-                             {"long_name": "max |reference - true state| over the run"})
-    data["rms_error"] = (("case", "channel"), r["rms_error"], {"long_name": "RMS of reference - true state"})
-    data["saturation_fraction"] = (("case", "input"), r["saturation_fraction"],
-                                   {"long_name": "fraction of the samples with the actuator at a limit"})
-    data["success"] = ("case", r["success"], {"long_name": "the flight reached its end time"})
-    data["message"] = ("case", np.array(r["message"], dtype=str), {"long_name": "the run's or the failure's message"})
-    data["samples"] = ("case", r["samples"], {"long_name": "samples completed"})
-    data["steps"] = ("case", r["steps"], {"long_name": "integrator steps (CVODE, ARKODE, RK4 or ETDRK4)"})
+        data["saturated"] = (("case", "input", "time"), r["saturated"], metric("saturated"))
+    data["max_abs_error"] = (("case", "channel"), r["max_abs_error"], metric("max_abs_error"))
+    data["rms_error"] = (("case", "channel"), r["rms_error"], metric("rms_error"))
+    data["saturation_fraction"] = (("case", "input"), r["saturation_fraction"], metric("saturation_fraction"))
+    data["success"] = ("case", r["success"], metric("success"))
+    data["message"] = ("case", np.array(r["message"], dtype=str), metric("message"))
+    data["samples"] = ("case", r["samples"], metric("samples"))
+    data["steps"] = ("case", r["steps"], metric("steps"))
     data["start_inputs"] = (("case", "input"), r["u0"], {"units": "rad", "long_name": "trim inputs at the start"})
     if unc is not None:
         data["refused_draws"] = ("case", r["refused_draws"], {"long_name": "parameter draws refused before this "
                                                                           "case's (redraw_invalid)"})
-    coords: Dict[str, Any] = {"case": np.arange(n), "time": ("time", times, {"units": "s"}),
+    coords: Dict[str, Any] = {"case": np.arange(n), "time": _dataset_names.time_coord(times),
                               "channel": list(CHANNELS), "input": inputs}
     for j, key in enumerate(unc.names if unc is not None else ()):
         coords[key] = ("case", r["values"][:, j], {"units": heli.params.units[key] or "1",
                                                    "long_name": f"drawn {key}"})
-    from . import __version__
-
-    attrs = {"title": "SimModHeli Monte Carlo closed loop", "simmodheli_version": __version__,
-             "n": int(n), "t_final": spec.t_final, "accuracy": spec.accuracy,
-             "maneuver": getattr(spec.maneuver, "description", repr(spec.maneuver)),
-             "controller": type(spec.controller).__name__, "model": repr(heli),
-             "uncertain": repr(unc) if unc is not None else "none", "noise": repr(spec.noise),
-             "redraw_invalid": int(spec.redraw_invalid),
-             "wind": repr(spec.wind),
-             "seed_entropy": _text(spec.entropy), "seed_spawn_key": _text(spec.spawn_key),
-             "seeds": "case i: SeedSequence(seed_entropy, spawn_key).spawn(n)[i].spawn(2) = (parameters, run); "
-                      "simmodheli.montecarlo.case_seeds(ds, i)"}
+    attrs = _dataset_names.dataset_attrs(
+        "SimModHeli Monte Carlo closed loop", n=int(n),
+        **run_attrs(heli, spec.controller, spec.maneuver, spec.t_final, spec.accuracy, spec.noise, spec.wind),
+        uncertain=repr(unc) if unc is not None else "none", redraw_invalid=int(spec.redraw_invalid),
+        seed_entropy=_text(spec.entropy), seed_spawn_key=_text(spec.spawn_key),
+        seeds="case i: SeedSequence(seed_entropy, spawn_key).spawn(n)[i].spawn(2) = (parameters, run); "
+              "simmodheli.montecarlo.case_seeds(ds, i)")
     return xr.Dataset(data, coords=coords, attrs=attrs)

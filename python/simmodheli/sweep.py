@@ -40,7 +40,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _check
+from . import _check, _dataset
 from .batch import executors, runner
 from .batch.runner import CONDITION_KEYS
 from .linear import KINEMATIC_STATES, modes_of
@@ -231,8 +231,8 @@ def grid(params, axes: Mapping, analysis="trim", executor="threads", *, flapping
     else:
         data = _trim_data(heli, executors.concatenate(parts), shape, dims, analysis)
     name = analysis if isinstance(analysis, str) else getattr(analysis, "__name__", "analysis")
-    attrs = {"title": f"SimModHeli sweep: {name}",
-             "model": repr(heli), "condition": repr({k: v for k, v in condition.items()})}
+    attrs = _dataset.dataset_attrs(f"SimModHeli sweep: {name}", model=repr(heli),
+                                   condition=repr({k: v for k, v in condition.items()}))
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -246,10 +246,9 @@ def _trim_data(heli, r, shape, dims, analysis) -> Dict[str, Any]:
     data: Dict[str, Any] = {}
     g = lambda a: a.reshape(shape + a.shape[1:])  # noqa: E731
     for j, s in enumerate(heli.state_names):
-        data[s] = (dims, g(r["x"][:, j]), {"units": heli.state_units[j], "long_name": f"trim state {s}"})
+        data[s] = (dims, g(r["x"][:, j]), _dataset.state_attrs(s, "trim state"))
     for k, name in enumerate(heli.input_names):
-        data[name] = (dims, g(r["u"][:, k]), {"units": "1" if name == "throttle" else "rad",
-                                               "long_name": f"trim input {name}"})
+        data[name] = (dims, g(r["u"][:, k]), _dataset.input_attrs(name, "trim input"))
     data["residual_norm"] = (dims, g(r["residual_norm"]))
     data["iterations"] = (dims, g(r["iterations"]))
     data["success"] = (dims, g(np.asarray(r["success"])))

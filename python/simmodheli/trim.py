@@ -19,6 +19,7 @@ import numpy as np
 from . import _core
 from ._core import SolverError
 from ._equality import dataclass_eq
+from .ground import check_airborne
 
 
 class TrimError(SolverError):
@@ -73,6 +74,22 @@ class TrimPoint:
         return float(self.x[self.heli.state_index(name)])
 
     @property
+    def state_names(self) -> tuple:
+        """The names of the entries of ``x``."""
+        return tuple(self.heli.state_names)
+
+    @property
+    def input_names(self) -> tuple:
+        """The names of the entries of ``u`` (and the keys of ``inputs``)."""
+        return tuple(self.heli.input_names)
+
+    @property
+    def inputs_array(self) -> np.ndarray:
+        """The inputs as an array in ``input_names`` order, as results hold them (a copy of
+        ``u``; ``inputs`` is the same by name)."""
+        return np.array(self.u, dtype=float)
+
+    @property
     def rotor_speed(self) -> float:
         """The main rotor speed [rad/s]: the state ``omega``, or ``mr_omega`` when constant."""
         if "omega" in self.heli.state_names:
@@ -123,6 +140,7 @@ def trim(heli, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: fl
         ("sideslip", sideslip), ("altitude", altitude))}
     tolerance = _check.real("tolerance", tolerance, positive=True)
     max_evaluations = _check.integer("max_evaluations", max_evaluations, minimum=1)
+    check_airborne(heli, condition["altitude"], "trim: ")
     raw_guess = None
     if guess is not None:
         if not isinstance(guess, TrimPoint) or guess.x.size != heli.n_states or guess.u.size != heli.n_inputs:
@@ -136,6 +154,7 @@ def trim(heli, speed: float = 0.0, flight_path_angle: float = 0.0, turn_rate: fl
     residuals = dict(zip(r.residual_names, map(float, r.residuals)))
     if not r.success:
         raise TrimError(r.message, condition, r.x, r.u, residuals)
+    check_airborne(heli, condition["altitude"], "trim: ", np.asarray(r.x))  # a skid dipped by the attitude
     if r.beyond_limits:  # accepted with allow_beyond_limits=True
         warnings.warn(f"trim for {condition} accepted beyond the actuator limits: {r.beyond_limits}",
                       TrimLimitWarning, stacklevel=3)

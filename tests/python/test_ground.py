@@ -205,3 +205,39 @@ def test_rest_never_calls_a_failure_converged(heli, monkeypatch):
     with pytest.raises(sm.SolverError, match="no rest on the skids found") as e:
         heli.rest_state()
     assert "converged" not in str(e.value) and "the equations do not hold" in str(e.value)
+
+
+def test_a_trim_with_the_skids_in_the_terrain_says_so(heli):
+    """At altitude 0 (the default) the skids are gear_z = 0.21 m into the terrain: the trim
+    is refused with that cause and the altitude at which they clear it (it was a theta0
+    beyond its actuator limit: the rotor pushing the helicopter into the ground)."""
+    with pytest.raises(ValueError, match=r"trim: altitude = 0 m puts the skids 0\.212 m into the terrain \(level; "
+                                         r"the terrain at ground_altitude = 0 m.*above altitude 0\.212 m.*rest_state"):
+        heli.trim()
+    with pytest.raises(ValueError, match=r"altitude = 0\.1 m puts the skids 0\.112 m"):
+        heli.trim(speed=3.0, altitude=0.1)
+    assert sm.ground.clear_altitude(heli) == pytest.approx(XTREME.gear_z)
+    tp = heli.trim(altitude=sm.ground.clear_altitude(heli) + 0.05)  # just clear: a trim in ground effect
+    assert heli.component_loads(tp.x, tp.u)["gear_penetration"] < 0
+    # On a high airfield the altitude that clears is the terrain's plus gear_z.
+    high = sm.Helicopter(XTREME.replace(ground_altitude=1500.0), ground=True)
+    with pytest.raises(ValueError, match=r"altitude = 1000 m puts the skids 500\.212 m.*above altitude 1500\.21[23] m"):
+        high.trim(altitude=1000.0)
+    assert sm.Helicopter(XTREME).trim().residual_norm < 1e-8  # without the ground, altitude 0 is free air
+
+
+def test_the_skid_depth_follows_the_attitude(heli):
+    x = np.zeros(heli.n_states)
+    x[heli.state_index("theta")] = 0.2  # nose up: the rear skid ends go down
+    rear_down = -XTREME.gear_x_rear * math.sin(0.2) + XTREME.gear_z * math.cos(0.2)
+    assert sm.ground.skid_depth(heli, 1.0, x) == pytest.approx(rear_down - 1.0, abs=1e-12)
+    assert sm.ground.skid_depth(heli, 1.0) == pytest.approx(XTREME.gear_z - 1.0, abs=1e-12)
+    assert sm.ground.skid_depth(heli, 1.0, x) == pytest.approx(
+        heli.component_loads(heli.state(theta=0.2, z=-1.0), np.zeros(4))["gear_penetration"], abs=1e-12)
+
+
+def test_closed_loop_without_a_start_on_the_ground_says_what_to_give(heli, hover):
+    lq = control.design_lq(heli, hover)
+    with pytest.raises(ValueError, match=r"simulate_closed_loop: without x0 the run starts from the trim at "
+                                         r"altitude 0: .* 0\.212 m into the terrain.*give x0 and u0"):
+        control.simulate_closed_loop(heli, lq, maneuvers.paper_maneuver(), 1.0)

@@ -7,8 +7,10 @@ from typing import Optional
 import numpy as np
 
 from .. import _check, _core
+from .._tables import STATE_UNITS
+from ..ground import check_airborne
 from ..results import SimulationResult
-from .design import UNFED_STATES, Controller, LQController, ScheduledController
+from .design import ERROR_NAMES, REFERENCE_NAMES, TRACKED, UNFED_STATES, Controller, LQController, ScheduledController
 
 #: Memory budget of one closed-loop run or batch [bytes]: a run whose signals and results
 #: would need more (by the upper bound of _run_bytes) is refused before anything is
@@ -156,11 +158,15 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     ClosedLoopResult
         A SimulationResult at the samples: ``t``, ``x`` (n_states, n_samples + 1), extras
         ``inputs`` (the commands, 4 rows, also by name ``theta0``...), ``references`` (and
-        ``z_c``, ``psi_c``, ``u_c``, ``v_c``), ``error`` and ``saturated``, with
-        ``success``, ``message`` and the solver counters; with noise, ``sensor_noise``
-        (n_states, n_times), what the controller's measurement added to ``x``; with an
-        actuator signal, ``actuator_signal`` (4, n_times), ``applied`` (4, n_times: what the
-        actuators received) and ``actuator_saturated``.
+        ``z_c``, ``psi_c``, ``u_c``, ``v_c``), ``error`` (the tracking error, reference minus
+        the true state; by name ``e_z``...), ``measured_error`` (reference minus the measured
+        state, the controller's) and ``saturated``, with ``success``, ``message`` and the
+        solver counters; with a wind, ``wind`` (3, n_times: NED at the sample times); with
+        noise, ``sensor_noise`` (n_states, n_times), what the controller's measurement added
+        to ``x``; with an actuator signal, ``actuator_signal`` (4, n_times), ``applied``
+        (4, n_times: what the actuators received) and ``actuator_saturated``. Its
+        ``to_xarray()`` and ``to_dataframe()`` name, unit and label them as the Monte Carlo
+        Dataset does.
     """
     times = _sample_times(heli, controller, t_final)
     if accuracy not in ACCURACY_PRESETS:
@@ -169,6 +175,9 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
 
     if x0 is None:
         r0 = _reference_array(references, times, 0.0, 0.0)[:, 0]
+        check_airborne(heli, 0.0, "simulate_closed_loop: without x0 the run starts from the trim at altitude 0: ",
+                       remedy="give x0 and u0, those of heli.rest_state() (on the skids) or of a "
+                              "heli.trim(altitude=...) above the terrain")
         tp = heli.trim(speed=float(np.hypot(r0[2], r0[3])))
         x0 = np.array(tp.x)
         if u0 is None:
@@ -188,25 +197,64 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
                                      policy, raise_on_failure, WIND_INTERPOLATION[wind_interpolation], signal_m)
     m = np.asarray(sol.t).size
     inputs = np.asarray(sol.u)
-    extras = {"inputs": inputs, "references": refs[:, :m], "error": np.asarray(sol.error),
-              "saturated": np.asarray(sol.saturated)}
-    for i, name in enumerate(heli.input_names):
+    x = np.asarray(sol.x)
+    error = tracking_error(refs[:, :m], x[[names.index(c) for c in TRACKED]])
+    extras = {"inputs": inputs, "references": refs[:, :m], "error": error,
+              "measured_error": np.asarray(sol.error), "saturated": np.asarray(sol.saturated)}
+    input_names = tuple(controller.schedule[0].input_names)
+    for i, name in enumerate(input_names):
         extras[name] = inputs[i]
-    for i, name in enumerate(("z_c", "psi_c", "u_c", "v_c")):
+    for i, name in enumerate(REFERENCE_NAMES):
         extras[name] = refs[i, :m]
+    for i, name in enumerate(ERROR_NAMES):
+        extras[name] = error[i]
+    held = np.arange(m)  # a signal held over each sample: its last column again at the end time
     if wind_m.size:
-        extras["wind"] = wind_m[:, :m]
+        extras["wind"] = wind_m[:, np.minimum(held, wind_m.shape[1] - 1)]
     if noise_m.size:  # the last sample's measurement reuses the last column (as in C++)
-        extras["sensor_noise"] = noise_m[:, np.minimum(np.arange(m), noise_m.shape[1] - 1)]
+        extras["sensor_noise"] = noise_m[:, np.minimum(held, noise_m.shape[1] - 1)]
     if signal_m.size:
-        extras["actuator_signal"] = signal_m[:, np.minimum(np.arange(m), signal_m.shape[1] - 1)]
+        extras["actuator_signal"] = signal_m[:, np.minimum(held, signal_m.shape[1] - 1)]
         extras["applied"] = np.asarray(sol.applied)
         extras["actuator_saturated"] = np.asarray(sol.actuator_saturated)
     stats = sol.stats.as_dict()
     stats["restarts_after_failure"] = int(sol.restarts_after_failure)
-    res = ClosedLoopResult(t=np.asarray(sol.t), x=np.asarray(sol.x), state_names=names, success=bool(sol.success),
-                           message=str(sol.message), stats=stats, extras=extras)
-    return res
+    attrs = run_attrs(heli, controller, references, float(t_final), accuracy, noise, wind)
+    attrs.update(seed="none" if seed is None else str(seed), wind_interpolation=wind_interpolation)
+    return ClosedLoopResult(t=np.asarray(sol.t), x=x, state_names=names, success=bool(sol.success),
+                            message=str(sol.message), stats=stats, extras=extras, input_names=input_names,
+                            attrs=attrs)
+
+
+def run_attrs(heli, controller, references, t_final: float, accuracy: str, noise, wind) -> dict:
+    """What made a closed-loop run, as Dataset attributes (text and numbers): a single run's
+    and every Monte Carlo case's."""
+    return {"t_final": float(t_final), "accuracy": accuracy,
+            "maneuver": getattr(references, "description", repr(references)),
+            "controller": type(controller).__name__, "model": repr(heli), "noise": repr(noise), "wind": repr(wind)}
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return np.arctan2(np.sin(angle), np.cos(angle))
+
+
+def tracking_error(references: np.ndarray, tracked: np.ndarray) -> np.ndarray:
+    """e = r - x of the tracked channels (``TRACKED``, rows of ``references`` and of the true
+    states ``tracked``), the heading's wrapped to [-pi, pi]: a result's ``error``, the Monte
+    Carlo ``e_z``..."""
+    e = np.asarray(references, dtype=float) - tracked
+    e[1] = _wrap(e[1])
+    return e
+
+
+def tracking_metrics(error: np.ndarray, saturated: np.ndarray):
+    """(max |e|, RMS of e) per channel and the fraction of the samples at which each actuator
+    was at a limit, over the samples given (NaN for none)."""
+    if error.shape[1] == 0:
+        nan = np.full(error.shape[0], np.nan)
+        return nan, nan.copy(), np.full(saturated.shape[0], np.nan)
+    return (np.max(np.abs(error), axis=1), np.sqrt(np.mean(error * error, axis=1)),
+            np.mean(saturated, axis=1))
 
 
 def _actuator_signal(heli, signal, n_samples: int) -> np.ndarray:
@@ -278,7 +326,7 @@ def _checked_references(r, times) -> np.ndarray:
     bad = np.argwhere(~np.isfinite(r))
     if bad.size:
         i, k = bad[0]
-        raise ValueError(f"references: {('z_c', 'psi_c', 'u_c', 'v_c')[i]} = {r[i, k]} at t = {times[k]:g} s "
+        raise ValueError(f"references: {REFERENCE_NAMES[i]} = {r[i, k]} at t = {times[k]:g} s "
                          f"(sample {k}) is not finite")
     return r
 
@@ -320,7 +368,16 @@ def _solver_settings(heli, accuracy: str, rtol=None, atol=None, on_input_change=
 
 
 class ClosedLoopResult(SimulationResult):
-    """A SimulationResult at the controller's samples, with the commands and references."""
+    """A SimulationResult at the controller's samples, with the commands and references.
+
+    ``error`` (and ``result["e_z"]``...) is the tracking error, reference minus the true
+    state (heading wrapped), as the Monte Carlo Dataset's ``e_z``... and its metrics;
+    ``measured_error`` is what the controller integrated, reference minus the measured
+    state, which differs from it by the sensor noise. ``to_xarray()`` holds the variables of
+    a Monte Carlo case of the run (without the ``case`` dimension) and the run's wind and
+    noise."""
+
+    DATASET_TITLE = "SimModHeli closed loop"
 
     @property
     def u(self) -> np.ndarray:
@@ -329,8 +386,65 @@ class ClosedLoopResult(SimulationResult):
 
     @property
     def references(self) -> np.ndarray:
+        """The references (z_c, psi_c, u_c, v_c), (4, n_times)."""
         return self.extras["references"]
 
     @property
     def error(self) -> np.ndarray:
+        """The tracking error, reference minus the true state (z, psi, u, v), (4, n_times)."""
         return self.extras["error"]
+
+    @property
+    def measured_error(self) -> np.ndarray:
+        """Reference minus the measured state (with the sensor noise), the controller's error."""
+        return self.extras["measured_error"]
+
+    @property
+    def wind(self) -> Optional[np.ndarray]:
+        """The wind the run sampled (north, east, down) [m/s] at the sample times, or None."""
+        return self.extras.get("wind")
+
+    def metrics(self) -> dict:
+        """max_abs_error and rms_error (per channel of ``TRACKED``), saturation_fraction (per
+        input): the Monte Carlo Dataset's metrics of this run."""
+        names = ("max_abs_error", "rms_error", "saturation_fraction")
+        return dict(zip(names, tracking_metrics(self.error, self.extras["saturated"])))
+
+    def _summary(self) -> str:
+        e = self.metrics()["max_abs_error"]
+        units = [STATE_UNITS[c] for c in TRACKED]
+        worst = ", ".join(f"{c} {v:.3g} {unit}" for c, v, unit in zip(TRACKED, e, units))
+        return f"{super()._summary()}; max |e|: {worst}"
+
+    #: The series over a second dimension: (dimension, unit or None, long name).
+    SERIES = {
+        "saturated": ("input", None, "actuator at a limit"),
+        "measured_error": ("channel", None, "reference - measured state (what the controller integrated; "
+                                            "each channel in its state's unit)"),
+        "wind": ("ned", "m/s", "the sampled wind (NED) at the sample times"),
+        "sensor_noise": ("state", None, "sensor noise added to the measured state"),
+        "actuator_signal": ("input", "rad", "excitation added to the command"),
+        "applied": ("input", "rad", "what the actuators received"),
+        "actuator_saturated": ("input", None, "the command plus the excitation at a limit"),
+    }
+
+    def _dataset_variables(self):
+        from .. import _dataset
+
+        data, coords = super()._dataset_variables()
+        for k, c in enumerate(TRACKED):
+            data[REFERENCE_NAMES[k]] = ("time", self.references[k], _dataset.reference_attrs(c))
+            data[ERROR_NAMES[k]] = ("time", self.error[k], _dataset.error_attrs(c))
+        for name, (dim, unit, long_name) in self.SERIES.items():
+            if name in self.extras:
+                attrs = {"long_name": long_name} if unit is None else {"units": unit, "long_name": long_name}
+                data[name] = ((dim, "time"), self.extras[name], attrs)
+        for name, v in self.metrics().items():
+            data[name] = (("input" if name == "saturation_fraction" else "channel",), v, _dataset.metric_attrs(name))
+        data["samples"] = ((), int(self.t.size) - 1, _dataset.metric_attrs("samples"))  # intervals, as a case counts
+        coords.update({"channel": list(TRACKED), "input": list(self.input_names)})
+        if "wind" in data:
+            coords["ned"] = list(_dataset.NED)
+        if "sensor_noise" in data:
+            coords["state"] = list(self.state_names)
+        return data, coords

@@ -15,6 +15,10 @@ from .._equality import dataclass_eq
 
 #: The tracked outputs e = r - y: altitude (NED z, positive down), heading, body u and v.
 TRACKED = ("z", "psi", "u", "v")
+#: The references of the tracked outputs and their tracking errors, by name (the series of
+#: a closed-loop result and of the Monte Carlo Dataset).
+REFERENCE_NAMES = tuple(f"{c}_c" for c in TRACKED)
+ERROR_NAMES = tuple(f"e_{c}" for c in TRACKED)
 #: Model states left out of the feedback: the horizontal position does not enter the dynamics.
 UNFED_STATES = ("x", "y")
 #: The paper's actuator limit, +-8 deg on every blade pitch command (the xtreme preset's limit_* values).
@@ -56,7 +60,7 @@ class LoopCrossover:
                 f"{self.discrete_frequency:.3g} rad/s sampled, PM {self.phase_margin:.1f} deg)")
 
 
-@dataclass
+@dataclass(repr=False)
 class LQController:
     """A discrete LQ controller with integral action designed at one trim point.
 
@@ -95,6 +99,12 @@ class LQController:
 
     __eq__ = dataclass_eq
 
+    def __repr__(self) -> str:
+        # One line (the generated repr printed every gain and weight, about 150 lines).
+        worst = max((c.highest for c in self.crossovers), default=float("nan"))
+        return (f"LQController(at {self.speed:g} m/s, {self.rate_hz:g} Hz, {len(self.feedback_states)} feedback "
+                f"states, crossover up to {worst:.3g} rad/s of max {self.max_bandwidth:.3g})")
+
     @property
     def rate_hz(self) -> float:
         return 1.0 / self.sample_time
@@ -130,7 +140,7 @@ class LQController:
         Du = _reference_gain(self.C, self.Kx, self.Ki, T, self.reference_feedforward)
         return ct.ss(Phi, Gamma, np.vstack([Cy, Cu]), np.vstack([np.zeros((4, 4)), Du]), T,
                      states=list(self.feedback_states) + [f"xi_{s}" for s in TRACKED],
-                     inputs=[f"{s}_c" for s in TRACKED],
+                     inputs=list(REFERENCE_NAMES),
                      outputs=list(TRACKED) + list(self.input_names))
 
     def to_core(self, schedule_on: str = "reference") -> "_core.DController":
@@ -142,7 +152,7 @@ class LQController:
         _save([self], path, schedule_on)
 
 
-@dataclass
+@dataclass(repr=False)
 class ScheduledController:
     """LQ designs at several trim speeds; the D implementation interpolates the gains
     linearly in the speed (held at the ends)."""
@@ -150,6 +160,11 @@ class ScheduledController:
     designs: List[LQController]
 
     __eq__ = dataclass_eq
+
+    def __repr__(self) -> str:
+        s = self.speeds
+        return (f"ScheduledController({len(self.designs)} designs at {s.min():g}..{s.max():g} m/s, "
+                f"{1.0 / self.sample_time:g} Hz, {len(self.feedback_states)} feedback states)")
 
     @property
     def schedule(self) -> List[LQController]:
