@@ -13,6 +13,10 @@ from ._equality import dataclass_eq
 class SimulationResult:
     """Output of a simulation.
 
+    ``to_xarray()`` gives the run as an ``xarray.Dataset`` over ``time``, its variables named,
+    with units and long names, as in the Monte Carlo and sweep Datasets (one table,
+    ``simmodheli._dataset``); ``to_dataframe()`` as a pandas DataFrame indexed by time.
+
     Attributes
     ----------
     t : (n_times,) array of output times [s].
@@ -23,10 +27,6 @@ class SimulationResult:
     extras : the other series by name (e.g. the inputs ``theta0``... and ``inputs``).
     input_names : the names of the input series among the extras (a model's run).
     attrs : what made the run (the model, the method...), the Dataset's attributes.
-
-    ``to_xarray()`` gives the run as an ``xarray.Dataset`` over ``time``, its variables named,
-    with units and long names, as in the Monte Carlo and sweep Datasets
-    (:mod:`simmodheli._dataset`); ``to_dataframe()`` as a pandas DataFrame indexed by time.
     """
 
     t: np.ndarray

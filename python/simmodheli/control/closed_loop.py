@@ -248,7 +248,7 @@ def tracking_error(references: np.ndarray, tracked: np.ndarray) -> np.ndarray:
 
 
 def tracking_metrics(error: np.ndarray, saturated: np.ndarray):
-    """(max |e|, RMS of e) per channel and the fraction of the samples at which each actuator
+    """(``max |e|``, RMS of e) per channel and the fraction of the samples at which each actuator
     was at a limit, over the samples given (NaN for none)."""
     if error.shape[1] == 0:
         nan = np.full(error.shape[0], np.nan)
