@@ -45,26 +45,33 @@ def clear_altitude(heli) -> float:
     return skid_depth(heli, 0.0)
 
 
-def check_airborne(heli, altitude: float, what: str, x=None, remedy: str = "") -> None:
-    """ValueError when the skids of a ground model are in the terrain at ``altitude`` (level,
-    or at the attitude of ``x``): a trim is of free flight. (At altitude 0, the default, the
-    X-Treme's skids are 0.21 m deep, which a trim meets with the collective pushing the
-    helicopter into the ground, theta0 = -38.9 deg.) ``what`` opens the message, ``remedy``
-    replaces its advice."""
+def airborne_problem(heli, altitude: float, what: str, x=None, remedy: str = "") -> str:
+    """Why a trim of a ground model at ``altitude`` is not in the air (its skids in the
+    terrain, level or at the attitude of ``x``), or "" when it is or the model has no
+    ground. (At altitude 0, the default, the X-Treme's skids are 0.21 m deep, which a trim
+    meets with the collective pushing the helicopter into the ground, theta0 = -38.9 deg.)
+    ``what`` opens the message, ``remedy`` replaces its advice."""
     if not heli.options.get("ground"):
-        return
+        return ""
     depth = skid_depth(heli, altitude, x)
     if depth <= 0.0:
-        return
+        return ""
     attitude = "at the trim's attitude" if x is not None else "level"
     hover = math.ceil(100.0 * (clear_altitude(heli) + 2.0)) / 100.0
     remedy = remedy or (f"trim higher (e.g. altitude={hover:g}, the skids 2 m up), or use rest_state() for the "
                         f"helicopter on its skids")
-    raise ValueError(
-        f"{what}altitude = {altitude:g} m puts the skids {depth:.3f} m into the terrain ({attitude}; the terrain "
-        f"at ground_altitude = {heli.params.ground_altitude:g} m, the skids gear_z = {heli.params.gear_z:g} m "
-        f"below the centre of mass): a trim is of the helicopter in the air, above altitude "
-        f"{altitude + depth:.3f} m where its skids clear the terrain; {remedy}")
+    return (f"{what}altitude = {altitude:g} m puts the skids {depth:.3f} m into the terrain ({attitude}; the "
+            f"terrain at ground_altitude = {heli.params.ground_altitude:g} m, the skids gear_z = "
+            f"{heli.params.gear_z:g} m below the centre of mass): a trim is of the helicopter in the air, above "
+            f"altitude {altitude + depth:.3f} m where its skids clear the terrain; {remedy}")
+
+
+def check_airborne(heli, altitude: float, what: str, x=None, remedy: str = "") -> None:
+    """ValueError with :func:`airborne_problem`'s message when there is one: a trim is of
+    free flight."""
+    why = airborne_problem(heli, altitude, what, x, remedy)
+    if why:
+        raise ValueError(why)
 
 
 @dataclass(frozen=True)

@@ -241,3 +241,19 @@ def test_closed_loop_without_a_start_on_the_ground_says_what_to_give(heli, hover
     with pytest.raises(ValueError, match=r"simulate_closed_loop: without x0 the run starts from the trim at "
                                          r"altitude 0: .* 0\.212 m into the terrain.*give x0 and u0"):
         control.simulate_closed_loop(heli, lq, maneuvers.paper_maneuver(), 1.0)
+
+
+def test_every_trim_path_refuses_the_skids_in_the_terrain(heli):
+    """allow_beyond_limits does not make the rotor pushing into the ground a trim (it gave
+    theta0 = -38.9 deg as success), and batch.trim and sweep.grid mark such cases with the
+    same message, per case with the case's own gear geometry."""
+    with pytest.raises(ValueError, match="into the terrain"):
+        heli.trim(allow_beyond_limits=True)
+    tb = sm.batch.trim(heli, {"altitude": [0.0, 2.0]})
+    assert list(tb.success) == [False, True]
+    assert tb.message[0].startswith("trim: altitude = 0 m puts the skids 0.212 m into the terrain")
+    assert np.all(np.isnan(tb.u[0])) and np.array_equal(tb.u[1], heli.trim(altitude=2.0).u)
+    tb = sm.batch.trim(heli, {"altitude": 0.25}, parameters={"gear_z": [0.2, 0.3]})
+    assert list(tb.success) == [True, False] and "0.050 m into the terrain" in tb.message[1]
+    ds = sm.sweep.grid(heli, {"altitude": [0.0, 2.0]}, "trim")
+    assert list(ds.success.values) == [False, True] and "into the terrain" in str(ds.message.values[0])

@@ -212,8 +212,9 @@ def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = Non
     missing ones 0), with ``parameters`` varying; guess: a TrimPoint (for all) or
     (x (n, n_states), u (n, 4)) first guesses. jacobians: also the exact A and B there.
     Each trim is checked as :meth:`simmodheli.Helicopter.trim` checks it (the state bounds,
-    upright unless ``allow_inverted``, the actuator limits unless ``allow_beyond_limits``):
-    a case that fails them has success False and a message saying why."""
+    upright unless ``allow_inverted``, the actuator limits unless ``allow_beyond_limits``,
+    with the ground option the skids above the terrain): a case that fails them has
+    success False and a message saying why."""
     if not isinstance(conditions, Mapping):
         raise ValueError(f"conditions = {_check._show(conditions)} is not a dict of {', '.join(CONDITION_KEYS)}")
     for k in conditions:
@@ -237,9 +238,29 @@ def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = Non
     raw = _core.run_trim_batch(_model(heli), keys, values, np.ascontiguousarray(cond), gx, gu, jacobians,
                                tolerance, max_evaluations, bool(allow_beyond_limits), bool(allow_inverted),
                                threads=nthreads, pool=pool, progress=progress)
+    if heli.options.get("ground"):
+        _refuse_below_terrain(heli, keys, values, cond[:, CONDITION_KEYS.index("altitude")], raw)
     return TrimBatch(x=raw["x"], u=raw["u"], residual_norm=raw["residual_norm"], iterations=raw["iterations"],
                      success=raw["success"], message=list(raw["message"]),
                      A=raw["A"] if jacobians else None, B=raw["B"] if jacobians else None)
+
+
+def _refuse_below_terrain(heli, keys, values, altitudes, raw) -> None:
+    """The cases of a ground model whose skids are in the terrain (level at the requested
+    altitude, or at the trim's attitude) fail as :meth:`simmodheli.Helicopter.trim` refuses
+    them, with its message (:func:`simmodheli.ground.airborne_problem`), their x and u NaN."""
+    from ..ground import airborne_problem
+
+    geometry = [j for j, k in enumerate(keys) if k.startswith("gear_") or k == "ground_altitude"]
+    for i, altitude in enumerate(altitudes):
+        h = heli.replace(**{keys[j]: float(values[i, j]) for j in geometry}) if geometry else heli
+        why = airborne_problem(h, float(altitude), "trim: ")
+        if not why and raw["success"][i]:
+            why = airborne_problem(h, float(altitude), "trim: ", raw["x"][i])
+        if why:
+            raw["success"][i] = False
+            raw["message"][i] = why
+            raw["x"][i] = raw["u"][i] = np.nan
 
 
 def simulate(heli, x0, t_final: float, u, t_eval, n: Optional[int] = None,
