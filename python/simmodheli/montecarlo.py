@@ -36,8 +36,8 @@ import numpy as np
 from . import _dataset as _dataset_names
 from . import control
 from .batch import executors, runner
-from .control.closed_loop import (_disturbances, _noise_matrix, _reference_array, _sample_times, run_attrs,
-                                   tracking_error, tracking_metrics)
+from .control.closed_loop import (_disturbances, _noise_matrix, _reference_array, _sample_times,
+                                   check_trim_start, run_attrs, tracking_error, tracking_metrics)
 from .control.design import ERROR_NAMES, REFERENCE_NAMES, TRACKED
 from .uncertainty import Uncertainty
 
@@ -270,6 +270,8 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
             raise ValueError("t_final is needed when the references are not a Maneuver")
     accuracy = DEFAULT_ACCURACY if accuracy is None else accuracy
     times = _sample_times(heli, controller, float(t_final))
+    if x0 is None:
+        check_trim_start(heli, "montecarlo.closed_loop: without x0 each case starts from its trim at altitude 0: ")
     executors.check_executor(executor)
     if isinstance(uncertain, Uncertainty):
         if uncertain.nominal != heli.params:

@@ -257,3 +257,12 @@ def test_every_trim_path_refuses_the_skids_in_the_terrain(heli):
     assert list(tb.success) == [True, False] and "0.050 m into the terrain" in tb.message[1]
     ds = sm.sweep.grid(heli, {"altitude": [0.0, 2.0]}, "trim")
     assert list(ds.success.values) == [False, True] and "into the terrain" in str(ds.message.values[0])
+
+
+def test_closed_loop_batches_without_a_start_on_the_ground_say_what_to_give(heli, hover):
+    lq = control.design_lq(heli, hover)
+    man = maneuvers.paper_maneuver()
+    with pytest.raises(ValueError, match=r"montecarlo.closed_loop: without x0 each case starts .*give x0 and u0"):
+        sm.montecarlo.closed_loop(heli, lq, man, 2, executor="serial", progress=False)
+    with pytest.raises(ValueError, match=r"batch.closed_loop: without x0 each case starts .*into the terrain"):
+        sm.batch.closed_loop(heli, lq, man, 1.0, n=2)

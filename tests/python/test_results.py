@@ -164,6 +164,10 @@ def test_one_line_reprs(setup, noisy):
     assert repr(lq).startswith("LQController(at 2 m/s, 50 Hz, 20 feedback states")
     assert repr(sched).startswith("ScheduledController(2 designs at 0..2 m/s, 50 Hz")
     assert repr(lm).startswith("LinearModel(18 states, 4 inputs, about {'speed': 2.0")
+    batch_run = smh.batch.closed_loop(heli, lq, man, T_FINAL, n=2, accuracy="fast")
+    trims = smh.batch.trim(heli, {"speed": [0.0, 2.0]}, jacobians=True)
+    assert repr(batch_run) == "ClosedLoopBatch(2 cases, 51 sample times, 22 states kept; 2 succeeded)"
+    assert repr(trims) == "TrimBatch(2 cases, 2 trimmed, with A and B)"
     with pytest.raises(AttributeError) as info:
         noisy.indx  # noqa: B018 - a typo
     assert len(str(info.value)) < 200

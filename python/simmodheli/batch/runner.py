@@ -85,7 +85,7 @@ def _cases_of(a, n: int, name: str, rows: int, samples: Optional[int] = None) ->
     return np.ascontiguousarray(a)
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, repr=False)
 class ClosedLoopBatch:
     """The runs of :func:`closed_loop`, stacked (cases first; NaN after a case's failure).
 
@@ -110,6 +110,10 @@ class ClosedLoopBatch:
 
     __eq__ = dataclass_eq
 
+    def __repr__(self) -> str:  # one line: the generated repr printed every array
+        return (f"ClosedLoopBatch({len(self)} cases, {self.t.size} sample times, {len(self.state_names)} states kept; "
+                f"{int(np.count_nonzero(self.success))} succeeded)")
+
     def __len__(self) -> int:
         return len(self.message)
 
@@ -133,7 +137,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     progress : progress(done, n), called on this thread; False from it cancels the rest.
     """
     from ..control.closed_loop import (WIND_INTERPOLATION, _reference_array, _run_bytes, _sample_times,
-                                       _solver_settings, check_budget)
+                                       _solver_settings, check_budget, check_trim_start)
     from ..maneuvers import Maneuver
 
     times = _sample_times(heli, controller, t_final)
@@ -151,6 +155,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     if x0 is None:
         if u0 is not None:
             raise ValueError("u0 needs x0")
+        check_trim_start(heli, "batch.closed_loop: without x0 each case starts from its trim at altitude 0: ")
         trim = [float(np.hypot(refs[2, 0], refs[3, 0])), 0.0, 0.0, 0.0, 0.0]
         x0s = u0s = np.zeros((0, 0))
     else:
@@ -182,7 +187,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
                            stats=dict(raw["stats"]))
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, repr=False)
 class TrimBatch:
     """The trims of :func:`trim`: x (cases, n_states), u (cases, 4) (NaN where no trim was
     found), residual_norm, iterations, success, message; with jacobians A (cases, n, n)
@@ -198,6 +203,10 @@ class TrimBatch:
     B: Optional[np.ndarray] = None
 
     __eq__ = dataclass_eq
+
+    def __repr__(self) -> str:  # one line: the generated repr printed every array
+        jac = ", with A and B" if self.A is not None else ""
+        return f"TrimBatch({len(self.message)} cases, {int(np.count_nonzero(self.success))} trimmed{jac})"
 
 
 CONDITION_KEYS = ("speed", "flight_path_angle", "turn_rate", "sideslip", "altitude")

@@ -175,9 +175,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
 
     if x0 is None:
         r0 = _reference_array(references, times, 0.0, 0.0)[:, 0]
-        check_airborne(heli, 0.0, "simulate_closed_loop: without x0 the run starts from the trim at altitude 0: ",
-                       remedy="give x0 and u0, those of heli.rest_state() (on the skids) or of a "
-                              "heli.trim(altitude=...) above the terrain")
+        check_trim_start(heli, "simulate_closed_loop: without x0 the run starts from the trim at altitude 0: ")
         tp = heli.trim(speed=float(np.hypot(r0[2], r0[3])))
         x0 = np.array(tp.x)
         if u0 is None:
@@ -224,6 +222,13 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     return ClosedLoopResult(t=np.asarray(sol.t), x=x, state_names=names, success=bool(sol.success),
                             message=str(sol.message), stats=stats, extras=extras, input_names=input_names,
                             attrs=attrs)
+
+
+def check_trim_start(heli, what: str) -> None:
+    """ValueError, before any run, when a closed loop without x0 would start from the trim at
+    altitude 0 with a ground model's skids in the terrain (:func:`simmodheli.ground.check_airborne`)."""
+    check_airborne(heli, 0.0, what, remedy="give x0 and u0, those of heli.rest_state() (on the skids) or of a "
+                                           "heli.trim(altitude=...) above the terrain")
 
 
 def run_attrs(heli, controller, references, t_final: float, accuracy: str, noise, wind) -> dict:
