@@ -55,6 +55,7 @@ METRIC_ATTRS = {
     "message": {"long_name": "the run's or the failure's message"},
     "samples": {"long_name": "samples completed"},
     "steps": {"long_name": "integrator steps (CVODE, ARKODE, RK4 or ETDRK4)"},
+    "start_inputs": {"units": "rad", "long_name": "inputs at the start (the trim's unless u0 is given)"},
 }
 
 

@@ -324,7 +324,7 @@ def _dataset(xr, heli, spec: _Spec, unc, r: Dict[str, Any], times, kept_series, 
     data["message"] = ("case", np.array(r["message"], dtype=str), metric("message"))
     data["samples"] = ("case", r["samples"], metric("samples"))
     data["steps"] = ("case", r["steps"], metric("steps"))
-    data["start_inputs"] = (("case", "input"), r["u0"], {"units": "rad", "long_name": "trim inputs at the start"})
+    data["start_inputs"] = (("case", "input"), r["u0"], metric("start_inputs"))
     if unc is not None:
         data["refused_draws"] = ("case", r["refused_draws"], {"long_name": "parameter draws refused before this "
                                                                           "case's (redraw_invalid)"})

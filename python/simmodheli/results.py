@@ -42,6 +42,8 @@ class SimulationResult:
     __eq__ = dataclass_eq
     #: The title of the Dataset.
     DATASET_TITLE = "SimModHeli simulation"
+    #: Extras that are not series over time (whatever their length).
+    NOT_SERIES: frozenset = frozenset()
 
     def __repr__(self) -> str:
         # One line: the arrays are a result's bulk (the generated repr printed hundreds of
@@ -79,7 +81,7 @@ class SimulationResult:
             data[name] = ("time", np.asarray(self.extras[name]), _dataset.input_attrs(name))
         for name, v in self.extras.items():
             v = np.asarray(v)
-            if name not in data and v.shape == self.t.shape:
+            if name not in data and name not in self.NOT_SERIES and v.shape == self.t.shape:
                 data[name] = ("time", v)
         data["success"] = ((), bool(self.success), _dataset.metric_attrs("success"))
         data["message"] = ((), str(self.message), _dataset.metric_attrs("message"))

@@ -33,8 +33,6 @@ def test_closed_loop_dataset_is_a_monte_carlo_case(setup):
                                       accuracy="fast").to_xarray()
     case = mc.isel(case=0)
     for name, var in case.data_vars.items():
-        if name in ("start_inputs",):  # the trim's inputs: a Monte Carlo start, not a series of the run
-            continue
         assert name in ds, name
         assert ds[name].dims == var.dims, name
         assert ds[name].attrs == var.attrs, name

@@ -160,7 +160,8 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
         ``inputs`` (the commands, 4 rows, also by name ``theta0``...), ``references`` (and
         ``z_c``, ``psi_c``, ``u_c``, ``v_c``), ``error`` (the tracking error, reference minus
         the true state; by name ``e_z``...), ``measured_error`` (reference minus the measured
-        state, the controller's) and ``saturated``, with ``success``, ``message`` and the
+        state, the controller's), ``saturated`` and ``start_inputs`` (``u0``: the inputs at
+        the start, the trim's unless given), with ``success``, ``message`` and the
         solver counters; with a wind, ``wind`` (3, n_times: NED at the sample times); with
         noise, ``sensor_noise`` (n_states, n_times), what the controller's measurement added
         to ``x``; with an actuator signal, ``actuator_signal`` (4, n_times), ``applied``
@@ -197,7 +198,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     inputs = np.asarray(sol.u)
     x = np.asarray(sol.x)
     error = tracking_error(refs[:, :m], x[[names.index(c) for c in TRACKED]])
-    extras = {"inputs": inputs, "references": refs[:, :m], "error": error,
+    extras = {"start_inputs": u0.copy(), "inputs": inputs, "references": refs[:, :m], "error": error,
               "measured_error": np.asarray(sol.error), "saturated": np.asarray(sol.saturated)}
     input_names = tuple(controller.schedule[0].input_names)
     for i, name in enumerate(input_names):
@@ -383,11 +384,18 @@ class ClosedLoopResult(SimulationResult):
     noise."""
 
     DATASET_TITLE = "SimModHeli closed loop"
+    NOT_SERIES = frozenset({"start_inputs"})
 
     @property
     def u(self) -> np.ndarray:
         """The commanded inputs, (4, n_times)."""
         return self.extras["inputs"]
+
+    @property
+    def u0(self) -> np.ndarray:
+        """The inputs at the start (the trim's unless u0 was given); the command at t = 0 is
+        the controller's first, ``u[:, 0]``."""
+        return self.extras["start_inputs"]
 
     @property
     def references(self) -> np.ndarray:
@@ -446,6 +454,7 @@ class ClosedLoopResult(SimulationResult):
                 data[name] = ((dim, "time"), self.extras[name], attrs)
         for name, v in self.metrics().items():
             data[name] = (("input" if name == "saturation_fraction" else "channel",), v, _dataset.metric_attrs(name))
+        data["start_inputs"] = ("input", self.u0[:len(self.input_names)], _dataset.metric_attrs("start_inputs"))
         data["samples"] = ((), int(self.t.size) - 1, _dataset.metric_attrs("samples"))  # intervals, as a case counts
         coords.update({"channel": list(TRACKED), "input": list(self.input_names)})
         if "wind" in data:
