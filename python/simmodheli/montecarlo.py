@@ -260,7 +260,7 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
     (case, input), ``success``, ``message``, ``samples``, ``steps``, and ``start_inputs``
     (the trim's inputs).
     """
-    import xarray as xr
+    xr = _dataset_names.require("xarray", "montecarlo.closed_loop")
 
     if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1):
         raise ValueError(f"n = {n!r} must be a positive integer")

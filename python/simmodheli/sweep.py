@@ -188,7 +188,7 @@ def grid(params, axes: Mapping, analysis="trim", executor="threads", *, flapping
     (``allow_beyond_limits``, ``allow_inverted`` as there): a point that fails has
     success False and the reason in message. See the module docstring. Returns an
     ``xarray.Dataset`` over the grid."""
-    import xarray as xr
+    xr = _dataset.require("xarray", "sweep.grid")
 
     from .helicopter import Helicopter
     from .parameters import Parameters

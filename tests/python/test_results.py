@@ -140,7 +140,7 @@ def test_generic_integration_result_has_no_invented_units():
 
 
 @pytest.mark.parametrize("missing", ["xarray", "pandas"])
-def test_missing_dependency_is_named(noisy, monkeypatch, missing):
+def test_missing_dependency_is_named(setup, noisy, monkeypatch, missing):
     if missing == "pandas":  # the Dataset made first (xarray needs pandas)
         ds = noisy.to_xarray()
         monkeypatch.setattr(type(noisy), "to_xarray", lambda self: ds)
@@ -148,6 +148,12 @@ def test_missing_dependency_is_named(noisy, monkeypatch, missing):
     monkeypatch.setitem(sys.modules, missing, None)  # `import missing` then raises ImportError
     with pytest.raises(ImportError, match=f"needs {missing}, a dependency of simmodheli.*pip install"):
         call()
+    if missing == "xarray":  # the Monte Carlo and sweep Datasets say the same
+        heli, lq, man, _ = setup
+        with pytest.raises(ImportError, match="montecarlo.closed_loop needs xarray"):
+            montecarlo.closed_loop(heli, lq, man, 1, executor="serial", progress=False)
+        with pytest.raises(ImportError, match="sweep.grid needs xarray"):
+            sweep.grid(heli, {"speed": [0.0]}, "trim")
 
 
 def test_one_line_reprs(setup, noisy):
