@@ -282,7 +282,10 @@ class Helicopter:
         (``limit_theta0`` ...), naming the input and its limit, unless
         ``allow_beyond_limits=True`` (then a TrimLimitWarning), and for one that is not of
         a flying helicopter: a state beyond the model's bounds (the rotor turning
-        backwards), or inverted (phi or theta beyond +-90 deg) unless ``allow_inverted=True``."""
+        backwards), or inverted (phi or theta beyond +-90 deg) unless ``allow_inverted=True``.
+        With the ground option a trim is in the air: an ``altitude`` at which the skids are in
+        the terrain (at the default 0 they are ``gear_z`` deep) raises a ValueError naming
+        their depth and the altitude that clears them (:func:`simmodheli.ground.clear_altitude`)."""
         from .trim import trim
         return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
                     max_evaluations, allow_beyond_limits, allow_inverted)
