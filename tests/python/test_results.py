@@ -186,3 +186,12 @@ def test_trim_point_inputs_as_an_array(setup):
     assert [tp.inputs[k] for k in tp.input_names] == list(a)
     a[0] = 1.0  # a copy: the trim point is unchanged
     assert tp.u[0] == tp.inputs["theta0"] != 1.0
+
+
+def test_a_single_run_dataset_round_trips_through_netcdf(noisy, tmp_path):
+    """Every attribute is text or a number and every variable writable by scipy's NetCDF3
+    writer, as for the Monte Carlo Dataset."""
+    ds = noisy.to_xarray()
+    ds.to_netcdf(tmp_path / "run.nc")
+    with xr.open_dataset(tmp_path / "run.nc") as back:
+        assert back.load().identical(ds)
