@@ -282,7 +282,10 @@ class Helicopter:
         (``limit_theta0`` ...), naming the input and its limit, unless
         ``allow_beyond_limits=True`` (then a TrimLimitWarning), and for one that is not of
         a flying helicopter: a state beyond the model's bounds (the rotor turning
-        backwards), or inverted (phi or theta beyond +-90 deg) unless ``allow_inverted=True``."""
+        backwards), or inverted (phi or theta beyond +-90 deg) unless ``allow_inverted=True``.
+        With the ground option a trim is in the air: an ``altitude`` at which the skids are in
+        the terrain (at the default 0 they are ``gear_z`` deep) raises a ValueError naming
+        their depth and the altitude that clears them (:func:`simmodheli.ground.clear_altitude`)."""
         from .trim import trim
         return trim(self, speed, flight_path_angle, turn_rate, sideslip, altitude, guess, tolerance,
                     max_evaluations, allow_beyond_limits, allow_inverted)
@@ -359,6 +362,10 @@ def simulate(heli: Helicopter, x0, t_final: float, u: InputLaw, t_eval=None, rto
     res = SimulationResult.from_solution(sol, heli.state_names)
     res.extras.update({name: inputs[i] for i, name in enumerate(heli.input_names)})
     res.extras["inputs"] = inputs
+    res.input_names = tuple(heli.input_names)
+    res.attrs = {"model": repr(heli), "method": method, "rtol": float(opts.rtol),
+                 "inputs": "u(t, x)" if callable(u) else "constant",
+                 "wind": "none" if wind_ned is None else repr(wind.tolist())}
     return res
 
 

@@ -85,7 +85,7 @@ def _cases_of(a, n: int, name: str, rows: int, samples: Optional[int] = None) ->
     return np.ascontiguousarray(a)
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, repr=False)
 class ClosedLoopBatch:
     """The runs of :func:`closed_loop`, stacked (cases first; NaN after a case's failure).
 
@@ -110,6 +110,10 @@ class ClosedLoopBatch:
 
     __eq__ = dataclass_eq
 
+    def __repr__(self) -> str:  # one line: the generated repr printed every array
+        return (f"ClosedLoopBatch({len(self)} cases, {self.t.size} sample times, {len(self.state_names)} states kept; "
+                f"{int(np.count_nonzero(self.success))} succeeded)")
+
     def __len__(self) -> int:
         return len(self.message)
 
@@ -133,7 +137,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     progress : progress(done, n), called on this thread; False from it cancels the rest.
     """
     from ..control.closed_loop import (WIND_INTERPOLATION, _reference_array, _run_bytes, _sample_times,
-                                       _solver_settings, check_budget)
+                                       _solver_settings, check_budget, check_trim_start)
     from ..maneuvers import Maneuver
 
     times = _sample_times(heli, controller, t_final)
@@ -151,6 +155,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     if x0 is None:
         if u0 is not None:
             raise ValueError("u0 needs x0")
+        check_trim_start(heli, "batch.closed_loop: without x0 each case starts from its trim at altitude 0: ")
         trim = [float(np.hypot(refs[2, 0], refs[3, 0])), 0.0, 0.0, 0.0, 0.0]
         x0s = u0s = np.zeros((0, 0))
     else:
@@ -182,7 +187,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
                            stats=dict(raw["stats"]))
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, repr=False)
 class TrimBatch:
     """The trims of :func:`trim`: x (cases, n_states), u (cases, 4) (NaN where no trim was
     found), residual_norm, iterations, success, message; with jacobians A (cases, n, n)
@@ -199,6 +204,10 @@ class TrimBatch:
 
     __eq__ = dataclass_eq
 
+    def __repr__(self) -> str:  # one line: the generated repr printed every array
+        jac = ", with A and B" if self.A is not None else ""
+        return f"TrimBatch({len(self.message)} cases, {int(np.count_nonzero(self.success))} trimmed{jac})"
+
 
 CONDITION_KEYS = ("speed", "flight_path_angle", "turn_rate", "sideslip", "altitude")
 
@@ -212,8 +221,9 @@ def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = Non
     missing ones 0), with ``parameters`` varying; guess: a TrimPoint (for all) or
     (x (n, n_states), u (n, 4)) first guesses. jacobians: also the exact A and B there.
     Each trim is checked as :meth:`simmodheli.Helicopter.trim` checks it (the state bounds,
-    upright unless ``allow_inverted``, the actuator limits unless ``allow_beyond_limits``):
-    a case that fails them has success False and a message saying why."""
+    upright unless ``allow_inverted``, the actuator limits unless ``allow_beyond_limits``,
+    with the ground option the skids above the terrain): a case that fails them has
+    success False and a message saying why."""
     if not isinstance(conditions, Mapping):
         raise ValueError(f"conditions = {_check._show(conditions)} is not a dict of {', '.join(CONDITION_KEYS)}")
     for k in conditions:
@@ -237,9 +247,29 @@ def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = Non
     raw = _core.run_trim_batch(_model(heli), keys, values, np.ascontiguousarray(cond), gx, gu, jacobians,
                                tolerance, max_evaluations, bool(allow_beyond_limits), bool(allow_inverted),
                                threads=nthreads, pool=pool, progress=progress)
+    if heli.options.get("ground"):
+        _refuse_below_terrain(heli, keys, values, cond[:, CONDITION_KEYS.index("altitude")], raw)
     return TrimBatch(x=raw["x"], u=raw["u"], residual_norm=raw["residual_norm"], iterations=raw["iterations"],
                      success=raw["success"], message=list(raw["message"]),
                      A=raw["A"] if jacobians else None, B=raw["B"] if jacobians else None)
+
+
+def _refuse_below_terrain(heli, keys, values, altitudes, raw) -> None:
+    """The cases of a ground model whose skids are in the terrain (level at the requested
+    altitude, or at the trim's attitude) fail as :meth:`simmodheli.Helicopter.trim` refuses
+    them, with its message (:func:`simmodheli.ground.airborne_problem`), their x and u NaN."""
+    from ..ground import airborne_problem
+
+    geometry = [j for j, k in enumerate(keys) if k.startswith("gear_") or k == "ground_altitude"]
+    for i, altitude in enumerate(altitudes):
+        h = heli.replace(**{keys[j]: float(values[i, j]) for j in geometry}) if geometry else heli
+        why = airborne_problem(h, float(altitude), "trim: ")
+        if not why and raw["success"][i]:
+            why = airborne_problem(h, float(altitude), "trim: ", raw["x"][i])
+        if why:
+            raw["success"][i] = False
+            raw["message"][i] = why
+            raw["x"][i] = raw["u"][i] = np.nan
 
 
 def simulate(heli, x0, t_final: float, u, t_eval, n: Optional[int] = None,
