@@ -125,7 +125,7 @@ def main(argv=None) -> int:
         for fc in CUTOFFS:
             s = closed(low_passed(dryden, fc), "spline")
             print(f"  Dryden low-passed at {fc:4g} Hz, spline {s:6d} ({s / calm:.2f})")
-        from simmodheli.montecarlo_cli import DEFAULT_NOISE
+        from simmodheli.cli.montecarlo import DEFAULT_NOISE
         s = closed(noise=DEFAULT_NOISE)
         print(f"  the Monte Carlo's sensor noise, calm air {s:6d} ({s / calm:.2f})")
         s = closed(dryden, "linear", noise=DEFAULT_NOISE)

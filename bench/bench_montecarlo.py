@@ -41,7 +41,7 @@ import numpy as np
 import simmodheli
 from simmodheli import control, maneuvers, montecarlo, wind
 from simmodheli.batch import default_workers
-from simmodheli.montecarlo_cli import DEFAULT_NOISE, DEFAULT_UNCERTAINTY
+from simmodheli.cli.montecarlo import DEFAULT_NOISE, DEFAULT_UNCERTAINTY
 from simmodheli.uncertainty import Uncertainty
 
 TARGET_S = 60.0

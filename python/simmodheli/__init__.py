@@ -7,8 +7,6 @@ from ._interrupts import quiet_while_loading as _quiet_while_loading
 
 _quiet_while_loading()  # first: a Ctrl-C while `simmodheli ...` starts exits 130, no traceback
 
-from importlib import metadata as _metadata  # noqa: E402
-
 from . import _core
 from ._core import (
     RIGID_BODY_STATE_NAMES,
@@ -29,11 +27,7 @@ from .servos import ServoModel
 from .trim import TrimError, TrimPoint
 from . import control, maneuvers, wind  # noqa: E402  (the control design and closed loop)
 from . import batch, montecarlo, sweep  # noqa: E402  (many runs: Monte Carlo, sweeps)
-
-try:
-    __version__ = _metadata.version("simmodheli")
-except _metadata.PackageNotFoundError:  # running from a build tree
-    __version__ = _core.__version__
+from ._version import __version__  # noqa: E402
 
 __all__ = [
     "__version__",

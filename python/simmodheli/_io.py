@@ -22,6 +22,7 @@ each saying what was written.
 from __future__ import annotations
 
 import contextlib
+import csv
 import os
 import re
 import shutil
@@ -58,7 +59,7 @@ def read_capped(path, max_bytes: int, what: str) -> bytes:
     return raw
 
 
-def _nesting(data: Any) -> int:
+def nesting(data: Any) -> int:
     """The depth of nested dicts and lists in ``data`` (iterative: no recursion limit)."""
     deepest, stack = 0, [(data, 1)]
     while stack:
@@ -96,7 +97,7 @@ def read_toml(path, max_bytes: int, what: str) -> Dict[str, Any]:
         raise ValueError(f"{path}: not valid TOML: {msg}") from None
     except RecursionError:
         raise ValueError(f"{path}: nested more than {MAX_NESTING} levels deep, not {what}") from None
-    if _nesting(data) > MAX_NESTING:
+    if nesting(data) > MAX_NESTING:
         raise ValueError(f"{path}: nested more than {MAX_NESTING} levels deep, not {what}")
     return data
 
@@ -225,20 +226,55 @@ def _interrupted(name: str, f: "OutputFolder | None", code: int) -> int:
     return code
 
 
+def new_file_mode() -> int:
+    """The mode of an ordinary new file under this process's umask (0o666 less the umask)."""
+    umask = os.umask(0o022)  # reading the umask sets it: restored at once
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+def write_atomic(path, write: Callable[[Path], Any]) -> Path:
+    """``write(tmp)`` into a hidden file beside ``path`` (same suffix), then moved into place
+    (``os.replace``): ``path`` is whole or absent, the partial file removed on any failure.
+    The file gets the mode of an ordinary new file (:func:`new_file_mode`): mkstemp alone
+    would make it private (0600), unlike every other file the package writes."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, new_file_mode())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
 def write_text_atomic(path, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` whole or not at all: into a hidden file beside it,
-    then moved into place (``os.replace``); the partial file is removed on any failure."""
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all (:func:`write_atomic`)."""
     return write_bytes_atomic(path, text.encode("utf-8"))
 
 
 def write_bytes_atomic(path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` whole or not at all (as :func:`write_text_atomic`)."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.partial-{os.getpid()}")
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    """Write ``data`` to ``path`` whole or not at all (:func:`write_atomic`)."""
+    return write_atomic(path, lambda tmp: tmp.write_bytes(data))
+
+
+def csv_column(name: str, unit: str) -> str:
+    """A CSV column name with its unit, ``name [unit]`` (the flight-record schema's; ``[-]``
+    for a count or a flag): every CSV the package writes names its columns so."""
+    return f"{name} [{unit}]"
+
+
+def write_csv(path, header: Sequence[str], rows, float_format: str = "") -> Path:
+    """A CSV file (:func:`write_atomic`): the header row, then ``rows``; floats written with
+    ``float_format`` (e.g. ``".10g"``; empty: the shortest exact form)."""
+    def write(tmp: Path) -> None:
+        with tmp.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            for r in rows:
+                w.writerow([format(v, float_format) if float_format and isinstance(v, float) else v for v in r])
+
+    return write_atomic(path, write)

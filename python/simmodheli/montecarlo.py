@@ -344,7 +344,7 @@ def _dataset(xr, heli, spec: _Spec, unc, r: Dict[str, Any], times, kept_series, 
     for j, key in enumerate(unc.names if unc is not None else ()):
         coords[key] = ("case", r["values"][:, j], {"units": heli.params.units[key] or "1",
                                                    "long_name": f"drawn {key}"})
-    from . import __version__
+    from ._version import __version__
 
     attrs = {"title": "SimModHeli Monte Carlo closed loop", "simmodheli_version": __version__,
              "n": int(n), "t_final": spec.t_final, "accuracy": spec.accuracy,

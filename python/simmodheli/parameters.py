@@ -39,7 +39,7 @@ from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tup
 from . import _check, _core
 from ._io import read_toml
 
-__all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
+__all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "load_airframe", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
 
 #: The allowed values of ``source`` in a TOML file.
 SOURCES = ("published", "public-spec", "implied-by-paper", "estimated", "calibrated")
@@ -389,3 +389,18 @@ def load_preset(name: str) -> Parameters:
     if key not in available:
         raise ValueError(f"load_preset: name = {name!r} is not a preset; available presets: {', '.join(available)}")
     return Parameters.from_toml(_PRESET_DIR / f"{key}.toml")
+
+
+def load_airframe(preset, option: str = "--preset") -> Parameters:
+    """Parameters from a preset name or the path of a TOML file (``base = "xtreme"`` plus
+    changed keys is a partial file over a preset), as every command's ``--preset`` takes
+    them; ``option`` names the argument in the ValueError for a bad one."""
+    text = str(preset)
+    if text.strip().lower() in available_presets():
+        return load_preset(text)
+    path = Path(text)
+    if path.suffix.lower() == ".toml" or path.exists():
+        if not path.is_file():
+            raise ValueError(f"{option} {text}: no such file")
+        return Parameters.from_toml(path)
+    raise ValueError(f"{option} {text!r} is neither a preset ({', '.join(available_presets())}) nor a TOML file")

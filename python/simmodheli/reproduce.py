@@ -4,7 +4,6 @@ numbers behind each as CSV, and ``summary.md`` with every published number of MO
 section 6 beside the model's."""
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 from typing import Dict, Sequence
@@ -12,6 +11,7 @@ from typing import Dict, Sequence
 import numpy as np
 
 from . import sweep
+from ._io import write_csv
 from ._plotting import pyplot
 from .helicopter import Helicopter
 from .parameters import Parameters, load_preset
@@ -33,15 +33,8 @@ PAPER = {
 
 
 def _write_csv(path: Path, header: Sequence[str], rows) -> None:
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for r in rows:
-            w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in r])
-
-
-def _plt():
-    return pyplot()
+    """A figure's numbers: each column named ``name [unit]``, floats to 10 digits."""
+    write_csv(path, header, rows, float_format=".10g")
 
 
 # The paper's six body modes of Fig. 9 and the model's motion each is (Mode.motion): the
@@ -73,6 +66,8 @@ def body_eigenvalues(lm, max_abs: float = 100.0) -> np.ndarray:
     return lam[np.abs(lam) < max_abs]
 
 
+#: The columns of an eigenvalue in the CSV files (the figures' axes).
+EIGENVALUE_COLUMNS = ["real [1/s]", "imag [rad/s]"]
 #: Fig. 9's second panel: the slow body modes near the origin [1/s].
 FIG9_ZOOM = (-4.0, 1.5, -7.0, 7.0)
 
@@ -159,7 +154,7 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
     """Write the figures, their CSV files and summary.md into ``out`` for the airframe
     ``params`` (default: the xtreme preset), named ``airframe`` in the summary."""
     out.mkdir(parents=True, exist_ok=True)
-    plt = _plt()
+    plt = pyplot()
     params = params or load_preset("xtreme")
     heli = Helicopter(params)
     report: Dict[str, object] = {"airframe": airframe}
@@ -168,8 +163,8 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
     pts = heli.trim_sweep(SPEEDS, progress=False)
     rows = [[float(v), p["theta0"] * DEG, p["theta0t"] * DEG, p["theta1c"] * DEG, p["theta1s"] * DEG,
              p["phi"] * DEG, p["theta"] * DEG] for v, p in zip(SPEEDS, pts)]
-    _write_csv(out / "fig06_08_trim.csv", ["V_mps", "theta0_deg", "theta0t_deg", "theta1c_deg", "theta1s_deg",
-                                           "phi_deg", "theta_deg"], rows)
+    _write_csv(out / "fig06_08_trim.csv", ["V [m/s]", "theta0 [deg]", "theta0t [deg]", "theta1c [deg]",
+                                           "theta1s [deg]", "phi [deg]", "theta [deg]"], rows)
     t = np.array(rows)
     for fig_no, cols, labels, name in [(6, (1, 2), (r"$\theta_0$", r"$\theta_{0t}$"), "collectives"),
                                        (7, (3, 4), (r"$\theta_{1c}$", r"$\theta_{1s}$"), "cyclics"),
@@ -202,7 +197,7 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
         for m in modes:
             fig9_names.setdefault(m.motion, set()).add(m.name)
         loci.append((float(v), lam, modes))
-    _write_csv(out / "fig09_eigenvalue_loci.csv", ["V_mps", "real", "imag"], rows)
+    _write_csv(out / "fig09_eigenvalue_loci.csv", ["V [m/s]"] + EIGENVALUE_COLUMNS, rows)
     report["fig9_modes"] = fig9_names
     _fig9(plt, out, loci)
 
@@ -219,7 +214,7 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
         if label == "second_order":
             fast = [m for m in lm.modes() if m.name == "bar fast"]
             report["bar_fast"] = fast[0].eigenvalue if fast else None
-    _write_csv(out / "fig10_flybar_models.csv", ["flybar", "real", "imag"], rows)
+    _write_csv(out / "fig10_flybar_models.csv", ["flybar [-]"] + EIGENVALUE_COLUMNS, rows)
     ax.set_xlabel("Re [1/s]")
     ax.set_ylabel("Im [rad/s]")
     ax.set_title("Fig. 10: flybar models at hover")
@@ -260,7 +255,7 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
         ax.legend()
         fig11[label] = (full.real.max(), l_lon.real.max(), l_lat.real.max())
     axes[0].set_ylabel("Im [rad/s]")
-    _write_csv(out / "fig11_partitions.csv", ["model", "partition", "real", "imag"], rows)
+    _write_csv(out / "fig11_partitions.csv", ["model [-]", "partition [-]"] + EIGENVALUE_COLUMNS, rows)
     fig.tight_layout()
     fig.savefig(out / "fig11_partitions.png", dpi=120)
     plt.close(fig)
@@ -291,7 +286,7 @@ def run(out: Path, params: Parameters = None, airframe: str = "xtreme") -> Dict[
         lam = np.array([l for _, l in locus])
         ax.plot(lam.real, lam.imag, marker="o", label=key)
         fig12[key] = (locus[0][1], locus[-1][1]) if locus else None
-    _write_csv(out / "fig12_bar_parameters.csv", ["parameter", "value", "real", "imag"], rows)
+    _write_csv(out / "fig12_bar_parameters.csv", ["parameter [-]", "value [SI]"] + EIGENVALUE_COLUMNS, rows)
     _fig12_directions(ax, rows)
     ax.set_xlabel("Re [1/s]")
     ax.set_ylabel("Im [rad/s]")

@@ -5,7 +5,6 @@ back; a coordinated turn). Writes PNG figures and CSV files and returns the line
 ``summary.md``."""
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 from typing import Dict, List, Tuple
@@ -13,6 +12,7 @@ from typing import Dict, List, Tuple
 import numpy as np
 
 from . import control, maneuvers
+from ._io import csv_column, write_csv
 from ._plotting import pyplot
 from .helicopter import Helicopter
 
@@ -27,10 +27,6 @@ PAPER_RANGES = {
     "p, q, r [rad/s] (Fig. 19)": (("p", "q", "r"), 1.0, -0.06, 0.06),
     "Euler angles [deg] (Fig. 20)": (("phi", "theta", "psi"), DEG, -3.0, 3.0),
 }
-
-
-def _plt():
-    return pyplot()
 
 
 def _series(res, name: str) -> np.ndarray:
@@ -49,18 +45,17 @@ def _series(res, name: str) -> np.ndarray:
 
 COLUMNS = ["u_c", "u", "altitude_c", "altitude", "theta0", "theta0t", "theta1c", "theta1s", "v", "w", "p", "q",
            "r", "phi", "theta", "psi"]
-UNITS = {"u_c": "mps", "u": "mps", "altitude_c": "m", "altitude": "m", "v": "mps", "w": "mps", "p": "radps",
-         "q": "radps", "r": "radps"}
+#: The unit of each column that is not an angle in degrees.
+UNITS = {"u_c": "m/s", "u": "m/s", "altitude_c": "m", "altitude": "m", "v": "m/s", "w": "m/s", "p": "rad/s",
+         "q": "rad/s", "r": "rad/s"}
 
 
-def _write(out: Path, stem: str, res) -> None:
+def write_run_csv(path: Path, res) -> Path:
+    """The CSV of a closed-loop run: time, references, states and commands as the figures
+    show them (angles in degrees), each column named with its unit (``name [unit]``)."""
     cols = [_series(res, c) for c in COLUMNS]
-    header = ["t_s"] + [f"{c}_{UNITS.get(c, 'deg')}" for c in COLUMNS]
-    with (out / f"{stem}.csv").open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for k in range(res.t.size):
-            w.writerow([f"{res.t[k]:.4f}"] + [f"{c[k]:.8g}" for c in cols])
+    header = [csv_column("t", "s")] + [csv_column(c, UNITS.get(c, "deg")) for c in COLUMNS]
+    return write_csv(path, header, ([f"{res.t[k]:.4f}"] + [f"{c[k]:.8g}" for c in cols] for k in range(res.t.size)))
 
 
 #: Legend symbols (mathtext) of the plotted signals.
@@ -111,7 +106,7 @@ PANELS = [(["u_c", "u"], "speed [m/s]"), (["altitude_c", "altitude"], "altitude 
           (["p", "q", "r_c", "r"], "rates [rad/s]"), (["phi", "theta", "psi_c", "psi"], "attitude [deg]")]
 
 
-def _overview(plt, out: Path, name: str, title: str, res, ground_track: bool = False) -> None:
+def overview(plt, out: Path, name: str, title: str, res, ground_track: bool = False) -> None:
     """Six panels of a closed-loop run (references dashed; legends beside the panels) and,
     with ``ground_track``, the ground track (north against east) beside them."""
     if ground_track:
@@ -149,7 +144,7 @@ def _overview(plt, out: Path, name: str, title: str, res, ground_track: bool = F
 
 
 def run(out: Path, heli: Helicopter) -> Tuple[Dict[str, object], List[str]]:
-    plt = _plt()
+    plt = pyplot()
     report: Dict[str, object] = {}
 
     # --- Figs. 14-20: the paper's manoeuvre about V_c = 2 m/s -----------------------------
@@ -159,7 +154,7 @@ def run(out: Path, heli: Helicopter) -> Tuple[Dict[str, object], List[str]]:
     res = control.simulate_closed_loop(heli, design, man, man.t_final, x0=tp.x, u0=tp.u)
     report["paper"] = res
     report["design"] = design
-    _write(out, "fig14_20_paper_maneuver", res)
+    write_run_csv(out / "fig14_20_paper_maneuver.csv", res)
     figs = [
         ("fig14_forward_velocity", "Fig. 14: forward velocity", ["u_c", "u"], "[m/s]"),
         ("fig15_altitude", "Fig. 15: altitude (up, from the start)", ["altitude_c", "altitude"], "[m]"),
@@ -184,8 +179,8 @@ def run(out: Path, heli: Helicopter) -> Tuple[Dict[str, object], List[str]]:
              maneuvers.coordinated_turn(speed=5.0, turn_rate=0.2, t_turn=10.0), True)):
         r = control.simulate_closed_loop(heli, sched, m, m.t_final)
         extra[stem] = r
-        _write(out, stem, r)
-        _overview(plt, out, stem, title, r, ground_track=track)
+        write_run_csv(out / f"{stem}.csv", r)
+        overview(plt, out, stem, title, r, ground_track=track)
     report["extra"] = extra
     return report, summary_lines(report)
 

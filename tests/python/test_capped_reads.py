@@ -8,7 +8,8 @@ import sys
 import pytest
 
 import simmodheli as s
-from simmodheli import _io, mass_properties, montecarlo_cli
+from simmodheli import _io, mass_properties
+from simmodheli.cli import montecarlo as montecarlo_cli
 from simmodheli.sysid import FlightRecord
 
 
@@ -98,9 +99,9 @@ def test_nesting_is_iterative():
     deep = []
     for _ in range(100_000):
         deep = [deep]
-    assert _io._nesting(deep) == _io.MAX_NESTING + 1  # stops counting past the limit
-    assert _io._nesting({"a": [1, {"b": [2]}]}) == 4
-    assert _io._nesting(3) == 0
+    assert _io.nesting(deep) == _io.MAX_NESTING + 1  # stops counting past the limit
+    assert _io.nesting({"a": [1, {"b": [2]}]}) == 4
+    assert _io.nesting(3) == 0
 
 
 def test_flight_record_metadata_nested_too_deeply(tmp_path):

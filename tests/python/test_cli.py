@@ -6,6 +6,7 @@ import errno
 import pytest
 
 from simmodheli import cli
+from simmodheli.cli import demo as demo_command
 from simmodheli._io import output_folder
 
 
@@ -50,20 +51,20 @@ def test_a_failed_run_leaves_nothing_and_says_so(capsys, tmp_path, monkeypatch):
     def full_disk(*a, **k):
         raise OSError(errno.ENOSPC, "No space left on device", "rigid_body_tumble.csv")
 
-    monkeypatch.setattr(cli, "_write_csv", full_disk)
+    monkeypatch.setattr(demo_command, "write_csv", full_disk)
     err = one_line_error(capsys, "demo", "--t-final", "0.5", "--out", str(tmp_path), needle="No space left on device")
     assert "wrote nothing" in err
     assert list(tmp_path.iterdir()) == []  # no half-written file, no staging folder
 
 
 def test_an_interrupted_run_leaves_nothing_and_says_so(capsys, tmp_path, monkeypatch):
-    real = cli._write_csv
+    real = demo_command.write_csv
 
     def interrupted(path, *a, **k):
         real(path, *a, **k)  # one file written into the staging folder, then ^C
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_write_csv", interrupted)
+    monkeypatch.setattr(demo_command, "write_csv", interrupted)
     code, out, err = run(capsys, "demo", "--t-final", "0.5", "--out", str(tmp_path))
     assert code == 130 and "interrupted; wrote nothing" in err
     assert list(tmp_path.iterdir()) == []

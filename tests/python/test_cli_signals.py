@@ -53,7 +53,7 @@ def _launchers():
 
 @pytest.mark.parametrize("launcher", _launchers(), ids=lambda a: "script" if len(a) == 1 else "-m")
 @pytest.mark.parametrize("module", ["numpy", "simmodheli._core", "simmodheli.control",
-                                    "simmodheli.montecarlo_cli"])
+                                    "simmodheli.cli.montecarlo"])
 @pytest.mark.parametrize("name,code", [("SIGINT", 130), ("SIGTERM", 143)])
 def test_a_signal_while_loading_is_quiet(tmp_path, launcher, module, name, code):
     out = tmp_path / "out"

@@ -246,8 +246,8 @@ def test_montecarlo_command(tmp_path, dask_client, capsys):
         ds = ds.load()
     assert ds.sizes["case"] == 3 and ds.success.all() and {"mass", "Izz", "mr_hinge_stiffness"} <= set(ds.coords)
     rows = (out / "montecarlo_metrics.csv").read_text().splitlines()
-    assert len(rows) == 4 and rows[0].startswith("case,success,samples,steps,mass")
-    assert "max_abs_error_z" in rows[0] and rows[1].endswith("the loop reached the end time")
+    assert len(rows) == 4 and rows[0].startswith("case [-],success [-],samples [-],steps [-],mass [kg]")
+    assert "max_abs_error_z [m]" in rows[0] and rows[1].endswith("the loop reached the end time")
     for png in ("montecarlo_envelopes.png", "montecarlo_histograms.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # The same flights on the Dask cluster, by its scheduler's address.

@@ -141,6 +141,17 @@ def test_reproduce_command(tmp_path):
     assert np.all(np.hypot(loci[:, 1], loci[:, 2]) < FIG9_CUTOFF)
     assert f"abs(lambda) < {FIG9_CUTOFF:g} 1/s" in text
     assert "wrote " in proc.stdout and not list(out.glob(".simmodheli-*"))  # staging folder gone
+    # One convention for every CSV (each column "name [unit]") and an ordinary file's mode.
+    import os
+    import re
+    import stat
+
+    for path in out.glob("*.csv"):
+        head = path.read_text().splitlines()[0].split(",")
+        assert all(re.fullmatch(r"[A-Za-z_][\w.]* \[[^\]]+\]", c) for c in head), (path.name, head)
+    umask = os.umask(0o022)
+    os.umask(umask)
+    assert {stat.S_IMODE(p.stat().st_mode) for p in out.iterdir()} == {0o666 & ~umask}
 
 
 def _markdown_tables(text):

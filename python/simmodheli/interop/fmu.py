@@ -1,4 +1,4 @@
-"""FMI 2.0 Co-Simulation FMU of the helicopter: ``simmodheli fmu`` and :func:`build_fmu`.
+"""FMI 2.0 Co-Simulation FMU of the helicopter: :func:`build_fmu` (``simmodheli fmu`` runs it).
 
 The package ships one generic binary (``_fmu/binaries/linux64/SimModHeli.so``, built with
 the package: the C++ library, SUNDIALS and libstdc++ linked statically, only the ``fmi2*``
@@ -10,9 +10,7 @@ and zips it with the binary. See docs/fmu.md.
 """
 from __future__ import annotations
 
-import argparse
 import datetime as _dt
-import math
 import os
 import tempfile
 import zipfile
@@ -20,8 +18,9 @@ from pathlib import Path
 from typing import Dict, Mapping, Optional, Tuple, Union
 
 from .. import _core
+from .._io import write_atomic
 from ..helicopter import FLAPPING_MODELS, FLYBAR_MODELS
-from ..parameters import Parameters, available_presets
+from ..parameters import Parameters, load_airframe
 
 __all__ = ["build_fmu", "binary_path", "variables", "describe"]
 
@@ -57,9 +56,7 @@ def _enum_value(variable: str, name: str) -> int:
 def _parameters(preset: Union[str, os.PathLike, Parameters]) -> Parameters:
     if isinstance(preset, Parameters):
         return preset
-    from ..cli import load_airframe  # a preset name or a TOML file, as every command takes it
-
-    return load_airframe(os.fspath(preset))
+    return load_airframe(os.fspath(preset))  # a preset name or a TOML file, as every command takes it
 
 
 def describe(preset: Union[str, os.PathLike, Parameters] = "xtreme", flapping: str = "dynamic",
@@ -125,9 +122,8 @@ def build_fmu(out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Para
                             inputs_relative_to_trim=inputs_relative_to_trim)
     binary = binary_path()
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    os.close(fd)
-    try:
+
+    def write(tmp: Path) -> None:
         with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", xml)
             z.writestr(f"resources/{_core.FMU_START_VALUES_FILE}", start_values)
@@ -137,76 +133,5 @@ def build_fmu(out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Para
                 toml = Path(d) / "parameters.toml"
                 params.to_toml(toml)
                 z.write(toml, "resources/parameters.toml")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return out
 
-
-# --- command line ------------------------------------------------------------------------
-
-def _name_value(text: str):
-    name, sep, value = text.partition("=")
-    if not sep or not name:
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
-    try:
-        return name, float(value)
-    except ValueError:
-        return name, value  # an enumeration item name (input_change=continue)
-
-
-def add_parser(sub) -> None:
-    """Register ``simmodheli fmu`` on the CLI's subparsers."""
-    p = sub.add_parser("fmu", help="write an FMI 2.0 Co-Simulation FMU of the helicopter (linux64)",
-                       description="Write an FMI 2.0 Co-Simulation FMU: the shipped binary with a "
-                                   "modelDescription.xml whose start values are the chosen preset's (docs/fmu.md).")
-    p.add_argument("--preset", default="xtreme", metavar="NAME|FILE.toml",
-                   help=f"airframe: a preset ({', '.join(available_presets())}) or a TOML file (default: xtreme)")
-    p.add_argument("--flapping", choices=tuple(FLAPPING_MODELS), default="dynamic",
-                   help="flapping model (default: dynamic)")
-    p.add_argument("--flybar", choices=tuple(FLYBAR_MODELS), default="second_order",
-                   help="flybar model (default: second_order)")
-    p.add_argument("--trim-speed", type=float, default=0.0, metavar="M_S",
-                   help="start at the trim of this speed [m/s] (default 0: hover)")
-    p.add_argument("--trim-gamma-deg", type=float, default=0.0, metavar="DEG",
-                   help="flight-path angle of the start trim [deg], climb positive")
-    p.add_argument("--trim-turn-rate-deg", type=float, default=0.0, metavar="DEG_S",
-                   help="turn rate of the start trim [deg/s], positive turning right")
-    p.add_argument("--trim-altitude", type=float, default=0.0, metavar="M", help="altitude of the start trim [m]")
-    p.add_argument("--no-trim", action="store_true",
-                   help="start at the <state>_0 parameters (all 0 unless set) instead of a trim")
-    p.add_argument("--relative-inputs", action="store_true",
-                   help="the inputs are deviations from the trim inputs (the model gets trim + input)")
-    p.add_argument("--set", type=_name_value, action="append", default=[], metavar="NAME=VALUE",
-                   help="any other start value, e.g. --set rtol=1e-8 --set input_change=continue (repeatable)")
-    p.add_argument("--out", required=True, help="the FMU file to write (*.fmu)")
-    p.set_defaults(func=cmd_fmu)
-
-
-def cmd_fmu(args: argparse.Namespace) -> int:
-    from .._io import check_folder
-
-    # Before the work (the trim): a bad name or an unwritable folder is one line, exit 2.
-    if Path(args.out).suffix != ".fmu":
-        raise ValueError(f"--out {args.out!r}: an FMU file name must end in .fmu")
-    if Path(args.out).is_dir():
-        raise ValueError(f"--out {args.out}: is a folder, not an FMU file name")
-    check_folder(Path(args.out).parent)
-    binary_path()
-    _parameters(args.preset)  # a bad name or file, before the trim
-    starts = dict(args.set)
-    path = build_fmu(args.out, args.preset, args.flapping, args.flybar, start_at_trim=not args.no_trim,
-                     trim_speed=args.trim_speed, trim_flight_path_angle=math.radians(args.trim_gamma_deg),
-                     trim_turn_rate=math.radians(args.trim_turn_rate_deg), trim_altitude=args.trim_altitude,
-                     starts=starts, inputs_relative_to_trim=args.relative_inputs)
-    n = len(variables())
-    start = ("the <state>_0 parameters" if args.no_trim else
-             f"the trim at {args.trim_speed:g} m/s, gamma {args.trim_gamma_deg:g} deg, "
-             f"turn rate {args.trim_turn_rate_deg:g} deg/s, altitude {args.trim_altitude:g} m")
-    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, FMI 2.0 Co-Simulation, {PLATFORM}, {n} variables): "
-          f"preset {args.preset}, flapping {args.flapping}, flybar {args.flybar}; starts at {start}")
-    return 0
+    return write_atomic(out, write)

@@ -26,7 +26,7 @@ from typing import Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .._io import MAX_NESTING, _nesting, write_text_atomic
+from .._io import MAX_NESTING, nesting, write_text_atomic
 
 SCHEMA = "simmodheli flight record"
 SCHEMA_VERSION = 1
@@ -196,7 +196,7 @@ class FlightRecord:
             raise ValueError(f"{path}, line 2: the metadata is not JSON ({exc.msg})") from None
         except RecursionError:
             deep = True
-        if deep or _nesting(metadata) > MAX_NESTING:
+        if deep or nesting(metadata) > MAX_NESTING:
             raise ValueError(f"{path}, line 2: the metadata is nested more than {MAX_NESTING} levels deep")
         if not isinstance(metadata, dict):
             raise ValueError(f"{path}, line 2: the metadata must be a JSON object")

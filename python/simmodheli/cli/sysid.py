@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .common import add_preset, load_airframe, output_folder, pyplot, save_figure
+
 ACTUATORS = ("theta0", "theta1c", "theta1s", "theta0t")
 #: Sensor noise of a virtual sweep (1 sigma): 0.3 deg/s on the rates, 0.1 deg on the
 #: attitude, 2 cm/s on the velocities, 0.05 m/s^2 on the accelerometer.
@@ -19,15 +21,17 @@ DEFAULT_NOISE = {"p": 0.005, "q": 0.005, "r": 0.005, "phi": 0.002, "theta": 0.00
                  "u": 0.02, "v": 0.02, "w": 0.02, "ax": 0.05, "ay": 0.05, "az": 0.05}
 
 
+COMMANDS = {"sweep": "a virtual sweep flight in the flight-record CSV schema, with figures",
+            "identify": "fit airframe parameters to flight records (TOML, report.md, figures)"}
+
+
 def add_parsers(sub) -> None:
-    """Register ``sweep`` and ``identify`` with the CLI's subparsers."""
-    p = sub.add_parser("sweep", help="a virtual sweep flight in the flight-record CSV schema, with figures",
-                       description="A closed-loop sweep flight: the LQ controller holds the trim while an "
+    p = sub.add_parser("sweep", description="A closed-loop sweep flight: the LQ controller holds the trim while an "
                                    "exponential chirp (ArduPilot SystemID's) is added to one actuator after "
                                    "the controller; one flight per --axis, each written as sweep_<axis>.csv "
                                    "(the flight-record schema), with the time histories and the estimated "
                                    "frequency responses against the model's.")
-    p.add_argument("--preset", default="xtreme", help="airframe: a preset name (xtreme, xcell60) or a TOML file (default: xtreme)")
+    add_preset(p)
     p.add_argument("--axis", action="append", choices=ACTUATORS, required=True,
                    help="the excited actuator; repeat for sequential flights on several axes")
     p.add_argument("--speed", type=float, default=0.0, help="trim speed [m/s] (default 0: hover)")
@@ -45,15 +49,14 @@ def add_parsers(sub) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("identify", help="fit airframe parameters to flight records (TOML, report.md, figures)",
-                       description="Identify the free parameters of an airframe from flight records in the "
+    p = sub.add_parser("identify", description="Identify the free parameters of an airframe from flight records in the "
                                    "flight-record CSV schema (simmodheli sweep writes them): frequency "
                                    "responses with coherence against the model's from its exact "
                                    "linearization (or output error in the time domain), Cramer-Rao bounds, "
                                    "the fitted partial TOML preset and report.md.")
     p.add_argument("logs", nargs="+", metavar="LOG",
                    help="flight records: the CSV schema (simmodheli sweep's), or logs that read_log reads")
-    p.add_argument("--preset", default="xtreme", help="airframe: a preset name (xtreme, xcell60) or a TOML file (default: xtreme)")
+    add_preset(p)
     p.add_argument("--free", required=True, help="comma-separated parameter names to fit (and input_delay)")
     p.add_argument("--domain", choices=("frequency", "time"), default="frequency",
                    help="fit the frequency responses (default) or the time histories")
@@ -63,22 +66,14 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=cmd_identify)
 
 
-def _plt():
-    from ._plotting import pyplot
-
-    return pyplot()
-
-
 def _heli(args):
-    from .cli import load_airframe
-    from .helicopter import Helicopter
+    from ..helicopter import Helicopter
 
     return Helicopter(load_airframe(args.preset))
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from . import control, sysid, wind
-    from ._io import output_folder
+    from .. import control, sysid, wind
 
     for name, v in (("--duration", args.duration), ("--magnitude-deg", args.magnitude_deg),
                     ("--f-start", args.f_start), ("--f-stop", args.f_stop), ("--rate-hz", args.rate_hz)):
@@ -120,9 +115,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _sweep_figures(heli, tp, records, axes, out: Path) -> None:
-    from . import sysid
+    from .. import sysid
 
-    plt = _plt()
+    plt = pyplot()
     for axis, rec in zip(axes, records):
         fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
         ax[0].plot(rec.t, np.degrees(rec[sysid.excitation_name(axis)]), lw=0.6)
@@ -134,8 +129,7 @@ def _sweep_figures(heli, tp, records, axes, out: Path) -> None:
         ax[2].set_ylabel(f"{out_name} [{rec.unit(out_name)}]")
         ax[2].set_xlabel("t [s]")
         fig.tight_layout()
-        fig.savefig(out / f"sweep_{axis}.png", dpi=110)
-        plt.close(fig)
+        save_figure(fig, out / f"sweep_{axis}.png")
     lin = heli.linearize(tp)
     pairs = [(sysid.ON_AXIS[a], a) for a in axes]
     inputs = list(axes) if len(axes) < 4 else list(ACTUATORS)
@@ -143,13 +137,11 @@ def _sweep_figures(heli, tp, records, axes, out: Path) -> None:
         for o, i in pairs:
             fig = fr[o, i].plot(model=lin)
             fig.suptitle(f"{o}/{i} at {tp.condition['speed']:g} m/s: the sweep flights against the model")
-            fig.savefig(out / f"response_{o}_{i}.png", dpi=110)
-            plt.close(fig)
+            save_figure(fig, out / f"response_{o}_{i}.png")
 
 
 def cmd_identify(args: argparse.Namespace) -> int:
-    from . import sysid
-    from ._io import output_folder
+    from .. import sysid
 
     records = [sysid.read_log(p) for p in args.logs]  # CSV, ArduPilot .bin or PX4 .ulg by extension
     heli = _heli(args)
@@ -171,10 +163,10 @@ def cmd_identify(args: argparse.Namespace) -> int:
 
 
 def _identify_figures(heli, res, records, out: Path, f_min, f_max) -> None:
-    from . import sysid
+    from .. import sysid
+    from ..sysid.fit import estimation_outputs
 
-    plt = _plt()
-    from .sysid.fit import estimation_outputs
+    pyplot()  # the Agg backend, before FrequencyResponse.plot imports pyplot
 
     pairs = res.responses
     outputs = estimation_outputs(pairs, res.inputs)
@@ -185,5 +177,4 @@ def _identify_figures(heli, res, records, out: Path, f_min, f_max) -> None:
         for o, i in pairs:
             fig = fr[o, i].plot(model={"initial": lin0, "fitted": lin1})
             fig.suptitle(f"{o}/{i} at {cond['speed']:g} m/s: the flight records, the initial and the fitted model")
-            fig.savefig(out / f"fit_{g}_{o}_{i}.png", dpi=110)
-            plt.close(fig)
+            save_figure(fig, out / f"fit_{g}_{o}_{i}.png")

@@ -14,17 +14,15 @@ in six for the xtreme preset, whose Izz is close to Ixx + Iyy): such draws are r
 from __future__ import annotations
 
 import argparse
-import csv
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Dict
 
 import numpy as np
 
-from ._plotting import pyplot
+from .._tables import STATE_UNITS  # a tracked channel's error has its state's unit
+from .common import add_preset, csv_column, load_airframe, output_folder, pyplot, save_figure, write_atomic, write_csv
 
 DEFAULT_UNCERTAINTY: Dict[str, dict] = {
     "mass": {"dist": "normal", "std": 0.05, "relative": True},
@@ -43,18 +41,18 @@ MAX_UNCERTAINTY_BYTES = 1 << 20
 KEPT_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "z")
 
 
-def add_parser(sub) -> None:
-    """Register the command with the CLI's subparsers."""
-    p = sub.add_parser("montecarlo", help="Monte Carlo runs of the closed-loop manoeuvre (NetCDF, CSV, figures)",
-                       description=__doc__.replace("``", ""),  # plain text in --help, no RST
+COMMANDS = {"montecarlo": "Monte Carlo flights of the paper's manoeuvre (NetCDF, CSV, figures)"}
+
+
+def add_parsers(sub) -> None:
+    p = sub.add_parser("montecarlo", description=__doc__.replace("``", ""),  # plain text in --help, no RST
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--n", type=int, required=True, help="number of flights")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on the Dask cluster whose scheduler is at ADDRESS (e.g. tcp://10.0.0.5:8786); "
                         "needs simmodheli[dask]")
-    p.add_argument("--preset", default="xtreme",
-                   help="airframe: a preset name (xtreme, xcell60) or a TOML file (default: xtreme)")
+    add_preset(p)
     p.add_argument("--rotor-speed", choices=("constant", "governed"), default="constant",
                    help="the rotor speed model: constant (the paper's) or governed (engine, drivetrain and "
                         "governor: states omega, governor_integral; docs/rotor_speed.md)")
@@ -80,7 +78,7 @@ def add_parser(sub) -> None:
 def _uncertainty(path) -> dict:
     if path is None:
         return DEFAULT_UNCERTAINTY
-    from ._io import read_toml
+    from .._io import read_toml
 
     try:
         return read_toml(path, MAX_UNCERTAINTY_BYTES, "an uncertainty file")
@@ -90,53 +88,31 @@ def _uncertainty(path) -> dict:
         raise ValueError(f"--uncertainty {exc}") from None
 
 
-def _atomic(path: Path, write) -> None:
-    """write(tmp_path) then move it into place, so that a failed run leaves no half file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_metrics_csv(ds, path: Path) -> None:
-    """One row per case: success, message, the drawn parameters and the metrics."""
+    """One row per case: success, message, the drawn parameters and the metrics, each
+    column named with its unit (``name [unit]``; SI, as the Dataset holds them)."""
     drawn = [k for k in ds.coords if ds.coords[k].dims == ("case",) and k != "case"]
-    head = ["case", "success", "samples", "steps"] + drawn
+    head = [csv_column(k, "-") for k in ("case", "success", "samples", "steps")]
+    head += [csv_column(k, ds.coords[k].attrs.get("units", "")) for k in drawn]
     cols = [ds.case.values, ds.success.values.astype(int), ds.samples.values, ds.steps.values]
     cols += [ds[k].values for k in drawn]
     for metric in ("max_abs_error", "rms_error"):
         for c in ds.channel.values:
-            head.append(f"{metric}_{c}")
+            head.append(csv_column(f"{metric}_{c}", STATE_UNITS[str(c)]))
             cols.append(ds[metric].sel(channel=c).values)
     for i in ds.input.values:
-        head.append(f"saturation_fraction_{i}")
+        head.append(csv_column(f"saturation_fraction_{i}", "-"))
         cols.append(ds.saturation_fraction.sel(input=i).values)
-    head.append("message")
-
-    def write(tmp: Path) -> None:
-        with tmp.open("w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(head)
-            for k in range(ds.sizes["case"]):
-                row = [c[k].item() if hasattr(c[k], "item") else c[k] for c in cols]
-                w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row] + [ds.message.values[k]])
-
-    _atomic(path, write)
-
-
-def _plt():
-    return pyplot()
+    head.append(csv_column("message", "-"))
+    rows = ([c[k].item() if hasattr(c[k], "item") else c[k] for c in cols] + [ds.message.values[k]]
+            for k in range(ds.sizes["case"]))
+    write_csv(path, head, rows, float_format=".10g")
 
 
 def plot_envelopes(ds, path: Path) -> None:
     """Median and 5/95 % bands over the successful cases of the altitude, the forward
     speed and the four commands against time, with the median reference."""
-    plt = _plt()
+    plt = pyplot()
     ok = ds.sel(case=ds.success)
     t = ds.time.values
     panels = [("altitude [m]", -ok.z, -ok.z_c), ("forward speed u [m/s]", ok.u, ok.u_c)]
@@ -157,15 +133,13 @@ def plot_envelopes(ds, path: Path) -> None:
     fig.suptitle(f"{ds.sizes['case']} flights ({int(ds.success.sum())} completed): {ds.attrs.get('maneuver', '')}",
                  fontsize=9)
     fig.tight_layout()
-    _atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_histograms(ds, path: Path) -> None:
     """Histograms over the successful cases of the max and RMS tracking error per channel."""
-    plt = _plt()
+    plt = pyplot()
     ok = ds.sel(case=ds.success)
-    units = {"z": "m", "psi": "rad", "u": "m/s", "v": "m/s"}
     fig, axes = plt.subplots(2, 4, figsize=(12, 5))
     for r, metric in enumerate(("max_abs_error", "rms_error")):
         for c, ch in enumerate(ds.channel.values):
@@ -174,23 +148,19 @@ def plot_histograms(ds, path: Path) -> None:
             vals = vals[np.isfinite(vals)]
             if vals.size:
                 ax.hist(vals, bins=min(40, max(5, vals.size // 10)))
-            ax.set_xlabel(f"{metric.replace('_', ' ')} {ch} [{units[str(ch)]}]", fontsize=8)
+            ax.set_xlabel(f"{metric.replace('_', ' ')} {ch} [{STATE_UNITS[str(ch)]}]", fontsize=8)
             ax.grid(True)
     axes[0, 0].set_ylabel("cases")
     axes[1, 0].set_ylabel("cases")
     fig.suptitle(f"tracking errors of {int(ds.success.sum())} completed flights of {ds.sizes['case']}", fontsize=9)
     fig.tight_layout()
-    _atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def run(args: argparse.Namespace) -> int:
     """``simmodheli montecarlo``: its files are whole or absent (written aside and moved into
     --out when the run succeeds); bad options and OS errors are one line, exit code 2."""
-    from .helicopter import Helicopter
-
-    from ._io import output_folder
-    from .cli import load_airframe
+    from ..helicopter import Helicopter
 
     # Every option and the output folder before the work: one line and exit code 2.
     if args.n < 1:
@@ -214,7 +184,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace, heli, uncertain, out: Path):
     """The flights, their files written into ``out`` (the staging folder); the summary lines."""
-    from . import __version__, control, maneuvers, montecarlo, wind
+    from .. import control, maneuvers, montecarlo, wind
+    from .._version import __version__
 
     man = maneuvers.paper_maneuver()
     ctl = control.design_lq(heli, heli.trim(speed=man.initial_speed))
@@ -247,7 +218,7 @@ def _run(args: argparse.Namespace, heli, uncertain, out: Path):
     ds.attrs["preset"] = args.preset
     ds.attrs["rotor_speed"] = args.rotor_speed
     nc = out / "montecarlo.nc"
-    _atomic(nc, lambda tmp: ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))
+    write_atomic(nc, lambda tmp: ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))
     write_metrics_csv(ds, out / "montecarlo_metrics.csv")
     plot_envelopes(ds, out / "montecarlo_envelopes.png")
     plot_histograms(ds, out / "montecarlo_histograms.png")
@@ -259,7 +230,8 @@ def _run(args: argparse.Namespace, heli, uncertain, out: Path):
              + (f"; {int(ds.refused_draws.sum())} unphysical parameter draws redrawn" if "refused_draws" in ds else "")]
     if ok.any():
         okd = ds.sel(case=ds.success)
-        for ch, unit in zip(okd.channel.values, ("m", "rad", "m/s", "m/s")):
+        for ch in okd.channel.values:
+            unit = STATE_UNITS[str(ch)]
             q = okd.max_abs_error.sel(channel=ch).quantile([0.5, 0.95]).values
             lines.append(f"  max |e_{ch}|: median {q[0]:.4g} {unit}, 95 % {q[1]:.4g} {unit}")
     for i in np.flatnonzero(~ok)[:5]:
