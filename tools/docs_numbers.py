@@ -584,6 +584,25 @@ def option_table() -> str:
     return "\n".join(out) + "\n"
 
 
+@generator
+def module_map() -> str:
+    """docs/development.md: the layers of tools/layers.py (the table test_layers.py checks)."""
+    import layers
+
+    out = []
+    for title, table, fmt in (("Python (`python/simmodheli/`)", layers.PYTHON_LAYERS, "`{}`"),
+                              ("C++ (`cpp/include/simmodheli/`, `cpp/src/`)", layers.CPP_LAYERS, "`{}/`")):
+        out += ["", f"{title}, bottom up:", "", "| layer | modules | role | may use |", "|---|---|---|---|"]
+        for k, layer in enumerate(table):
+            members = ", ".join("the top-level files" if m == "." else fmt.format(m) for m in layer.members)
+            below = ", ".join(lay.name for lay in table[:k]) or "nothing of the package"
+            out.append(f"| {layer.name} | {members} | {layer.role} | itself{', ' + below if k else ''} |")
+    n = len(layers.CPP_KNOWN_UPWARD)
+    out += ["", f"C++ includes that still run upward, listed one by one in `tools/layers.py` "
+                f"(`CPP_KNOWN_UPWARD`, with their reasons): {n}."]
+    return "\n".join(out[1:]) + "\n"
+
+
 def blocks(text: str):
     return list(BLOCK.finditer(text))
 

@@ -12,7 +12,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 
-def _show(value) -> str:
+def show(value) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
@@ -23,29 +23,29 @@ def real(name: str, value, *, positive: bool = False, non_negative: bool = False
     None, bools, complex), a non-finite value or one of the wrong sign."""
     if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)) or \
             isinstance(value, (complex, np.complexfloating)) or not isinstance(value, (numbers.Real, np.ndarray)):
-        raise ValueError(f"{name} = {_show(value)} is not a real number")
+        raise ValueError(f"{name} = {show(value)} is not a real number")
     if isinstance(value, np.ndarray):
         if value.shape != () or value.dtype.kind not in "iuf":
-            raise ValueError(f"{name} = {_show(value)} is not a real number")
+            raise ValueError(f"{name} = {show(value)} is not a real number")
         value = value.item()
     v = float(value)
     if finite and not math.isfinite(v):
-        raise ValueError(f"{name} = {_show(value)} must be finite")
+        raise ValueError(f"{name} = {show(value)} must be finite")
     if positive and not v > 0:
-        raise ValueError(f"{name} = {_show(value)} must be positive")
+        raise ValueError(f"{name} = {show(value)} must be positive")
     if non_negative and not v >= 0:
-        raise ValueError(f"{name} = {_show(value)} must not be negative")
+        raise ValueError(f"{name} = {show(value)} must not be negative")
     return v
 
 
 def integer(name: str, value, *, minimum: Optional[int] = None, maximum: int = 2**31 - 1) -> int:
     """``value`` as an int (an integral float is accepted); ValueError naming it otherwise."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, numbers.Real)):
-        raise ValueError(f"{name} = {_show(value)} is not an integer")
+        raise ValueError(f"{name} = {show(value)} is not an integer")
     if not isinstance(value, numbers.Integral):
         f = float(value)
         if not (math.isfinite(f) and f == int(f)):
-            raise ValueError(f"{name} = {_show(value)} is not an integer")
+            raise ValueError(f"{name} = {show(value)} is not an integer")
         value = int(f)
     v = int(value)
     if minimum is not None and v < minimum:
@@ -59,11 +59,11 @@ def array(name: str, value, ndim: Optional[int] = None) -> np.ndarray:
     """``value`` as a float array: strings, objects and complex arrays are refused by name
     (numpy would raise a bare error or drop the imaginary part silently)."""
     if value is None or isinstance(value, (str, bytes)):
-        raise ValueError(f"{name} = {_show(value)} is not an array of real numbers")
+        raise ValueError(f"{name} = {show(value)} is not an array of real numbers")
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nesting
-        raise ValueError(f"{name} = {_show(value)} is not an array of real numbers ({exc})") from None
+        raise ValueError(f"{name} = {show(value)} is not an array of real numbers ({exc})") from None
     if raw.dtype.kind == "c":
         raise ValueError(f"{name}: complex values are not accepted (got dtype {raw.dtype}); "
                          "pass the real part explicitly")
@@ -72,9 +72,9 @@ def array(name: str, value, ndim: Optional[int] = None) -> np.ndarray:
             try:
                 arr = raw.astype(float)
             except (TypeError, ValueError):
-                raise ValueError(f"{name} = {_show(value)} is not an array of real numbers") from None
+                raise ValueError(f"{name} = {show(value)} is not an array of real numbers") from None
         else:
-            raise ValueError(f"{name} = {_show(value)} is not an array of real numbers (dtype {raw.dtype})")
+            raise ValueError(f"{name} = {show(value)} is not an array of real numbers (dtype {raw.dtype})")
     else:
         arr = raw.astype(float, copy=False)
     if ndim is not None and arr.ndim != ndim:
@@ -102,7 +102,7 @@ def path(name: str, value) -> Path:
     """``value`` as a Path (a str or os.PathLike, not empty); ValueError naming it otherwise
     (``Path(None)`` would raise a bare TypeError)."""
     if not isinstance(value, (str, os.PathLike)) or not str(os.fspath(value)).strip():
-        raise ValueError(f"{name} = {_show(value)} is not a file path")
+        raise ValueError(f"{name} = {show(value)} is not a file path")
     return Path(value)
 
 
@@ -124,6 +124,6 @@ def seed(name: str, value):
     try:
         np.random.default_rng(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} = {_show(value)} is not a seed (None, an integer >= 0, a sequence of them, "
+        raise ValueError(f"{name} = {show(value)} is not a seed (None, an integer >= 0, a sequence of them, "
                          f"a SeedSequence or a Generator): {exc}") from None
     return value

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _check, _core
 from . import servos as _servos
-from .integrate import _options, _set_atol, _set_method, _times
+from ._solver_settings import options as _options, set_atol as _set_atol, set_method as _set_method, times as _times
 from .parameters import Parameters, load_preset
 from .results import SimulationResult
 

@@ -31,23 +31,21 @@ gamma_f = rho*c_f*a_0f*(R2^4 - R1^4)/I_beta_f (eq. 23).
 """
 from __future__ import annotations
 
-import difflib
 import math
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
 
 from . import _check, _core
 from ._io import read_toml
+# KEYS: the keys, in the declaration order of the C++ struct; UNITS: key -> unit ("" for
+# dimensionless). Read once, in _parameter_keys, with the other modules that check keys.
+from ._parameter_keys import INT_KEYS as _INT_KEYS, KEYS, UNITS
+from ._parameter_keys import unknown_key_message as _unknown_key_message
 
 __all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "load_airframe", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
 
 #: The allowed values of ``source`` in a TOML file.
 SOURCES = ("published", "public-spec", "implied-by-paper", "estimated", "calibrated")
-#: The keys, in the declaration order of the C++ struct.
-KEYS: Tuple[str, ...] = tuple(_core.HelicopterParameters.keys())
-#: key -> unit ("" for dimensionless).
-UNITS: Dict[str, str] = dict(_core.HelicopterParameters.units())
-_INT_KEYS = frozenset(_core.HelicopterParameters.int_keys())
 
 
 class Range(NamedTuple):
@@ -81,12 +79,6 @@ _DIMENSIONLESS = ("", "-", "1")
 MAX_TOML_BYTES = 1 << 20
 _MAX_BASE_DEPTH = 8
 _PRESET_DIR = Path(__file__).resolve().parent / "presets"
-
-
-def _unknown_key_message(key: str, where: str) -> str:
-    close = difflib.get_close_matches(str(key), KEYS, n=3, cutoff=0.6)
-    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-    return f"unknown parameter key {key!r}{where}{hint}"
 
 
 def _check_keys(keys, where: str = "") -> None:

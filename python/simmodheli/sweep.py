@@ -66,7 +66,7 @@ class _Spec:
 
 def _axes(heli, axes: Mapping) -> Tuple[List[str], List[np.ndarray], List[Tuple[str, ...]]]:
     """(dimension names, the values of each axis (m, k), the names moved by each axis)."""
-    from .parameters import KEYS, _INT_KEYS, _unknown_key_message
+    from ._parameter_keys import INT_KEYS, KEYS, unknown_key_message
 
     if not isinstance(axes, Mapping) or not axes:
         raise ValueError("axes: expected a non-empty dict name -> values")
@@ -76,8 +76,8 @@ def _axes(heli, axes: Mapping) -> Tuple[List[str], List[np.ndarray], List[Tuple[
         group = tuple(key) if isinstance(key, tuple) else (key,)
         for name in group:
             if name not in KEYS and name not in CONDITION_KEYS:
-                raise ValueError(_unknown_key_message(name, " in axes") + f" (or a trim condition {CONDITION_KEYS})")
-            if name in _INT_KEYS:
+                raise ValueError(unknown_key_message(name, " in axes") + f" (or a trim condition {CONDITION_KEYS})")
+            if name in INT_KEYS:
                 raise ValueError(f"axes: {name} is an integer parameter; sweep it with one grid per value")
             if name in seen:
                 raise ValueError(f"axes: {name} appears twice")

@@ -36,7 +36,8 @@ from typing import Any, Dict, Mapping, Tuple
 
 import numpy as np
 
-from .parameters import _INT_KEYS, KEYS, Parameters, _unknown_key_message
+from ._parameter_keys import INT_KEYS, KEYS, unknown_key_message
+from .parameters import Parameters
 
 __all__ = ["Uncertainty", "DISTRIBUTIONS", "MIN_TRUNCATE", "MAX_REDRAWS"]
 
@@ -66,8 +67,8 @@ class _Entry:
 
     def __init__(self, name: str, spec: Any):
         if name not in KEYS:
-            raise ValueError(_unknown_key_message(name, " in the uncertainty specification"))
-        if name in _INT_KEYS:
+            raise ValueError(unknown_key_message(name, " in the uncertainty specification"))
+        if name in INT_KEYS:
             raise ValueError(f"uncertainty[{name!r}]: {name} is an integer parameter and cannot be drawn "
                              f"from a continuous distribution")
         if not isinstance(spec, Mapping):

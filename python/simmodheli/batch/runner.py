@@ -43,14 +43,14 @@ def _model(heli):
 
 def _parameter_matrix(heli, parameters: Optional[Mapping[str, Sequence[float]]], n: Optional[int]):
     """(keys, values (n, len(keys)), n) for the bindings, with the parameter names checked."""
-    from ..parameters import _INT_KEYS, KEYS, _unknown_key_message
+    from .._parameter_keys import INT_KEYS, KEYS, unknown_key_message
 
     parameters = dict(parameters or {})
     keys = list(parameters)
     for k in keys:
         if k not in KEYS:
-            raise ValueError(_unknown_key_message(k, " in parameters"))
-        if k in _INT_KEYS:
+            raise ValueError(unknown_key_message(k, " in parameters"))
+        if k in INT_KEYS:
             raise ValueError(f"parameters: {k} is an integer parameter; vary it with separate batches")
     cols = [_check.finite_array(f"parameters[{k!r}]", parameters[k]).reshape(-1) for k in keys]
     sizes = {c.size for c in cols}
@@ -215,7 +215,7 @@ def trim(heli, conditions: Mapping[str, Sequence[float]], n: Optional[int] = Non
     upright unless ``allow_inverted``, the actuator limits unless ``allow_beyond_limits``):
     a case that fails them has success False and a message saying why."""
     if not isinstance(conditions, Mapping):
-        raise ValueError(f"conditions = {_check._show(conditions)} is not a dict of {', '.join(CONDITION_KEYS)}")
+        raise ValueError(f"conditions = {_check.show(conditions)} is not a dict of {', '.join(CONDITION_KEYS)}")
     for k in conditions:
         if k not in CONDITION_KEYS:
             raise ValueError(f"conditions: unknown key {k!r}; expected some of {CONDITION_KEYS}")
@@ -250,15 +250,15 @@ def simulate(heli, x0, t_final: float, u, t_eval, n: Optional[int] = None,
     throttle fifth), output at t_eval (shared), wind_ned (n,
     3), one wind or None. Returns a dict: x (n, n_states, len(t_eval)), NaN after a failure,
     success, message, stats."""
-    from ..integrate import _options, _times
+    from .._solver_settings import options, times
 
     keys, values, n = _parameter_matrix(heli, parameters, n)
-    te = _times(t_eval)
+    te = times(t_eval)
     nthreads, pool = _threads(threads)
     raw = _core.run_open_loop_batch(
         _model(heli), keys, values,
         _stack("x0", x0, n, (heli.n_states,)), float(t_final), _stack("u", u, n, (heli.n_inputs,)), te,
-        _options(rtol, atol, max_steps, max_step), np.zeros((0, 0)) if wind_ned is None else
+        options(rtol, atol, max_steps, max_step), np.zeros((0, 0)) if wind_ned is None else
         _stack("wind_ned", wind_ned, n, (3,)), threads=nthreads, pool=pool, progress=progress)
     raw["t"] = te
     raw["message"] = list(raw["message"])

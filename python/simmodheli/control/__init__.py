@@ -37,8 +37,8 @@ D controller at each sample, optional sensor noise and wind, reproducible from a
 from .design import (  # noqa: F401
     DEFAULT_INTEGRATOR_SCALES, DEFAULT_LIMIT, DEFAULT_STATE_SCALES, TRACKED, UNFED_STATES,
     Controller, LoopCrossover, LQController, ScheduledController, design_lq, design_scheduled, load_core,
-    _augmented,
 )
+from ._loops import augmented as _augmented  # noqa: F401  (the augmented plant, for the tests)
 from .margins import extend_to, loop_crossovers  # noqa: F401
 from .closed_loop import (  # noqa: F401
     ACCURACY_PRESETS, ClosedLoopResult, accuracy_options, closed_loop_atol, simulate_closed_loop,

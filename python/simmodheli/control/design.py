@@ -8,10 +8,10 @@ from typing import List, Optional, Sequence, Union
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 
 from .. import _core
 from .._equality import dataclass_eq
+from ._loops import LoopCrossover, augmented, crossovers, discrete_closed_loop, discrete_plant, reference_gain  # noqa: F401
 
 #: The tracked outputs e = r - y: altitude (NED z, positive down), heading, body u and v.
 TRACKED = ("z", "psi", "u", "v")
@@ -33,27 +33,6 @@ DEFAULT_STATE_SCALES = {
     "z": 0.3,                                  # m
 }
 DEFAULT_INTEGRATOR_SCALES = {"z": 0.05, "psi": 0.02, "u": 0.1, "v": 0.1}  # error * s
-
-
-@dataclass
-class LoopCrossover:
-    """The loop broken at one actuator with the other loops closed."""
-
-    actuator: str
-    frequency: float           # [rad/s] the highest gain crossover (|L(jw)| = 1), continuous design
-    discrete_frequency: float  # [rad/s] the same for the 50 Hz sampled-data loop (nan: none below Nyquist)
-    phase_margin: float        # [deg] at the continuous crossover
-
-    __eq__ = dataclass_eq
-
-    @property
-    def highest(self) -> float:
-        """The larger of the continuous and the sampled-data crossover frequencies."""
-        return float(np.nanmax([self.frequency, self.discrete_frequency]))
-
-    def __repr__(self) -> str:
-        return (f"LoopCrossover({self.actuator}: {self.frequency:.3g} rad/s continuous, "
-                f"{self.discrete_frequency:.3g} rad/s sampled, PM {self.phase_margin:.1f} deg)")
 
 
 @dataclass
@@ -111,7 +90,7 @@ class LQController:
         """(Phi, Gamma): the linear sampled-data closed loop of the design,
         [x_{k+1}; xi_k] = Phi [x_k; xi_{k-1}] + Gamma r_k, with the plant discretised exactly
         by zero-order hold (deviations from the trim)."""
-        return _discrete_closed_loop(_discrete_plant(self.A, self.B, self.sample_time), self.C, self.Kx, self.Ki,
+        return discrete_closed_loop(discrete_plant(self.A, self.B, self.sample_time), self.C, self.Kx, self.Ki,
                                      self.sample_time, self.reference_feedforward)
 
     def to_statespace(self):
@@ -127,7 +106,7 @@ class LQController:
         Cy = np.hstack([self.C, np.zeros((4, 4))])
         # u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} + Kr r_k
         Cu = np.hstack([-(self.Kx - T * self.Ki @ self.C), -self.Ki])
-        Du = _reference_gain(self.C, self.Kx, self.Ki, T, self.reference_feedforward)
+        Du = reference_gain(self.C, self.Kx, self.Ki, T, self.reference_feedforward)
         return ct.ss(Phi, Gamma, np.vstack([Cy, Cu]), np.vstack([np.zeros((4, 4)), Du]), T,
                      states=list(self.feedback_states) + [f"xi_{s}" for s in TRACKED],
                      inputs=[f"{s}_c" for s in TRACKED],
@@ -197,106 +176,6 @@ Controller = Union[LQController, ScheduledController]
 
 # ------------------------------------------------------------------------------------------
 # Design.
-
-def _augmented(A, B, C):
-    n, m = B.shape
-    q = C.shape[0]
-    Aa = np.zeros((n + q, n + q))
-    Aa[:n, :n] = A
-    Aa[n:, :n] = -C  # xi' = e = r - C x
-    Ba = np.vstack([B, np.zeros((q, m))])
-    return Aa, Ba
-
-
-def _reference_gain(C, Kx, Ki, T, feedforward):
-    """u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1} + Kr r_k: Kr = -T Ki, plus Kx C^T with the
-    reference feedforward (the tracked states fed back as x - r)."""
-    Kr = -T * Ki
-    return Kr + Kx @ C.T if feedforward else Kr
-
-
-def _discrete_closed_loop(plant, C, Kx, Ki, T, feedforward=True):
-    q = C.shape[0]
-    Ad, Bd = plant
-    # xi_k = xi_{k-1} + T (r_k - C x_k);  u_k = -Kx (x_k - C^T r_k) - Ki xi_k  (or -Kx x_k)
-    Kxe = Kx - T * Ki @ C
-    Phi = np.block([[Ad - Bd @ Kxe, -Bd @ Ki], [-T * C, np.eye(q)]])
-    Gamma = np.vstack([Bd @ _reference_gain(C, Kx, Ki, T, feedforward), T * np.eye(q)])
-    return Phi, Gamma
-
-
-def _modal_response(F, b, c):
-    """The function p -> c (p I - F)^-1 b (vectorized over the complex points p), through
-    one eigendecomposition of F (diagonalizable in practice; a test checks the result
-    against direct solves)."""
-    lam, V = np.linalg.eig(F)
-    w = (c @ V) * np.linalg.solve(V, b)
-    return lambda points: (w[None, :] / (np.asarray(points)[:, None] - lam[None, :])).sum(axis=1)
-
-
-def _loop_gain_continuous(Aa, Ba, K, i):
-    """w -> L_i(jw) = K_i (jw I - (Aa - B_o K_o))^-1 B_i: the loop broken at actuator i."""
-    others = [j for j in range(Ba.shape[1]) if j != i]
-    H = _modal_response(Aa - Ba[:, others] @ K[others], Ba[:, i], K[i])
-    return lambda w: H(1j * np.atleast_1d(w))
-
-
-def _discrete_plant(A, B, T):
-    n, m = B.shape
-    M = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * T)
-    return M[:n, :n], M[:n, n:]
-
-
-def _loop_gain_discrete(plant, C, Kx, Ki, T, i):
-    """The same for the sampled-data loop: the discrete plant (Ad, Bd) (ZOH) with the
-    controller xi_k = xi_{k-1} + T e_k, u_k = -Kx x_k - Ki xi_k, broken at actuator i."""
-    Ad, Bd = plant
-    n, m = Bd.shape
-    q = C.shape[0]
-    # Augmented discrete plant in (x_k, xi_{k-1}) with the input u_k:
-    # x_{k+1} = Ad x_k + Bd u_k ; xi_k = xi_{k-1} - T C x_k ; u_k = -(Kx - T Ki C) x_k - Ki xi_{k-1}
-    Fa = np.block([[Ad, np.zeros((n, q))], [-T * C, np.eye(q)]])
-    Ga = np.vstack([Bd, np.zeros((q, m))])
-    Ka = np.hstack([Kx - T * Ki @ C, Ki])
-    others = [j for j in range(m) if j != i]
-    H = _modal_response(Fa - Ga[:, others] @ Ka[others], Ga[:, i], Ka[i])
-    return lambda w: H(np.exp(1j * np.atleast_1d(w) * T))
-
-
-def _highest_crossover(fun, w_lo=1e-3, w_hi=1e4, n=600):
-    """The highest frequency in [w_lo, w_hi] where |fun(w)| crosses 1 (nan if never)."""
-    w = np.logspace(np.log10(w_lo), np.log10(w_hi), n)
-    mag = np.abs(fun(w))
-    above = mag >= 1.0
-    if not above.any():
-        return float("nan")
-    k = int(np.nonzero(above)[0][-1])
-    if k == len(w) - 1:
-        return float(w[-1])
-    g = lambda lw: abs(fun(np.array([math.exp(lw)]))[0]) - 1.0
-    return float(math.exp(scipy.optimize.brentq(g, math.log(w[k]), math.log(w[k + 1]), xtol=1e-10)))
-
-
-def _crossovers(A, B, C, K, T, names, plant):
-    """Per actuator: the continuous and sampled-data crossovers and the phase margin.
-    plant: the ZOH discretisation (Ad, Bd) of (A, B) at T."""
-    Aa, Ba = _augmented(A, B, C)
-    nx = A.shape[0]
-    Kx, Ki = K[:, :nx], K[:, nx:]
-    out = []
-    nyquist = math.pi / T
-    for i, name in enumerate(names):
-        L = _loop_gain_continuous(Aa, Ba, K, i)
-        wc = _highest_crossover(L)
-        pm = float("nan")
-        if np.isfinite(wc):
-            # Negative feedback u_i = -L w: the margin is the angle of L from -180 deg.
-            pm = float(np.degrees(np.angle(L(wc)[0])) + 180.0) % 360.0
-            pm = pm - 360.0 if pm > 180.0 else pm
-        wd = _highest_crossover(_loop_gain_discrete(plant, C, Kx, Ki, T, i), w_hi=nyquist * (1 - 1e-9))
-        out.append(LoopCrossover(name, wc, wd, pm))
-    return out
-
 
 def _check_trim_point(heli, trim_point):
     from ..helicopter import Helicopter
@@ -407,12 +286,12 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
     for r, s in enumerate(TRACKED):
         C[r, names.index(s)] = 1.0
     Q, R = _weights(names, Q, R, state_scales, integrator_scales, limit)
-    Aa, Ba = _augmented(A, B, C)
+    Aa, Ba = augmented(A, B, C)
 
     if method not in ("continuous", "discrete"):
         raise ValueError(f"method = {method!r}: expected 'continuous' or 'discrete'")
     nx = A.shape[0]
-    plant = _discrete_plant(A, B, T)
+    plant = discrete_plant(A, B, T)
     if method == "discrete":
         Ad, Bd = plant
         # The discrete augmented plant in (x_k, xi_{k-1}): x_{k+1} = Ad x_k + Bd u_k,
@@ -435,7 +314,7 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
         return np.hstack([Ka[:, :nx] + T * Ki @ C, Ki])
 
     K = solve(R)
-    cross = _crossovers(A, B, C, K, T, heli.input_names, plant)
+    cross = crossovers(A, B, C, K, T, heli.input_names, plant)
     if tune_bandwidth:
         target = margin * max_bandwidth
         for _ in range(60):
@@ -450,13 +329,13 @@ def design_lq(heli, trim_point, rate_hz: float = 50.0, Q=None, R=None, max_bandw
             S = np.diag(np.sqrt(scale))
             R = S @ R @ S
             K = solve(R)
-            cross = _crossovers(A, B, C, K, T, heli.input_names, plant)
+            cross = crossovers(A, B, C, K, T, heli.input_names, plant)
         else:
             raise ValueError(f"could not meet max_bandwidth = {max_bandwidth} rad/s at speed "
                              f"{trim_point.condition['speed']} m/s: crossovers {cross}")
     Kx, Ki = K[:, :nx], K[:, nx:]
     eig = np.linalg.eigvals(Aa - Ba @ K)
-    Phi, _ = _discrete_closed_loop(plant, C, Kx, Ki, T, reference_feedforward)
+    Phi, _ = discrete_closed_loop(plant, C, Kx, Ki, T, reference_feedforward)
     deig = np.linalg.eigvals(Phi)
     if np.max(np.abs(deig)) >= 1.0:
         raise ValueError(f"the {rate_hz} Hz sampled-data loop is unstable at speed {trim_point.condition['speed']} m/s "

@@ -14,8 +14,8 @@ from typing import List
 
 import numpy as np
 
-from .design import (TRACKED, UNFED_STATES, LoopCrossover, LQController, _augmented, _crossovers,
-                     _discrete_closed_loop, _discrete_plant)
+from ._loops import LoopCrossover, augmented, crossovers, discrete_closed_loop, discrete_plant
+from .design import TRACKED, UNFED_STATES, LQController
 
 
 def _plant(controller, heli, trim_point):
@@ -55,7 +55,7 @@ def loop_crossovers(controller: LQController, heli, trim_point) -> List[LoopCros
     the servo states) get zero gain."""
     A, B, C, K, _, _ = _plant(controller, heli, trim_point)
     T = controller.sample_time
-    return _crossovers(A, B, C, K, T, heli.input_names, _discrete_plant(A, B, T))
+    return crossovers(A, B, C, K, T, heli.input_names, discrete_plant(A, B, T))
 
 
 def extend_to(controller: LQController, heli, trim_point) -> LQController:
@@ -67,9 +67,9 @@ def extend_to(controller: LQController, heli, trim_point) -> LQController:
     A, B, C, K, names, fb = _plant(controller, heli, trim_point)
     nx, T = A.shape[0], controller.sample_time
     Kx, Ki = K[:, :nx], K[:, nx:]
-    plant = _discrete_plant(A, B, T)
-    Aa, Ba = _augmented(A, B, C)
-    Phi, _ = _discrete_closed_loop(plant, C, Kx, Ki, T, controller.reference_feedforward)
+    plant = discrete_plant(A, B, T)
+    Aa, Ba = augmented(A, B, C)
+    Phi, _ = discrete_closed_loop(plant, C, Kx, Ki, T, controller.reference_feedforward)
     deig = np.linalg.eigvals(Phi)
     if np.max(np.abs(deig)) >= 1.0:
         raise ValueError(f"the controller's sampled-data loop on {heli!r} is unstable (largest |z| = "
@@ -83,6 +83,6 @@ def extend_to(controller: LQController, heli, trim_point) -> LQController:
                 Q[a, b] = controller.Q[ia, ib]
     return dataclasses.replace(
         controller, Kx=Kx, Ki=Ki, feedback_states=names, feedback_index=fb, Q=Q,
-        crossovers=_crossovers(A, B, C, K, T, heli.input_names, plant),
+        crossovers=crossovers(A, B, C, K, T, heli.input_names, plant),
         eigenvalues=np.linalg.eigvals(Aa - Ba @ K), discrete_eigenvalues=deig, trim_point=trim_point,
         A=A, B=B, C=C)

@@ -1,0 +1,81 @@
+"""The layers of the library, bottom up, in C++ and in Python: the one table that
+tests/python/test_layers.py checks every import and include against (a module may use its
+own layer and those below it, never one above) and that docs/development.md's module map
+is generated from (tools/docs_numbers.py, block ``module-map``).
+
+A new module or header folder is placed here first; the test fails naming any that is not.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple, Tuple
+
+
+class Layer(NamedTuple):
+    name: str
+    members: Tuple[str, ...]  # Python: module or package names under simmodheli; C++: folders
+    role: str
+
+
+#: Python, bottom up (the modules of python/simmodheli; a package stands for its modules).
+PYTHON_LAYERS = (
+    Layer("foundation", ("_core", "_check", "_equality", "_interrupts", "_io", "_plotting", "_tables", "_version",
+                         "_solver_settings", "_parameter_keys"),
+          "the compiled core and the private helpers every module shares: argument checks, capped reads "
+          "and atomic writes, the state and option tables, solver settings, matplotlib's backend"),
+    Layer("components", ("parameters", "mass_properties", "servos", "ground", "wind", "results", "maneuvers"),
+          "airframe parameters and presets, the Python sides of the components, wind, manoeuvres, "
+          "the result container"),
+    Layer("model", ("integrate", "trim", "linear", "helicopter"),
+          "the helicopter: simulation, trim, linearization and modes"),
+    Layer("analysis", ("control",), "the LQ design, its loop analysis and the closed loop"),
+    Layer("batch", ("batch", "sweep", "uncertainty", "montecarlo"),
+          "many runs: the batch runner and executors, sweeps, uncertainty, Monte Carlo"),
+    Layer("applications", ("sysid", "envs", "interop", "reproduce", "reproduce_control", "demo"),
+          "system identification, reinforcement-learning environments, the FMU, the paper's "
+          "reproduction, the rigid-body demonstration"),
+    Layer("cli", ("cli",), "the command line: one module per command and what they share"),
+    Layer("package", ("__init__", "__main__"), "the package's public names and `python -m simmodheli`"),
+)
+
+#: C++, bottom up (the folders of cpp/include/simmodheli and cpp/src; "." the files at the top).
+CPP_LAYERS = (
+    Layer("base", (".", "detail"), "errors, automatic differentiation, capped reads"),
+    Layer("components", ("components",), "one physical component per file: rotor, bar, fuselage, fins, "
+                                         "drivetrain, servos, landing gear, atmosphere, turbulence"),
+    Layer("model", ("model",), "the helicopter: parameters, options, state layout, derivatives"),
+    Layer("simulation", ("simulation",), "the integrators, the helicopter ODE, simulators, accuracy presets"),
+    Layer("analysis", ("analysis", "control"), "trim and the sampled-data controller"),
+    Layer("batch", ("batch",), "many runs on a thread pool, vectorized environments"),
+    Layer("interop", ("interop",), "the FMU"),
+)
+
+#: C++ includes that run upward today, each "file -> included header" (paths under
+#: cpp/include or cpp/src). They are moved by the C++ layering step; the test fails on any
+#: other upward include, and on an entry here that no longer exists (remove it then).
+CPP_KNOWN_UPWARD: Tuple[str, ...] = (
+    # The components read their parameters from the model's HelicopterParameters (it moves
+    # below the components, or each component gets its own parameter block).
+    "components/drivetrain.hpp -> model/parameters.hpp",
+    "components/fin.hpp -> model/parameters.hpp",
+    "components/flybar.hpp -> model/parameters.hpp",
+    "components/fuselage.hpp -> model/parameters.hpp",
+    "components/landing_gear.hpp -> model/parameters.hpp",
+    "components/main_rotor.hpp -> model/parameters.hpp",
+    "components/servo.hpp -> model/parameters.hpp",
+    "components/tail_rotor.hpp -> model/parameters.hpp",
+    "components/tailplane.hpp -> model/parameters.hpp",
+    # The ODE system interface sits with the integrators in simulation/ (it moves to a
+    # numerics/ layer below the components).
+    "components/rigid_body.hpp -> simulation/integrator.hpp",
+    "model/helicopter.hpp -> simulation/integrator.hpp",
+    # The closed loop (simulation/) runs the controller (control/, above it).
+    "simulation/closed_loop.hpp -> control/controller.hpp",
+)
+
+
+def layer_index(layers, member: str) -> int:
+    """The index of the layer holding ``member`` (ValueError naming an unplaced one)."""
+    for k, layer in enumerate(layers):
+        if member in layer.members:
+            return k
+    raise ValueError(f"{member!r} is in no layer of tools/layers.py: place it there")
