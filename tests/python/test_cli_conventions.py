@@ -85,3 +85,28 @@ def test_help_lists_each_command_once():
     for name in names:
         lines = [line for line in top.splitlines() if line.split()[:1] == [name]]
         assert len(lines) == 1, (name, lines)
+
+
+def test_the_command_envelope_shows_the_spread_across_airframes_not_the_noise():
+    """Each flight's command is its airframe's (a constant offset here) plus the controller's
+    per-sample reaction to the sensor noise: the envelope's band is the offsets' spread,
+    where the band of the raw samples would be three times wider, the same in every flight."""
+    import numpy as np
+    import xarray as xr
+
+    from simmodheli.cli.montecarlo import command_envelope
+
+    rng = np.random.default_rng(7)
+    n, t = 400, np.arange(0.0, 10.0, 0.02)
+    offsets = rng.normal(0.0, 0.01, n)
+    raw = offsets[:, None] + rng.normal(0.0, 0.03, (n, t.size))
+    ds = xr.Dataset({"theta0": (("case", "time"), raw), "success": ("case", np.ones(n, bool))},
+                    coords={"case": np.arange(n), "time": t})
+    q = command_envelope(ds, "theta0")
+    spread = np.quantile(offsets, 0.95) - np.quantile(offsets, 0.05)
+    inner = slice(50, -50)  # away from the window's ends
+    width = q[2, inner] - q[0, inner]
+    assert np.all(np.abs(width / spread - 1) < 0.25), (width.min() / spread, width.max() / spread)
+    raw_width = np.quantile(raw, 0.95, axis=0) - np.quantile(raw, 0.05, axis=0)
+    assert raw_width[inner].min() > 2.5 * spread
+    np.testing.assert_allclose(q[1, inner], np.median(offsets), atol=0.3 * spread)

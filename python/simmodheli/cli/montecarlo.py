@@ -39,6 +39,9 @@ DEFAULT_NOISE = {"u": 0.02, "v": 0.02, "w": 0.02, "p": 0.01, "q": 0.01, "r": 0.0
 MAX_UNCERTAINTY_BYTES = 1 << 20
 #: The states kept in the Dataset unless --all-states.
 KEPT_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "z")
+#: The envelope figure's commands are each flight's mean over this window [s] (see
+#: command_envelope): the spread across airframes, not the per-sample noise.
+COMMAND_WINDOW = 1.0
 
 
 COMMANDS = {"montecarlo": "Monte Carlo flights of the paper's manoeuvre (NetCDF, CSV, figures)"}
@@ -109,18 +112,42 @@ def write_metrics_csv(ds, path: Path) -> None:
     write_csv(path, head, rows, float_format=".10g")
 
 
+def _quantiles(values: np.ndarray) -> np.ndarray:
+    """The 5, 50 and 95 % quantiles over the cases (axis 0) at each time."""
+    return np.nanquantile(values, [0.05, 0.5, 0.95], axis=0)
+
+
+def command_envelope(ds, name: str, window: float = COMMAND_WINDOW) -> np.ndarray:
+    """The 5, 50 and 95 % quantiles (3, n_times) [rad] over the successful cases of each
+    flight's command ``name`` averaged over a centred window of ``window`` seconds: the
+    envelope shows how the airframes' commands differ, not the controller's sample-to-sample
+    reaction to the sensor noise (which, unaveraged, fills the band in every flight alike)."""
+    from scipy.ndimage import uniform_filter1d
+
+    ok = ds.sel(case=ds.success)
+    values = ok[name].transpose("case", "time").values
+    t = ds.time.values
+    width = max(1, int(round(window / float(np.median(np.diff(t)))))) if t.size > 1 else 1
+    return _quantiles(uniform_filter1d(values, size=width, axis=1, mode="nearest"))
+
+
 def plot_envelopes(ds, path: Path) -> None:
     """Median and 5/95 % bands over the successful cases of the altitude, the forward
-    speed and the four commands against time, with the median reference."""
+    speed (the true states) and the four commands (each flight's over a
+    :data:`COMMAND_WINDOW` mean, :func:`command_envelope`) against time, with the median
+    reference."""
     plt = pyplot()
     ok = ds.sel(case=ds.success)
     t = ds.time.values
-    panels = [("altitude [m]", -ok.z, -ok.z_c), ("forward speed u [m/s]", ok.u, ok.u_c)]
-    panels += [(f"{name} [deg]", np.degrees(ok[name]), None) for name in ds.input.values]
+    n_ok = ok.sizes["case"]
+    panels = [("altitude [m]", lambda: _quantiles(-ok.z.transpose("case", "time").values), -ok.z_c),
+              ("forward speed u [m/s]", lambda: _quantiles(ok.u.transpose("case", "time").values), ok.u_c)]
+    panels += [(f"{name} [deg], {COMMAND_WINDOW:g} s mean", lambda name=name: np.degrees(command_envelope(ds, name)),
+                None) for name in ds.input.values]
     fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
-    for ax, (label, v, ref) in zip(axes.ravel(), panels):
-        if ok.sizes["case"]:
-            q = v.quantile([0.05, 0.5, 0.95], dim="case").values
+    for ax, (label, bands, ref) in zip(axes.ravel(), panels):
+        if n_ok:
+            q = bands()
             ax.fill_between(t, q[0], q[2], alpha=0.3, label="5-95 %")
             ax.plot(t, q[1], label="median")
             if ref is not None:
