@@ -5,7 +5,7 @@ import argparse
 import math
 from pathlib import Path
 
-from .common import add_preset
+from .common import add_preset, load_airframe
 
 COMMANDS = {"fmu": "an FMI 2.0 Co-Simulation FMU of the helicopter (linux64)"}
 
@@ -51,7 +51,6 @@ def add_parsers(sub) -> None:
 def cmd_fmu(args: argparse.Namespace) -> int:
     from .._io import check_folder
     from ..interop.fmu import PLATFORM, binary_path, build_fmu, variables
-    from ..parameters import load_airframe
 
     # Before the work (the trim): a bad name or an unwritable folder is one line, exit 2.
     if Path(args.out).suffix != ".fmu":

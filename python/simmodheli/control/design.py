@@ -11,7 +11,8 @@ import scipy.linalg
 
 from .. import _core
 from .._equality import dataclass_eq
-from ._loops import LoopCrossover, augmented, crossovers, discrete_closed_loop, discrete_plant, reference_gain  # noqa: F401
+from ._loops import (LoopCrossover, augmented, crossovers, discrete_closed_loop,  # noqa: F401  (LoopCrossover: public here)
+                     discrete_plant, reference_gain)
 
 #: The tracked outputs e = r - y: altitude (NED z, positive down), heading, body u and v.
 TRACKED = ("z", "psi", "u", "v")
@@ -91,7 +92,7 @@ class LQController:
         [x_{k+1}; xi_k] = Phi [x_k; xi_{k-1}] + Gamma r_k, with the plant discretised exactly
         by zero-order hold (deviations from the trim)."""
         return discrete_closed_loop(discrete_plant(self.A, self.B, self.sample_time), self.C, self.Kx, self.Ki,
-                                     self.sample_time, self.reference_feedforward)
+                                    self.sample_time, self.reference_feedforward)
 
     def to_statespace(self):
         """The linear sampled-data closed loop of the design as a discrete
