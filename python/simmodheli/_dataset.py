@@ -70,7 +70,7 @@ def time_coord(times) -> tuple:
 
 def dataset_attrs(title: str, **more: Any) -> Dict[str, Any]:
     """The attributes every Dataset opens with: its title and the package's version."""
-    from . import __version__
+    from ._version import __version__
 
     return {"title": title, "simmodheli_version": __version__, **more}
 

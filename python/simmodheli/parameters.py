@@ -31,23 +31,21 @@ gamma_f = rho*c_f*a_0f*(R2^4 - R1^4)/I_beta_f (eq. 23).
 """
 from __future__ import annotations
 
-import difflib
 import math
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Tuple
 
 from . import _check, _core
 from ._io import read_toml
+# KEYS: the keys, in the declaration order of the C++ struct; UNITS: key -> unit ("" for
+# dimensionless). Read once, in _parameter_keys, with the other modules that check keys.
+from ._parameter_keys import INT_KEYS as _INT_KEYS, KEYS, UNITS
+from ._parameter_keys import unknown_key_message as _unknown_key_message
 
-__all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
+__all__ = ["Parameters", "Range", "MAX_TOML_BYTES", "load_preset", "load_airframe", "available_presets", "SOURCES", "KEYS", "UNITS", "RANGES"]
 
 #: The allowed values of ``source`` in a TOML file.
 SOURCES = ("published", "public-spec", "identified", "implied-by-paper", "estimated", "calibrated")
-#: The keys, in the declaration order of the C++ struct.
-KEYS: Tuple[str, ...] = tuple(_core.HelicopterParameters.keys())
-#: key -> unit ("" for dimensionless).
-UNITS: Dict[str, str] = dict(_core.HelicopterParameters.units())
-_INT_KEYS = frozenset(_core.HelicopterParameters.int_keys())
 
 
 class Range(NamedTuple):
@@ -81,12 +79,6 @@ _DIMENSIONLESS = ("", "-", "1")
 MAX_TOML_BYTES = 1 << 20
 _MAX_BASE_DEPTH = 8
 _PRESET_DIR = Path(__file__).resolve().parent / "presets"
-
-
-def _unknown_key_message(key: str, where: str) -> str:
-    close = difflib.get_close_matches(str(key), KEYS, n=3, cutoff=0.6)
-    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-    return f"unknown parameter key {key!r}{where}{hint}"
 
 
 def _check_keys(keys, where: str = "") -> None:
@@ -389,3 +381,18 @@ def load_preset(name: str) -> Parameters:
     if key not in available:
         raise ValueError(f"load_preset: name = {name!r} is not a preset; available presets: {', '.join(available)}")
     return Parameters.from_toml(_PRESET_DIR / f"{key}.toml")
+
+
+def load_airframe(preset, option: str = "--preset") -> Parameters:
+    """Parameters from a preset name or the path of a TOML file (``base = "xtreme"`` plus
+    changed keys is a partial file over a preset), as every command's ``--preset`` takes
+    them; ``option`` names the argument in the ValueError for a bad one."""
+    text = str(preset)
+    if text.strip().lower() in available_presets():
+        return load_preset(text)
+    path = Path(text)
+    if path.suffix.lower() == ".toml" or path.exists():
+        if not path.is_file():
+            raise ValueError(f"{option} {text}: no such file")
+        return Parameters.from_toml(path)
+    raise ValueError(f"{option} {text!r} is neither a preset ({', '.join(available_presets())}) nor a TOML file")
