@@ -349,3 +349,37 @@ def test_relative_inputs_hold_the_trim_the_tool_asks_for(tmp_path):
     trim = smh.Helicopter(smh.load_preset("xtreme")).trim(8.0)
     assert res["trim_theta1s"][-1] == pytest.approx(trim.u[2], abs=1e-9)
     assert np.abs(res["q"]).max() < 1e-4 and res["u"][-1] == pytest.approx(res["u"][0], abs=1e-3)
+
+
+def test_every_model_option_is_an_fmu_parameter(tmp_path, capsys):
+    """Every option of the model (the table MODEL_OPTIONS) is a parameter of the FMU, with its
+    start value; a governed rotor on the ground model with RC servos, trimmed 3 m up, flies
+    as the Python model does; a bad option value is refused by name."""
+    from simmodheli._tables import MODEL_OPTIONS
+
+    path = smh_fmu.build_fmu(tmp_path / "all.fmu", "xcell60", rotor_speed="governed", ground=True,
+                             servos="rc_standard", trim_altitude=3.0)
+    md = fmpy.read_model_description(str(path))
+    v = {x.name: x for x in md.modelVariables}
+    for option in MODEL_OPTIONS:
+        assert v[option["name"]].causality == "parameter", option["name"]
+    assert int(v["rotor_speed"].start) == 2 and v["ground"].start in ("true", True, "1")
+    assert v["omega"].unit == "rad/s" and v["theta0_servo"].causality == "output"
+    heli = smh.Helicopter(smh.load_preset("xcell60"), rotor_speed="governed", ground=True, servos="rc_standard")
+    assert float(v["servo_rate_limit"].start) == heli.params.servo_rate_limit  # rc_standard's numbers
+    tp = heli.trim(altitude=3.0)
+    res = fmpy.simulate_fmu(str(path), stop_time=0.5, output_interval=0.1, output=["omega", "theta0_servo", "z"])
+    assert res["omega"][-1] == pytest.approx(tp.x[heli.state_names.index("omega")], rel=1e-6)
+    assert res["theta0_servo"][-1] == pytest.approx(tp.u[0], abs=1e-6)
+    assert res["z"][-1] == pytest.approx(-3.0, abs=1e-3)
+    with pytest.raises(ValueError, match="rotor_speed = 'fast'"):
+        smh_fmu.build_fmu(tmp_path / "bad.fmu", rotor_speed="fast")
+    with pytest.raises(ValueError, match="ground = 'yes'"):
+        smh_fmu.build_fmu(tmp_path / "bad.fmu", ground="yes")
+    assert not (tmp_path / "bad.fmu").exists()
+    # The command line: the same options.
+    out = tmp_path / "cli.fmu"
+    assert cli.main(["fmu", "--rotor-speed", "throttle", "--servos", "rc_standard", "--out", str(out)]) == 0
+    assert "rotor_speed throttle" in capsys.readouterr().out
+    v = {x.name: x for x in fmpy.read_model_description(str(out)).modelVariables}
+    assert int(v["rotor_speed"].start) == 3 and 0 < float(v["throttle"].start) < 1  # the trim's throttle

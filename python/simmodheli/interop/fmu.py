@@ -18,8 +18,9 @@ from pathlib import Path
 from typing import Dict, Mapping, Optional, Tuple, Union
 
 from .. import _core
+from .. import servos as _servos
 from .._io import write_atomic
-from ..helicopter import FLAPPING_MODELS, FLYBAR_MODELS
+from .._tables import MODEL_OPTIONS
 from ..parameters import Parameters, load_airframe
 
 __all__ = ["build_fmu", "binary_path", "variables", "describe"]
@@ -59,26 +60,54 @@ def _parameters(preset: Union[str, os.PathLike, Parameters]) -> Parameters:
     return load_airframe(os.fspath(preset))  # a preset name or a TOML file, as every command takes it
 
 
+def _option_starts(options: Mapping[str, object]) -> Dict[str, float]:
+    """The FMU start values of model options (the table ``MODEL_OPTIONS``, C++
+    ``ModelOptions::fields()``): an enumeration by its item's name, a flag by a bool."""
+    table = {o["name"]: o for o in MODEL_OPTIONS}
+    out: Dict[str, float] = {}
+    for name, value in options.items():
+        if name not in table:
+            raise ValueError(f"model option {name!r}: expected one of {', '.join(table)}")
+        if table[name]["type"] == "bool":
+            if not isinstance(value, bool):
+                raise ValueError(f"{name} = {value!r}: expected True or False")
+            out[name] = 1.0 if value else 0.0
+        else:
+            items = [item[0] for item in table[name]["items"]]
+            if value not in items:
+                raise ValueError(f"{name} = {value!r}: expected one of {', '.join(items)}")
+            out[name] = float(_enum_value(name, value))
+    return out
+
+
+def _options_and_parameters(preset, flapping, flybar, rotor_speed, ground, servos):
+    """(the parameters with the servo model's numbers, the options by name), as
+    ``Helicopter(params, ...)`` takes them (servos: None, True, "airframe", "rc_standard" or
+    a ServoModel)."""
+    params, with_servos = _servos.resolve(servos, _parameters(preset))
+    return params, {"flapping": flapping, "flybar": flybar, "rotor_speed": rotor_speed, "ground": ground,
+                    "servos": with_servos}
+
+
 def describe(preset: Union[str, os.PathLike, Parameters] = "xtreme", flapping: str = "dynamic",
-                      flybar: str = "second_order", start_at_trim: bool = True, trim_speed: float = 0.0,
-                      trim_flight_path_angle: float = 0.0, trim_turn_rate: float = 0.0,
-                      trim_altitude: float = 0.0, starts: Optional[Mapping[str, float]] = None,
-                      model_name: str = "SimModHeli", description: Optional[str] = None,
-                      inputs_relative_to_trim: bool = False) -> Tuple[str, str]:
+             flybar: str = "second_order", start_at_trim: bool = True, trim_speed: float = 0.0,
+             trim_flight_path_angle: float = 0.0, trim_turn_rate: float = 0.0,
+             trim_altitude: float = 0.0, starts: Optional[Mapping[str, float]] = None,
+             model_name: str = "SimModHeli", description: Optional[str] = None,
+             inputs_relative_to_trim: bool = False, rotor_speed: str = "constant", ground: bool = False,
+             servos=None) -> Tuple[str, str]:
     """The texts of modelDescription.xml and resources/start_values.txt (the same start
     values, read by the binary) for these start values (see :func:`build_fmu`)."""
-    params = _parameters(preset)
-    for name, value, options in (("flapping", flapping, FLAPPING_MODELS), ("flybar", flybar, FLYBAR_MODELS)):
-        if value not in options:
-            raise ValueError(f"{name} = {value!r}: expected one of {', '.join(options)}")
+    params, options = _options_and_parameters(preset, flapping, flybar, rotor_speed, ground, servos)
     values: Dict[str, float] = {k: float(v) for k, v in params.as_dict().items()}
-    values.update(flapping=_enum_value("flapping", flapping), flybar=_enum_value("flybar", flybar),
-                  start_at_trim=1.0 if start_at_trim else 0.0, trim_speed=float(trim_speed),
+    values.update(_option_starts(options))
+    values.update(start_at_trim=1.0 if start_at_trim else 0.0, trim_speed=float(trim_speed),
                   trim_flight_path_angle=float(trim_flight_path_angle), trim_turn_rate=float(trim_turn_rate),
                   trim_altitude=float(trim_altitude),
                   inputs_relative_to_trim=1.0 if inputs_relative_to_trim else 0.0)
+    enums = {v["name"] for v in variables() if v["declared_type"]}
     for name, value in (starts or {}).items():
-        if name in ("input_change", "flapping", "flybar") and isinstance(value, str):
+        if name in enums and isinstance(value, str):
             value = _enum_value(name, value)
         if isinstance(value, bool):
             value = 1.0 if value else 0.0
@@ -88,7 +117,8 @@ def describe(preset: Union[str, os.PathLike, Parameters] = "xtreme", flapping: s
             raise ValueError(f"start value {name} = {value!r} is not a number") from None
     if description is None:
         name = os.fspath(preset) if isinstance(preset, (str, os.PathLike)) else "custom parameters"
-        description = (f"SimModHeli helicopter ({name}; flapping {flapping}, flybar {flybar}): Cunha & Silvestre "
+        shown = ", ".join(f"{k} {v}" for k, v in options.items())
+        description = (f"SimModHeli helicopter ({name}; {shown}): Cunha & Silvestre "
                        "(AIAA GNC 2003) model-scale helicopter with Bell-Hiller bar, CVODE inside")
     date = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).strftime("%Y-%m-%dT%H:%M:%SZ")
     return _core.fmu_describe(values, model_name=model_name, description=description, generation_date=date)
@@ -98,12 +128,15 @@ def build_fmu(out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Para
               flapping: str = "dynamic", flybar: str = "second_order", start_at_trim: bool = True,
               trim_speed: float = 0.0, trim_flight_path_angle: float = 0.0, trim_turn_rate: float = 0.0,
               trim_altitude: float = 0.0, starts: Optional[Mapping[str, float]] = None,
-              model_name: str = "SimModHeli", inputs_relative_to_trim: bool = False) -> Path:
+              model_name: str = "SimModHeli", inputs_relative_to_trim: bool = False,
+              rotor_speed: str = "constant", ground: bool = False, servos=None) -> Path:
     """Write an FMI 2.0 Co-Simulation FMU of the helicopter to ``out`` and return its path.
 
     preset: a preset name, a TOML file, or :class:`~simmodheli.Parameters`; its values are
-    the start values of the airframe parameters. flapping, flybar: the model options
-    (their start values). With ``start_at_trim`` the FMU starts at the trim of
+    the start values of the airframe parameters. flapping, flybar, rotor_speed, ground,
+    servos: the model options, as ``Helicopter`` takes them (their start values; every
+    option is an FMU parameter; servos "rc_standard" or a ServoModel also writes its
+    numbers into the airframe parameters). With ``start_at_trim`` the FMU starts at the trim of
     ``trim_speed`` [m/s], ``trim_flight_path_angle`` [rad], ``trim_turn_rate`` [rad/s] at
     ``trim_altitude`` [m] (its inputs' start values are then the trim inputs, so that an
     FMU left unconnected holds the trim); otherwise at the ``<state>_0`` parameters.
@@ -116,10 +149,11 @@ def build_fmu(out: Union[str, os.PathLike], preset: Union[str, os.PathLike, Para
     out = Path(out)
     if out.suffix != ".fmu":
         raise ValueError(f"--out {str(out)!r}: an FMU file name must end in .fmu")
-    params = _parameters(preset)
+    params, _ = _options_and_parameters(preset, flapping, flybar, rotor_speed, ground, servos)
     xml, start_values = describe(preset, flapping, flybar, start_at_trim, trim_speed, trim_flight_path_angle,
-                            trim_turn_rate, trim_altitude, starts, model_name,
-                            inputs_relative_to_trim=inputs_relative_to_trim)
+                                 trim_turn_rate, trim_altitude, starts, model_name,
+                                 inputs_relative_to_trim=inputs_relative_to_trim, rotor_speed=rotor_speed,
+                                 ground=ground, servos=servos)
     binary = binary_path()
     out.parent.mkdir(parents=True, exist_ok=True)
 
