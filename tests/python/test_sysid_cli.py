@@ -2,6 +2,7 @@
 schema with its figures, then identified back from those files; bad input is one line and
 exit code 2, and nothing is left behind."""
 import os
+import re
 import subprocess
 import sys
 
@@ -57,3 +58,49 @@ def test_sweep_refuses_bad_numbers(tmp_path, capsys):
     assert main(["sweep", "--axis", "theta1c", "--duration", "-5", "--out", str(tmp_path / "s")]) == 2
     assert "--duration -5" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
+
+
+def test_identify_reads_dataflash_logs_through_a_mapping_file(tmp_path, capsys):
+    """A virtual roll sweep of an airframe with Ixx = 0.2, written as an ArduPilot DataFlash
+    log (servo PWM in whole microseconds), identified from the .bin through a mapping TOML:
+    the fitted Ixx is the truth within its Cramer-Rao bound's two sigma."""
+    from simmodheli.sysid import log_examples
+
+    truth = tmp_path / "truth.toml"
+    truth.write_text('base = "xtreme"\nIxx = 0.2\n')
+    assert main(["sweep", "--preset", str(truth), "--axis", "theta1c", "--duration", "40", "--f-start", "0.2",
+                 "--f-stop", "6", "--seed", "3", "--out", str(tmp_path / "sw")]) == 0
+    rec = sysid.FlightRecord.from_csv(tmp_path / "sw" / "sweep_theta1c.csv")
+    mapping = log_examples.example_mapping()
+    mapping.to_toml(tmp_path / "mapping.toml")
+    assert sysid.SwashplateMapping.from_toml(tmp_path / "mapping.toml") == mapping
+    log = log_examples.write_example_dataflash(tmp_path / "flight.bin", mapping, record=rec)
+    capsys.readouterr()
+    assert main(["identify", str(log), "--mapping", str(tmp_path / "mapping.toml"), "--speed", "0",
+                 "--input-hold", "0.02", "--free", "Ixx", "--out", str(tmp_path / "fit")]) == 0
+    out = capsys.readouterr().out
+    assert "FitResult(frequency: Ixx=" in out
+    fitted = smh.Parameters.from_toml(tmp_path / "fit" / "fitted.toml")["Ixx"]
+    sigma = float(re.search(r"Ixx=[\d.]+ \(([\d.]+) %\)", out).group(1)) / 100 * fitted
+    assert abs(fitted - 0.2) < 2 * sigma
+
+    # Without a mapping a log cannot give blade pitch; a CSV takes no mapping: one line, exit 2.
+    assert main(["identify", str(log), "--free", "Ixx", "--out", str(tmp_path / "x")]) == 2
+    assert "needs --mapping" in capsys.readouterr().err
+    assert main(["identify", str(tmp_path / "sw" / "sweep_theta1c.csv"), "--mapping", str(tmp_path / "mapping.toml"),
+                 "--free", "Ixx", "--out", str(tmp_path / "y")]) == 2
+    assert "--mapping are for .bin and .ulg logs" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+
+
+def test_a_bad_mapping_file_is_refused_by_name(tmp_path):
+    bad = tmp_path / "m.toml"
+    bad.write_text('type = "H3-120"\nchannels = [1, 2, 3]\ngains = [1e-3, 1e-3, 1e-3]\ncolour = "red"\n')
+    with pytest.raises(ValueError, match="unknown key 'colour'"):
+        sysid.SwashplateMapping.from_toml(bad)
+    bad.write_text('type = "H3-120"\nchannels = [1, 2, 3]\n')
+    with pytest.raises(ValueError, match="needs gains"):
+        sysid.SwashplateMapping.from_toml(bad)
+    bad.write_text('type = "H9"\nchannels = [1, 2, 3]\ngains = [1e-3, 1e-3, 1e-3]\n')
+    with pytest.raises(ValueError, match="type = 'H9'"):
+        sysid.SwashplateMapping.from_toml(bad)

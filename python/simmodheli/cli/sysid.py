@@ -50,7 +50,8 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("identify", description="Identify the free parameters of an airframe from flight records in the "
-                                   "flight-record CSV schema (simmodheli sweep writes them): frequency "
+                                   "flight-record CSV schema (simmodheli sweep writes them) or from ArduPilot "
+                                   ".bin and PX4 .ulg logs (with --mapping): frequency "
                                    "responses with coherence against the model's from its exact "
                                    "linearization (or output error in the time domain), Cramer-Rao bounds, "
                                    "the fitted partial TOML preset and report.md.")
@@ -62,6 +63,16 @@ def add_parsers(sub) -> None:
                    help="fit the frequency responses (default) or the time histories")
     p.add_argument("--f-min", type=float, default=None, help="lowest frequency fitted [Hz]")
     p.add_argument("--f-max", type=float, default=None, help="highest frequency fitted [Hz]")
+    p.add_argument("--mapping", default=None, metavar="FILE.toml",
+                   help="for ArduPilot .bin and PX4 .ulg logs: the swashplate mapping from the servo outputs "
+                        "to blade pitch (SwashplateMapping.to_toml's format; docs/flight_logs.md)")
+    p.add_argument("--speed", type=float, default=None, metavar="M_S",
+                   help="for .bin and .ulg logs: the trim speed of the flight [m/s] (default 0: hover)")
+    p.add_argument("--input-hold", type=float, default=None, metavar="S",
+                   help="for .bin and .ulg logs: the interval over which the servo outputs are held [s] "
+                        "(the loop's period), for the zero-order-hold correction")
+    p.add_argument("--sysid-run", type=int, default=None, metavar="K",
+                   help="for .bin logs: which SystemID run of each log (0: the first)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=cmd_identify)
 
@@ -143,7 +154,7 @@ def _sweep_figures(heli, tp, records, axes, out: Path) -> None:
 def cmd_identify(args: argparse.Namespace) -> int:
     from .. import sysid
 
-    records = [sysid.read_log(p) for p in args.logs]  # CSV, ArduPilot .bin or PX4 .ulg by extension
+    records = [_read(sysid, p, args) for p in args.logs]  # CSV, ArduPilot .bin or PX4 .ulg by extension
     heli = _heli(args)
     f_min = None if args.f_min is None else float(args.f_min)
     f_max = None if args.f_max is None else float(args.f_max)
@@ -160,6 +171,29 @@ def cmd_identify(args: argparse.Namespace) -> int:
     print(repr(res))
     print(folder.report())
     return 0 if res.success else 1
+
+
+def _read(sysid, path, args):
+    """A flight record: a CSV as written; a .bin or .ulg through the mapping, at the trim
+    speed given (a log says nothing of the flight condition the model is trimmed at)."""
+    if Path(path).suffix.lower() == ".csv":
+        given = [f"--{k.replace('_', '-')}" for k in ("mapping", "speed", "input_hold", "sysid_run")
+                 if getattr(args, k) is not None]
+        if given:
+            raise ValueError(f"{path}: a flight-record CSV holds its inputs and trim already; "
+                             f"{', '.join(given)} are for .bin and .ulg logs")
+        return sysid.read_log(path)
+    if args.mapping is None:
+        raise ValueError(f"{path}: a .bin or .ulg log needs --mapping FILE.toml (the servo outputs to blade "
+                         "pitch: docs/flight_logs.md)")
+    options = {"trim": {"speed": 0.0 if args.speed is None else float(args.speed)}}
+    if args.input_hold is not None:
+        options["input_hold_s"] = float(args.input_hold)
+    if args.sysid_run is not None:
+        options["sysid_run"] = int(args.sysid_run)
+    if args.preset and not str(args.preset).lower().endswith(".toml"):
+        options["preset"] = str(args.preset)
+    return sysid.read_log(path, mapping=sysid.SwashplateMapping.from_toml(args.mapping), **options)
 
 
 def _identify_figures(heli, res, records, out: Path, f_min, f_max) -> None:

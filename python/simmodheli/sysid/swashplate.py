@@ -60,6 +60,8 @@ AZIMUTHS_DEG = {"H3-120": (-60.0, 60.0, 180.0), "H4-90": (-90.0, 90.0, 180.0, 0.
 RAW_MIXING = {"H1": ((0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)),
               "H3-140": ((1.0, 1.0, 1.0), (1.0, -1.0, 1.0), (1.0, 0.0, -1.0))}
 TYPES = tuple(RAW_MIXING) + tuple(AZIMUTHS_DEG) + ("custom",)
+#: Largest mapping file read (a real one is a few hundred bytes).
+MAX_MAPPING_BYTES = 1 << 16
 #: The inputs the mapping gives, in the model's order.
 INPUTS = ("theta0", "theta1c", "theta1s", "theta0t")
 
@@ -205,6 +207,47 @@ class SwashplateMapping:
                 raise ValueError("SwashplateMapping.servo_signals: the mapping has a tail servo: give theta0t")
             out[self.tail_channel] = self.tail_trim + np.asarray(theta0t, dtype=float) / self.tail_gain
         return out
+
+    @classmethod
+    def from_toml(cls, path) -> "SwashplateMapping":
+        """A mapping from a TOML file whose keys are this class's fields (``type``,
+        ``channels``, ``gains``, ``trims``, ``tail_channel``, ``tail_gain``, ``tail_trim``,
+        ``azimuths_deg``, ``rotation``, ``signal``, ``limits``), as :meth:`to_toml` writes it;
+        ValueError naming the file and an unknown or missing key."""
+        from .._io import read_toml
+
+        data = read_toml(path, MAX_MAPPING_BYTES, "a swashplate mapping")
+        fields = set(cls.__dataclass_fields__) - {"_M"}
+        unknown = sorted(set(data) - fields)
+        if unknown:
+            raise ValueError(f"{path}: unknown key {', '.join(map(repr, unknown))} in a swashplate mapping; "
+                             f"the keys are {', '.join(sorted(fields))}")
+        missing = [k for k in ("type", "channels", "gains") if k not in data]
+        if missing:
+            raise ValueError(f"{path}: a swashplate mapping needs {', '.join(missing)}")
+        if "limits" in data:
+            data["limits"] = tuple(data["limits"])
+        try:
+            return cls(**data)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{path}: {e}") from None
+
+    def to_toml(self, path) -> None:
+        """Writes the mapping as :meth:`from_toml` reads it (atomically)."""
+        from .._io import write_atomic
+
+        lines = ["# SimModHeli swashplate mapping (simmodheli.sysid.SwashplateMapping): servo signals to blade pitch"]
+        for k, v in self.describe().items():
+            if v is None:
+                continue
+            if isinstance(v, str):
+                lines.append(f'{k} = "{v}"')
+            elif isinstance(v, list):
+                lines.append(f"{k} = [{', '.join(repr(float(x)) if isinstance(x, float) else str(x) for x in v)}]")
+            else:
+                lines.append(f"{k} = {v!r}")
+        text = "\n".join(lines) + "\n"
+        write_atomic(path, lambda tmp: tmp.write_text(text))
 
     def describe(self) -> dict:
         """The mapping as JSON-able metadata."""
