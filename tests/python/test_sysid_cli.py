@@ -93,14 +93,13 @@ def test_identify_reads_dataflash_logs_through_a_mapping_file(tmp_path, capsys):
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
-def test_a_bad_mapping_file_is_refused_by_name(tmp_path):
+@pytest.mark.parametrize("text, match", [
+    ('type = "H3-120"\nchannels = [1, 2, 3]\ngains = [1e-3, 1e-3, 1e-3]\ncolour = "red"\n', "unknown key 'colour'"),
+    ('type = "H3-120"\nchannels = [1, 2, 3]\n', "needs gains"),
+    ('type = "H9"\nchannels = [1, 2, 3]\ngains = [1e-3, 1e-3, 1e-3]\n', "type = 'H9'"),
+])
+def test_a_bad_mapping_file_is_refused_by_name(tmp_path, text, match):
     bad = tmp_path / "m.toml"
-    bad.write_text('type = "H3-120"\nchannels = [1, 2, 3]\ngains = [1e-3, 1e-3, 1e-3]\ncolour = "red"\n')
-    with pytest.raises(ValueError, match="unknown key 'colour'"):
-        sysid.SwashplateMapping.from_toml(bad)
-    bad.write_text('type = "H3-120"\nchannels = [1, 2, 3]\n')
-    with pytest.raises(ValueError, match="needs gains"):
-        sysid.SwashplateMapping.from_toml(bad)
-    bad.write_text('type = "H9"\nchannels = [1, 2, 3]\ngains = [1e-3, 1e-3, 1e-3]\n')
-    with pytest.raises(ValueError, match="type = 'H9'"):
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=match):
         sysid.SwashplateMapping.from_toml(bad)
