@@ -19,6 +19,7 @@ import numpy as np
 
 from . import _check, _core
 from . import servos as _servos
+from ._tables import MODEL_OPTIONS
 from ._solver_settings import options as _options, set_atol as _set_atol, set_method as _set_method, times as _times
 from .parameters import Parameters, load_preset
 from .results import SimulationResult
@@ -41,10 +42,34 @@ def _named_vector(what: str, values, names) -> np.ndarray:
     return _check.vector(what, values, names=names)
 
 
-def _choice(name: str, value: str, options: Dict[str, object]):
-    if value not in options:
-        raise ValueError(f"{name} = {value!r} is not one of {sorted(options)}")
-    return options[value]
+#: The model options by name (C++ ``ModelOptions::fields()``, read through
+#: ``_tables.MODEL_OPTIONS``): the keyword arguments of :class:`Helicopter`. Each a dict of
+#: name, doc, default, type ("enum" or "bool") and items ((name, doc) of each enumerator).
+OPTIONS: Dict[str, dict] = {row["name"]: row for row in MODEL_OPTIONS}
+
+
+def _checked_options(options: Dict[str, object]) -> Dict[str, object]:
+    """Every option of :data:`OPTIONS`, in table order: those given, checked (ValueError
+    naming an unknown option or a bad value), and the defaults of the others."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise ValueError(f"Helicopter: unknown option {', '.join(map(repr, unknown))}; the options are "
+                         f"{', '.join(OPTIONS)}")
+    out = {}
+    for name, row in OPTIONS.items():
+        value = options.get(name, row["default"])
+        if row["type"] == "bool":
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{name} = {value!r} must be True or False")
+            value = bool(value)
+        elif not (isinstance(value, str) and value in [item for item, _ in row["items"]]):
+            raise ValueError(f"{name} = {value!r} is not one of {sorted(item for item, _ in row['items'])}")
+        out[name] = value
+    return out
+
+
+def _option_property(name: str) -> property:
+    return property(lambda self: self._options[name], doc=f"The model option {name}: {OPTIONS[name]['doc']}.")
 
 
 class Helicopter:
@@ -54,47 +79,34 @@ class Helicopter:
     ----------
     params : Parameters, optional
         The physical parameters; default ``load_preset("xtreme")``.
-    flapping : "dynamic" (eq. 4, six states) or "quasi_steady" (eq. 5, no states).
-    flybar : "second_order" (eq. 16, four states), "first_order" (two states) or "none"
-        (flybarless: the cyclic inputs are the blade cyclic pitch).
-    rotor_speed : "constant" (the paper's: Omega = ``mr_omega``), "governed" (states
-        ``omega`` and ``governor_integral``: engine and PI governor holding ``mr_omega``),
-        "throttle" (state ``omega``, a fifth input ``throttle`` in [0, 1]: the engine without
-        governor) or "free" (state ``omega``: the engine disengaged, the rotor driven by the
-        air, for autorotation). See docs/rotor_speed.md.
-    ground : False (default: the paper's model, no ground) or True: the skid landing gear on
-        flat terrain at ``ground_altitude`` (four spring-damper contact points with LuGre
-        friction, whose bristle deflections ``bristle_fl_x`` ... ``bristle_rr_y`` are 8
-        more states) and ground effect on the main rotor's inflow (Cheeseman & Bennett).
-        ``rest_state`` finds the helicopter at rest on its skids. See docs/ground.md.
-    servos : None (default: the paper's model, the inputs are the blade pitch), "rc_standard"
+    *positional, **options
+        The model options (by name, or by position in the table's order), each a field of the C++ ``ModelOptions::fields()`` table (listed
+        below from it, with their defaults; :data:`OPTIONS`): an option not given takes its
+        default, an unknown one is refused by name. ``servos`` also takes "rc_standard"
         (digital RC servos, :meth:`simmodheli.servos.ServoModel.rc_standard`), a
-        :class:`simmodheli.servos.ServoModel`, or True / "airframe" (the parameter set's own
-        ``servo_*`` fields): each blade-pitch input through a rate- and position-limited
-        second-order servo, eight states ``theta0_servo`` ... ``theta0t_servo_dot``; the inputs
-        become the servos' commands. "rc_standard" and a ServoModel write their numbers into
-        ``params`` (``heli.params``); ``heli.options["servos"]`` is then True. See docs/servos.md.
+        :class:`simmodheli.servos.ServoModel` (their numbers written into ``params``;
+        ``heli.options["servos"]`` is then True), or "airframe" (the parameter set's own
+        ``servo_*`` fields). See docs/model.md (the option and state tables),
+        docs/rotor_speed.md, docs/ground.md and docs/servos.md.
     """
 
-    def __init__(self, params: Optional[Parameters] = None, flapping: str = "dynamic",
-                 flybar: str = "second_order", rotor_speed: str = "constant", ground: bool = False,
-                 servos=None):
+    def __init__(self, params: Optional[Parameters] = None, *positional, **options):
+        # Positional options in the table's order (Helicopter(p, "quasi_steady", "none")).
+        if len(positional) > len(OPTIONS):
+            raise ValueError(f"Helicopter: {len(positional)} positional options given, there are {len(OPTIONS)} "
+                             f"({', '.join(OPTIONS)})")
+        for name, value in zip(OPTIONS, positional):
+            if name in options:
+                raise ValueError(f"Helicopter: option {name!r} given both by position and by name")
+            options[name] = value
         if params is None:
             params = load_preset("xtreme")
         if not isinstance(params, Parameters):
             raise ValueError(f"params must be a simmodheli.Parameters, got {type(params).__name__}")
-        params, self._servos = _servos.resolve(servos, params)
+        params, with_servos = _servos.resolve(options.pop("servos", None), params)
+        self._options = _checked_options({**options, "servos": with_servos})
         self._params = params
-        self._flapping = flapping
-        self._flybar = flybar
-        self._rotor_speed = rotor_speed
-        if not isinstance(ground, (bool, np.bool_)):
-            raise ValueError(f"ground = {ground!r} must be True or False")
-        self._ground = bool(ground)
-        self._model = _core.HelicopterModel(params.to_core(), flapping=_choice("flapping", flapping, FLAPPING_MODELS),
-                                            flybar=_choice("flybar", flybar, FLYBAR_MODELS),
-                                            rotor_speed=_choice("rotor_speed", rotor_speed, ROTOR_SPEED_MODELS),
-                                            ground=self._ground, servos=self._servos)
+        self._model = _core.HelicopterModel(params.to_core(), **self._options)
         self._state_names = tuple(self._model.state_names)
         self._input_names = tuple(self._model.input_names)
 
@@ -104,31 +116,15 @@ class Helicopter:
         return self._params
 
     @property
-    def flapping(self) -> str:
-        return self._flapping
-
-    @property
-    def flybar(self) -> str:
-        return self._flybar
-
-    @property
-    def rotor_speed(self) -> str:
-        return self._rotor_speed
-
-    @property
-    def ground(self) -> bool:
-        return self._ground
-
-    @property
     def servos(self) -> "Optional[_servos.ServoModel]":
         """The servos' numbers (from the parameters), or None without servos."""
-        return _servos.ServoModel.from_parameters(self._params) if self._servos else None
+        return _servos.ServoModel.from_parameters(self._params) if self._options["servos"] else None
 
     @property
     def options(self) -> dict:
-        """The model options, as keyword arguments of ``Helicopter`` (and ``with_options``)."""
-        return {"flapping": self._flapping, "flybar": self._flybar, "rotor_speed": self._rotor_speed,
-                "ground": self._ground, "servos": self._servos}
+        """The model options (:data:`OPTIONS`), as keyword arguments of ``Helicopter`` (and
+        ``with_options``)."""
+        return dict(self._options)
 
     @property
     def state_names(self) -> tuple:
@@ -211,10 +207,10 @@ class Helicopter:
         return Helicopter(self._params, **merged)
 
     def __repr__(self) -> str:
-        defaults = {"rotor_speed": "constant", "ground": False, "servos": False}
-        extra = "".join(f", {k}={v!r}" for k, v in self.options.items() if k in defaults and v != defaults[k])
-        return (f"Helicopter(flapping={self._flapping!r}, flybar={self._flybar!r}{extra}, "
-                f"{self.n_states} states, {self.n_inputs} inputs)")
+        # flapping and flybar always (the paper's two options), the others when not default
+        shown = "".join(f"{k}={v!r}, " for k, v in self._options.items()
+                        if k in ("flapping", "flybar") or v != OPTIONS[k]["default"])
+        return f"Helicopter({shown}{self.n_states} states, {self.n_inputs} inputs)"
 
     # A value: equal when the parameters and the model options are; pickled as them (the
     # compiled model is rebuilt on unpickling, e.g. in a worker process).
@@ -306,6 +302,14 @@ class Helicopter:
         """Main rotor and flybar (eq. 23) Lock numbers at density rho (sea level by default)."""
         rho = self._params.sea_level_density if rho is None else _check.real("rho", rho, positive=True)
         return {"main_rotor": self._model.main_rotor_lock_number(rho), "flybar": self._model.flybar_lock_number(rho)}
+
+
+for _name in OPTIONS:  # one read-only property per option of the table (servos: the ServoModel, above)
+    if _name != "servos":
+        setattr(Helicopter, _name, _option_property(_name))
+Helicopter.__doc__ += "\n    Options (the table, with their defaults):\n\n" + "\n".join(
+    f"    - ``{row['name']}`` = {row['default']!r}: {row['doc']}"
+    + "".join(f"\n        ``{item}``: {doc}" for item, doc in row["items"]) for row in OPTIONS.values()) + "\n"
 
 
 def _rebuild_helicopter(params, options):

@@ -100,3 +100,32 @@ def test_the_guide_to_adding_an_option_shows_the_source():
             assert line.strip() in sources, line
     (example,) = re.findall(r"```python\n(.*?)```", section, re.S)
     exec(compile(example, "development.md", "exec"), {})
+
+
+def test_the_python_model_takes_its_options_from_the_table():
+    """Helicopter's keyword options, properties, defaults and docstring are the C++ option
+    table's (ModelOptions::fields()): nothing is restated in Python."""
+    from simmodheli._tables import MODEL_OPTIONS
+    from simmodheli.helicopter import OPTIONS
+
+    assert list(OPTIONS) == [o["name"] for o in MODEL_OPTIONS]
+    h = smh.Helicopter()
+    assert h.options == {o["name"]: o["default"] for o in MODEL_OPTIONS}
+    for o in MODEL_OPTIONS:
+        if o["name"] != "servos":  # servos: the ServoModel (None without servos)
+            assert getattr(h, o["name"]) == o["default"]
+        assert f"``{o['name']}``" in smh.Helicopter.__doc__
+        for item, doc in o["items"]:
+            assert f"``{item}``: {doc}" in smh.Helicopter.__doc__
+    assert smh.Helicopter(None, "quasi_steady", "none").options == smh.Helicopter(
+        flapping="quasi_steady", flybar="none").options
+    with pytest.raises(ValueError, match="unknown option 'flaping'"):
+        smh.Helicopter(flaping="dynamic")
+    with pytest.raises(ValueError, match="flybar = 'bell' is not one of"):
+        smh.Helicopter(flybar="bell")
+    with pytest.raises(ValueError, match="ground = 1 must be True or False"):
+        smh.Helicopter(ground=1)
+    with pytest.raises(ValueError, match="'flapping' given both by position and by name"):
+        smh.Helicopter(None, "dynamic", flapping="dynamic")
+    with pytest.raises(ValueError, match="6 positional options"):
+        smh.Helicopter(None, "dynamic", "none", "constant", False, False, 1)

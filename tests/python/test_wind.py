@@ -86,7 +86,10 @@ def test_closed_loop_wind_is_continuous_between_samples(loop):
     assert lin.success and hold.success
     t = np.arange(51) * 0.02
     np.testing.assert_array_equal(lin["wind"], gust.sample(t, np.random.default_rng(5)))  # the same stream
-    np.testing.assert_array_equal(hold["wind"], gust.sample(t[:-1], np.random.default_rng(5)))
+    # "hold": the samples of the sample times, aligned with the result's samples (the wind
+    # held over the last interval is the end time's too)
+    np.testing.assert_array_equal(hold["wind"][:, :-1], gust.sample(t[:-1], np.random.default_rng(5)))
+    np.testing.assert_array_equal(hold["wind"][:, -1], hold["wind"][:, -2])
     assert 1e-6 < np.abs(lin.x - hold.x).max() < 1e-1  # the same gusts, seen differently
     # A steady wind is the same either way, bit for bit.
     steady = dict(x0=tp.x, u0=tp.u, wind=[1.0, -0.5, 0.2], accuracy="fast")
