@@ -198,6 +198,17 @@ void bind_helicopter(py::module_& m) {
           },
           "The skids' contact points from the centre of mass, body axes (3, 4): front left, front "
           "right, rear left, rear right.")
+      .def(
+          "gear_friction_use",
+          [](const Helicopter& h, const Eigen::VectorXd& bristles) {
+            if (bristles.size() != LandingGear::kStates)
+              throw std::invalid_argument("gear_friction_use: bristles has " + std::to_string(bristles.size()) +
+                                          " values, the gear has " + std::to_string(LandingGear::kStates));
+            return h.landing_gear().friction_use(bristles);
+          },
+          "bristles"_a,
+          "The largest tangential load over mu N of the contact points at rest with these bristle deflections "
+          "(8 values, the states bristle_fl_x ... bristle_rr_y); below 1 while every skid sticks.")
       .def_property_readonly("state_names", &Helicopter::state_names)
       .def_property_readonly(
           "state_bounds",

@@ -110,7 +110,7 @@ def rest_state(heli, u=None, *, x: float = 0.0, y: float = 0.0, psi: float = 0.0
         raise SolverError(f"rest_state: no rest on the skids found under u = {np.round(u, 6).tolist()}: "
                           f"{why} (largest derivative {res:.3g}, tolerance {limit:.3g})")
     loads = heli.component_loads(xs, u)
-    use = _friction_use(p, xs[go:go + 8])
+    use = float(core.gear_friction_use(xs[go:go + 8]))
     if use >= 1.0:
         raise SolverError(f"rest_state: the skids slide under u = {np.round(u, 6).tolist()} "
                           f"(tangential load {use:.3f} of the friction limit mu N)")
@@ -135,11 +135,3 @@ def _rounding_floor(f, z: float) -> float:
     dz = 1e-6 * max(1.0, abs(z))
     slope = np.max(np.abs(f(z + dz) - f(z - dz))) / (2.0 * dz)
     return float(slope * 16.0 * np.spacing(max(1.0, abs(z))))
-
-
-def _friction_use(p, bristles: np.ndarray) -> float:
-    """The largest |F_t| / (mu N) of the contact points at rest (F_t = N sigma0 |z|)."""
-    z = bristles.reshape(4, 2)
-    if p.gear_friction == 0.0:
-        return 0.0 if not np.any(z) else float("inf")
-    return float(np.max(np.hypot(z[:, 0], z[:, 1])) * p.gear_bristle_stiffness / p.gear_friction)

@@ -47,6 +47,17 @@ Eigen::VectorXd input(const Helicopter& h) {
 
 using Bristles = Eigen::Matrix<double, LandingGear::kStates, 1>;
 
+namespace {
+// The default gear level on the ground, every point 5 mm in: N is the whole gear's load.
+struct PressedGear {
+  HelicopterParameters p;
+  LandingGear gear{p};
+  Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  double d = 0.005, N = 4.0 * p.gear_stiffness * d;
+  Eigen::Vector3d pos{0.0, 0.0, -p.gear_z + d}, zero = Eigen::Vector3d::Zero();
+};
+}  // namespace
+
 TEST(LandingGear, StaticContact) {
   HelicopterParameters p;
   const LandingGear gear(p);
@@ -77,11 +88,12 @@ TEST(LandingGear, StaticContact) {
 }
 
 TEST(LandingGear, LuGreSticksBelowTheFrictionLimitAndSlidesAtIt) {
-  HelicopterParameters p;
-  const LandingGear gear(p);
-  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  const double d = 0.005, N = 4.0 * p.gear_stiffness * d;
-  const Eigen::Vector3d pos(0.0, 0.0, -p.gear_z + d), zero = Eigen::Vector3d::Zero();
+  PressedGear g;
+  HelicopterParameters& p = g.p;
+  const LandingGear& gear = g.gear;
+  const Eigen::Matrix3d& I = g.I;
+  const double N = g.N;
+  const Eigen::Vector3d &pos = g.pos, &zero = g.zero;
   Bristles zd;
   // At rest with the bristles deflected by half the presliding displacement mu / sigma0
   // along y: half the friction limit, opposing, and nothing moves (a rest with no creep).
@@ -91,15 +103,21 @@ TEST(LandingGear, LuGreSticksBelowTheFrictionLimitAndSlidesAtIt) {
   const Loads<double> stick = gear.evaluate<double>(I, pos, zero, zero, 0.0, z, zd);
   EXPECT_NEAR(stick.force.y(), -0.5 * p.gear_friction * N, 1e-9);
   EXPECT_EQ(zd.norm(), 0.0);
-  // Sliding forward at 1 m/s with the bristles at their steady deflection
-  // mu v / (sigma0 |v|_e): z' = 0 and the friction is Coulomb's mu N backwards.
-  const double v = 1.0, speed = std::sqrt(v * v + kSlipBand * kSlipBand) - kSlipBand;
+  // Sliding forward with the bristles at their steady deflection mu b v / (sigma0 |v|_e):
+  // z' = 0 and the friction is Coulomb's mu N backwards, exactly, at every slip speed (the
+  // plain LuGre force sigma0 z would be mu N v / |v|_e: 20 mu N at 0.01 mm/s).
+  const double b = 1.0 + kBristleSaturation;
   Bristles zs = Bristles::Zero();
-  for (int i = 0; i < LandingGear::kPoints; ++i) zs[2 * i] = p.gear_friction * v / (p.gear_bristle_stiffness * speed);
+  for (double v : {1e-5, 1e-4, 1e-3, 1.0}) {
+    const double speed = std::sqrt(v * v + kSlipBand * kSlipBand) - kSlipBand;
+    for (int i = 0; i < LandingGear::kPoints; ++i)
+      zs[2 * i] = b * p.gear_friction * v / (p.gear_bristle_stiffness * speed);
+    const Loads<double> slide = gear.evaluate<double>(I, pos, Eigen::Vector3d(v, 0.0, 0.0), zero, 0.0, zs, zd);
+    EXPECT_NEAR(zd.norm(), 0.0, 1e-12 * v) << v;
+    EXPECT_NEAR(slide.force.x(), -p.gear_friction * N, 1e-12 * N) << v;
+  }
+  const double v = 1.0;
   const Loads<double> slide = gear.evaluate<double>(I, pos, Eigen::Vector3d(v, 0.0, 0.0), zero, 0.0, zs, zd);
-  EXPECT_NEAR(zd.norm(), 0.0, 1e-12);
-  EXPECT_NEAR(slide.force.x(), -p.gear_friction * N * v / speed, 1e-9);
-  EXPECT_NEAR(slide.force.x(), -p.gear_friction * N, 1e-3 * N);
   // A pitching moment: friction below the c.g. pitches the nose down (r_z > 0, F_x < 0:
   // M_y = r_z F_x < 0).
   EXPECT_LT(slide.moment.y(), 0.0);
@@ -107,6 +125,41 @@ TEST(LandingGear, LuGreSticksBelowTheFrictionLimitAndSlidesAtIt) {
   p.gear_friction = 0.0;
   const LandingGear ice(p);
   EXPECT_EQ(ice.evaluate<double>(I, pos, Eigen::Vector3d(v, 0.0, 0.0), zero, 0.0, zs, zd).force.x(), 0.0);
+}
+
+TEST(LandingGear, BristleForceSaturatesAtMuSmoothly) {
+  // psi(x) = x sat(x^2): x up to a, 1 from b, C1 at both ends, never above 1.
+  const double a = 1.0 - kBristleSaturation, b = 1.0 + kBristleSaturation, h = 1e-7;
+  auto psi = [](double x) { return x * bristle_saturation<double>(x * x); };
+  EXPECT_EQ(psi(0.5), 0.5);
+  EXPECT_EQ(psi(a), a);
+  EXPECT_NEAR(psi(b), 1.0, 1e-15);
+  EXPECT_NEAR(psi(20.0), 1.0, 1e-15);
+  for (double x : {a, b}) {
+    EXPECT_NEAR(psi(x + h) - psi(x), psi(x) - psi(x - h), 1e-12) << x;  // C1: equal slopes either side
+  }
+  for (double x = 0.0; x < 3.0; x += 0.001) EXPECT_LE(psi(x), 1.0 + 1e-15) << x;
+  // friction_use at rest: psi of the largest deflection over mu / sigma0.
+  HelicopterParameters p;
+  const LandingGear gear(p);
+  Bristles z = Bristles::Zero();
+  z[3] = 0.5 * p.gear_friction / p.gear_bristle_stiffness;
+  EXPECT_NEAR(gear.friction_use(z), 0.5, 1e-12);
+  z[4] = 2.0 * p.gear_friction / p.gear_bristle_stiffness;
+  EXPECT_NEAR(gear.friction_use(z), 1.0, 1e-12);
+}
+
+TEST(LandingGear, BristleDampingFadesWithTheSlip) {
+  // Touching down sliding at v with undeflected bristles (z' = v): the damping's share of
+  // the friction is sigma1 exp(-(v/v_d)^2) v per unit normal load.
+  const PressedGear g;
+  const Bristles z0 = Bristles::Zero();
+  Bristles zd;
+  for (double v : {0.01, 0.1, 1.0}) {
+    const Loads<double> l = g.gear.evaluate<double>(g.I, g.pos, Eigen::Vector3d(0.0, v, 0.0), g.zero, 0.0, z0, zd);
+    const double vd = g.p.gear_bristle_damping_speed, fade = std::exp(-(v / vd) * (v / vd));
+    EXPECT_NEAR(l.force.y(), -g.N * g.p.gear_bristle_damping * fade * v, 1e-9 * g.N) << v;
+  }
 }
 
 TEST(Ground, JacobianMatchesCentralDifferencesInContact) {
@@ -165,15 +218,16 @@ TEST(Ground, OptionOffIsThePapersModel) {
 }
 
 TEST(Ground, CheesemanBennettInHover) {
-  // At constant thrust in hover the inflow falls by the factor 1 - (R/4h)^2.
+  // At constant thrust in hover the inflow falls by the factor (1 - (R/4h)^2)^(3/2): at
+  // constant induced power T lambda the thrust then rises by 1 / (1 - (R/4h)^2).
   HelicopterParameters p;
   const MainRotor ige(p, FlappingModel::QuasiSteady, true);
   const double h = 0.5 * p.mr_radius;
   const double g = ige.ground_coefficient<double>(h);
   EXPECT_NEAR(g, 0.25, 1e-12);
-  EXPECT_NEAR(ground_effect_inflow<double>(0.05, 0.0, g), 0.05 * 0.75, 1e-15);
+  EXPECT_NEAR(ground_effect_inflow<double>(0.05, 0.0, g), 0.05 * std::pow(0.75, 1.5), 1e-15);
   // In forward flight the effect fades with (mu/lambda)^2 (Cheeseman & Bennett's form).
-  EXPECT_NEAR(ground_effect_inflow<double>(0.05, 0.05 * 0.05, g), 0.05 * (1.0 - 0.25 * 0.5), 1e-15);
+  EXPECT_NEAR(ground_effect_inflow<double>(0.05, 0.05 * 0.05, g), 0.05 * std::pow(1.0 - 0.25 * 0.5, 1.5), 1e-15);
   // Held below 0.35 R: finite and C1.
   EXPECT_LT(ige.ground_coefficient<double>(0.0), 0.6);
   EXPECT_TRUE(std::isfinite(ige.ground_coefficient<double>(-1.0)));

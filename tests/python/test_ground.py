@@ -120,9 +120,9 @@ def test_drop_from_half_a_metre_settles_without_gaining_energy(heli, hover):
 
 def test_hover_collective_in_ground_effect():
     """At a hub height of half the rotor radius (z/R = 0.5, skids lowered so they clear),
-    Cheeseman & Bennett's ground effect lowers the inflow by (R/4z)^2 = 1/4 at the same
-    thrust, so blade-element theory predicts a hover collective lower by
-    (3/2) (R/4z)^2 lambda_OGE; the trims agree within 10 %."""
+    Cheeseman & Bennett's ground effect lowers the inflow at the same thrust by the factor
+    (1 - g)^(3/2), g = (R/4z)^2 = 1/4, so blade-element theory predicts a hover collective
+    lower by (3/2) (1 - (1 - g)^(3/2)) lambda_OGE; the trims agree within 10 %."""
     params = XTREME.replace(gear_z=0.10)
     ige_model = sm.Helicopter(params, ground=True)
     oge_model = sm.Helicopter(params)
@@ -135,8 +135,44 @@ def test_hover_collective_in_ground_effect():
     lam_oge = oge_model.component_loads(oge.x, oge.u)["main_rotor_lambda0"]
     g = (params.mr_radius / (4 * c["rotor_height"])) ** 2
     drop = oge["theta0"] - ige["theta0"]
-    assert drop == pytest.approx(1.5 * g * lam_oge, rel=0.10)
+    assert drop == pytest.approx(1.5 * (1.0 - (1.0 - g) ** 1.5) * lam_oge, rel=0.10)
     assert c["main_rotor_torque"] < oge_model.component_loads(oge.x, oge.u)["main_rotor_torque"]
+
+
+@pytest.mark.parametrize("height", [0.5, 1.0, 2.0])
+def test_ground_effect_thrust_at_equal_power_is_cheeseman_bennett(height):
+    """Cheeseman & Bennett's hover result: at the same induced power the thrust in ground
+    effect is 1/(1 - (R/4z)^2) times the thrust out of it (1.333 at z/R = 0.5, 1.067 at 1,
+    1.016 at 2; the inflow lowered by 1 - g at equal thrust gave (1 - g)^(-2/3): 1.211,
+    1.044, 1.011). The hover's collective out of ground effect, then, at the hub height z,
+    the collective that needs the same induced power C_T lambda_0."""
+    from scipy.optimize import brentq
+
+    params = XTREME.replace(gear_z=0.01)  # the skids clear the ground down to z/R = 0.5
+    ige, oge = sm.Helicopter(params, ground=True), sm.Helicopter(params)
+    tp = oge.trim()
+    u = tp.u.copy()
+
+    def rotor(model, x, theta0):
+        u[0] = theta0
+        c = model.component_loads(x, u)
+        return c["main_rotor_thrust_coefficient"], c["main_rotor_lambda0"], c
+
+    ct_oge, lam_oge, _ = rotor(oge, tp.x, tp.u[0])
+    x = np.concatenate([tp.x, np.zeros(ige.n_states - oge.n_states)])
+    x[ige.state_index("z")] = -(height * params.mr_radius + params.mr_hub_z)
+
+    def excess_power(theta0):
+        ct, lam, _ = rotor(ige, x, theta0)
+        return ct * lam - ct_oge * lam_oge
+
+    theta0 = brentq(excess_power, tp.u[0] - 0.1, tp.u[0] + 0.05, xtol=1e-14)
+    ct, _, c = rotor(ige, x, theta0)
+    assert c["gear_penetration"] < -0.1  # in the air
+    assert c["rotor_height"] / params.mr_radius == pytest.approx(height, abs=0.01)
+    g = c["ground_effect"]
+    assert g == pytest.approx((params.mr_radius / (4 * c["rotor_height"])) ** 2, rel=1e-9)
+    assert ct / ct_oge == pytest.approx(1.0 / (1.0 - g), rel=1e-6)
 
 
 def test_open_loop_crash_stops_on_the_ground(heli, hover):
@@ -177,6 +213,89 @@ def test_takeoff_hover_and_landing_in_closed_loop(heli, hover):
     assert end["gear_penetration"] > 0.0
     assert -end["landing_gear"]["force"][2] > 0.1 * M * G
     assert np.max(np.abs(r.x[:6, -1])) < 0.05
+
+
+def _sliding_touchdown(params, velocity):
+    """The X-Treme at flat pitch with its skids 1 mm above the ground, sinking at 0.3 m/s
+    and sliding at `velocity` (body u, v) [m/s]: the gear's force over 0.5 s and mu N."""
+    heli = sm.Helicopter(params, ground=True)
+    tp = heli.trim(altitude=2.0)
+    u = tp.u.copy()
+    u[0] = 0.0
+    x = _above_ground(heli, tp, 0.001)
+    for name, value in zip("uvw", (*velocity, 0.3)):
+        x[heli.state_index(name)] = value
+    t = np.linspace(0.0, 0.5, 1001)
+    res = sm.simulate(heli, x, 0.5, u, t_eval=t, rtol=1e-8, atol=1e-10)
+    assert res.success
+    loads = [heli.component_loads(res.x[:, k], u)["landing_gear"] for k in range(len(t))]
+    force = np.array([c["force"] for c in loads])
+    moment = np.array([c["moment"] for c in loads])
+    return force, moment, params.gear_friction * -force[:, 2]
+
+
+@pytest.mark.parametrize("velocity", [(0.0, 1.0), (2.0, 0.0)])
+def test_sliding_touchdown_is_held_at_about_mu_n(velocity):
+    """A skid touching down while sliding has z' ~ v_t: a constant bristle damping sigma1
+    acted as a viscous friction of 14 mu N per m/s (1 m/s lateral drift, 0.3 m/s sink:
+    491 N of side force, 6.6 times the largest mu N and 5.9 times the weight; 75 N with
+    sigma1 = 0). With sigma1 exp(-(v/v_d)^2) the tangential force stays at the friction
+    limit mu N (within the damping of the last v_d of slip), and the pitching moment of a
+    forward slide with it (71 N m before, 10 N m with sigma1 = 0)."""
+    force, moment, mu_n = _sliding_touchdown(XTREME, velocity)
+    tangential = np.hypot(force[:, 0], force[:, 1])
+    assert mu_n.max() > 0.5 * M * G  # it has landed
+    assert tangential.max() < 1.5 * mu_n.max()
+    undamped, undamped_moment, undamped_mu_n = _sliding_touchdown(XTREME.replace(gear_bristle_damping=0.0), velocity)
+    assert tangential.max() < 1.2 * np.hypot(undamped[:, 0], undamped[:, 1]).max()
+    assert np.abs(moment[:, 1]).max() < 1.5 * np.abs(undamped_moment[:, 1]).max() + 1.0
+
+
+@pytest.mark.parametrize("slip", [1e-5, 1e-4, 1e-3, 1e-2, 1.0])
+def test_steady_sliding_friction_is_at_most_mu_n(slip):
+    """Sliding steadily at `slip` [m/s] (every contact point at the bristles' steady
+    deflection, z' = 0), the friction is mu N, never more: the plain LuGre force sigma0 z with
+    the rounded |v|_e gave mu N |v|/|v|_e, 20.1 mu N at 0.01 mm/s, 2.41 at 0.1 and 1.11 at 1."""
+    from scipy.optimize import brentq
+
+    heli = sm.Helicopter(XTREME, ground=True)
+    rest = heli.rest_state()
+    x = rest.x.copy()
+    for name in ("phi", "theta", "psi", "p", "q", "r"):  # level, heading north: body axes are earth axes
+        x[heli.state_index(name)] = 0.0
+    x[heli.state_index("u")] = slip
+    go = heli.state_names.index("bristle_fl_x")
+
+    def bristle_rate(zx):
+        x[go:go + 8] = np.tile([zx, 0.0], 4)
+        return heli.derivatives(x, rest.u)[go]
+
+    limit = XTREME.gear_friction / XTREME.gear_bristle_stiffness  # the presliding deflection
+    x[go:go + 8] = np.tile([brentq(bristle_rate, 0.0, 1e3 * limit, xtol=1e-16, rtol=1e-14), 0.0], 4)
+    f = heli.derivatives(x, rest.u)[go:go + 8]
+    assert np.max(np.abs(f)) < 1e-9 * slip  # the steady deflection, every point
+    gear = heli.component_loads(x, rest.u)["landing_gear"]["force"]
+    friction, mu_n = -gear[0], XTREME.gear_friction * -gear[2]
+    assert mu_n > 0.1 * M * G
+    assert friction == pytest.approx(mu_n, rel=1e-9)  # Coulomb's mu N against the slip
+
+
+def test_bristle_damping_fades_only_in_sliding():
+    """sigma1 exp(-(v/v_d)^2) has sigma1 and zero slope at rest: the linearised sticking mode
+    at a rest (damped critically by the preset's sigma1) is that of the constant sigma1."""
+    heli = sm.Helicopter(XTREME, ground=True)
+    constant = sm.Helicopter(XTREME.replace(gear_bristle_damping_speed=1.0e3), ground=True)
+    rest = heli.rest_state()
+    A, _ = heli.jacobian(rest.x, rest.u)
+    A_constant, _ = constant.jacobian(rest.x, rest.u)
+    assert np.max(np.abs(A - A_constant)) < 1e-9 * np.max(np.abs(A))
+    # The damping matters at rest: without it the same modes are much less damped.
+    undamped = sm.Helicopter(XTREME.replace(gear_bristle_damping=0.0), ground=True)
+    A_undamped, _ = undamped.jacobian(rest.x, rest.u)
+    worst = lambda a: np.max(np.linalg.eigvals(a).real)
+    assert worst(A) < worst(A_undamped)
+    with pytest.raises(ValueError, match="gear_bristle_damping_speed"):
+        XTREME.replace(gear_bristle_damping_speed=0.0)
 
 
 @pytest.mark.parametrize("altitude", [1000.0, 3000.0, 10000.0])

@@ -47,14 +47,18 @@ struct MainRotorInput {
   S ground = S(0.0);  // ground effect (R / 4 h)^2 (Cheeseman & Bennett), 0 out of ground effect
 };
 
-/// Cheeseman & Bennett's ground effect on the uniform inflow (ARC R&M 3021, 1955), with
-/// their forward-flight form: lambda_IGE = lambda (1 - g lambda^2 / (lambda^2 + mu^2)),
-/// g = (R / 4h)^2, lambda the inflow out of ground effect (docs/ground.md).
+/// Cheeseman & Bennett's ground effect (ARC R&M 3021, 1955): at the same induced power the
+/// thrust in ground effect is T_OGE / (1 - g_e), g_e = g lambda^2 / (lambda^2 + mu^2) their
+/// forward-flight form, g = (R / 4h)^2. With momentum theory's v ~ sqrt(T) (P = T v ~ T^3/2)
+/// that is, at the same thrust, lambda_IGE = lambda (1 - g_e)^(3/2), lambda the inflow out of
+/// ground effect (the derivation is in docs/ground.md).
 template <class T>
 T ground_effect_inflow(const T& lambda, const T& mu2, const T& g) {
+  using std::sqrt;
   const T l2 = lambda * lambda;
-  if (!(value_of(l2) + value_of(mu2) > 0.0)) return lambda * (T(1.0) - g);
-  return lambda * (T(1.0) - g * l2 / (l2 + mu2));
+  T f = T(1.0) - g;  // in hover (and with no flow at all) the full g
+  if (value_of(l2) + value_of(mu2) > 0.0) f = T(1.0) - g * l2 / (l2 + mu2);
+  return lambda * f * sqrt(f);
 }
 
 template <class S>

@@ -119,6 +119,7 @@ struct HelicopterParameters {
   double gear_friction = 0.5;       ///< Coulomb friction coefficient, skid on the ground
   double gear_bristle_stiffness = 500.0; ///< LuGre sigma0 per unit normal load: mu / presliding 1 mm [1/m]
   double gear_bristle_damping = 14.3;    ///< LuGre sigma1 per unit normal load: 2 sqrt(sigma0 / g) [s/m]
+  double gear_bristle_damping_speed = 0.1; ///< v_d of sigma1(v) = sigma1 exp(-(v / v_d)^2) [m/s]
   double ground_altitude = 0.0;     ///< altitude of the flat terrain (its NED z is -ground_altitude) [m]
 
   // --- servo actuators (servos option; docs/servos.md): the swashplate's (theta0, theta1c,
