@@ -483,6 +483,47 @@ def servo_step() -> str:
     return "\n".join(rows) + "\n"
 
 
+def _servo_slews():
+    """rc_standard's collective servo from the 2 m/s trim: the peak rate over R of steps of
+    1..11 deg, and the position past the +travel end point of a command beyond it, from rest
+    at 1..15.9 deg below it (what tests/python/test_servos.py checks)."""
+    h = smh.Helicopter(servos="rc_standard")
+    tp = h.trim(speed=2.0)
+    i0, i1 = h.state_index("theta0_servo"), h.state_index("theta0_servo_dot")
+    R, travel = h.params.servo_rate_limit, h.params.limit_theta0
+    t = np.linspace(0.0, 0.3, 3001)
+    rates = {}
+    for step in (2.0, 4.0, 6.0, 8.0, 9.0, 10.0, 11.0):
+        u = tp.u.copy()
+        u[0] -= math.radians(step)
+        r = smh.simulate(h, tp.x, t[-1], u, t_eval=t, rtol=1e-9, atol=1e-11)
+        rates[step] = float(np.abs(r.x[i1]).max() / R)
+    past = {}
+    for step in (1.0, 4.0, 8.0, 12.0, 15.9):
+        x = tp.x.copy()
+        x[i0], x[i1] = travel - math.radians(step), 0.0
+        u = tp.u.copy()
+        u[0] = 1.5 * travel
+        r = smh.simulate(h, x, t[-1], u, t_eval=t, rtol=1e-9, atol=1e-11)
+        past[step] = float(r.x[i0].max() - travel)
+    return rates, past
+
+
+@generator
+def servo_slew() -> str:
+    """servos.md §1: how far the actual rate gets to R, and how far the position passes the
+    travel limit."""
+    rates, past = _servo_slews()
+    rows = ["| step [deg] | " + " | ".join(f"{s:g}" for s in rates) + " |", "|---" * (len(rates) + 1) + "|",
+            "| peak rate / R | " + " | ".join(f"{v:.2f}" for v in rates.values()) + " |", "",
+            "| step to the end point [deg] | " + " | ".join(f"{s:g}" for s in past) + " |",
+            "|---" * (len(past) + 1) + "|",
+            "| past the travel [deg] | " + " | ".join(f"{v * DEG:.3f}" for v in past.values()) + " |",
+            "| past the travel [% of the step] | " + " | ".join(f"{100 * v / math.radians(s):.2f}" for s, v in past.items())
+            + " |"]
+    return "\n".join(rows) + "\n"
+
+
 @generator
 def servo_margins() -> str:
     """servos.md §3: crossovers and phase margins at 2 m/s without servos, the paper's design

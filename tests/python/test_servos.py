@@ -161,6 +161,55 @@ def test_a_step_is_followed_at_the_rate_limit(heli_servos, trim2_servos):
     assert res["theta0_servo"][-1] == pytest.approx(u[0], abs=1e-3)
 
 
+def test_the_rate_gets_to_the_limit_only_in_large_steps(heli_servos, trim2_servos):
+    """docs/servos.md §1: beyond the linear range 2 zeta R / w_n (4.2 deg) the commanded rate is
+    R, but the actual rate follows it with a lag while the error shrinks: a 4 deg step peaks
+    at 0.62 R, linear in the step (the second order's peak rate); only from about 9 deg is
+    the peak within 5 % of R, and it never exceeds R."""
+    s = heli_servos.servos
+    R = s.rate_limit
+    linear = 2 * s.damping * s.rate_limit / s.natural_frequency
+    assert math.degrees(linear) == pytest.approx(4.17, abs=0.01)
+    zeta, wn = s.damping, s.natural_frequency
+    wd = wn * math.sqrt(1 - zeta**2)
+    # The linear second order's peak rate per unit step: w_n e^(-zeta w_n t*) at t* =
+    # atan(sqrt(1 - zeta^2) / zeta) / w_d, where w_d t* has the sine sqrt(1 - zeta^2).
+    t_peak = math.atan(math.sqrt(1 - zeta**2) / zeta) / wd
+    per_unit = wn * math.exp(-zeta * wn * t_peak)
+    peaks = {}
+    for deg in (2.0, 4.0, 8.0, 9.0, 11.0):
+        _, _, res = _step(heli_servos, trim2_servos, 0, -math.radians(deg), 0.25)
+        peaks[deg] = -res["theta0_servo_dot"].min() / R
+    assert peaks[2.0] == pytest.approx(per_unit * math.radians(2.0) / R, rel=0.01)  # linear
+    assert peaks[4.0] == pytest.approx(0.62, abs=0.01)
+    assert peaks[8.0] < 0.95 < peaks[9.0] < peaks[11.0] <= 1.0 + 1e-6
+
+
+@pytest.mark.parametrize("below", [1.0, 4.0, 15.9])
+def test_the_position_passes_the_travel_by_the_servo_overshoot(heli_servos, trim2_servos, below):
+    """docs/servos.md §1: a command beyond the travel drives the servo to its end point and the
+    position passes it (it is not clipped) by the second order's overshoot: exp(-pi zeta /
+    sqrt(1 - zeta^2)) = 4.6 % of a step inside the linear range, less (at most 0.30 deg) in a
+    rate-limited slew."""
+    s = heli_servos.servos
+    travel = heli_servos.params.limit_theta0
+    x = trim2_servos.x.copy()
+    step = math.radians(below)
+    x[heli_servos.state_index("theta0_servo")] = travel - step
+    x[heli_servos.state_index("theta0_servo_dot")] = 0.0
+    u = trim2_servos.u.copy()
+    u[0] = 1.5 * travel
+    res = sm.simulate(heli_servos, x, 0.3, u, t_eval=np.linspace(0.0, 0.3, 3001), rtol=1e-9, atol=1e-11)
+    past = res["theta0_servo"].max() - travel
+    overshoot = math.exp(-math.pi * s.damping / math.sqrt(1 - s.damping**2))
+    assert past > 0.0
+    assert past <= overshoot * step * (1 + 1e-3)
+    if step < 2 * s.damping * s.rate_limit / s.natural_frequency:
+        assert past == pytest.approx(overshoot * step, rel=0.01)
+    assert math.degrees(past) < 0.30
+    assert res["theta0_servo"][-1] == pytest.approx(travel, abs=1e-4)
+
+
 @pytest.mark.parametrize("servoed", ["swashplate", "tail"])
 def test_phase_margin_lost_to_a_10hz_servo_matches_the_linear_prediction(design2, servoed):
     """The paper's design (no servos) flown with a 10 Hz servo (rc_standard's w_n, zeta) in a

@@ -8,13 +8,15 @@
 //   delta'' = 2 zeta w_n ( sat_R( w_n / (2 zeta) (sat_P(c) - delta) ) - delta_dot )
 // c the command (the model's input), delta the servo position (the blade pitch the rotor
 // sees), sat_P the travel limit +-limit_theta*, sat_R the rate limit. Inside the limits it
-// is exactly the second-order servo delta'' = w_n^2 (c - delta) - 2 zeta w_n delta_dot; a
-// large step is followed at the rate limit (the commanded rate saturates at R and the
-// rate reaches it with the time constant 1 / (2 zeta w_n)). Both saturations are the C1
+// is exactly the second-order servo delta'' = w_n^2 (c - delta) - 2 zeta w_n delta_dot;
+// beyond 2 zeta R / w_n the commanded rate saturates at R, and the rate follows it with the
+// time constant 1 / (2 zeta w_n) while the error shrinks: it gets to R only in steps about
+// twice that size (docs/servos.md measures it). Both saturations are the C1
 // smooth_clip (exact away from the limits, a quadratic blend within a band around each:
 // kServoPositionBand of the travel, kServoRateBand of the rate limit), so the Jacobian is
 // continuous for CVODE and exact under AD. The travel limit acts on the command (the
-// servo's end points); the position overshoots a limit only by the servo's own overshoot.
+// servo's end points); the position passes a limit by the servo's own overshoot (up to
+// exp(-pi zeta / sqrt(1 - zeta^2)) of the step), not clipped.
 #include "simmodheli/autodiff.hpp"
 #include "simmodheli/components/smooth.hpp"
 #include "simmodheli/model/parameters.hpp"
