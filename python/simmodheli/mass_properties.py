@@ -34,12 +34,12 @@ Rotors count as their azimuth-averaged disc, the usual rigid-body inertia of a f
 mechanics model (the whole aircraft's; Padfield, *Helicopter Flight Dynamics*, 2nd ed.
 2007, ch. 3): the flapping equations of the main rotor and the bar omit the hub's
 angular-acceleration forcing, so the blades' tilt inertia J/2 belongs to the body's Ixx and
-Iyy (exact for motions slow against the rotor speed, where the disc follows the shaft);
-and the spin-axis moment J to the body's moment about the shaft, since the rotor speed is
-held relative to the airframe (no rotor-speed state). A model with a rotor-speed state
-carries J in its rotor-speed equation instead: ``MassProperties.rotor_spin_inertia`` gives
-each rotor's J to take out of the body's. The main rotor blade's flapping inertia about a
-central hinge is J / count of the blades' component.
+Iyy (exact for motions slow against the rotor speed, where the disc follows the shaft), and
+the spin-axis moment J to Izz, for every model, with or without a rotor-speed state (the
+convention of docs/airframes.md §1: the rotor-speed equation's Omega is relative to the
+airframe, so the rotor's 1/2 J r^2 is in the body's energy). ``rotor_spin_inertia`` gives
+each rotor's J (the drivetrain's ``mr_polar_inertia`` and ``tr_polar_inertia``). The main
+rotor blade's flapping inertia about a central hinge is J / count of the blades' component.
 """
 from __future__ import annotations
 
@@ -272,7 +272,8 @@ def layout_parameters(components: Mapping[str, Component], model: Mapping) -> Di
     positions from the c.g. of the points of ``model["positions"]`` (``<name>_x``, ``_y``,
     ``_z``), and, when ``model`` names them, ``mr_flap_inertia`` (one blade about the hub:
     J / count of the ``blades`` component), ``flybar_rod_inertia`` (J of the ``flybar_rod``
-    component) and ``flybar_paddle_mass`` (the mass of one of ``flybar_paddles``)."""
+    component), ``flybar_paddle_mass`` (the mass of one of ``flybar_paddles``) and
+    ``tr_polar_inertia`` (J of the ``tail_rotor`` component about its shaft)."""
     mp = mass_properties(components.values())
     out = dict(mp.parameters())
     for name, point in model.get("positions", {}).items():
@@ -292,4 +293,6 @@ def layout_parameters(components: Mapping[str, Component], model: Mapping) -> Di
         out["flybar_rod_inertia"] = part("flybar_rod").spin_inertia
     if "flybar_paddles" in model:
         out["flybar_paddle_mass"] = part("flybar_paddles").mass
+    if "tail_rotor" in model:
+        out["tr_polar_inertia"] = part("tail_rotor").spin_inertia
     return out

@@ -1,5 +1,7 @@
 """Mass properties from components (simmodheli.mass_properties) and the physical consistency
 of every preset's inertia tensor."""
+import math
+
 import numpy as np
 import pytest
 
@@ -127,3 +129,36 @@ def test_component_files(tmp_path):
     f.write_text('[component.a]\nmass = 1.0\nposition = [0, 0, 0]\ncolour = "red"\n')
     with pytest.raises(ValueError, match="unknown key 'colour'"):
         load_components(f)
+
+
+def _yaw_acceleration(params):
+    """The initial yaw acceleration [rad/s^2] of a 1 deg tail-pitch step from the governed
+    hover (rotor-speed state on)."""
+    heli = smh.Helicopter(params, rotor_speed="governed")
+    tp = heli.trim()
+    u = tp.u.copy()
+    u[3] += math.radians(1.0)
+    return heli.derivatives(tp.x, u)[heli.state_index("r")]
+
+
+def test_one_yaw_response_whichever_way_the_preset_is_built():
+    """docs/airframes.md §1: Izz holds the main rotor's spin inertia in every model, the
+    rotor-speed model too (its Omega is relative to the airframe). The X-Treme preset and the
+    same parameters rebuilt from its component file give one yaw response (drivetrain
+    inertia included: the component file gives tr_polar_inertia, 3.38e-4 kg m^2, which the
+    preset had as 5.0e-4); with the rotor's J taken out of Izz, as the docs used to advise for
+    a rotor-speed model, it is 78 % larger."""
+    p = smh.load_preset("xtreme")
+    built = model_parameters("xtreme")
+    assert built["tr_polar_inertia"] == pytest.approx(2 * 0.015 * (0.025**2 + 0.025 * 0.17 + 0.17**2) / 3)
+    rebuilt = p.replace(**built)
+    assert rebuilt.tr_polar_inertia == pytest.approx(p.tr_polar_inertia, rel=1e-5)
+    shipped = _yaw_acceleration(p)
+    assert shipped == pytest.approx(-4.80, abs=0.01)
+    assert _yaw_acceleration(rebuilt) == pytest.approx(shipped, rel=1e-5)
+    comps, _ = load_components("xtreme")
+    J = mass_properties(comps.values()).rotor_spin_inertia
+    turning = J["main_blades"] + J["flybar_rod"] + J["flybar_paddles"]
+    assert turning == pytest.approx(p.mr_polar_inertia, rel=0.01)  # the drivetrain's I_c
+    without = _yaw_acceleration(p.replace(Izz=p.Izz - turning))
+    assert without / shipped == pytest.approx(1.78, abs=0.01)
