@@ -174,6 +174,26 @@ TEST(Ground, JacobianMatchesCentralDifferencesInContact) {
   }
 }
 
+TEST(Ground, JacobianMatchesCentralDifferencesWithSaturatedBristles) {
+  // Slipping at about v_d (the damping half faded) with the bristles elastic (|y| = 0.5),
+  // in the rounding band (1.0, 0.97) and saturated (1.5), y = sigma0 z / mu.
+  Helicopter h(HelicopterParameters{}, with_ground());
+  const HelicopterParameters& p = h.parameters();
+  Eigen::VectorXd x = on_ground(h);
+  x[0] = 0.06;
+  x[1] = -0.07;
+  const double unit = p.gear_friction / p.gear_bristle_stiffness;
+  const double y[LandingGear::kPoints] = {0.5, 1.0, 1.5, 0.97}, angle[LandingGear::kPoints] = {0.3, 2.0, -1.2, 4.0};
+  for (int i = 0; i < LandingGear::kPoints; ++i) {
+    x[h.ground_offset() + 2 * i] = y[i] * unit * std::cos(angle[i]);
+    x[h.ground_offset() + 2 * i + 1] = y[i] * unit * std::sin(angle[i]);
+  }
+  ASSERT_GT(h.component_loads(x, input(h)).gear_penetration, 0.005);
+  // The rounding band is curved on the scale of 0.1 mu / sigma0 = 0.1 mm: central differences'
+  // truncation error at their 1e-6 m step is 3e-5 there (3e-7 at 1e-7: it is the h^2 term).
+  simmodheli::testing::expect_jacobian_matches_central_differences(h, x, input(h), 1e-4);
+}
+
 TEST(Ground, HighAboveTheGroundOnlyTheFadedGroundEffectRemains) {
   const HelicopterParameters p;
   const Helicopter plain(p), ground(p, with_ground());

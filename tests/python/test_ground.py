@@ -255,7 +255,7 @@ def test_sliding_touchdown_is_held_at_about_mu_n(velocity):
 def test_steady_sliding_friction_is_at_most_mu_n(slip):
     """Sliding steadily at `slip` [m/s] (every contact point at the bristles' steady
     deflection, z' = 0), the friction is mu N, never more: the plain LuGre force sigma0 z with
-    the rounded |v|_e gave mu N |v|/|v|_e, 20.1 mu N at 0.01 mm/s, 2.41 at 0.1 and 1.11 at 1."""
+    the rounded |v|_e gave mu N |v|/|v|_e, 20.0 mu N at 0.01 mm/s, 2.41 at 0.1 and 1.11 at 1."""
     from scipy.optimize import brentq
 
     heli = sm.Helicopter(XTREME, ground=True)
