@@ -198,6 +198,29 @@ TEST(FmuSlave, EveryOptionFliesAsTheSimulatorDoes) {
   EXPECT_LT(t.get_real(vr("omega")), omega_trim - 1.0);
 }
 
+TEST(FmuSlave, InputsThatDoNotHoldTheTrimAreWarnedOf) {
+  // As written (the inputs' start values are the trim's): no warning.
+  F::Slave ok = fresh();
+  ok.initialise();
+  EXPECT_TRUE(ok.warnings().empty());
+  // The mass changed in the tool: the FMU re-trims, the inputs keep the written trim.
+  F::Slave heavier = fresh();
+  heavier.set("mass", 9.5);
+  heavier.initialise();
+  ASSERT_EQ(heavier.warnings().size(), 1u);
+  EXPECT_NE(heavier.warnings()[0].find("it will fly off the trim"), std::string::npos) << heavier.warnings()[0];
+  // inputs_relative_to_trim set in the tool on an FMU written with absolute inputs.
+  F::Slave relative = fresh();
+  relative.set("inputs_relative_to_trim", 1.0);
+  relative.initialise();
+  ASSERT_EQ(relative.warnings().size(), 1u);
+  EXPECT_NE(relative.warnings()[0].find("twice the trim"), std::string::npos) << relative.warnings()[0];
+  // Written with relative inputs (start values 0): no warning.
+  F::Slave written_relative = fresh({{"inputs_relative_to_trim", 1.0}});
+  written_relative.initialise();
+  EXPECT_TRUE(written_relative.warnings().empty());
+}
+
 TEST(FmuSlave, BadParametersAreRefusedByName) {
   F::Slave s;
   s.set_real(vr("mass"), -1.0);

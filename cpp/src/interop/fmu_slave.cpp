@@ -308,6 +308,35 @@ void Slave::ensure_model() {
 void Slave::initialise() {
   ensure_model();
   initialised_ = true;
+  // What a tool can set that flies the FMU off its start without an error: inputs that do
+  // not hold the trim the FMU starts at (fmi2ExitInitializationMode logs these as warnings).
+  warnings_.clear();
+  if (param(Group::Trim, 0) == 0.0) return;  // not started at a trim
+  const std::vector<std::string>& names = model_->input_names();
+  const int n = model_->n_inputs();
+  Eigen::VectorXd given(n);
+  for (int i = 0; i < kInputs; ++i) given[i] = value(lookup(value_reference(Group::Input, i)));
+  if (n > kInputs) given[kInputs] = value(lookup(value_reference(Group::Input, 7)));
+  const Eigen::VectorXd trim_u = trim_u_.head(n);
+  auto list = [&](const Eigen::VectorXd& u) {
+    std::string out;
+    for (int i = 0; i < n; ++i) out += (i ? ", " : "") + names[static_cast<std::size_t>(i)] + " = " + show(u[i]);
+    return out;
+  };
+  const double tol = 1e-6;  // [rad]: far above the trim's own convergence, far below a pilot's input
+  if (param(Group::Trim, 6) != 0.0) {
+    // Deviations from the trim: inputs equal to the trim's absolute values add it twice.
+    if (trim_u.cwiseAbs().maxCoeff() > tol && (given - trim_u).cwiseAbs().maxCoeff() < tol)
+      warnings_.push_back("inputs_relative_to_trim = true, but the inputs hold the trim's absolute values (" +
+                          list(given) + "): the model gets twice the trim. The inputs are deviations from "
+                          "the trim here: set them to 0 to hold it");
+  } else if ((given - trim_u).cwiseAbs().maxCoeff() > tol) {
+    warnings_.push_back("the FMU starts at the trim of its current parameters, which needs " + list(trim_u) +
+                        " rad, but its inputs are " + list(given) +
+                        " (the start values it was written with, or the tool's): it will fly off the trim. "
+                        "Connect the inputs, set them to the trim_<input> outputs, or use "
+                        "inputs_relative_to_trim = true");
+  }
 }
 
 void Slave::rebuild_if_tuned() {

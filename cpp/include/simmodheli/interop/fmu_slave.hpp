@@ -56,6 +56,9 @@ class Slave {
   double time() const;
   /// Messages of the last initialise() worth logging (the trim's verdict).
   const std::string& info() const { return info_; }
+  /// What initialise() found that flies the FMU off its start without an error (inputs
+  /// that do not hold the trim it starts at), for the logger's warnings.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   /// A saved instance: every value and the simulation point (t, x). Restoring restarts
   /// the integrator at (t, x) with the saved inputs, wind and parameters; a run continued
@@ -108,6 +111,7 @@ class Slave {
   ComponentLoads<double> loads_;
   Eigen::VectorXd xdot_;
   std::string info_;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace simmodheli::fmu

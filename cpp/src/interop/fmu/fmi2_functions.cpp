@@ -250,9 +250,10 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
   return guarded(c, "fmi2ExitInitializationMode", InitializationMode, [&](Component& comp) {
     comp.slave.initialise();
     if (!comp.slave.info().empty()) comp.log(fmi2OK, "logEvents", comp.slave.info());
+    for (const std::string& w : comp.slave.warnings()) comp.log(fmi2Warning, "logStatusWarning", w);
     comp.last_successful_time = comp.slave.time();
     comp.phase = StepComplete;
-    return fmi2OK;
+    return comp.slave.warnings().empty() ? fmi2OK : fmi2Warning;
   });
 }
 
