@@ -121,6 +121,15 @@ class _Entry:
     def value(self, nominal: float, offset: float) -> float:
         return nominal * (1.0 + offset) if self.relative else nominal + offset
 
+    def offset_range(self) -> Tuple[float, float]:
+        """The offsets a draw can take (+-inf for an untruncated normal)."""
+        if self.dist == "uniform":
+            return self.a, self.b
+        k = math.inf if self.truncate is None else self.truncate
+        if self.b == 0.0:
+            return self.a, self.a
+        return self.a - k * self.b, self.a + k * self.b
+
     def describe(self) -> str:
         unit = " (relative)" if self.relative else ""
         if self.dist == "uniform":
@@ -153,6 +162,20 @@ class Uncertainty:
 
     def __len__(self) -> int:
         return len(self._entries)
+
+    def value_range(self, name: str) -> Tuple[float, float]:
+        """(low, high): the values a draw of parameter ``name`` can take and the parameter
+        validation accepts (the nominal value for a parameter that is not drawn); a draw
+        outside the parameter's physical range is refused, never used."""
+        rng = self._nominal.ranges[name]  # KeyError naming an unknown parameter
+        nominal = float(self._nominal[name])
+        lo = hi = nominal
+        for e in self._entries:
+            if e.name == name:
+                # (a relative offset of a nominal 0 gives 0 whatever its range: nan -> nominal)
+                ends = [nominal if math.isnan(v) else v for v in map(lambda o: e.value(nominal, o), e.offset_range())]
+                lo, hi = min(ends), max(ends)
+        return max(lo, float(rng.min)), min(hi, float(rng.max))
 
     def sample_values(self, rng: np.random.Generator) -> Dict[str, float]:
         """One draw: the values of the uncertain parameters (not yet validated)."""

@@ -7,18 +7,17 @@ import gymnasium as gym
 import numpy as np
 
 from .. import _check
-from .config import MEASURED, OBSERVATION_NAMES, make_config
+from .bounds import observation_bounds
+from .config import make_config
 from .fleet import Fleet
 
 _ALL = np.array([0])
 
 
-def observation_space() -> gym.spaces.Box:
-    """Unbounded but for the previous action, in [-1, 1] (noise may carry the wrapped
-    angles past +-pi)."""
-    low = np.full(len(OBSERVATION_NAMES), -np.inf, dtype=np.float32)
-    high = np.full(len(OBSERVATION_NAMES), np.inf, dtype=np.float32)
-    low[len(MEASURED):], high[len(MEASURED):] = -1.0, 1.0
+def observation_space(cfg) -> gym.spaces.Box:
+    """The observations' Box for an EnvConfig: physical bounds that a running episode cannot
+    leave (bounds.py, docs/envs.md)."""
+    low, high = observation_bounds(cfg)
     return gym.spaces.Box(low, high, dtype=np.float32)
 
 
@@ -70,7 +69,7 @@ class HelicopterEnv(gym.Env):
         self.config = make_config(task, **options)
         self.render_mode = self.config.render_mode
         self._fleet = Fleet(self.config, 1)
-        self.observation_space = observation_space()
+        self.observation_space = observation_space(self.config)
         self.action_space = action_space()
         self._renderer = None
         self._trace = []

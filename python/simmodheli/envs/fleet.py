@@ -19,7 +19,8 @@ import numpy as np
 
 from .. import _check, _core
 from ..helicopter import Helicopter
-from .config import NOISE_BLOCK, EnvConfig
+from .bounds import NOISE_CLIP, observation_bounds
+from .config import NOISE_BLOCK, OBSERVATION_NAMES, EnvConfig
 from .gusts import GustFilter
 
 
@@ -64,6 +65,8 @@ class Fleet:
         self._body_head = bool(np.array_equal(self._body, np.arange(12)))
         self._neg_limit = -cfg.limit
         self._all = np.arange(self.n)
+        self.low, self.high = observation_bounds(cfg)
+        self.obs = np.zeros((self.n, len(OBSERVATION_NAMES)), dtype=np.float32)  # the last returned
 
     # --- reset --------------------------------------------------------------------------
     def reset(self, i: int, rng: np.random.Generator) -> np.ndarray:
@@ -93,7 +96,8 @@ class Fleet:
         self.episodes[i] += 1
         noise = rng.standard_normal(self.n_noise) if self.n_noise else None
         idx = np.array([i])
-        return self._evaluate(idx, None if noise is None else noise[None, :])[0]
+        self.obs[i] = obs = self._evaluate(idx, None if noise is None else noise[None, :])[0]
+        return obs
 
     # --- step ---------------------------------------------------------------------------
     def _draw(self, idx: np.ndarray, every: bool = False) -> np.ndarray:
@@ -153,6 +157,7 @@ class Fleet:
             self.u_applied[idx] = u
             active = np.zeros(self.n, dtype=bool)
             active[idx] = True
+        previous = self.states
         states, failed = self.batch.step(self.u_applied, cfg.dt, wind_all, active)
         self.states = states
         if every:
@@ -168,14 +173,38 @@ class Fleet:
         noise = rows[:, self.n_gust:] if self.n_noise else None
         obs, reward, terminated = self._evaluate(idx, noise, rate, every)
         fail = failed if every else failed[idx]
-        terminated |= fail
-        k = self.k if every else self.k[idx]
-        truncated = (k >= (cfg.n_steps if limit is None else min(limit, cfg.n_steps))) & ~terminated
         messages = None
         if fail.any():
             all_msgs = self.batch.messages
             messages = [all_msgs[i] if f else "" for i, f in zip(idx, fail)]
+        # The Box holds every observation of a running episode (bounds.py); one outside it
+        # means the integration lost accuracy: that sample is refused as the model refuses
+        # a state beyond its bounds.
+        if not ((obs >= self.low).all() and (obs <= self.high).all()):
+            beyond = ~((obs >= self.low) & (obs <= self.high))  # (also NaN)
+            outside = beyond.any(axis=1) & ~fail
+            if outside.any():
+                messages = messages or [""] * idx.size
+                for m in np.flatnonzero(outside):
+                    j = int(np.flatnonzero(beyond[m])[0])
+                    messages[m] = (f"the observation {OBSERVATION_NAMES[j]} = {obs[m, j]:.6g} is outside its bound "
+                                   f"+-{self.high[j]:.6g} at t = {self.k[idx[m]] * cfg.dt:g} s (the integration lost "
+                                   f"accuracy: more substeps, or integrator='cvode')")
+                fail = fail | outside
+        if messages is not None:
+            # A refused sample ends the episode at the last state the model accepted (the
+            # sample's start) and its observation; reward 0.
+            rows_ = idx[fail]
+            obs[fail] = self.obs[rows_]
+            self.states[rows_] = previous[rows_]
             reward = np.where(fail, 0.0, reward)
+        terminated |= fail
+        if every:
+            self.obs[...] = obs
+        else:
+            self.obs[idx] = obs
+        k = self.k if every else self.k[idx]
+        truncated = (k >= (cfg.n_steps if limit is None else min(limit, cfg.n_steps))) & ~terminated
         return obs, reward, terminated, truncated, messages
 
     # --- observation, reward, termination -----------------------------------------------
@@ -206,8 +235,11 @@ class Fleet:
         prev = self.prev_action if every else self.prev_action[idx]
         out = _core.env_evaluate(xt, cos, sin, self._ref[k], prev, rate, **self._terms)
         obs_t = out if rate is None else out[0]
+        if not np.abs(obs_t[6:8]).max() < math.pi:  # roll and pitch wrapped to [-pi, pi), as psi is
+            obs_t[6:8] = np.remainder(obs_t[6:8] + math.pi, 2.0 * math.pi) - math.pi
         if noise is not None:
-            obs_t[self.noisy] += (noise * cfg.noise_std[self.noisy]).T
+            clipped = np.clip(noise, -NOISE_CLIP, NOISE_CLIP)
+            obs_t[self.noisy] += (clipped * cfg.noise_std[self.noisy]).T
         obs = np.ascontiguousarray(obs_t.T, dtype=np.float32)
         if rate is None:
             return obs

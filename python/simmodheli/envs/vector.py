@@ -64,7 +64,7 @@ class HelicopterVectorEnv(VectorEnv):
         self._fleet.batch.threads = int(threads)
         self._limit = self.config.n_steps if max_episode_steps is None else min(int(max_episode_steps),
                                                                                  self.config.n_steps)
-        self.single_observation_space = observation_space()
+        self.single_observation_space = observation_space(self.config)
         self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
