@@ -17,6 +17,10 @@ for ``gymnasium.make`` and, stepping N helicopters in one C++ call,
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     envs = gym.make_vec("SimModHeli/Hover-v0", num_envs=64, vectorization_mode="vector_entry_point")
 
+Stable-Baselines3 steps the vector environment through :class:`HelicopterSB3VecEnv`
+(``simmodheli.envs.sb3``, imported on first use: importing this module imports neither
+stable-baselines3 nor torch), and :class:`LQPolicy` has SB3's ``predict``.
+
 See docs/envs.md for the observation, action, reward and termination.
 """
 from __future__ import annotations
@@ -41,5 +45,16 @@ for _id, _entry, _vector, _steps in (
     if _id not in _gym.registry:
         _gym.register(id=_id, entry_point=_entry, vector_entry_point=_vector, max_episode_steps=_steps)
 
+
+def __getattr__(name: str):
+    # The SB3 adapter on first use: with stable-baselines3 installed its module imports torch.
+    if name == "HelicopterSB3VecEnv":
+        from .sb3 import HelicopterSB3VecEnv
+
+        return HelicopterSB3VecEnv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+# (HelicopterSB3VecEnv is not in __all__: a star import would import it, and torch with it.)
 __all__ = ["HelicopterEnv", "HoverEnv", "TrackEnv", "HelicopterVectorEnv", "HoverVectorEnv", "TrackVectorEnv",
            "LQPolicy", "OBSERVATION_NAMES", "HOVER_STEPS", "TRACK_STEPS"]
