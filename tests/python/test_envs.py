@@ -2,6 +2,7 @@
 model (the paper's LQ controller keeps the helicopter alive, random actions do not), the
 vector environment against single ones, failures and bad options."""
 import math
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -26,6 +27,93 @@ def test_check_env(env_id):
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     assert frame.std() > 0  # something is drawn
     env.close()
+
+
+@pytest.mark.parametrize("options", [dict(id="SimModHeli/Hover-v0"),
+                                     dict(id="SimModHeli/Track-v0", max_distance=None, altitude_band=None),
+                                     dict(id="SimModHeli/Hover-v0", observation_noise={"u": 0.05, "phi": 0.01},
+                                          randomize=RANDOMIZE)])
+def test_check_env_passes_without_warnings(options):
+    env = gym.make(**options)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # Gymnasium warns of an unbounded Box, an observation outside it, ...
+        check_env(env.unwrapped)
+    assert np.all(np.isfinite(env.observation_space.low)) and np.all(np.isfinite(env.observation_space.high))
+
+
+def test_observation_bounds_are_the_models():
+    names = envs.OBSERVATION_NAMES
+    env = HoverEnv(observation_noise={"u": 0.1, "psi": 0.01}, randomize=RANDOMIZE)
+    heli, cfg = env.helicopter, env.config
+    low, high = env.observation_space.low, env.observation_space.high
+    assert np.array_equal(low, -high)
+    bound = dict(zip(names, high.astype(float)))
+    top = 340.0 * math.sqrt(3.0)  # the largest |v| with each body velocity within 340 m/s
+    assert heli.state_bounds[1][heli.state_index("u")] == 340.0
+    assert math.isclose(bound["u"], 340.0 + 5 * 0.1, rel_tol=1e-6) and bound["v"] == 340.0
+    assert math.isclose(bound["p"], heli.params["mr_omega"] + 2.0, rel_tol=1e-6)  # the largest draw of mr_omega
+    assert math.isclose(bound["phi"], math.pi, rel_tol=1e-6) and bound["psi"] > math.pi + 0.049
+    # The termination bound, or the start offset (0.5 m on each axis), plus one sample at the top speed.
+    assert math.isclose(bound["x_error"], 20.0 + top * 0.02, rel_tol=1e-6)
+    assert math.isclose(bound["z_error"], 5.0 + top * 0.02, rel_tol=1e-6)
+    assert math.isclose(bound["vz_error"], top, rel_tol=1e-6) and bound["previous_theta0"] == 1.0
+    far = HoverEnv(max_distance=None, initial_perturbation={"x": 3.0, "y": 4.0})
+    x_bound = far.observation_space.high[names.index("x_error")]
+    assert math.isclose(x_bound, 5.0 + top * cfg.duration, rel_tol=1e-6)
+
+
+def test_observations_stay_in_the_box():
+    """Random actions crash the helicopters in every way the episode ends (tilt, altitude,
+    distance, the model refusing a sample); every observation, the last ones included, is in
+    the Box."""
+    n = 16
+    vec = HelicopterVectorEnv(n, "hover", autoreset_mode=AutoresetMode.SAME_STEP, gusts=6.0,
+                              observation_noise={"u": 0.5, "phi": 0.05, "x_error": 0.2}, randomize=RANDOMIZE)
+    space = vec.single_observation_space
+    obs, _ = vec.reset(seed=0)
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(600):
+        obs, _, term, trunc, info = vec.step(rng.uniform(-1, 1, (n, 4)).astype(np.float32))
+        assert all(space.contains(o) for o in obs)
+        for i in np.flatnonzero(term | trunc):
+            assert space.contains(info["final_obs"][i])
+            ended += 1
+    assert ended > n
+    # RK4 beyond its stability limit: the state turns non-finite, the model refuses the sample,
+    # and the episode ends at the last state it accepted, with that state's observation.
+    env = HoverEnv(substeps=1, gusts=None)
+    prev, _ = env.reset(seed=0)
+    for _ in range(100):
+        obs, r, term, _, info = env.step(np.zeros(4, dtype=np.float32))
+        if term:
+            break
+        prev = obs
+    assert term and "solver_error" in info and r == 0.0
+    assert np.array_equal(obs, prev) and env.observation_space.contains(obs) and np.all(np.isfinite(env.state))
+
+
+def test_an_observation_outside_the_box_ends_the_episode():
+    env = HoverEnv(gusts=None, initial_perturbation=None)
+    obs0, _ = env.reset(seed=0)
+    j = envs.OBSERVATION_NAMES.index("theta")
+    env._fleet.high[j] = abs(obs0[j]) * 1.5  # a box (symmetric: high only) the trim's pitch nearly fills
+    for _ in range(50):
+        obs, r, term, _, info = env.step(np.array([0, 0, 0.3, 0], dtype=np.float32))  # pitch it
+        if term:
+            break
+    assert term and r == 0.0 and "observation theta" in info["solver_error"]
+    assert abs(obs[j]) <= env._fleet.high[j]  # the last observation inside
+
+
+def test_roll_and_pitch_are_wrapped():
+    env = HoverEnv(gusts=None, initial_perturbation={"phi": 6.0, "theta": 6.0})
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        assert -math.pi <= obs[6] < math.pi and -math.pi <= obs[7] < math.pi
+        x = env.state[[env.helicopter.state_index("phi"), env.helicopter.state_index("theta")]]
+        assert np.allclose(np.cos(obs[6:8]), np.cos(x), atol=1e-6) and np.allclose(np.sin(obs[6:8]), np.sin(x),
+                                                                                  atol=1e-6)
 
 
 def _run(env, seed, n, action_seed=None):

@@ -65,7 +65,7 @@ class Fleet:
         self._body_head = bool(np.array_equal(self._body, np.arange(12)))
         self._neg_limit = -cfg.limit
         self._all = np.arange(self.n)
-        self.low, self.high = observation_bounds(cfg)
+        self.high = observation_bounds(cfg)[1]  # the Box, symmetric: low = -high
         self.obs = np.zeros((self.n, len(OBSERVATION_NAMES)), dtype=np.float32)  # the last returned
 
     # --- reset --------------------------------------------------------------------------
@@ -180,8 +180,8 @@ class Fleet:
         # The Box holds every observation of a running episode (bounds.py); one outside it
         # means the integration lost accuracy: that sample is refused as the model refuses
         # a state beyond its bounds.
-        if not ((obs >= self.low).all() and (obs <= self.high).all()):
-            beyond = ~((obs >= self.low) & (obs <= self.high))  # (also NaN)
+        if not (np.abs(obs) <= self.high).all():  # (the Box is symmetric; NaN is outside)
+            beyond = ~(np.abs(obs) <= self.high)
             outside = beyond.any(axis=1) & ~fail
             if outside.any():
                 messages = messages or [""] * idx.size
@@ -235,8 +235,9 @@ class Fleet:
         prev = self.prev_action if every else self.prev_action[idx]
         out = _core.env_evaluate(xt, cos, sin, self._ref[k], prev, rate, **self._terms)
         obs_t = out if rate is None else out[0]
-        if not np.abs(obs_t[6:8]).max() < math.pi:  # roll and pitch wrapped to [-pi, pi), as psi is
-            obs_t[6:8] = np.remainder(obs_t[6:8] + math.pi, 2.0 * math.pi) - math.pi
+        roll_pitch = obs_t[6:8]  # wrapped to [-pi, pi), as psi is
+        if not (roll_pitch.max() < math.pi and roll_pitch.min() >= -math.pi):
+            obs_t[6:8] = np.remainder(roll_pitch + math.pi, 2.0 * math.pi) - math.pi
         if noise is not None:
             clipped = np.clip(noise, -NOISE_CLIP, NOISE_CLIP)
             obs_t[self.noisy] += (clipped * cfg.noise_std[self.noisy]).T
