@@ -4,7 +4,7 @@ paper's LQ controller and with random actions.
     python examples/rl/train_hover.py --minutes 15 --out runs/hover
     python examples/rl/train_hover.py --evaluate runs/hover/ppo_hover.zip
 
-Training steps ``--envs`` helicopters in one C++ call (sb3_vec_env.HelicopterSB3VecEnv),
+Training steps ``--envs`` helicopters in one C++ call (simmodheli.envs.HelicopterSB3VecEnv),
 normalises observations and rewards (VecNormalize), and stops after ``--minutes`` of wall
 time or ``--timesteps`` environment steps. torch runs on ``--threads`` (1) thread.
 Evaluation flies the deterministic policy on single Hover-v0 environments (gymnasium.make,
@@ -23,9 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 import simmodheli.envs as envs
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from sb3_vec_env import HelicopterSB3VecEnv  # noqa: E402
+from simmodheli.envs import HelicopterSB3VecEnv
 
 
 def evaluate(policy_fn, episodes: int, seed0: int = 1000, **options):
@@ -120,7 +118,7 @@ def main(argv=None) -> int:
     def lq_policy(env, obs):
         if "p" not in lq:
             lq["p"] = envs.LQPolicy(env)
-        return lq["p"](obs)
+        return lq["p"].predict(obs, deterministic=True)[0]
 
     rows = [("PPO (deterministic)", evaluate(ppo, args.episodes)),
             ("LQ controller", evaluate(lq_policy, args.episodes)),

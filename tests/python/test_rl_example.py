@@ -1,6 +1,6 @@
 """Smoke test of examples/rl (opt-in: SIMMODHELI_RL_SMOKE=1, with stable-baselines3 and
 torch installed, e.g. pip install 'simmodheli[rl]' after the CPU build of torch): a few
-seconds of PPO training through the SB3 VecEnv over the vector environment, a save, a
+seconds of PPO training through the package's SB3 VecEnv over the vector environment, a save, a
 load and an evaluation."""
 import os
 import sys
@@ -13,13 +13,13 @@ if os.environ.get("SIMMODHELI_RL_SMOKE") != "1":
 pytest.importorskip("stable_baselines3")
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "rl"
-sys.path.insert(0, str(EXAMPLE))
+sys.path.insert(0, str(EXAMPLE))  # train_hover
 
 
 def test_sb3_vec_env_and_training(tmp_path, capsys):
     import numpy as np
     from stable_baselines3.common.env_checker import check_env  # noqa: F401  (import works)
-    from sb3_vec_env import HelicopterSB3VecEnv
+    from simmodheli.envs import HelicopterSB3VecEnv
 
     venv = HelicopterSB3VecEnv(3, "hover", duration=0.2)
     venv.seed(4)
