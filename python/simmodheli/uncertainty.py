@@ -167,7 +167,9 @@ class Uncertainty:
         """(low, high): the values a draw of parameter ``name`` can take and the parameter
         validation accepts (the nominal value for a parameter that is not drawn); a draw
         outside the parameter's physical range is refused, never used."""
-        rng = self._nominal.ranges[name]  # KeyError naming an unknown parameter
+        if name not in KEYS:
+            raise ValueError(unknown_key_message(name, ""))
+        rng = self._nominal.ranges[name]
         nominal = float(self._nominal[name])
         lo = hi = nominal
         for e in self._entries:

@@ -93,3 +93,26 @@ def test_redraw_loop_is_bounded():
                                          rf"deviations in {MAX_REDRAWS} tries"):
         entry.offset(rng)
     assert rng.calls == MAX_REDRAWS
+
+
+def test_value_range_holds_every_draw():
+    nominal = NOMINAL
+    spec = {"mr_omega": {"dist": "uniform", "low": -0.03, "high": 0.03, "relative": True},
+            "mass": {"dist": "normal", "std": 0.5, "truncate": 2.0},
+            "fus_x": {"dist": "normal", "std": 0.01}}
+    unc = Uncertainty(spec, nominal)
+    lo, hi = unc.value_range("mr_omega")
+    assert np.isclose(lo, 0.97 * nominal["mr_omega"]) and np.isclose(hi, 1.03 * nominal["mr_omega"])
+    assert np.allclose(unc.value_range("mass"), (nominal["mass"] - 1.0, nominal["mass"] + 1.0))
+    # An untruncated normal reaches the parameter's physical range; an undrawn parameter is its nominal.
+    r = nominal.ranges["fus_x"]
+    assert unc.value_range("fus_x") == (float(r.min), float(r.max))
+    assert unc.value_range("Ixx") == (nominal["Ixx"], nominal["Ixx"])
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        draw = unc.sample_values(rng)
+        for name, v in draw.items():
+            low, high = unc.value_range(name)
+            assert low <= v <= high, (name, v)
+    with pytest.raises(ValueError, match="masss"):
+        unc.value_range("masss")
