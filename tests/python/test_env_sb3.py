@@ -139,6 +139,10 @@ def test_adapter_follows_sb3s_contract_and_equals_single_envs():
     assert obs.shape == (n, 20)
     with pytest.raises(ValueError, match="step_async"):
         venv.step_wait()
+    for bad, match in ((np.zeros((n, 4)) + 0.1j, "complex"), (np.full((n, 4), 1.5), "outside"),
+                       (np.zeros((n, 3)), "shape")):
+        with pytest.raises(ValueError, match=match):
+            venv.step(bad)
     venv.close()
 
 

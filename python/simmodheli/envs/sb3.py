@@ -22,6 +22,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+from .. import _check
 from .vector import HelicopterVectorEnv
 
 try:
@@ -68,7 +69,8 @@ class HelicopterSB3VecEnv(_Base):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = actions  # checked by the vector environment: never cast
+        self._actions = _check.array("actions", actions)  # complex or text refused, never cast; the shape and
+        # the range [-1, 1] are checked by the vector environment
 
     def step_wait(self):
         if self._actions is None:
