@@ -63,9 +63,9 @@ def test_observation_bounds_are_the_models():
 
 
 def test_observations_stay_in_the_box():
-    """Random actions crash the helicopters in every way the episode ends (tilt, altitude,
-    distance, the model refusing a sample); every observation, the last ones included, is in
-    the Box."""
+    """Random actions crash the helicopters (30 episodes end, most at the altitude or the
+    distance bound), and the model refuses a diverging RK4 sample: every observation, the
+    last ones included, is in the Box."""
     n = 16
     vec = HelicopterVectorEnv(n, "hover", autoreset_mode=AutoresetMode.SAME_STEP, gusts=6.0,
                               observation_noise={"u": 0.5, "phi": 0.05, "x_error": 0.2}, randomize=RANDOMIZE)
