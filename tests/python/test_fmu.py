@@ -383,3 +383,31 @@ def test_every_model_option_is_an_fmu_parameter(tmp_path, capsys):
     assert "rotor_speed throttle" in capsys.readouterr().out
     v = {x.name: x for x in fmpy.read_model_description(str(out)).modelVariables}
     assert int(v["rotor_speed"].start) == 3 and 0 < float(v["throttle"].start) < 1  # the trim's throttle
+
+
+def test_inputs_that_do_not_hold_the_trim_are_logged_as_warnings(md, unzipped):
+    """A tool that changes the mass (the FMU re-trims, its inputs keep the written trim) or
+    sets inputs_relative_to_trim on an FMU written with absolute inputs gets an fmi2Warning
+    at fmi2ExitInitializationMode, through the FMI logger, naming what to do; as written,
+    nothing is logged as a warning."""
+    cases = {"as written": ({}, None), "heavier": ({"mass": 9.5}, "it will fly off the trim"),
+             "relative": ({"inputs_relative_to_trim": True}, "twice the trim")}
+    for name, (changes, needle) in cases.items():
+        log = Log()
+        s = _slave(md, unzipped, name, log)
+        try:
+            for key, value in changes.items():
+                if isinstance(value, bool):
+                    s.setBoolean([_vr(md, key)], [value])
+                else:
+                    s.setReal([_vr(md, key)], [value])
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()  # a warning is not an error: FMPy goes on
+            warnings = [m for status, m in log.messages if status == 1]  # fmi2Warning
+            if needle is None:
+                assert warnings == [], name
+            else:
+                assert len(warnings) == 1 and needle in warnings[0], (name, log.text())
+        finally:
+            s.freeInstance()

@@ -49,8 +49,9 @@ struct Component {
 
   void log(fmi2Status status, const char* category, const std::string& message) const {
     if (!callbacks.logger) return;
-    // Errors and discards always; the rest when debug logging is on for the category.
-    const bool always = status == fmi2Error || status == fmi2Fatal || status == fmi2Discard;
+    // Warnings, errors and discards always (they report a status, not debug output); the
+    // rest when debug logging is on for the category.
+    const bool always = status == fmi2Warning || status == fmi2Error || status == fmi2Fatal || status == fmi2Discard;
     if (!always && !(logging && (categories.empty() || categories.count(category)))) return;
     callbacks.logger(callbacks.componentEnvironment, name.c_str(), status, category, escaped(message).c_str());
   }
