@@ -1,6 +1,20 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+# Where the C++ package (component cpp) is installed: the usual prefix layout, or, in the
+# Python wheel (scikit-build-core), inside the package as pybind11 does, so that
+# `python -m simmodheli --cmakedir` finds it in site-packages. Every destination is relative:
+# the exported targets locate the headers and the library from their own folder.
+if(SKBUILD)
+  set(SIMMODHELI_INSTALL_INCLUDEDIR simmodheli/include)
+  set(SIMMODHELI_INSTALL_LIBDIR simmodheli/lib)
+  set(SIMMODHELI_INSTALL_CMAKEDIR simmodheli/cmake)
+else()
+  set(SIMMODHELI_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR})
+  set(SIMMODHELI_INSTALL_LIBDIR ${CMAKE_INSTALL_LIBDIR})
+  set(SIMMODHELI_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/simmodheli)
+endif()
+
 configure_file(include/simmodheli/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/simmodheli/version.hpp @ONLY)
 
@@ -59,7 +73,7 @@ set_target_properties(simmodheli PROPERTIES
 target_include_directories(simmodheli PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  $<INSTALL_INTERFACE:${SIMMODHELI_INSTALL_INCLUDEDIR}>)
 target_compile_features(simmodheli PUBLIC cxx_std_17)
 target_link_libraries(simmodheli
   PUBLIC Eigen3::Eigen Threads::Threads
@@ -69,21 +83,23 @@ if(SIMMODHELI_BUILD_FMU)
   add_subdirectory(src/interop/fmu)
 endif()
 
-# The installable, exported CMake package: find_package(simmodheli CONFIG).
+# The installable, exported CMake package: find_package(simmodheli CONFIG). In the wheel the
+# library is the static archive the Python module links (position independent): a program
+# built from it needs no RPATH into site-packages, only SUNDIALS, found by the package config.
 install(TARGETS simmodheli EXPORT simmodheliTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
+  ARCHIVE DESTINATION ${SIMMODHELI_INSTALL_LIBDIR} COMPONENT cpp
+  LIBRARY DESTINATION ${SIMMODHELI_INSTALL_LIBDIR} COMPONENT cpp
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cpp)
-install(DIRECTORY include/simmodheli DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+install(DIRECTORY include/simmodheli DESTINATION ${SIMMODHELI_INSTALL_INCLUDEDIR}
   COMPONENT cpp FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/simmodheli/version.hpp
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/simmodheli COMPONENT cpp)
-set(_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/simmodheli)
-install(EXPORT simmodheliTargets NAMESPACE simmodheli:: DESTINATION ${_cmake_dir} COMPONENT cpp)
+  DESTINATION ${SIMMODHELI_INSTALL_INCLUDEDIR}/simmodheli COMPONENT cpp)
+install(EXPORT simmodheliTargets NAMESPACE simmodheli:: DESTINATION ${SIMMODHELI_INSTALL_CMAKEDIR}
+  COMPONENT cpp)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/simmodheliConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfig.cmake INSTALL_DESTINATION ${_cmake_dir})
+  ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfig.cmake INSTALL_DESTINATION ${SIMMODHELI_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/simmodheliConfigVersion.cmake
-  DESTINATION ${_cmake_dir} COMPONENT cpp)
+  DESTINATION ${SIMMODHELI_INSTALL_CMAKEDIR} COMPONENT cpp)

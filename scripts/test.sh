@@ -1,22 +1,40 @@
 #!/usr/bin/env bash
-# Installs what the tests need, then runs the whole suite: the C++ tests (ctest, with
-# the installed-package consumer) and the Python tests (pytest). The package is rebuilt
-# only when a file it is built from changed (scripts/install.sh keeps a stamp). The last
-# line gives the totals of both.
+# Installs what the tests need, then runs the suite: the C++ tests (ctest) and the Python
+# tests (pytest). The last line gives the totals of both.
+#   scripts/test.sh           everything, with the consumers of the installed C++ package
+#                             and the documentation site's build
+#   scripts/test.sh --quick   the inner loop after a change: the same minus those builds
+# The package is rebuilt only when a file it is built from changed, and incrementally
+# (scripts/install.sh); the C++ tests' build (build/cpp) takes the core's objects from
+# ccache, where the package's build put them (scripts/build_env.sh; docs/development.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+quick=0
+for arg in "$@"; do
+  case "$arg" in
+    --quick) quick=1 ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) echo "test.sh: unknown argument '$arg'" >&2; exit 2 ;;
+  esac
+done
 scripts/install.sh --test
+. scripts/build_env.sh
 venv="${SIMMODHELI_VENV:-.venv}"
 jobs="$(nproc 2>/dev/null || echo 2)"
 logs="$(mktemp -d)"
 trap 'rm -rf "$logs"' EXIT
+ctest_args=(); pytest_args=()
+if [ "$quick" -eq 1 ]; then
+  ctest_args=(-E installed_package_consumer)
+  pytest_args=(-m "not full")   # the markers: pyproject.toml
+fi
 
 cmake -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release -DSIMMODHELI_BUILD_TESTS=ON -DSIMMODHELI_BUILD_PYTHON=OFF
 cmake --build build/cpp -j "$jobs"
 set +e
-ctest --test-dir build/cpp --output-on-failure -j "$jobs" 2>&1 | tee "$logs/ctest"
+ctest --test-dir build/cpp --output-on-failure -j "$jobs" "${ctest_args[@]}" 2>&1 | tee "$logs/ctest"
 ctest_rc=${PIPESTATUS[0]}
-"$venv/bin/python" -m pytest -q tests/python 2>&1 | tee "$logs/pytest"
+"$venv/bin/python" -m pytest -q tests/python "${pytest_args[@]}" 2>&1 | tee "$logs/pytest"
 pytest_rc=${PIPESTATUS[0]}
 set -e
 

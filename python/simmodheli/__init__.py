@@ -21,6 +21,7 @@ from ._core import (
     euler_rate_matrix,
     rotation_body_to_earth,
 )
+from .cmake_dir import get_cmake_dir
 from .helicopter import Helicopter, Simulator, simulate
 from .integrate import ERK_TABLES, METHODS, integrate, simulate_rigid_body
 from .parameters import Parameters, available_presets, load_preset
@@ -62,6 +63,7 @@ __all__ = [
     "SolverError",
     "available_presets",
     "euler_rate_matrix",
+    "get_cmake_dir",
     "integrate",
     "load_preset",
     "rotation_body_to_earth",

@@ -39,19 +39,18 @@ if(SIMMODHELI_BUILD_ALLOCATION_TESTS)
   gtest_discover_tests(simmodheli_no_allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
 
-# A plain build and install of the library on a machine without GoogleTest, then a
-# separate CMake project linking the installed library through find_package
-# (consumer_test.cmake). The plain build is a second build of the library: with ccache
-# (scripts/test.sh, CI) it is cache hits, without it several minutes.
+# `cmake --install` of this build tree into a scratch prefix, then a separate CMake project
+# linking the installed library through find_package (consumer_test.cmake): the example's
+# files are compiled, the library is not built again. A machine without GoogleTest is
+# covered by tests/python/test_cmake_configure.py, the wheel's copy by test_cpp_from_wheel.py.
 add_test(NAME installed_package_consumer
   COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DPLAIN_DIR=${PROJECT_BINARY_DIR}-plain
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/cpp
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -DBUILD_TYPE=$<CONFIG>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
-set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 1800)
+set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 900)
 
 # The FMU: its variable table, the instance logic, and the binary through dlopen.
 if(SIMMODHELI_BUILD_FMU)

@@ -26,6 +26,8 @@ def test_plain_configure_without_googletest_turns_the_tests_off(tmp_path):
     assert "-DSIMMODHELI_BUILD_TESTS=ON" in proc.stdout
     cache = (tmp_path / "build" / "CMakeCache.txt").read_text()
     assert "SIMMODHELI_BUILD_TESTS:BOOL=OFF" in cache
+    # nothing fetched, no tests set up
+    assert not (tmp_path / "build" / "_deps").exists() and not (tmp_path / "build" / "tests").exists()
 
 
 def test_required_tests_without_googletest_say_how_to_turn_them_off(tmp_path):

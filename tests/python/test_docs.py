@@ -4,9 +4,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
+@pytest.mark.full  # not in `scripts/test.sh --quick`
 def test_sphinx_build_without_warnings(tmp_path):
     # sphinx and myst-parser: the [docs] extra, which the test extra installs
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",

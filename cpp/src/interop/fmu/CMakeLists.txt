@@ -50,5 +50,7 @@ add_custom_command(
   COMMENT "Zipping SimModHeli.fmu (default parameters)"
   VERBATIM)
 add_custom_target(simmodheli_fmu_archive ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/SimModHeli.fmu)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/SimModHeli.fmu DESTINATION ${CMAKE_INSTALL_DATADIR}/simmodheli
-  COMPONENT cpp)
+if(NOT SKBUILD)  # the wheel has the binary and `simmodheli fmu` instead
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/SimModHeli.fmu DESTINATION ${CMAKE_INSTALL_DATADIR}/simmodheli
+    COMPONENT cpp)
+endif()
