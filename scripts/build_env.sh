@@ -18,3 +18,10 @@ if [ -z "${CXX:-}" ]; then
   CXX="$("${PYTHON:-python3}" -c 'import sysconfig; print((sysconfig.get_config_var("CXX") or "c++").split()[0])')"
   export CXX
 fi
+# One CMake for both: scikit-build-core would take the newest it finds, the `cmake` package
+# that a dependency of the test extra (FMPy) puts into the venv included, which makes the
+# package's next build configure afresh and recompile the bindings. It reads CMAKE_EXECUTABLE.
+if [ -z "${CMAKE_EXECUTABLE:-}" ] && command -v cmake > /dev/null; then
+  CMAKE_EXECUTABLE="$(command -v cmake)"
+  export CMAKE_EXECUTABLE
+fi

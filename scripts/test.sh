@@ -29,8 +29,8 @@ if [ "$quick" -eq 1 ]; then
   pytest_args=(-m "not full")   # the markers: pyproject.toml
 fi
 
-cmake -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release -DSIMMODHELI_BUILD_TESTS=ON -DSIMMODHELI_BUILD_PYTHON=OFF
-cmake --build build/cpp -j "$jobs"
+"${CMAKE_EXECUTABLE:-cmake}" -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release -DSIMMODHELI_BUILD_TESTS=ON -DSIMMODHELI_BUILD_PYTHON=OFF
+"${CMAKE_EXECUTABLE:-cmake}" --build build/cpp -j "$jobs"
 set +e
 ctest --test-dir build/cpp --output-on-failure -j "$jobs" "${ctest_args[@]}" 2>&1 | tee "$logs/ctest"
 ctest_rc=${PIPESTATUS[0]}
