@@ -17,7 +17,9 @@ for arg in "$@"; do
     *) echo "test.sh: unknown argument '$arg'" >&2; exit 2 ;;
   esac
 done
+SECONDS=0
 scripts/install.sh --test
+t_install=$SECONDS
 . scripts/build_env.sh
 venv="${SIMMODHELI_VENV:-.venv}"
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -31,12 +33,16 @@ fi
 
 "${CMAKE_EXECUTABLE:-cmake}" -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release -DSIMMODHELI_BUILD_TESTS=ON -DSIMMODHELI_BUILD_PYTHON=OFF
 "${CMAKE_EXECUTABLE:-cmake}" --build build/cpp -j "$jobs"
+t_build=$SECONDS
 set +e
 ctest --test-dir build/cpp --output-on-failure -j "$jobs" "${ctest_args[@]}" 2>&1 | tee "$logs/ctest"
 ctest_rc=${PIPESTATUS[0]}
+t_ctest=$SECONDS
 "$venv/bin/python" -m pytest -q tests/python "${pytest_args[@]}" 2>&1 | tee "$logs/pytest"
 pytest_rc=${PIPESTATUS[0]}
 set -e
+echo "test.sh: wall times: install $t_install s, C++ build $((t_build - t_install)) s," \
+     "ctest $((t_ctest - t_build)) s, pytest $((SECONDS - t_ctest)) s"
 
 # "100% tests passed, 0 tests failed out of 62" and "1046 passed, 2 skipped in 99.7s"
 c_total=$(sed -n 's/.*tests failed out of \([0-9]*\).*/\1/p' "$logs/ctest" | tail -1)
