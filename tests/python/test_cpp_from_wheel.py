@@ -38,7 +38,8 @@ def test_cmakedir_is_the_installed_package():
     assert str(folder) == simmodheli.get_cmake_dir()
     package = Path(simmodheli.__file__).resolve().parent
     assert folder == package / "cmake"
-    assert REPO not in folder.parents, f"{folder}: the source tree, not an installed wheel"
+    assert REPO / "python" not in folder.parents, f"{folder}: the source tree, not an installed wheel"
+    assert "site-packages" in folder.parts or "dist-packages" in folder.parts
     for f in ("cmake/simmodheliConfig.cmake", "cmake/simmodheliConfigVersion.cmake",
               "cmake/simmodheliTargets.cmake", "lib/libsimmodheli.a",
               "include/simmodheli/model/helicopter.hpp", "include/simmodheli/version.hpp"):
