@@ -35,6 +35,16 @@ FLYBAR_MODELS = _enum_items(_core.FlybarModel)
 ROTOR_SPEED_MODELS = _enum_items(_core.RotorSpeedModel)
 #: The blade-pitch inputs, the controllers' actuators (a "throttle" model adds ``throttle``).
 INPUT_NAMES = ("theta0", "theta1c", "theta1s", "theta0t")
+#: What an input is (:attr:`Helicopter.input_quantities`): the same name is not always the
+#: same quantity. With a bar the cyclic inputs are the swashplate's commands, which the
+#: Bell-Hiller mixer turns into blade cyclic (eq. 13: c1 times the command plus the bar's
+#: feedback); without one they are the blade cyclic pitch itself (``flybar="none"``).
+INPUT_QUANTITIES = {
+    "blade_pitch": "blade pitch [rad]",
+    "swashplate_cyclic": "swashplate cyclic command [rad]: the blade cyclic is c1 times it plus the bar's "
+                         "feedback (eq. 13)",
+    "throttle": "engine throttle, 0 to 1",
+}
 
 
 def _named_vector(what: str, values, names) -> np.ndarray:
@@ -159,6 +169,25 @@ class Helicopter:
     @property
     def input_names(self) -> tuple:
         return self._input_names
+
+    @property
+    def input_quantities(self) -> tuple:
+        """What each input is, a key of :data:`INPUT_QUANTITIES` per input: "blade_pitch",
+        "swashplate_cyclic" (the cyclic inputs of a model with a bar) or "throttle". A Bode
+        plot of p/theta1c with and without a bar compares two quantities unless the
+        flybarless model's inputs are taken through the mixer
+        (:meth:`simmodheli.linear.LinearModel.as_swashplate_inputs`)."""
+        bar = self._options["flybar"] != "none"
+        return tuple("throttle" if n == "throttle" else
+                     "swashplate_cyclic" if bar and n in ("theta1c", "theta1s") else "blade_pitch"
+                     for n in self._input_names)
+
+    @property
+    def mixer_ratio(self) -> float:
+        """The Bell-Hiller mixer's direct share c1 = l1 / (l1 + l2) (eq. 13): blade cyclic per
+        unit of swashplate cyclic command before the bar acts."""
+        p = self._params
+        return float(p.mixer_l1 / (p.mixer_l1 + p.mixer_l2))
 
     @property
     def n_inputs(self) -> int:

@@ -10,7 +10,7 @@ units) and a name.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -252,6 +252,12 @@ class LinearModel:
     input_names: List[str]
     trim_point: object
     rotor_speed: float
+    #: What each input is (``Helicopter.input_quantities``: "blade_pitch", "swashplate_cyclic",
+    #: "throttle"); None when unknown (a model built by hand).
+    input_quantities: Optional[List[str]] = None
+    #: The airframe's Bell-Hiller mixer ratio c1 (``Helicopter.mixer_ratio``), for
+    #: :meth:`as_swashplate_inputs`.
+    mixer_ratio: Optional[float] = None
 
     __eq__ = dataclass_eq
 
@@ -264,13 +270,38 @@ class LinearModel:
                 f"largest real part of an eigenvalue {lam.real.max():.4g} 1/s)")
 
     def to_statespace(self):
-        """A ``control.StateSpace`` with the state and input names; the outputs are the states."""
+        """A ``control.StateSpace`` with the state and input names; the outputs are the states.
+        Its ``input_quantities`` attribute says what each input is (:attr:`input_quantities`)."""
         import control
 
         n = self.A.shape[0]
-        return control.ss(self.A, self.B, np.eye(n), np.zeros((n, self.B.shape[1])),
-                          states=list(self.state_names), inputs=list(self.input_names),
-                          outputs=list(self.state_names))
+        ss = control.ss(self.A, self.B, np.eye(n), np.zeros((n, self.B.shape[1])),
+                        states=list(self.state_names), inputs=list(self.input_names),
+                        outputs=list(self.state_names))
+        ss.input_quantities = None if self.input_quantities is None else tuple(self.input_quantities)
+        return ss
+
+    def as_swashplate_inputs(self, mixer_ratio: Optional[float] = None) -> "LinearModel":
+        """The model with its blade cyclic inputs taken as swashplate commands through a
+        Bell-Hiller mixer's direct path (blade cyclic = c1 times the command, eq. 13 without
+        the bar): B's blade-cyclic columns times c1, relabelled "swashplate_cyclic". This is
+        the input a model with a bar takes, so that with-bar and flybarless responses to
+        theta1c or theta1s compare at one quantity (-6.5 dB apart otherwise, for c1 = 0.474).
+        ``mixer_ratio``: c1 (default: this model's airframe's, :attr:`mixer_ratio`). A model
+        whose cyclic inputs are swashplate commands already is returned as it is."""
+        if self.input_quantities is None:
+            raise ValueError("as_swashplate_inputs: this model does not say what its inputs are "
+                             "(input_quantities is None): build it with Helicopter.linearize")
+        c1 = self.mixer_ratio if mixer_ratio is None else mixer_ratio
+        if c1 is None or not (np.isfinite(c1) and 0 < c1 <= 1):
+            raise ValueError(f"as_swashplate_inputs: mixer_ratio = {c1!r} must be in (0, 1]")
+        B = np.array(self.B, dtype=float)
+        quantities = list(self.input_quantities)
+        for j, (name, q) in enumerate(zip(self.input_names, quantities)):
+            if name in ("theta1c", "theta1s") and q == "blade_pitch":
+                B[:, j] *= c1
+                quantities[j] = "swashplate_cyclic"
+        return replace(self, B=B, input_quantities=quantities, mixer_ratio=float(c1))
 
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.A)
@@ -288,8 +319,7 @@ class LinearModel:
         if not list(states):
             raise ValueError("select: no state given")
         idx = [self.state_names.index(s) for s in states]
-        return LinearModel(self.A[np.ix_(idx, idx)], self.B[idx], [self.state_names[i] for i in idx],
-                           list(self.input_names), self.trim_point, self.rotor_speed)
+        return replace(self, A=self.A[np.ix_(idx, idx)], B=self.B[idx], state_names=[self.state_names[i] for i in idx])
 
 
 def linearize(heli, trim_point, drop: Sequence[str] = KINEMATIC_STATES) -> LinearModel:
@@ -315,4 +345,4 @@ def linearize(heli, trim_point, drop: Sequence[str] = KINEMATIC_STATES) -> Linea
         raise ValueError(f"drop = {drop} leaves no state")
     names = [heli.state_names[i] for i in keep]
     return LinearModel(np.array(A[np.ix_(keep, keep)]), np.array(B[keep]), names, list(heli.input_names),
-                       trim_point, float(heli.params.mr_omega))
+                       trim_point, float(heli.params.mr_omega), list(heli.input_quantities), heli.mixer_ratio)

@@ -348,7 +348,8 @@ def _linear_model(heli, tp, linearization: str):
     A, B = _finite_difference_jacobian(heli, tp.x, tp.u)
     keep = [i for i, n in enumerate(heli.state_names) if n not in KINEMATIC_STATES]
     return LinearModel(A[np.ix_(keep, keep)], B[keep], [heli.state_names[i] for i in keep],
-                       list(heli.input_names), tp, float(heli.params.mr_omega))
+                       list(heli.input_names), tp, float(heli.params.mr_omega), list(heli.input_quantities),
+                       heli.mixer_ratio)
 
 
 def _finite_difference_jacobian(heli, x, u):

@@ -207,6 +207,7 @@ class FrequencyResponse:
         ax[2].semilogx(w, coh, "C0-")
         ax[2].axhline(min_coherence, color="0.6", ls=":")
         models = {} if model is None else dict(model) if isinstance(model, dict) else {"model": model}
+        _check_same_quantity(models, self.input_names[i])
         for n, (name, m) in enumerate(models.items()):
             Hm = model_response(m, w, [self.output_names[k]], [self.input_names[i]])[0, 0]
             style = f"C{3 + n}--"
@@ -234,6 +235,22 @@ class FrequencyResponse:
 
 
 # --- the analytic response of a linear model --------------------------------------------------
+def _check_same_quantity(models: dict, input_name: str) -> None:
+    """Models overlaid on one response must take one quantity at that input: a with-bar and a
+    flybarless model both call their cyclic input theta1c, the swashplate's command and the
+    blade's pitch (ValueError naming them, and the remedy)."""
+    seen = {}
+    for name, m in models.items():
+        q = getattr(m, "input_quantities", None)
+        names = list(getattr(m, "input_names", None) or getattr(m, "input_labels", []))
+        if q is not None and input_name in names:
+            seen[name] = q[names.index(input_name)]
+    if len(set(seen.values())) > 1:
+        shown = ", ".join(f"{n!r}: {q}" for n, q in seen.items())
+        raise ValueError(f"the models' {input_name} are different quantities ({shown}): compare them at one, "
+                         "e.g. a flybarless model through the mixer, LinearModel.as_swashplate_inputs()")
+
+
 def model_response(linear_model, omega, outputs: Sequence[str], inputs: Sequence[str],
                    hold: Optional[float] = None) -> np.ndarray:
     """C (j w I - A)^-1 B + D at ``omega`` [rad/s]: complex (n_out, n_in, n_f).
