@@ -1,6 +1,7 @@
 // Variable rotor speed (rotor_speed = Governed, Throttle, Free): states and inputs, the
 // exact Jacobian against central differences, the fuselage-rotor equations of motion, the
-// engine map, the freewheel and the governor's saturation.
+// engine map, the freewheel and the governor's saturation; the spinning parts' gyroscopic
+// moments and the rotors' blade speeds relative to the air (the gyroscopic option).
 #include <gtest/gtest.h>
 
 #include <simmodheli/analysis/trim.hpp>
@@ -94,9 +95,11 @@ TEST(RotorSpeed, StatesAndInputs) {
 }
 
 TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
-  // I w' - s I_c Omega' e_z = n - w x I w  and  I_eff Omega' - s I_c r' = Q_e - Q_mr - n_tr Q_tr,
-  // with the whole helicopter's inertia I and n the sum of the loads (main rotor reaction in it).
-  // e_z is the shaft axis: tilted, the coupling follows it.
+  // I w' + c Omega' = n - w x I w - Omega w x c_rigid  and  I_eff Omega' + c.w' = Q_e - Q_mr - n_tr Q_tr,
+  // with the whole helicopter's inertia I, n the sum of the loads (main rotor reaction in it)
+  // and c = h / Omega of the spinning parts: -s I_c e (main rotor), +s n_es I_e e (the engine,
+  // turning the other way), n_tr I_tr a_tr (tail rotor); c_rigid without the main rotor.
+  // e is the shaft axis: tilted, the coupling follows it.
   for (int sense : {1, -1})
    for (double tilt : {0.0, 0.1}) {
     HelicopterParameters p;
@@ -104,6 +107,7 @@ TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
     p.Ixz = 0.02;
     p.mr_shaft_tilt_lon = tilt;
     p.mr_shaft_tilt_lat = -0.5 * tilt;
+    p.tr_cant = 0.5 * tilt;
     const Eigen::Vector3d e = shaft_axis(p.mr_shaft_tilt_lon, p.mr_shaft_tilt_lat);
     const Helicopter h(p, options(RotorSpeedModel::Throttle));
     const Eigen::VectorXd x = test_state(h), u = test_input(h);
@@ -111,15 +115,93 @@ TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
     h.derivatives(x, u, f);
     const ComponentLoads<double> c = h.component_loads(x, u);
     const Eigen::Vector3d w = x.segment<3>(rb::P), wdot = f.segment<3>(rb::P);
-    const double od = f[h.rotor_speed_offset()];
+    const double om = x[h.rotor_speed_offset()], od = f[h.rotor_speed_offset()];
     const Eigen::Matrix3d& I = h.body().inertia();
     const double Ic = h.drivetrain().coupling_inertia(), Ie = h.drivetrain().effective_inertia();
-    const Eigen::Vector3d lhs = I * wdot - sense * Ic * od * e;
-    const Eigen::Vector3d rhs = c.total.moment - w.cross(I * w);
+    const Eigen::Vector3d c_rigid = sense * p.engine_gear_ratio * p.engine_inertia * e +
+                                    p.tr_gear_ratio * p.tr_polar_inertia * h.tail_rotor().spin_axis();
+    const Eigen::Vector3d cc = c_rigid - sense * Ic * e;
+    EXPECT_LT((c.gyroscopic_moment + om * w.cross(c_rigid)).norm(), 1e-14);
+    const Eigen::Vector3d lhs = I * wdot + cc * od;
+    const Eigen::Vector3d rhs = c.total.moment - w.cross(I * w) - om * w.cross(c_rigid);
     EXPECT_LT((lhs - rhs).norm(), 1e-9 * rhs.norm()) << "sense " << sense << " tilt " << tilt;
     const double q_omega = c.engine_torque - c.mr_torque - p.tr_gear_ratio * c.tr_torque;
-    EXPECT_NEAR(Ie * od - sense * Ic * wdot.dot(e), q_omega, 1e-9 * std::abs(q_omega));
+    EXPECT_NEAR(Ie * od + cc.dot(wdot), q_omega, 1e-9 * std::abs(q_omega));
     EXPECT_NEAR(c.rotor_speed_dot, od, 1e-12);
+  }
+}
+
+TEST(Gyroscopic, PitchAndRollRatesWithASpinningEngineAndTailRotor) {
+  // The constant-speed model with the option: -Omega w x h of the engine (n_es I_e Omega
+  // along the shaft, against the main rotor) and the tail rotor (n_tr I_tr Omega along y).
+  for (int sense : {1, -1}) {
+    HelicopterParameters p;
+    p.mr_rotation = sense;
+    ModelOptions o;
+    o.gyroscopic = true;
+    const Helicopter h(p, o), paper(p);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states()), f(h.n_states()), f0(h.n_states());
+    x[rb::Z] = -10.0;
+    const Eigen::Vector4d u(0.09, 0.0, 0.0, 0.05);
+    const double h_engine = p.engine_gear_ratio * p.engine_inertia * p.mr_omega;  // [N m s]
+    const double h_tail = p.tr_gear_ratio * p.tr_polar_inertia * p.mr_omega;
+    x[rb::Q] = 1.0;  // pitch: the engine's momentum along the shaft gives roll
+    ComponentLoads<double> c = h.component_loads(x, u);
+    EXPECT_NEAR(c.gyroscopic_moment.x(), -sense * h_engine, 1e-12);
+    EXPECT_NEAR(c.gyroscopic_moment.y(), 0.0, 1e-12);
+    EXPECT_NEAR(c.gyroscopic_moment.z(), 0.0, 1e-12);
+    // ... and the body feels it: I w' differs from the paper's by it and by the loads' change
+    // (the tail rotor's blade speed n_tr Omega + q: its rotation vector is along y).
+    h.derivatives(x, u, f);
+    paper.derivatives(x, u, f0);
+    const Eigen::Vector3d dn = c.total.moment + c.gyroscopic_moment - paper.component_loads(x, u).total.moment;
+    EXPECT_LT((h.body().inertia() * (f.segment<3>(rb::P) - f0.segment<3>(rb::P)) - dn).norm(), 1e-9);
+    x[rb::Q] = 0.0;
+    x[rb::P] = 1.0;  // roll: the engine's gives pitch, the tail rotor's yaw
+    c = h.component_loads(x, u);
+    EXPECT_NEAR(c.gyroscopic_moment.x(), 0.0, 1e-12);
+    EXPECT_NEAR(c.gyroscopic_moment.y(), sense * h_engine, 1e-12);
+    EXPECT_NEAR(c.gyroscopic_moment.z(), -h_tail, 1e-12);
+    EXPECT_EQ(paper.component_loads(x, u).gyroscopic_moment, Eigen::Vector3d::Zero());
+  }
+}
+
+TEST(Gyroscopic, PirouetteThrustAtTheRotorsSpeedRelativeToTheAir) {
+  // In a steady pirouette at yaw rate r the blades turn at Omega - s r through the air
+  // (Omega relative to the fuselage, s = mr_rotation): the thrust is the blade-element
+  // thrust of the paper's model at mr_omega = Omega - s r.
+  for (int sense : {1, -1})
+    for (double r : {3.0, 6.0}) {
+      HelicopterParameters p;
+      p.mr_rotation = sense;
+      ModelOptions o;
+      o.gyroscopic = true;
+      o.flapping = FlappingModel::QuasiSteady;
+      o.flybar = FlybarModel::None;
+      HelicopterParameters q = p;
+      q.mr_omega = p.mr_omega - sense * r;
+      ModelOptions paper_options = o;
+      paper_options.gyroscopic = false;
+      const Helicopter h(p, o), paper(p, paper_options), relative(q, paper_options);
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
+      x[rb::R] = r;
+      x[rb::Z] = -10.0;
+      const Eigen::Vector4d u(0.1, 0.0, 0.0, 0.05);
+      const double t = h.component_loads(x, u).main_rotor.force.norm();
+      const double t_rel = relative.component_loads(x, u).main_rotor.force.norm();
+      const double t_paper = paper.component_loads(x, u).main_rotor.force.norm();
+      EXPECT_NEAR(t, t_rel, 1e-9 * t_rel) << "sense " << sense << " r " << r;
+      // The paper's model (the blades at Omega whatever the yaw rate) is off by about 2 r / Omega.
+      EXPECT_NEAR(t / t_paper - 1.0, -2.0 * sense * r / p.mr_omega, 0.3 * 2.0 * r / p.mr_omega);
+    }
+}
+
+TEST(Gyroscopic, JacobianMatchesCentralDifferences) {
+  for (FlappingModel f : {FlappingModel::Dynamic, FlappingModel::QuasiSteady}) {
+    ModelOptions o = options(RotorSpeedModel::Constant, f);
+    o.gyroscopic = true;
+    const Helicopter h(HelicopterParameters{}, o);
+    simmodheli::testing::expect_jacobian_matches_central_differences(h, test_state(h), test_input(h), 1e-5);
   }
 }
 
@@ -163,6 +245,13 @@ TEST(RotorSpeed, ConstantModelUnchangedByTheParameters) {
   a.derivatives(x, u, fa);
   b.derivatives(x, u, fb);
   EXPECT_EQ(fa, fb);
+  // Nor do the spinning parts' inertias without the gyroscopic option (the paper's model).
+  q.engine_inertia = 0.01;
+  q.tr_polar_inertia = 0.01;
+  const Helicopter d(q);
+  d.derivatives(x, u, fb);
+  EXPECT_EQ(fa, fb);
+  EXPECT_FALSE(ModelOptions{}.gyroscopic);
 }
 
 TEST(RotorSpeed, GovernedTrimHoldsTheSetPoint) {

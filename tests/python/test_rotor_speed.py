@@ -88,7 +88,11 @@ def test_linearization_adds_the_governor_mode(hover, governed):
     assert len(gov) == 1
     assert 0.5 < gov[0].damping_ratio < 0.9 and 1.0 < gov[0].natural_frequency < 1.8
     assert {"omega", "governor_integral"} <= set(gov[0].dominant_states)
-    assert len([m for m in modes if m.name == "rotor speed"]) == 1  # the yaw-coupled real root
+    # The yaw-coupled real root (r and omega): with the yaw rate in the blade speed
+    # (docs/rotor_speed.md section 2) the rotor's torque damps the yaw, r leads and the
+    # namer calls it "yaw subsidence" (without it: "rotor speed", at -2.1 1/s).
+    yaw_coupled = [m for m in modes if m.name in ("rotor speed", "yaw subsidence")]
+    assert len(yaw_coupled) == 1 and {"r", "omega"} <= set(yaw_coupled[0].dominant_states)
     # The constant-speed model has neither.
     assert not [m for m in sm.Helicopter(XCELL).linearize(sm.Helicopter(XCELL).trim(altitude=100.0)).modes()
                 if m.name in ("governor", "rotor speed")]

@@ -25,8 +25,10 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
   n_states_ = layout_.size;
   n_inputs_ = opt_.rotor_speed == RotorSpeedModel::Throttle ? kInputs + 1 : kInputs;
   shaft_ = mr_.hub_axes().col(2);  // the shaft axis (e_z untilted) couples Omega with the body rates
-  inv_inertia_shaft_ = body_.inertia_inverse() * shaft_;
-  if (layout_.count_of(Block::RotorSpeed)) drive_.check(shaft_.dot(inv_inertia_shaft_));
+  spin_total_ = drive_.spin_momentum(shaft_, tr_.spin_axis(), true);
+  spin_rigid_ = drive_.spin_momentum(shaft_, tr_.spin_axis(), false);
+  inv_inertia_spin_ = body_.inertia_inverse() * spin_total_;
+  if (layout_.count_of(Block::RotorSpeed)) drive_.check(spin_total_, inv_inertia_spin_);
   for (int b = 0; b < kBlocks; ++b)
     for (int k = 0; k < layout_.count[b]; ++k) rows_.push_back({&kStateBlocks[b].rows[k], &kStateBlocks[b]});
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};

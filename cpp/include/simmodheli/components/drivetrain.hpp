@@ -3,19 +3,21 @@
 //
 // One rigid drivetrain: main rotor, tail rotor (geared n_tr) and engine (geared n_es)
 // turn together at the main rotor speed Omega relative to the fuselage, Omega' of the
-// state. Lagrange's equations of fuselage and rotor (kinetic energy
-// 1/2 w.I w + 1/2 I_eff Omega^2 - s I_c r Omega, with I the whole helicopter's inertia,
-// I_eff = I_mr + n_tr^2 I_tr + n_es^2 I_e the inertia reflected to the main shaft (without
-// the engine's for the freewheeling rotor),
-// I_c = I_mr the main rotor's polar inertia, s = mr_rotation: the rotor's absolute spin
-// is Omega - s r) give
-//   I_eff Omega' - s I_c r' = Q_Omega = Q_e - Q_mr - n_tr Q_tr
-//   I w' - s I_c Omega' e_z = n - w x I w   (e_z: the shaft axis, tilted or not)
+// state. With I the whole helicopter's inertia (every spinning part's inertia included, as
+// if locked), I_eff = I_mr + n_tr^2 I_tr + n_es^2 I_e the inertia reflected to the main
+// shaft (without the engine's for the freewheeling rotor) and c = h / Omega the angular
+// momentum of the spinning parts relative to the fuselage per unit Omega (body axes:
+// -s I_mr e for the main rotor, s = mr_rotation, e the shaft axis; +s n_es I_e e for the
+// engine, which turns the other way, kEngineSense; n_tr I_tr a_tr for the tail rotor about
+// its rotation vector a_tr), the kinetic energy is 1/2 w.I w + 1/2 I_eff Omega^2 + Omega c.w
+// and Lagrange's equations of fuselage and rotor are
+//   I_eff Omega' + c.w' = Q_Omega = Q_e - Q_mr - n_tr Q_tr
+//   I w' + c Omega' = n - w x I w - Omega w x c_rigid
 // with Q_mr, Q_tr the aerodynamic torques of the rotors (the main rotor's reaction s Q_mr
-// is in n already) and Q_e the engine torque at the main shaft. The rotor's gyroscopic
-// moments about x and y are carried by the flapping equations, as in the constant-speed
-// model; the engine's and tail rotor's spin coupling with the body rates is neglected
-// (n_es I_e and n_tr I_tr are a few per cent of I_mr).
+// is in n already) and Q_e the engine torque at the main shaft. The last term is the
+// gyroscopic moment of the rigidly spinning parts (engine, tail rotor: c_rigid = c + s I_mr e);
+// the main rotor's, w x (-s I_mr e), lies in the hub plane and is carried by the flapping
+// (and bar) equations, as in the constant-speed model (docs/rotor_speed.md §2).
 //
 // Engine: a glow two-stroke of the X-Cell 60 class, power linear in the throttle
 // (Gavrilets, Mettler & Feron, AIAA 2001) times the full-throttle power curve of a
@@ -43,6 +45,11 @@ enum class RotorSpeedModel {
   Free,      ///< state omega: engine disengaged (freewheel), the rotor driven by the air
 };
 
+/// The engine's sense of rotation relative to the main rotor: -1, one external spur-gear
+/// mesh (the pinion on the engine's clutch bell drives the main gear), as on the X-Cell and
+/// X-Treme class of RC helicopters.
+inline constexpr double kEngineSense = -1.0;
+
 /// Throttle band of the governor's saturation (C1 rounding of the limits 0 and 1).
 inline constexpr double kThrottleBand = 0.02;
 
@@ -56,12 +63,22 @@ class Drivetrain {
         i_eff_(p.mr_polar_inertia + p.tr_gear_ratio * p.tr_gear_ratio * p.tr_polar_inertia +
                (engine_coupled ? p.engine_gear_ratio * p.engine_gear_ratio * p.engine_inertia : 0.0)),
         i_c_(p.mr_polar_inertia),
+        i_engine_(engine_coupled ? p.engine_gear_ratio * p.engine_inertia : 0.0),
         q_ref_(p.engine_max_power * p.engine_gear_ratio / p.engine_peak_speed) {}
 
   /// I_eff: the drivetrain's inertia reflected to the main rotor shaft [kg m^2].
   double effective_inertia() const { return i_eff_; }
   /// I_c: the inertia coupling the rotor speed with the body yaw rate [kg m^2].
   double coupling_inertia() const { return i_c_; }
+  /// c = h / Omega [kg m^2]: the angular momentum of the spinning parts relative to the
+  /// fuselage per unit main rotor speed, body axes, from the shaft axis e and the tail
+  /// rotor's rotation vector a_tr; with_main_rotor false: the rigidly spinning parts alone
+  /// (engine, tail rotor), whose gyroscopic moment -Omega w x c the body equations carry.
+  Eigen::Vector3d spin_momentum(const Eigen::Vector3d& e, const Eigen::Vector3d& a_tr, bool with_main_rotor) const {
+    Eigen::Vector3d c = -sense_ * kEngineSense * i_engine_ * e + p_.tr_gear_ratio * p_.tr_polar_inertia * a_tr;
+    if (with_main_rotor) c -= sense_ * i_c_ * e;
+    return c;
+  }
   /// Full-throttle engine torque at the main shaft at Omega -> 0, P_max n_es / omega_peak [N m].
   double reference_torque() const { return q_ref_; }
 
@@ -87,22 +104,22 @@ class Drivetrain {
   }
 
   /// Body angular acceleration and rotor-speed acceleration from the rigid body's
-  /// w' = I^-1 (n - w x I w) (wdot, corrected in place) and the torque balance Q_Omega,
-  /// by the equations above with e_z the shaft axis e (body axes; e_z for an untilted
-  /// shaft), by Sherman-Morrison on I' = I - (I_c^2/I_eff) e e^T; g = I^-1 e.
+  /// w'_0 = I^-1 (n - w x I w - Omega w x c_rigid) (wdot, corrected in place) and the torque
+  /// balance Q_Omega, by the equations above with c = spin_momentum(e, a_tr, true) and
+  /// g = I^-1 c: Omega' = (Q_Omega - c.w'_0) / (I_eff - c.g), w' = w'_0 - g Omega'.
   template <class S>
-  S accelerations(const Eigen::Vector3d& e, const Eigen::Vector3d& g, Eigen::Matrix<S, 3, 1>& wdot,
+  S accelerations(const Eigen::Vector3d& c, const Eigen::Vector3d& g, Eigen::Matrix<S, 3, 1>& wdot,
                   const S& q_omega) const {
-    const double c = i_c_ * i_c_ / i_eff_, k = sense_ * i_c_ / i_eff_;
-    const S corr = (S(c) * wdot.dot(e.cast<S>()) + S(k) * q_omega) / S(1.0 - c * e.dot(g));
-    wdot += g.cast<S>() * corr;
-    return (q_omega + S(sense_ * i_c_) * wdot.dot(e.cast<S>())) / S(i_eff_);
+    const S omega_dot = (q_omega - wdot.dot(c.cast<S>())) / S(i_eff_ - c.dot(g));
+    wdot -= g.cast<S>() * omega_dot;
+    return omega_dot;
   }
 
   /// Throws std::invalid_argument if the fuselage without the spinning rotor would have
-  /// no positive inertia about the shaft axis e (I_c^2/I_eff e.I^-1 e must be < 1).
-  void check(double inverse_inertia_ee) const {
-    if (!(i_c_ * i_c_ / i_eff_ * inverse_inertia_ee < 1.0))
+  /// no positive inertia about the shaft axis (c.I^-1 c / I_eff must be < 1; c, g as in
+  /// accelerations).
+  void check(const Eigen::Vector3d& c, const Eigen::Vector3d& g) const {
+    if (!(c.dot(g) < i_eff_))
       throw std::invalid_argument(
           "HelicopterParameters: mr_polar_inertia = " + std::to_string(p_.mr_polar_inertia) +
           " is invalid: the main rotor's polar inertia must be smaller than the helicopter's yaw "
@@ -111,7 +128,7 @@ class Drivetrain {
 
  private:
   HelicopterParameters p_;
-  double sense_, i_eff_, i_c_, q_ref_;
+  double sense_, i_eff_, i_c_, i_engine_, q_ref_;
 };
 
 }  // namespace simmodheli

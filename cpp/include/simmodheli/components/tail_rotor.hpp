@@ -41,6 +41,8 @@ class TailRotor {
   }
   const Eigen::Vector3d& thrust_axis() const { return axis_; }
   double omega() const { return omega_; }
+  /// The rotation vector's direction in body axes (the sense of the tail rotor's spin).
+  const Eigen::Vector3d& spin_axis() const { return spin_axis_; }
 
   template <class T>
   T thrust_coefficient(const T& theta0, const T& mu2, const T& mu_z, const T& lambda0) const {

@@ -44,6 +44,8 @@ template <class S>
 struct ComponentLoads {
   Loads<S> main_rotor, tail_rotor, fuselage, tailplane, fin, total;
   S mr_thrust_coefficient = S(0.0), mr_lambda0 = S(0.0), mr_lambda1c = S(0.0), mr_lambda1s = S(0.0);
+  // -Omega w x c_rigid: the engine's and tail rotor's gyroscopic moment (spin coupling; not in total)
+  Eigen::Matrix<S, 3, 1> gyroscopic_moment = Eigen::Matrix<S, 3, 1>::Zero();
   S mr_torque = S(0.0), tr_thrust = S(0.0), tr_lambda0 = S(0.0), tr_torque = S(0.0), density = S(0.0);
   // Drivetrain (the constant-speed model: rotor speed mr_omega, no engine).
   S rotor_speed = S(0.0), rotor_speed_dot = S(0.0), throttle = S(0.0), engine_torque = S(0.0);
@@ -75,6 +77,11 @@ class Helicopter {
   /// Index of the rotor-speed state omega (then governor_integral), if the speed varies.
   int rotor_speed_offset() const { return layout_.offset_of(Block::RotorSpeed); }
   bool variable_rotor_speed() const { return opt_.rotor_speed != RotorSpeedModel::Constant; }
+  /// Whether the spinning parts' angular momentum is in the equations: a variable rotor
+  /// speed, or the gyroscopic option (docs/rotor_speed.md §2).
+  bool spin_coupling() const { return variable_rotor_speed() || opt_.gyroscopic; }
+  /// c_rigid = h / Omega of the rigidly spinning parts (engine, tail rotor), body axes [kg m^2].
+  const Eigen::Vector3d& rigid_spin_momentum() const { return spin_rigid_; }
   /// Index of the first servo state (theta0_servo; the rates follow the four positions).
   int servo_offset() const { return layout_.offset_of(Block::Servos); }
   bool has_servos() const { return opt_.servos; }
@@ -156,7 +163,10 @@ class Helicopter {
   Drivetrain drive_;
   LandingGear gear_;
   Servos servos_;
-  Eigen::Vector3d shaft_, inv_inertia_shaft_;  // the shaft axis e in body axes, I^-1 e
+  Eigen::Vector3d shaft_;  // the shaft axis e in body axes
+  // h / Omega of the spinning parts (Drivetrain::spin_momentum): all of them (c) and I^-1 c,
+  // the rigidly spinning ones (c_rigid)
+  Eigen::Vector3d spin_total_, inv_inertia_spin_, spin_rigid_;
   StateLayout layout_;
   int n_states_ = 12, n_inputs_ = kInputs;
   std::vector<StateTableEntry> rows_;
@@ -182,14 +192,23 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const bool variable = opt_.rotor_speed != RotorSpeedModel::Constant;
   const int rs = rotor_speed_offset();
   const S omega = variable ? S(x[rs]) : S(p_.mr_omega);
+  // The rotors' blade speeds relative to the air (spin coupling): Omega is relative to the
+  // fuselage, so the main rotor turns at Omega - s w.e and the tail rotor at
+  // n_tr Omega + w.a_tr in the non-rotating air (docs/rotor_speed.md §2).
+  const bool spin = variable || opt_.gyroscopic;
+  S omega_mr = omega, omega_tr = omega;
+  if (spin) {
+    omega_mr = omega - S(p_.mr_rotation >= 0 ? 1.0 : -1.0) * w.dot(shaft_.cast<S>());
+    omega_tr = omega + w.dot(tr_.spin_axis().cast<S>()) * S(1.0 / p_.tr_gear_ratio);
+  }
   // The blade pitch: the inputs, or with servos the servo positions (the inputs command them).
   const int so = servo_offset();
   const auto pitch = [&](int i) -> S { return opt_.servos ? S(x[so + i]) : S(u[i]); };
 
   // Main rotor, with the blade cyclic from the inputs (no bar) or the bar states.
   MainRotorInput<S> in;
-  if (variable)
-    mr_.kinematics<S>(v, w, omega, in);
+  if (spin)
+    mr_.kinematics<S>(v, w, omega_mr, in);
   else
     mr_.kinematics<S>(v, w, in);
   in.rho = rho;
@@ -224,7 +243,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const int fo = flapping_offset();
   if (opt_.flapping == FlappingModel::Dynamic) {
     S inv_om = S(1.0 / p_.mr_omega);
-    if (variable) inv_om = S(1.0) / omega;
+    if (spin) inv_om = S(1.0) / omega_mr;
     in.beta0 = x[fo];
     in.beta1c = x[fo + 1];
     in.beta1s = x[fo + 2];
@@ -236,7 +255,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   }
   const MainRotorOutput<S> mr = mr_.evaluate<S>(in);
   const S theta0t = pitch(3);
-  const TailRotorOutput<S> tr = tr_.evaluate<S>(v, w, theta0t, rho, variable ? &omega : nullptr);
+  const TailRotorOutput<S> tr = tr_.evaluate<S>(v, w, theta0t, rho, spin ? &omega_tr : nullptr);
   const Loads<S> fus = fus_.evaluate<S>(v, w, mr.induced_velocity, rho);
   const Loads<S> tp = tp_.evaluate<S>(v, w, mr.induced_velocity, rho);
   const Loads<S> fin = fin_.evaluate<S>(v, w, tr.induced_velocity, tr_.thrust_axis(), rho);
@@ -249,7 +268,10 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     n += gear.moment;
   }
   Eigen::Matrix<S, rb::kSize, 1> rbdot;
-  body_.derivatives<S>(x.template head<rb::kSize>(), f, n, rbdot);  // inertial v, eq. (1)
+  Eigen::Matrix<S, 3, 1> gyro = Eigen::Matrix<S, 3, 1>::Zero();
+  if (spin) gyro = -omega * w.cross(spin_rigid_.cast<S>());  // the engine's and tail rotor's
+  body_.derivatives<S>(x.template head<rb::kSize>(), f, spin ? Eigen::Matrix<S, 3, 1>(n + gyro) : n,
+                       rbdot);  // inertial v, eq. (1)
 
   // Drivetrain: the engine (throttle from the governor or the input, none in free
   // flight) against the rotors' aerodynamic torques, coupled with the body yaw.
@@ -265,7 +287,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     if (opt_.rotor_speed != RotorSpeedModel::Free) q_engine = drive_.engine_torque<S>(throttle, omega);
     const S q_omega = q_engine - mr.torque - S(p_.tr_gear_ratio) * tr.torque;
     Eigen::Matrix<S, 3, 1> wdot = rbdot.template segment<3>(rb::P);
-    omega_dot = drive_.accelerations<S>(shaft_, inv_inertia_shaft_, wdot, q_omega);
+    omega_dot = drive_.accelerations<S>(spin_total_, inv_inertia_spin_, wdot, q_omega);
     rbdot.template segment<3>(rb::P) = wdot;
     xdot[rs] = omega_dot;
   }
@@ -291,7 +313,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
                                           : Eigen::Matrix<S, 2, 1>::Zero();
     const Eigen::Matrix<S, 2, 1> d = bar_.dynamics<S>(opt_.flybar, b, db, sigma, in.mu_x, in.mu_y, in.mu_z,
                                                       in.pbar, in.qbar, mr.lambda0, mr.lambda1c,
-                                                      mr.lambda1s, rho, variable ? &omega : nullptr);
+                                                      mr.lambda1s, rho, spin ? &omega_mr : nullptr);
     if (opt_.flybar == FlybarModel::SecondOrder) {
       xdot[fb] = x[fb + 2];
       xdot[fb + 1] = x[fb + 3];
@@ -321,6 +343,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     out->fin = fin;
     out->total.force = f;
     out->total.moment = n;
+    out->gyroscopic_moment = gyro;
     out->mr_thrust_coefficient = mr.CT;
     out->mr_lambda0 = mr.lambda0;
     out->mr_lambda1c = mr.lambda1c;

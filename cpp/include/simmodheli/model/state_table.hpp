@@ -121,6 +121,10 @@ struct ModelOptions {
   /// Each blade-pitch input through a rate- and position-limited second-order servo
   /// (docs/servos.md): eight states, the servo positions and rates.
   bool servos = false;
+  /// The constant-speed model with the spinning parts' angular momentum (docs/rotor_speed.md
+  /// §2): the engine's and tail rotor's gyroscopic moments, the body rates in the rotors'
+  /// blade speeds. Always on with a variable rotor speed; off: the paper's model.
+  bool gyroscopic = false;
 
   /// Every option, once: visitor(name, member pointer, doc) in declaration order. The
   /// bindings (keyword construction, properties, pickling), the FMU and the docs' option
@@ -136,6 +140,9 @@ struct ModelOptions {
     v("servos", &ModelOptions::servos,
       "each blade-pitch input through a rate- and position-limited second-order servo (docs/servos.md): "
       "8 states; the inputs become the servos' commands");
+    v("gyroscopic", &ModelOptions::gyroscopic,
+      "the constant-speed model with the engine's and tail rotor's gyroscopic moments and the body rates "
+      "in the rotors' blade speeds (docs/rotor_speed.md §2); always on with a variable rotor speed");
   }
 };
 
