@@ -165,18 +165,18 @@ def test_one_yaw_response_whichever_way_the_preset_is_built():
     same parameters rebuilt from its component file give one yaw response (drivetrain
     inertia included: the component file gives tr_polar_inertia, 3.38e-4 kg m^2, which the
     preset had as 5.0e-4); with the rotor's J taken out of Izz, as the docs used to advise for
-    a rotor-speed model, it is 78 % larger."""
+    a rotor-speed model, it is 76 % larger."""
     p = smh.load_preset("xtreme")
     built = model_parameters("xtreme")
     assert built["tr_polar_inertia"] == pytest.approx(2 * 0.015 * (0.025**2 + 0.025 * 0.17 + 0.17**2) / 3)
     rebuilt = p.replace(**built)
     assert rebuilt.tr_polar_inertia == pytest.approx(p.tr_polar_inertia, rel=1e-5)
     shipped = _yaw_acceleration(p)
-    assert shipped == pytest.approx(-4.80, abs=0.01)
+    assert shipped == pytest.approx(-4.72, abs=0.01)  # -4.80 before the engine's and tail rotor's h (rotor_speed.md 2)
     assert _yaw_acceleration(rebuilt) == pytest.approx(shipped, rel=1e-5)
     comps, _ = load_components("xtreme")
     J = mass_properties(comps.values()).rotor_spin_inertia
     turning = J["main_blades"] + J["flybar_rod"] + J["flybar_paddles"]
     assert turning == pytest.approx(p.mr_polar_inertia, rel=0.01)  # the drivetrain's I_c
     without = _yaw_acceleration(p.replace(Izz=p.Izz - turning))
-    assert without / shipped == pytest.approx(1.78, abs=0.01)
+    assert without / shipped == pytest.approx(1.76, abs=0.01)

@@ -252,3 +252,28 @@ def test_batch_runner_flies_the_drivetrain():
         t = heli.trim(speed=v)
         assert np.array_equal(tb.x[k], t.x) and np.array_equal(tb.u[k], t.u)
     assert tb.x[0, heli.state_index("omega")] == pytest.approx(XCELL.mr_omega, rel=1e-6)
+
+
+def test_the_gyroscopic_option_moves_the_papers_modes_as_documented():
+    """docs/rotor_speed.md section 2: off by default (the paper's model); on, the constant-speed
+    model keeps its hover trim (no rates) and its modes move by the engine's and tail rotor's
+    gyroscopic moments and the yaw rate in the main rotor's blade speed."""
+    xtreme = sm.load_preset("xtreme")
+    paper, spun = sm.Helicopter(xtreme), sm.Helicopter(xtreme, gyroscopic=True)
+    assert paper.options["gyroscopic"] is False and spun.options["gyroscopic"] is True
+    hover, hover_spun = paper.trim(), spun.trim()
+    np.testing.assert_allclose(hover_spun.x, hover.x, atol=1e-9)
+    np.testing.assert_allclose(hover_spun.u, hover.u, atol=1e-9)
+    modes = {m.name: m.eigenvalue for m in paper.linearize(hover).modes()}
+    spun_modes = {m.name: m.eigenvalue for m in spun.linearize(hover_spun).modes()}
+    assert set(modes) == set(spun_modes)
+    documented = {"yaw subsidence": (-1.454, -1.533), "heave subsidence": (-1.088, -1.070),
+                  "pitch oscillation (rotor- and bar-coupled)": (-6.81 + 17.53j, -6.66 + 17.11j),
+                  "roll oscillation (rotor- and bar-coupled)": (-9.34 + 33.73j, -9.18 + 34.00j),
+                  "regressing flap": (-25.48, -25.84)}
+    for name, (before, after) in documented.items():
+        assert abs(modes[name] - before) < 0.01, name
+        assert abs(spun_modes[name] - after) < 0.01, name
+    # The rotor-speed modes barely move (the gyroscopic moment acts on the body).
+    for name in ("coning", "advancing flap", "bar fast"):
+        assert abs(spun_modes[name] - modes[name]) < 0.03, name
