@@ -8,7 +8,6 @@ by central differences, in the same run. Target: under 30 s on the 2-core machin
 """
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np

@@ -140,7 +140,7 @@ def _fig12_directions(ax, rows) -> None:
         if key not in FIG12_SYMBOLS or len(pts) < 2:
             continue
         symbol, scale, unit = FIG12_SYMBOLS[key]
-        (v0, a), (v1, b) = pts[0], pts[-1]
+        (v0, _), (v1, b) = pts[0], pts[-1]
         line.set_label(f"{symbol}: {v0 * scale:.0f} → {v1 * scale:.0f} {unit}")
         prev = pts[-2][1]
         ax.annotate("", (b.real, b.imag), xytext=(prev.real, prev.imag),
@@ -330,8 +330,9 @@ def summary(r: Dict[str, object]) -> str:
     if bf is not None:
         lines.append(f"| bar fast mode [rad/s] | {PAPER['bar_fast']:.0f} | {abs(bf):.1f} | {abs(bf) - PAPER['bar_fast']:+.1f} |")
     th0, th0t = t[:, 1], t[:, 2]
+    inside = 0 <= min(th0.min(), th0t.min()) and max(th0.max(), th0t.max()) <= 5
     lines.append(f"| Fig. 6: theta0, theta0t within 0..5 deg | yes | theta0 {th0.min():.2f}..{th0.max():.2f}, "
-                 f"theta0t {th0t.min():.2f}..{th0t.max():.2f} | {'inside' if 0 <= min(th0.min(), th0t.min()) and max(th0.max(), th0t.max()) <= 5 else 'outside'} |")
+                 f"theta0t {th0t.min():.2f}..{th0t.max():.2f} | {'inside' if inside else 'outside'} |")
     k = int(np.argmin(th0))
     lines.append(f"| Fig. 6: collective falls then rises | yes | minimum at {t[k, 0]:.0f} m/s | "
                  f"{'same shape' if 0 < k < len(th0) - 1 else 'different'} |")

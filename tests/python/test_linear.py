@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import simmodheli as smh
-from simmodheli.linear import modes_of, name_mode
+from simmodheli.linear import modes_of
 
 OMEGA = 161.0
 

@@ -7,7 +7,6 @@ guidelines flagging what the data cannot determine (docs/sysid.md).
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple

@@ -73,7 +73,7 @@ import numpy as np
 import scipy.linalg
 import scipy.fft
 
-from .record import FlightRecord, stack
+from .record import stack
 
 __all__ = ["frequency_response", "FrequencyResponse", "model_response", "default_windows", "averages",
            "OVERLAP", "N_WINDOWS", "MIN_COHERENCE", "MAX_CONDITION", "MIN_AVERAGES"]
