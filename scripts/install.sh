@@ -20,7 +20,7 @@ for arg in "$@"; do
 done
 
 packages=(build-essential cmake pkg-config libeigen3-dev libsundials-dev libgtest-dev
-          python3 python3-dev python3-venv python3-pip git ccache)
+          python3 python3-dev python3-venv python3-pip git ccache clang-format)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

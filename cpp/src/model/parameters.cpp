@@ -86,6 +86,8 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
   // to small full-size UAVs, ~500 kg), wide enough for any real airframe and narrow enough
   // that the model's arithmetic stays finite; they are not the validity of the model's
   // assumptions. Angles beyond pi/2 and lengths beyond tens of metres are refused.
+  // One field a line: the table the rest of the library reads.
+  // clang-format off
   static const std::vector<Field> f = {
       {"mass", &HelicopterParameters::mass, "kg", "total mass", R::above(0.0, 500.0)},
       {"Ixx", &HelicopterParameters::Ixx, "kg m^2", "roll moment of inertia about the centre of mass, body axes", R::above(0.0, 1000.0)},
@@ -197,6 +199,7 @@ const std::vector<HelicopterParameters::Field>& HelicopterParameters::fields() {
       {"tail_servo_damping", &HelicopterParameters::tail_servo_damping, "", "tail servo: damping ratio", R::above(0.0, 10.0)},
       {"tail_servo_rate_limit", &HelicopterParameters::tail_servo_rate_limit, "rad/s", "tail servo: rate limit in tail blade pitch", R::above(0.0, 1000.0)},
   };
+  // clang-format on
   return f;
 }
 
