@@ -1,8 +1,9 @@
 // Bindings of the generated closed-form main rotor (flapping matrices and hub loads),
-// cpp/include/simmodheli/components/detail/main_rotor_closed_form.hpp; used by the tests.
+// main_rotor_closed_form_wind.hpp (the hub-wind axes forms, which only the tests use) and
+// cpp/include/simmodheli/components/detail/main_rotor_closed_form.hpp (hub axes, flybar).
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
-#include <simmodheli/components/detail/main_rotor_closed_form.hpp>
+#include "main_rotor_closed_form_wind.hpp"
 
 #include "bindings.hpp"
 
