@@ -99,7 +99,10 @@ void bind_integrator(py::module_& m) {
       .def_property(
           "erk_table", [](const IntegratorOptions& o) { return to_string(o.erk_table); },
           [](IntegratorOptions& o, const std::string& v) { o.erk_table = erk_table_from_string(v); })
-      .def_readwrite("stability_limit_detection", &IntegratorOptions::stability_limit_detection);
+      .def_readwrite("stability_limit_detection", &IntegratorOptions::stability_limit_detection)
+      .def_readwrite("relinearization_threshold", &IntegratorOptions::relinearization_threshold,
+                     "etdrk4: L is taken again where the rotor speed over the nominal one has moved by more than "
+                     "this since L was taken (0: L frozen).");
 
   py::class_<IntegratorStats>(m, "IntegratorStats", "The solver's counters, summed over re-initialisations.")
       .def_readonly("steps", &IntegratorStats::steps)

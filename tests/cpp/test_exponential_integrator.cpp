@@ -213,6 +213,79 @@ TEST(ExponentialRk4Integrator, RelinearizesOnlyAtANewPoint) {
   EXPECT_NEAR(integ.state()[0], 1.0, 1e-5);  // x = 2 / (1 + 2 t)
 }
 
+// An oscillator whose frequency w (a state) decays, as the rotor modes move with the rotor
+// speed: x0'' + 2 zeta w x0' + w^2 x0 = 0, w' = -k w, with w / w(0) its scheduling quantity.
+class DriftingOscillator final : public OdeSystem {
+ public:
+  int size() const override { return 3; }
+  void rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) override {
+    d[0] = x[1];
+    d[1] = -x[2] * x[2] * x[0] - 2.0 * kZeta * x[2] * x[1];
+    d[2] = -kDecay * x[2];
+  }
+  bool has_jacobian() const override { return true; }
+  void jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override {
+    J(0, 1) = 1.0;
+    J(1, 0) = -x[2] * x[2];
+    J(1, 1) = -2.0 * kZeta * x[2];
+    J(1, 2) = -2.0 * x[2] * x[0] - 2.0 * kZeta * x[1];
+    J(2, 2) = -kDecay;
+  }
+  int n_scheduling() const override { return scheduled_ ? 1 : 0; }
+  void scheduling_rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d,
+                      Eigen::Ref<Eigen::VectorXd> s) override {
+    rhs(t, x, d);
+    s[0] = x[2] / kW0;
+  }
+  explicit DriftingOscillator(bool scheduled) : scheduled_(scheduled) {}
+  static constexpr double kW0 = 320.0, kZeta = 0.05, kDecay = 0.3;
+
+ private:
+  bool scheduled_;
+};
+
+// With a threshold, L is taken again each time the scheduling quantity has moved by more
+// than it (here every 5 % of a frequency falling from 320 rad/s to 74 % in 1 s): the mode
+// stays in the exact linear part, where the frozen L leaves it in the explicit remainder.
+TEST(ExponentialRk4Integrator, RelinearizesWhereTheSchedulingQuantityMoves) {
+  const Eigen::Vector3d x0(0.01, 0.0, DriftingOscillator::kW0);
+  IntegratorOptions tight;
+  tight.rtol = 1e-12;
+  tight.atol = 1e-14;
+  const Eigen::VectorXd ref =
+      make_integrator(std::make_shared<DriftingOscillator>(false), 0.0, x0, tight)->advance_to(1.0);
+  auto run = [&](bool scheduled, double threshold, long* jac_evals) {
+    IntegratorOptions o = etd(0.01);  // h w = 3.2, as the fast preset's 3.5 / Omega
+    o.relinearization_threshold = threshold;
+    ExponentialRk4Integrator integ(std::make_shared<DriftingOscillator>(scheduled), 0.0, x0, o);
+    for (int k = 1; k <= 50; ++k) integ.advance_to(0.02 * k);
+    *jac_evals = integ.stats().jac_evals;
+    if (threshold > 0.0 && scheduled) {
+      EXPECT_LE(std::abs(integ.linearization_scheduling()[0] * DriftingOscillator::kW0 - integ.state()[2]),
+                (threshold + 0.01) * DriftingOscillator::kW0);  // at most one step past it
+    }
+    return std::abs(integ.state()[0] - ref[0]) / x0[0];
+  };
+  long frozen_jacs = 0, rule_jacs = 0, unscheduled_jacs = 0;
+  const double frozen = run(true, 0.0, &frozen_jacs);
+  const double rule = run(true, 0.05, &rule_jacs);
+  const double unscheduled = run(false, 0.05, &unscheduled_jacs);
+  EXPECT_EQ(frozen_jacs, 1);
+  EXPECT_EQ(unscheduled_jacs, 1);  // no scheduling quantities: the threshold has nothing to test
+  EXPECT_EQ(unscheduled, frozen);
+  // w falls by exp(-0.3) = 0.741: 5 % steps of w / w0 take L again 5 times after the first.
+  EXPECT_EQ(rule_jacs, 6);
+  EXPECT_LT(rule, 0.2 * frozen) << rule << " " << frozen;
+  IntegratorOptions bad = etd(0.01);
+  bad.relinearization_threshold = -0.1;
+  try {
+    ExponentialRk4Integrator integ(std::make_shared<DriftingOscillator>(true), 0.0, x0, bad);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("relinearization_threshold"), std::string::npos) << e.what();
+  }
+}
+
 // Every output interval is divided into the fewest equal steps of at most max_step; no
 // right-hand side is evaluated beyond the output time.
 TEST(ExponentialRk4Integrator, EqualStepsToEachOutputTime) {

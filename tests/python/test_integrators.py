@@ -298,3 +298,67 @@ def test_the_fast_step_follows_a_fast_servo():
     assert err(fast, servo) < 0.1 and err(fast, rates) < 0.1, (err(fast, servo), err(fast, rates))
     rotor_step = run(accuracy="fast", max_step=3.5 / heli.params["mr_omega"])
     assert err(rotor_step, servo) > 0.5, err(rotor_step, servo)
+
+
+def _sampled(heli, x0, U, **kw):
+    """The states at every 20 ms sample of a Simulator holding U's columns."""
+    sim = smh.Simulator(heli, x0, max_steps=10 ** 7, **kw)
+    X = np.array([sim.x] + [sim.step(U[:, k], (k + 1) * 0.02 - sim.t) for k in range(U.shape[1])]).T
+    return X, sim.stats
+
+
+def _collective_ramp(theta0, to_deg, n=100):
+    """The collective from theta0 to to_deg in 0.5 s (50 Hz samples, n of them), then held."""
+    return theta0 + np.clip(0.02 * (np.arange(n) + 1) / 0.5, 0.0, 1.0) * (math.radians(to_deg) - theta0)
+
+
+def _xcell_manoeuvre(case):
+    """(heli, trim, U) of an X-Cell 2 s manoeuvre from the hover trim at 100 m, 50 Hz: the
+    throttle cut (rotor speed "throttle": throttle 0, collective to -2 deg in 0.5 s; Omega
+    167 -> 130 rad/s) or the collective dump (constant speed, collective to 0 deg in 0.5 s:
+    the rotor's force falls from 77 N to 9 N)."""
+    xcell = smh.load_preset("xcell60")
+    heli = smh.Helicopter(xcell, rotor_speed="throttle") if case == "throttle cut" else smh.Helicopter(xcell)
+    tp = heli.trim(altitude=100.0)
+    U = np.repeat(np.asarray(tp.u)[:, None], 100, axis=1)
+    if case == "throttle cut":
+        U[4] = 0.0
+        U[0] = _collective_ramp(tp.u[0], -2.0)
+    else:
+        U[0] = _collective_ramp(tp.u[0], 0.0)
+    return heli, tp, U
+
+
+def test_fast_takes_its_jacobian_again_where_the_rotor_speed_moves():
+    """The rotor and bar modes move with the rotor speed: with the Jacobian of the first step
+    frozen, the X-Cell throttle cut left the flapping and bar rates 72 % and 29 % off a tight
+    run. "fast" takes L again where Omega / mr_omega has moved by 3 % since L was taken (8
+    Jacobians in the 2 s): 8 % and 6 %, the other groups within 1 % of their excursion.
+    The rest is the fixed step at near-zero thrust (the collective dump below)."""
+    heli, tp, U = _xcell_manoeuvre("throttle cut")
+    names = list(heli.state_names)
+    ref, _ = _sampled(heli, tp.x, U, rtol=1e-10, atol=1e-12, on_input_change="continue", method="fehlberg_13_7_8")
+    om = names.index("omega")
+    assert ref[om, 0] == pytest.approx(167.0, abs=1.0) and ref[om, -1] < 135.0, (ref[om, 0], ref[om, -1])
+    fast, stats = _sampled(heli, tp.x, U, accuracy="fast")
+    err = relative_errors(names, fast, ref)
+    assert 3 <= stats["jac_evals"] <= 12, stats["jac_evals"]
+    for g, e in err.items():
+        assert e < (0.12 if g in ("flapping rates", "bar rates") else 0.01), (g, e)
+
+
+def test_fast_at_near_zero_thrust_is_limited_by_its_step():
+    """At constant speed the rule does not fire (the paper's runs stay bit for bit): the
+    collective dump's 47 % in the flapping rates is the fixed step's error at near-zero
+    thrust, not the Jacobian's (half the step: 1.1 %; L taken again at every step: 28 %),
+    which docs/integrators.md states."""
+    heli, tp, U = _xcell_manoeuvre("collective dump")
+    names = list(heli.state_names)
+    ref, _ = _sampled(heli, tp.x, U, rtol=1e-10, atol=1e-12, on_input_change="continue", method="fehlberg_13_7_8")
+    fast, stats = _sampled(heli, tp.x, U, accuracy="fast")
+    assert stats["jac_evals"] == 1
+    half, _ = _sampled(heli, tp.x, U, accuracy="fast", max_step=1.75 / heli.params["mr_omega"])
+    e_fast, e_half = relative_errors(names, fast, ref), relative_errors(names, half, ref)
+    assert e_fast["flapping rates"] > 0.2, e_fast
+    for g, e in e_half.items():
+        assert e < 0.02, (g, e)

@@ -123,6 +123,10 @@ AccuracyPreset accuracy_preset(const std::vector<std::string>& names, Accuracy a
       }
       o.method = Method::Etdrk4;
       o.max_step = kFastStepTimesOmega / rotor_speed;
+      // The rotor and bar modes move with the rotor speed: a throttle cut leaves them in the
+      // remainder of a frozen L (72 % off in the flapping rates); L is taken again where
+      // Omega has moved by 3 % of mr_omega (docs/integrators.md).
+      o.relinearization_threshold = kFastRelinearizationThreshold;
       o.rtol = 1e-4;  // unused by ETDRK4; set for a user who switches the method
       o.atol_vector = state_atol(names, 1.0);
       break;

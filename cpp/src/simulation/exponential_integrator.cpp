@@ -22,6 +22,9 @@ ExponentialRk4Integrator::ExponentialRk4Integrator(std::shared_ptr<OdeSystem> sy
     : FixedStepIntegrator("ETDRK4", "ExponentialRk4Integrator", Method::Etdrk4, std::move(system), t0, x0,
                           options) {
   for (Eigen::VectorXd* v : {&d_, &a_, &b_, &c_, &n1_, &n2_, &n3_, &n4_, &stage_, &f_, &tmp_}) v->resize(size());
+  threshold_ = options.relinearization_threshold;
+  if (threshold_ > 0.0) s_.resize(system_->n_scheduling());
+  s_lin_.resize(s_.size());
   // Linearized at the first step, with the input the system then holds (a Simulator sets
   // its first input after building the integrator).
 }
@@ -72,10 +75,15 @@ void ExponentialRk4Integrator::linearize(double t, const Eigen::VectorXd& x) {
   x_lin_ = x;
   for (StepMatrices& m : cache_) m.h = 0.0;
   stale_ = false;
+  s_lin_set_ = false;
 }
 
 void ExponentialRk4Integrator::begin_interval(double h) {
   if (stale_) linearize(t_, x_);
+  matrices_for(h);
+}
+
+void ExponentialRk4Integrator::matrices_for(double h) {
   // Sample intervals (t0 + T) - t0 differ from T by a few ulps of t0: matrices for a step
   // within 1e-10 of h are reused. That is a step h' for an interval of h, a relative error
   // of 1e-10 in the step's increment, far below the method's truncation error.
@@ -103,14 +111,40 @@ void ExponentialRk4Integrator::remainder(double t, const Eigen::VectorXd& x, Eig
   out.noalias() -= L_ * tmp_;
 }
 
+void ExponentialRk4Integrator::first_remainder(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
+  if (s_.size() == 0) {
+    remainder(t, x, out);
+    return;
+  }
+  system_->scheduling_rhs(t, x, out, s_);
+  ++stats_.rhs_evals;
+  if (!out.allFinite()) {
+    remainder(t, x, out);  // the same evaluation again, for evaluate()'s message
+    return;
+  }
+  if (!s_lin_set_) {
+    s_lin_ = s_;  // the first step after linearize() starts at x_L
+    s_lin_set_ = true;
+  } else if ((s_ - s_lin_).cwiseAbs().maxCoeff() > threshold_) {
+    // f(t, x) is out already: L at (t, x), where the deviation is zero and N = f.
+    linearize(t, x);
+    s_lin_ = s_;
+    s_lin_set_ = true;
+    matrices_for(h);
+    return;
+  }
+  tmp_ = x - x_lin_;
+  out.noalias() -= L_ * tmp_;
+}
+
 void ExponentialRk4Integrator::step(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& x_next) {
   // Cox & Matthews (2002), eq. (26)-(29), in the deviation d = x - x_L:
   //   a = e^{hL/2} d + h/2 phi1(hL/2) N(x)          b = e^{hL/2} d + h/2 phi1(hL/2) N(a)
   //   c = e^{hL/2} a + h/2 phi1(hL/2) (2 N(b) - N(x))
   //   d' = e^{hL} d + h [b1 N(x) + b2 (N(a) + N(b)) + b4 N(c)].
-  const StepMatrices& m = *m_;  // begin_interval's, for this h
+  first_remainder(t, h, x, n1_);  // may take L again, and with it m_
+  const StepMatrices& m = *m_;     // for this h
   d_ = x - x_lin_;
-  remainder(t, x, n1_);
   f_.noalias() = m.E2 * d_;
   a_ = f_;
   a_.noalias() += m.Q * n1_;

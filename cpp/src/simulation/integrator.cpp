@@ -102,6 +102,8 @@ void IntegratorOptions::validate(int n) const {
   }
   if (max_steps <= 0) bad("max_steps", static_cast<double>(max_steps), "must be positive");
   if (!(max_step >= 0.0)) bad("max_step", max_step, "must be >= 0 (0 means unbounded)");
+  if (!(relinearization_threshold >= 0.0) || !std::isfinite(relinearization_threshold))
+    bad("relinearization_threshold", relinearization_threshold, "must be finite and >= 0 (0: L frozen)");
   if ((method == Method::Rk4 || method == Method::Etdrk4) && (!(max_step > 0.0) || !std::isfinite(max_step)))
     bad("max_step", max_step,
         ("is the fixed-step " + to_string(method) + "'s step bound and must be positive and finite").c_str());

@@ -358,6 +358,14 @@ class HelicopterOde final : public OdeSystem {
   }
   bool has_jacobian() const override { return true; }
   void jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override;
+  /// The rotor and bar modes move with the rotor speed (their frequencies and the flap
+  /// damping scale with it): with a variable rotor speed, Omega / mr_omega.
+  int n_scheduling() const override { return model_->variable_rotor_speed() ? 1 : 0; }
+  void scheduling_rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot,
+                      Eigen::Ref<Eigen::VectorXd> s) override {
+    rhs(t, x, xdot);
+    s[0] = x[model_->rotor_speed_offset()] / model_->parameters().mr_omega;
+  }
   void set_input(const Eigen::Ref<const Eigen::VectorXd>& u) { u_ = u; }
   const InputVector<double>& input() const { return u_; }
   /// A uniform wind in earth axes (NED) [m/s], held constant.

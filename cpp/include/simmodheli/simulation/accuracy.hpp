@@ -42,6 +42,10 @@ Eigen::VectorXd state_atol(const std::vector<std::string>& names, double scale =
 /// "fast"'s fixed step times the nominal rotor speed mr_omega: h = 3.5 / Omega, one step a
 /// 50 Hz sample up to 175 rad/s (1670 rpm), two above.
 inline constexpr double kFastStepTimesOmega = 3.5;
+/// "fast" takes its Jacobian again where the rotor speed over the nominal one has moved by
+/// more than this since it was taken
+/// (IntegratorOptions::relinearization_threshold; docs/integrators.md).
+inline constexpr double kFastRelinearizationThreshold = 0.03;
 /// With servos, "fast"'s step is also at most this over the fastest servo's natural
 /// frequency [rad/s]: h = min(0.7 / Omega, 1.4 / omega_n).
 inline constexpr double kFastStepTimesServoFrequency = 1.4;

@@ -15,6 +15,14 @@
 // trim along a manoeuvre, the held inputs, the gusts) varies on the body's time scales: a
 // 50 Hz sample in one step of 4 evaluations instead of RK4's 20 (docs/integrators.md).
 //
+// With IntegratorOptions::relinearization_threshold > 0 (the "fast" preset), L is taken again
+// at the start of a step where one of the system's scheduling quantities (for the
+// helicopter with a variable rotor speed, Omega / mr_omega: OdeSystem::n_scheduling) has
+// moved by more than the threshold from its value where L was taken: the rotor and bar
+// modes move with it, and a frozen L then leaves them in the explicitly integrated remainder. The
+// test costs nothing (the quantities come with the step's first evaluation); a new L costs
+// a Jacobian and the phi functions, and allocates (the steps between do not).
+//
 // As Rk4Integrator, the equal division of every output interval and the failure handling
 // are FixedStepIntegrator's. The phi functions are kept for the last two step sizes (a
 // retry halves the step). Without an exact Jacobian in the system, L comes from forward
@@ -35,6 +43,8 @@ class ExponentialRk4Integrator final : public FixedStepIntegrator {
   /// The frozen linear part L and its point x_L (empty before the first step).
   const Eigen::MatrixXd& linear_part() const { return L_; }
   const Eigen::VectorXd& linearization_point() const { return x_lin_; }
+  /// The scheduling quantities where L was taken (empty without them or before the first step).
+  const Eigen::VectorXd& linearization_scheduling() const { return s_lin_; }
 
  private:
   /// The step's matrices: exp(hL), exp(hL/2), h/2 phi_1(hL/2) and h times the weights
@@ -53,6 +63,11 @@ class ExponentialRk4Integrator final : public FixedStepIntegrator {
   void linearize(double t, const Eigen::VectorXd& x);
   /// N(t, x) = f(t, x) - L (x - x_L) into out (RecoverableError on a non-finite f).
   void remainder(double t, const Eigen::VectorXd& x, Eigen::VectorXd& out);
+  /// The step's first remainder, at (t, x): with scheduling quantities, L taken again there
+  /// (and the matrices for h) when one has moved by more than the threshold.
+  void first_remainder(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& out);
+  /// m_ for h: the cached matrices, or new ones.
+  void matrices_for(double h);
 
   Eigen::MatrixXd L_;
   Eigen::VectorXd x_lin_;
@@ -60,6 +75,9 @@ class ExponentialRk4Integrator final : public FixedStepIntegrator {
   int cache_next_ = 0;
   const StepMatrices* m_ = nullptr;  // the current interval's
   bool stale_ = true;                // L is to be taken at the next step
+  double threshold_ = 0.0;           // options.relinearization_threshold; 0: L frozen
+  Eigen::VectorXd s_, s_lin_;        // the scheduling quantities: the step's, L's
+  bool s_lin_set_ = false;           // s_lin_ is L's (set at the first step after linearize)
   // Work vectors: the deviation from x_L, the stages, the remainders at the four stages.
   Eigen::VectorXd d_, a_, b_, c_, n1_, n2_, n3_, n4_, stage_, f_, tmp_;
 };

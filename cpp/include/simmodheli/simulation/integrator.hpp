@@ -30,6 +30,17 @@ class OdeSystem {
   /// J(i, j) = d f_i / d x_j. J arrives zeroed.
   virtual void jacobian(double /*t*/, const Eigen::Ref<const Eigen::VectorXd>& /*x*/,
                         Eigen::Ref<Eigen::MatrixXd> /*jac*/) {}
+  /// How many scheduling quantities scheduling_rhs() gives: the quantities the Jacobian's
+  /// fast modes move with, each scaled so that 1 is its nominal size (the helicopter with a
+  /// variable rotor speed: the rotor speed over the nominal one). An
+  /// integrator that keeps a Jacobian (ETDRK4) takes it again when one has moved by more
+  /// than IntegratorOptions::relinearization_threshold. None by default.
+  virtual int n_scheduling() const { return 0; }
+  /// f(t, x) into xdot, as rhs(), and the scheduling quantities at (t, x) into s.
+  virtual void scheduling_rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot,
+                              Eigen::Ref<Eigen::VectorXd> /*s*/) {
+    rhs(t, x, xdot);
+  }
 };
 
 /// An OdeSystem made of two callables.
@@ -122,6 +133,10 @@ struct IntegratorOptions {
   /// when the solution shows the growth of a BDF instability (BDF3..5 near the imaginary
   /// axis: the lightly damped rotor and bar modes).
   bool stability_limit_detection = false;
+  /// Etdrk4: L is taken again at the start of a step where a scheduling quantity of the
+  /// system (OdeSystem::n_scheduling) has moved by more than this since L was taken; 0
+  /// keeps L frozen at the first step (docs/integrators.md).
+  double relinearization_threshold = 0.0;
   /// Throws std::invalid_argument naming the bad option.
   void validate(int n) const;
 };
