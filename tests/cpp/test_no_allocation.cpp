@@ -10,6 +10,7 @@
 // allocation prints a backtrace to stderr, to find where it comes from.
 #include <gtest/gtest.h>
 
+#include <simmodheli/analysis/trim.hpp>
 #include <simmodheli/model/helicopter.hpp>
 #include <simmodheli/simulation/accuracy.hpp>
 #include <simmodheli/simulation/simulation.hpp>
@@ -192,4 +193,23 @@ TEST(NoAllocationFixedStep, SimulatorStepsDoNotAllocateAfterTheFirst) {
               0)
         << to_string(m) << ": allocations in 100 samples";
   }
+  // With the governed rotor speed, "fast" tests the rotor speed at every step for a new
+  // Jacobian (docs/integrators.md): the test allocates nothing (Omega stays within 3 % here).
+  const auto g = std::make_shared<const Helicopter>(
+      HelicopterParameters{}, ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder, RotorSpeedModel::Governed});
+  const TrimResult hover = trim(*g, TrimCondition{});
+  ASSERT_TRUE(hover.success) << hover.message;
+  const Eigen::VectorXd xg = hover.x;
+  u = hover.u;
+  const IntegratorOptions o = accuracy_preset(*g, Accuracy::Fast).options;
+  ASSERT_GT(o.relinearization_threshold, 0.0);
+  Simulator sim(g, xg, 0.0, o, InputChange::Continue);
+  int k = 0;
+  EXPECT_EQ(allocations([&] {
+              u[1] = 1e-3 * ((++k) % 3);
+              sim.step(u, 0.02);
+            }),
+            0)
+      << "etdrk4 with a governed rotor speed: allocations in 100 samples";
+  EXPECT_EQ(sim.stats().jac_evals, 1);
 }
