@@ -12,10 +12,9 @@ namespace py = pybind11;
 namespace simmodheli::bindings {
 
 void bind_closed_form(py::module_& m) {
-  auto cf = m.def_submodule(
-      "closed_form",
-      "Closed-form main rotor from tools/derive_main_rotor.py (harmonic balance, "
-      "docs/main_rotor.md).");
+  auto cf = m.def_submodule("closed_form",
+                            "Closed-form main rotor from tools/derive_main_rotor.py (harmonic balance, "
+                            "docs/main_rotor.md).");
 
   cf.def(
       "flap_matrices",
@@ -38,14 +37,12 @@ void bind_closed_form(py::module_& m) {
 
   cf.def(
       "hub_loads",
-      [](double mu, double mu_z, double lambda0, double lambda1c, double lambda1s, double pbar,
-         double qbar, double theta0, double theta1c, double theta1s, double theta_tw,
-         double beta0, double beta1c, double beta1s, double dbeta0, double dbeta1c,
-         double dbeta1s, double sigma, double lift_slope, double cd0) {
-        closed_form::HubLoadInput<double> in{mu,      mu_z,     lambda0, lambda1c, lambda1s,
-                                             pbar,    qbar,     theta0,  theta1c,  theta1s,
-                                             theta_tw, beta0,   beta1c,  beta1s,   dbeta0,
-                                             dbeta1c, dbeta1s,  sigma,   lift_slope, cd0};
+      [](double mu, double mu_z, double lambda0, double lambda1c, double lambda1s, double pbar, double qbar,
+         double theta0, double theta1c, double theta1s, double theta_tw, double beta0, double beta1c, double beta1s,
+         double dbeta0, double dbeta1c, double dbeta1s, double sigma, double lift_slope, double cd0) {
+        closed_form::HubLoadInput<double> in{mu,     mu_z,    lambda0, lambda1c, lambda1s,   pbar,   qbar,
+                                             theta0, theta1c, theta1s, theta_tw, beta0,      beta1c, beta1s,
+                                             dbeta0, dbeta1c, dbeta1s, sigma,    lift_slope, cd0};
         const auto h = closed_form::hub_loads(in);
         py::dict d;
         d["CX"] = h.CX;
@@ -54,13 +51,11 @@ void bind_closed_form(py::module_& m) {
         d["CQ"] = h.CQ;
         return d;
       },
-      py::kw_only(), py::arg("mu") = 0.0, py::arg("mu_z") = 0.0, py::arg("lambda0") = 0.0,
-      py::arg("lambda1c") = 0.0, py::arg("lambda1s") = 0.0, py::arg("pbar") = 0.0,
-      py::arg("qbar") = 0.0, py::arg("theta0") = 0.0, py::arg("theta1c") = 0.0,
-      py::arg("theta1s") = 0.0, py::arg("theta_tw") = 0.0, py::arg("beta0") = 0.0,
-      py::arg("beta1c") = 0.0, py::arg("beta1s") = 0.0, py::arg("dbeta0") = 0.0,
-      py::arg("dbeta1c") = 0.0, py::arg("dbeta1s") = 0.0, py::arg("sigma"),
-      py::arg("lift_slope"), py::arg("cd0"),
+      py::kw_only(), py::arg("mu") = 0.0, py::arg("mu_z") = 0.0, py::arg("lambda0") = 0.0, py::arg("lambda1c") = 0.0,
+      py::arg("lambda1s") = 0.0, py::arg("pbar") = 0.0, py::arg("qbar") = 0.0, py::arg("theta0") = 0.0,
+      py::arg("theta1c") = 0.0, py::arg("theta1s") = 0.0, py::arg("theta_tw") = 0.0, py::arg("beta0") = 0.0,
+      py::arg("beta1c") = 0.0, py::arg("beta1s") = 0.0, py::arg("dbeta0") = 0.0, py::arg("dbeta1c") = 0.0,
+      py::arg("dbeta1s") = 0.0, py::arg("sigma"), py::arg("lift_slope"), py::arg("cd0"),
       "Hub-load coefficients (multiblade average of the blade-element forces), keyword "
       "arguments only: force = rho pi R^2 (Omega R)^2 (CX, CY, -CT) in hub-wind axes "
       "(x forward, y starboard, z down; CT is the thrust, up), shaft torque required "
@@ -88,15 +83,12 @@ void bind_closed_form(py::module_& m) {
 
   cf.def(
       "hub_loads_hub",
-      [](double mu_x, double mu_y, double mu_z, double lambda0, double lambda1c,
-         double lambda1s, double pbar, double qbar, double theta0, double theta1c,
-         double theta1s, double theta_tw, double beta0, double beta1c, double beta1s,
-         double dbeta0, double dbeta1c, double dbeta1s, double sigma, double lift_slope,
-         double cd0) {
-        closed_form::HubLoadInputHub<double> in{
-            mu_x,   mu_y,    mu_z,    lambda0, lambda1c, lambda1s, pbar,
-            qbar,   theta0,  theta1c, theta1s, theta_tw, beta0,    beta1c,
-            beta1s, dbeta0,  dbeta1c, dbeta1s, sigma,    lift_slope, cd0};
+      [](double mu_x, double mu_y, double mu_z, double lambda0, double lambda1c, double lambda1s, double pbar,
+         double qbar, double theta0, double theta1c, double theta1s, double theta_tw, double beta0, double beta1c,
+         double beta1s, double dbeta0, double dbeta1c, double dbeta1s, double sigma, double lift_slope, double cd0) {
+        closed_form::HubLoadInputHub<double> in{mu_x,   mu_y,   mu_z,    lambda0, lambda1c, lambda1s,   pbar,
+                                                qbar,   theta0, theta1c, theta1s, theta_tw, beta0,      beta1c,
+                                                beta1s, dbeta0, dbeta1c, dbeta1s, sigma,    lift_slope, cd0};
         const auto h = closed_form::hub_loads_hub(in);
         py::dict d;
         d["CX"] = h.CX;
@@ -105,13 +97,11 @@ void bind_closed_form(py::module_& m) {
         d["CQ"] = h.CQ;
         return d;
       },
-      py::kw_only(), py::arg("mu_x") = 0.0, py::arg("mu_y") = 0.0, py::arg("mu_z") = 0.0,
-      py::arg("lambda0") = 0.0, py::arg("lambda1c") = 0.0, py::arg("lambda1s") = 0.0,
-      py::arg("pbar") = 0.0, py::arg("qbar") = 0.0, py::arg("theta0") = 0.0,
-      py::arg("theta1c") = 0.0, py::arg("theta1s") = 0.0, py::arg("theta_tw") = 0.0,
-      py::arg("beta0") = 0.0, py::arg("beta1c") = 0.0, py::arg("beta1s") = 0.0,
-      py::arg("dbeta0") = 0.0, py::arg("dbeta1c") = 0.0, py::arg("dbeta1s") = 0.0,
-      py::arg("sigma"), py::arg("lift_slope"), py::arg("cd0"),
+      py::kw_only(), py::arg("mu_x") = 0.0, py::arg("mu_y") = 0.0, py::arg("mu_z") = 0.0, py::arg("lambda0") = 0.0,
+      py::arg("lambda1c") = 0.0, py::arg("lambda1s") = 0.0, py::arg("pbar") = 0.0, py::arg("qbar") = 0.0,
+      py::arg("theta0") = 0.0, py::arg("theta1c") = 0.0, py::arg("theta1s") = 0.0, py::arg("theta_tw") = 0.0,
+      py::arg("beta0") = 0.0, py::arg("beta1c") = 0.0, py::arg("beta1s") = 0.0, py::arg("dbeta0") = 0.0,
+      py::arg("dbeta1c") = 0.0, py::arg("dbeta1s") = 0.0, py::arg("sigma"), py::arg("lift_slope"), py::arg("cd0"),
       "Hub-load coefficients in HUB axes, keyword arguments only: as hub_loads but with the "
       "in-plane advance ratio (mu_x, mu_y) and CX, CY along hub x (forward) and y "
       "(starboard); every harmonic about the hub azimuth. Returns a dict CX, CY, CT, CQ.");

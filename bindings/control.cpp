@@ -53,8 +53,10 @@ void bind_control(py::module_& m) {
       .def(
           "reset",
           [](DController& c, const Eigen::VectorXd& x0, const Eigen::Vector4d& u0, std::optional<Eigen::Vector4d> r0) {
-            if (r0) c.reset(x0, u0, *r0);
-            else c.reset(x0, u0);
+            if (r0)
+              c.reset(x0, u0, *r0);
+            else
+              c.reset(x0, u0);
           },
           "x0"_a, "u0"_a, "r0"_a = py::none(),
           "Start from the state x0 with the integrator holding u0 (the trim input); r0: the reference before "
@@ -72,8 +74,9 @@ void bind_control(py::module_& m) {
           "speed"_a, "(Kx, Ki) interpolated at speed.")
       .def_property_readonly("output", &DController::output, "The last command (the integrator's state).")
       .def_property_readonly("error", &DController::error, "The last tracking error e.")
-      .def_property_readonly("saturated", [](const DController& c) { return Eigen::Matrix<bool, 4, 1>(c.saturated()); },
-                             "Which actuators the last update held at a limit.")
+      .def_property_readonly(
+          "saturated", [](const DController& c) { return Eigen::Matrix<bool, 4, 1>(c.saturated()); },
+          "Which actuators the last update held at a limit.")
       .def_property_readonly("sample_time", &DController::sample_time)
       .def_property_readonly("feedback_states", &DController::feedback_states)
       .def_property_readonly("tracked_states", &DController::tracked_states)
@@ -103,8 +106,8 @@ void bind_control(py::module_& m) {
       .def_readonly("x", &ClosedLoopSolution::x)
       .def_readonly("u", &ClosedLoopSolution::u)
       .def_readonly("error", &ClosedLoopSolution::error)
-      .def_property_readonly("saturated",
-                             [](const ClosedLoopSolution& s) { return Eigen::Matrix<bool, 4, Eigen::Dynamic>(s.saturated); })
+      .def_property_readonly(
+          "saturated", [](const ClosedLoopSolution& s) { return Eigen::Matrix<bool, 4, Eigen::Dynamic>(s.saturated); })
       .def_readonly("applied", &ClosedLoopSolution::applied)
       .def_property_readonly(
           "actuator_saturated",
@@ -121,8 +124,7 @@ void bind_control(py::module_& m) {
              "Linear between samples (continuous): wind (3, N + 1), the last at the end time.")
       .value("hermite", WindInterpolation::Hermite,
              "Cubic Hermite (Catmull-Rom) through the samples (C1): wind (3, N + 1).")
-      .value("spline", WindInterpolation::Spline,
-             "Natural cubic spline through the samples (C2): wind (3, N + 1).");
+      .value("spline", WindInterpolation::Spline, "Natural cubic spline through the samples (C2): wind (3, N + 1).");
   m.def(
       "wind_pieces",
       [](const Eigen::MatrixXd& samples, double sample_time, WindInterpolation interpolation) {
@@ -150,8 +152,7 @@ void bind_control(py::module_& m) {
           return !interrupt.is_none() && interrupt().cast<bool>();
         };
         py::gil_scoped_release release;  // pure C++ from here
-        return simulate_closed_loop(model, controller, x0, u0, in, options, on_input_change, raise_on_failure,
-                                    poll);
+        return simulate_closed_loop(model, controller, x0, u0, in, options, on_input_change, raise_on_failure, poll);
       },
       "model"_a, "controller"_a, "x0"_a, "u0"_a, "references"_a, "noise"_a, "wind"_a, "options"_a,
       "on_input_change"_a = InputChange::Continue, "raise_on_failure"_a = true,

@@ -15,11 +15,11 @@ PyObject* solver_error_type = nullptr;  // owned by the module for the interpret
 }
 
 void bind_errors(py::module_& m) {
-  solver_error_type = PyErr_NewExceptionWithDoc(
-      "simmodheli._core.SolverError",
-      "A numerical solver (CVODE, trim) failed. Attributes: solver, function, flag, "
-      "flag_name, t, solver_message, cause.",
-      PyExc_RuntimeError, nullptr);
+  solver_error_type =
+      PyErr_NewExceptionWithDoc("simmodheli._core.SolverError",
+                                "A numerical solver (CVODE, trim) failed. Attributes: solver, function, flag, "
+                                "flag_name, t, solver_message, cause.",
+                                PyExc_RuntimeError, nullptr);
   if (!solver_error_type) throw py::error_already_set();
   m.add_object("SolverError", py::handle(solver_error_type));
 

@@ -56,8 +56,8 @@ void bind_fmu(py::module_& m) {
         const fmu::Description d = fmu::describe(starts, o);
         return py::make_tuple(d.model_description, d.start_values);
       },
-      "starts"_a, "model_name"_a = "SimModHeli", "description"_a = "", "generation_date"_a = "",
-      "stop_time"_a = 10.0, "step_size"_a = 0.02,
+      "starts"_a, "model_name"_a = "SimModHeli", "description"_a = "", "generation_date"_a = "", "stop_time"_a = 10.0,
+      "step_size"_a = 0.02,
       "(modelDescription.xml, resources/start_values.txt) with these start values (name -> value; "
       "enumerations by their value 1, 2, ..., Booleans 0/1) over the defaults. The set is checked as the FMU "
       "checks it at initialisation: ValueError naming a bad value, SolverError for a trim that fails.");

@@ -53,7 +53,8 @@ ModelOptions options_from(const py::tuple& args, const py::dict& kwargs) {
   ModelOptions::fields([&](const char* name, auto member, const char*) {
     using T = std::remove_reference_t<decltype(o.*member)>;
     const bool positional = i++ < args.size(), named = kwargs.contains(name);
-    if (positional && named) throw std::invalid_argument(std::string("HelicopterModel: option ") + name + " given twice");
+    if (positional && named)
+      throw std::invalid_argument(std::string("HelicopterModel: option ") + name + " given twice");
     if (positional) o.*member = option_value(static_cast<T*>(nullptr), name, args[i - 1]);
     if (named) {
       o.*member = option_value(static_cast<T*>(nullptr), name, kwargs[py::str(name)]);
@@ -88,7 +89,9 @@ py::list items_of(E*) {
 }
 py::list items_of(bool*) { return py::list(); }
 template <class E>
-py::object default_value(E v) { return py::str(enum_name(v)); }
+py::object default_value(E v) {
+  return py::str(enum_name(v));
+}
 py::object default_value(bool v) { return py::bool_(v); }
 
 py::list option_table() {
@@ -97,7 +100,8 @@ py::list option_table() {
   ModelOptions::fields([&](const char* name, auto member, const char* doc) {
     using T = std::remove_const_t<std::remove_reference_t<decltype(defaults.*member)>>;
     out.append(py::dict("name"_a = name, "doc"_a = doc, "default"_a = default_value(defaults.*member),
-                        "type"_a = std::is_same_v<T, bool> ? "bool" : "enum", "items"_a = items_of(static_cast<T*>(nullptr))));
+                        "type"_a = std::is_same_v<T, bool> ? "bool" : "enum",
+                        "items"_a = items_of(static_cast<T*>(nullptr))));
   });
   return out;
 }
@@ -161,10 +165,12 @@ void bind_helicopter(py::module_& m) {
                             options_from(py::tuple(t[py::slice(1, t.size(), 1)]), py::dict()));
                       }));
   ModelOptions::fields([&](const char* name, auto member, const char* doc) {
-    cls.def_property_readonly(name, [member](const Helicopter& h) { return h.options().*member; }, doc);
+    cls.def_property_readonly(
+        name, [member](const Helicopter& h) { return h.options().*member; }, doc);
   });
-  cls.def_property_readonly("options", [](const Helicopter& h) { return options_dict(h.options()); },
-                            "The model options, name: value (model_options() order).")
+  cls.def_property_readonly(
+         "options", [](const Helicopter& h) { return options_dict(h.options()); },
+         "The model options, name: value (model_options() order).")
       .def_property_readonly(
           "state_table",
           [](const Helicopter& h) {
@@ -184,9 +190,9 @@ void bind_helicopter(py::module_& m) {
       .def_property_readonly("n_inputs", &Helicopter::n_inputs)
       .def_property_readonly("rotor_speed_offset", &Helicopter::rotor_speed_offset,
                              "Index of the state omega (variable rotor speed).")
-      .def_property_readonly("drivetrain_inertia",
-                             [](const Helicopter& h) { return h.drivetrain().effective_inertia(); },
-                             "I_eff: the drivetrain inertia reflected to the main shaft [kg m^2].")
+      .def_property_readonly(
+          "drivetrain_inertia", [](const Helicopter& h) { return h.drivetrain().effective_inertia(); },
+          "I_eff: the drivetrain inertia reflected to the main shaft [kg m^2].")
       .def_property_readonly("servo_offset", &Helicopter::servo_offset,
                              "Index of the state theta0_servo (with servos).")
       .def_property_readonly(
@@ -304,10 +310,12 @@ void bind_helicopter(py::module_& m) {
           "with the ground, gear_penetration [m] (the deepest contact point; negative: its height above "
           "the ground), rotor_height [m] (the hub's) and ground_effect ((R/4h)^2).")
       .def_property_readonly("main_rotor_tip_speed", [](const Helicopter& h) { return h.main_rotor().tip_speed(); })
-      .def("main_rotor_lock_number", [](const Helicopter& h, double rho) { return h.main_rotor().lock_number(rho); },
-           "rho"_a, "gamma = rho c a R^4 / I_beta.")
-      .def("flybar_lock_number", [](const Helicopter& h, double rho) { return h.flybar().lock_number(rho); },
-           "rho"_a, "Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f, I_beta_f the flapping inertia per paddle.")
+      .def(
+          "main_rotor_lock_number", [](const Helicopter& h, double rho) { return h.main_rotor().lock_number(rho); },
+          "rho"_a, "gamma = rho c a R^4 / I_beta.")
+      .def(
+          "flybar_lock_number", [](const Helicopter& h, double rho) { return h.flybar().lock_number(rho); }, "rho"_a,
+          "Eq. (23): gamma_f = rho c_f a_0f (R2^4 - R1^4) / I_beta_f, I_beta_f the flapping inertia per paddle.")
       .def_property_readonly("flybar_inertia", [](const Helicopter& h) { return h.flybar().inertia(); })
       .def_property_readonly("mixer_c1", [](const Helicopter& h) { return h.flybar().c1(); })
       .def_property_readonly("mixer_c2", [](const Helicopter& h) { return h.flybar().c2(); })

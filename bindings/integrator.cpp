@@ -21,11 +21,9 @@ namespace {
 // fun(t, x) -> (n,) and jac(t, x) -> (n, n).
 class PythonOdeSystem final : public OdeSystem {
  public:
-  PythonOdeSystem(int n, py::function fun, py::object jac)
-      : n_(n), fun_(std::move(fun)), jac_(std::move(jac)) {}
+  PythonOdeSystem(int n, py::function fun, py::object jac) : n_(n), fun_(std::move(fun)), jac_(std::move(jac)) {}
   int size() const override { return n_; }
-  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-           Eigen::Ref<Eigen::VectorXd> xdot) override {
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
     py::gil_scoped_acquire gil;
     py::object out = fun_(t, Eigen::VectorXd(x));
     const Eigen::VectorXd d = out.cast<Eigen::VectorXd>();
@@ -33,8 +31,7 @@ class PythonOdeSystem final : public OdeSystem {
     xdot = d;
   }
   bool has_jacobian() const override { return !jac_.is_none(); }
-  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                Eigen::Ref<Eigen::MatrixXd> J) override {
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override {
     py::gil_scoped_acquire gil;
     const Eigen::MatrixXd Jm = jac_(t, Eigen::VectorXd(x)).cast<Eigen::MatrixXd>();
     check_size("jac(t, x) rows", n_, Jm.rows());
@@ -75,9 +72,9 @@ void bind_integrator(py::module_& m) {
              o.stability_limit_detection = stability_limit_detection;
              return o;
            }),
-           "rtol"_a = 1e-8, "atol"_a = 1e-10, "atol_vector"_a = py::none(), "max_steps"_a = 100000,
-           "max_step"_a = 0.0, "initial_step"_a = 0.0, "max_order"_a = 0, "method"_a = "bdf",
-           "erk_table"_a = "ark436l2sa_erk_6_3_4", "stability_limit_detection"_a = false,
+           "rtol"_a = 1e-8, "atol"_a = 1e-10, "atol_vector"_a = py::none(), "max_steps"_a = 100000, "max_step"_a = 0.0,
+           "initial_step"_a = 0.0, "max_order"_a = 0, "method"_a = "bdf", "erk_table"_a = "ark436l2sa_erk_6_3_4",
+           "stability_limit_detection"_a = false,
            "rtol: relative tolerance; atol: scalar absolute tolerance (or atol_vector, one per "
            "state); max_steps: steps allowed between two output times; max_step: largest step "
            "(0: unbounded); initial_step (0: the solver's estimate); max_order: BDF 1..5 or Adams "
@@ -116,15 +113,18 @@ void bind_integrator(py::module_& m) {
       .def_readonly("stability_order_reductions", &IntegratorStats::stability_order_reductions)
       .def_readonly("last_step", &IntegratorStats::last_step)
       .def_readonly("last_order", &IntegratorStats::last_order)
-      .def("as_dict", [](const IntegratorStats& s) {
-        return py::dict("steps"_a = s.steps, "rhs_evals"_a = s.rhs_evals, "jac_evals"_a = s.jac_evals,
-                        "error_test_failures"_a = s.error_test_failures,
-                        "nonlinear_iterations"_a = s.nonlinear_iterations,
-                        "nonlinear_convergence_failures"_a = s.nonlinear_convergence_failures,
-                        "linear_solver_setups"_a = s.linear_solver_setups,
-                        "rhs_evals_for_jacobian"_a = s.rhs_evals_for_jacobian,
-                        "stability_order_reductions"_a = s.stability_order_reductions);
-      }, "The counters as a dict.");
+      .def(
+          "as_dict",
+          [](const IntegratorStats& s) {
+            return py::dict("steps"_a = s.steps, "rhs_evals"_a = s.rhs_evals, "jac_evals"_a = s.jac_evals,
+                            "error_test_failures"_a = s.error_test_failures,
+                            "nonlinear_iterations"_a = s.nonlinear_iterations,
+                            "nonlinear_convergence_failures"_a = s.nonlinear_convergence_failures,
+                            "linear_solver_setups"_a = s.linear_solver_setups,
+                            "rhs_evals_for_jacobian"_a = s.rhs_evals_for_jacobian,
+                            "stability_order_reductions"_a = s.stability_order_reductions);
+          },
+          "The counters as a dict.");
 
   py::class_<Solution>(m, "Solution", "Raw output of Integrator.solve: t, x (n_states, n_times).")
       .def_readonly("t", &Solution::t)
@@ -143,7 +143,8 @@ void bind_integrator(py::module_& m) {
              out->integ = make_integrator(sys, t0, x0, options);
              return out;
            }),
-           "fun"_a, "x0"_a, "t0"_a = 0.0, "jac"_a = py::none(), py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
+           "fun"_a, "x0"_a, "t0"_a = 0.0, "jac"_a = py::none(),
+           py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
            "fun(t, x) -> dx/dt of shape (n,); x0: initial state (n,); t0: initial time; "
            "jac(t, x) -> (n, n) Jacobian d(dx/dt)/dx, or None for CVODE's difference "
            "quotients (used by BDF only); options: IntegratorOptions.")
@@ -176,14 +177,17 @@ void bind_integrator(py::module_& m) {
           "t0"_a, "x0"_a, "initial_step"_a = 0.0,
           "Restart at (t0, x0), e.g. after an input change; counters continue. "
           "initial_step > 0: the first step (0: the option given at construction).")
-      .def_property_readonly("t", [](const BoundIntegrator& b) { return b.integ->time(); }, "Current time.")
-      .def_property_readonly("x", [](const BoundIntegrator& b) { return Eigen::VectorXd(b.integ->state()); },
-                             "Current state.")
-      .def_property_readonly("stats", [](const BoundIntegrator& b) { return b.integ->stats(); }, "Solver counters.")
-      .def_property_readonly("warnings", [](const BoundIntegrator& b) { return b.integ->warnings(); },
-                             "The solver's warnings so far.")
-      .def_property_readonly("solver", [](const BoundIntegrator& b) { return std::string(b.integ->solver_name()); },
-                             "'CVODE' or 'ARKODE'.");
+      .def_property_readonly(
+          "t", [](const BoundIntegrator& b) { return b.integ->time(); }, "Current time.")
+      .def_property_readonly(
+          "x", [](const BoundIntegrator& b) { return Eigen::VectorXd(b.integ->state()); }, "Current state.")
+      .def_property_readonly(
+          "stats", [](const BoundIntegrator& b) { return b.integ->stats(); }, "Solver counters.")
+      .def_property_readonly(
+          "warnings", [](const BoundIntegrator& b) { return b.integ->warnings(); }, "The solver's warnings so far.")
+      .def_property_readonly(
+          "solver", [](const BoundIntegrator& b) { return std::string(b.integ->solver_name()); },
+          "'CVODE' or 'ARKODE'.");
   m.attr("CvodeIntegrator") = m.attr("Integrator");  // its former name
 }
 

@@ -154,18 +154,18 @@ void bind_parameters(py::module_& m) {
             return py::bool_(as_dict(a).equal(as_dict(other.cast<const P&>())));
           },
           "other"_a, "Equal values of every field (NotImplemented for another type).")
-      .def("__repr__", [](const P& p) {
-        std::string s = "HelicopterParameters(";
-        bool first = true;
-        for (const auto& item : as_dict(p)) {
-          if (!first) s += ", ";
-          first = false;
-          s += py::str(item.first).cast<std::string>() + "=" + py_repr(item.second);
-        }
-        return s + ")";
-      })
-      .def(py::pickle([](const P& p) { return as_dict(p); },
-                      [](const py::dict& d) { return from_dict(d, false); }));
+      .def("__repr__",
+           [](const P& p) {
+             std::string s = "HelicopterParameters(";
+             bool first = true;
+             for (const auto& item : as_dict(p)) {
+               if (!first) s += ", ";
+               first = false;
+               s += py::str(item.first).cast<std::string>() + "=" + py_repr(item.second);
+             }
+             return s + ")";
+           })
+      .def(py::pickle([](const P& p) { return as_dict(p); }, [](const py::dict& d) { return from_dict(d, false); }));
 }
 
 }  // namespace simmodheli::bindings

@@ -146,12 +146,12 @@ py::dict stats_dict(const std::vector<IntegratorStats>& s, const std::vector<lon
 }
 
 py::dict closed_loop_batch(const std::shared_ptr<Helicopter>& model, const std::vector<std::string>& keys,
-                           const Array& values, const DController& design,
-                           const Array& references, bool relative_references, const Array& noise, const Array& wind,
+                           const Array& values, const DController& design, const Array& references,
+                           bool relative_references, const Array& noise, const Array& wind,
                            std::optional<std::vector<double>> trim_condition, const Array& x0, const Array& u0,
                            const IntegratorOptions& options, InputChange on_input_change,
-                           const std::vector<int>& states, int threads, std::optional<ThreadPool*> pool, const py::object& progress,
-                           WindInterpolation wind_interpolation) {
+                           const std::vector<int>& states, int threads, std::optional<ThreadPool*> pool,
+                           const py::object& progress, WindInterpolation wind_interpolation) {
   const auto controller = std::make_shared<const DController>(design);  // shared by the cases, copied per run
   expect_shape("values", values, {-1, static_cast<py::ssize_t>(keys.size())});
   const auto n_cases = static_cast<std::size_t>(values.shape(0));
@@ -178,13 +178,15 @@ py::dict closed_loop_batch(const std::shared_ptr<Helicopter>& model, const std::
     throw std::invalid_argument("run_closed_loop_batch: give x0 and u0, or a trim condition");
   }
   if (trim_condition && trim_condition->size() != 5)
-    throw std::invalid_argument("run_closed_loop_batch: trim: expected (speed, flight_path_angle, turn_rate, "
-                                "sideslip, altitude)");
+    throw std::invalid_argument(
+        "run_closed_loop_batch: trim: expected (speed, flight_path_angle, turn_rate, "
+        "sideslip, altitude)");
   for (int s : states)
-    if (s < 0 || s >= n) throw std::invalid_argument("run_closed_loop_batch: state index " + std::to_string(s) +
-                                                     " out of range [0, " + std::to_string(n) + ")");
-  Eigen::MatrixXd refs = Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>>(
-      references.data(), 4, N);
+    if (s < 0 || s >= n)
+      throw std::invalid_argument("run_closed_loop_batch: state index " + std::to_string(s) + " out of range [0, " +
+                                  std::to_string(n) + ")");
+  Eigen::MatrixXd refs =
+      Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>>(references.data(), 4, N);
   std::vector<ClosedLoopCase> cases(n_cases);
   for (std::size_t i = 0; i < n_cases; ++i) {
     ClosedLoopCase& c = cases[i];
@@ -249,10 +251,9 @@ py::dict closed_loop_batch(const std::shared_ptr<Helicopter>& model, const std::
                   "stats"_a = stats_dict(stats, restarts));
 }
 
-py::dict trim_batch(const std::shared_ptr<Helicopter>& model, const std::vector<std::string>& keys,
-                    const Array& values, const Array& conditions, const Array& guess_x,
-                    const Array& guess_u, bool jacobians, double tolerance, long max_evaluations,
-                    bool allow_beyond_limits, bool allow_inverted, int threads,
+py::dict trim_batch(const std::shared_ptr<Helicopter>& model, const std::vector<std::string>& keys, const Array& values,
+                    const Array& conditions, const Array& guess_x, const Array& guess_u, bool jacobians,
+                    double tolerance, long max_evaluations, bool allow_beyond_limits, bool allow_inverted, int threads,
                     std::optional<ThreadPool*> pool, const py::object& progress) {
   expect_shape("conditions", conditions, {-1, 5});
   const auto n_cases = static_cast<std::size_t>(conditions.shape(0));
@@ -364,28 +365,31 @@ void bind_run_batch(py::module_& m) {
       "threads (0: one per hardware thread, 1: in the calling thread) or pool: a ThreadPool; progress(done, total): "
       "called on this thread with the GIL (return False to cancel the cases not yet started). The GIL is released "
       "while the cases run; a failed case is marked (success False, message) and the others complete.";
-  m.def("run_closed_loop_batch", &closed_loop_batch, "model"_a, "keys"_a, "values"_a, "controller"_a, "references"_a, "relative_references"_a, "noise"_a, "wind"_a, "trim"_a, "x0"_a, "u0"_a,
-        "options"_a, "on_input_change"_a, "states"_a, "threads"_a = 0, "pool"_a = py::none(),
-        "progress"_a = py::none(), "wind_interpolation"_a = WindInterpolation::Hold,
-        (std::string("Closed-loop cases (simmodheli::run_batch): references (4, N) shared, with "
-                     "relative_references the start's z and psi added; noise (cases, n_states, N) and wind "
-                     "(cases, 3, N) held over each sample or, with wind_interpolation=linear, (cases, 3, N + 1) "
-                     "interpolated linearly, or empty; trim: (speed, flight_path_angle, turn_rate, sideslip, altitude) to start "
-                     "each case from its own trim (x0, u0, if given, the guess), or None to start from x0 (cases, "
-                     "n_states), u0 (cases, 4); states: the state indices to return. Returns a dict of stacked "
-                     "arrays (cases first; NaN after a failure).") +
-         common)
-            .c_str());
-  m.def("run_trim_batch", &trim_batch, "model"_a, "keys"_a, "values"_a, "conditions"_a,
-        "guess_x"_a, "guess_u"_a, "jacobians"_a = false, "tolerance"_a = 1e-10, "max_evaluations"_a = 2000,
-        "allow_beyond_limits"_a = false, "allow_inverted"_a = false, "threads"_a = 0, "pool"_a = py::none(), "progress"_a = py::none(),
+  m.def(
+      "run_closed_loop_batch", &closed_loop_batch, "model"_a, "keys"_a, "values"_a, "controller"_a, "references"_a,
+      "relative_references"_a, "noise"_a, "wind"_a, "trim"_a, "x0"_a, "u0"_a, "options"_a, "on_input_change"_a,
+      "states"_a, "threads"_a = 0, "pool"_a = py::none(), "progress"_a = py::none(),
+      "wind_interpolation"_a = WindInterpolation::Hold,
+      (std::string(
+           "Closed-loop cases (simmodheli::run_batch): references (4, N) shared, with "
+           "relative_references the start's z and psi added; noise (cases, n_states, N) and wind "
+           "(cases, 3, N) held over each sample or, with wind_interpolation=linear, (cases, 3, N + 1) "
+           "interpolated linearly, or empty; trim: (speed, flight_path_angle, turn_rate, sideslip, altitude) to start "
+           "each case from its own trim (x0, u0, if given, the guess), or None to start from x0 (cases, "
+           "n_states), u0 (cases, 4); states: the state indices to return. Returns a dict of stacked "
+           "arrays (cases first; NaN after a failure).") +
+       common)
+          .c_str());
+  m.def("run_trim_batch", &trim_batch, "model"_a, "keys"_a, "values"_a, "conditions"_a, "guess_x"_a, "guess_u"_a,
+        "jacobians"_a = false, "tolerance"_a = 1e-10, "max_evaluations"_a = 2000, "allow_beyond_limits"_a = false,
+        "allow_inverted"_a = false, "threads"_a = 0, "pool"_a = py::none(), "progress"_a = py::none(),
         (std::string("Trims: conditions (cases, 5) rows (speed, flight_path_angle, turn_rate, sideslip, altitude); "
                      "guess_x (cases, n), guess_u (cases, n_inputs) or empty; jacobians: also A (cases, n, n) and "
                      "B (cases, n, n_inputs) at each trim; allow_beyond_limits, allow_inverted: as for trim.") +
          common)
             .c_str());
-  m.def("run_open_loop_batch", &open_loop_batch, "model"_a, "keys"_a, "values"_a, "x0"_a, "t_final"_a, "u"_a, "t_eval"_a, "options"_a, "wind_ned"_a, "threads"_a = 0, "pool"_a = py::none(),
-        "progress"_a = py::none(),
+  m.def("run_open_loop_batch", &open_loop_batch, "model"_a, "keys"_a, "values"_a, "x0"_a, "t_final"_a, "u"_a,
+        "t_eval"_a, "options"_a, "wind_ned"_a, "threads"_a = 0, "pool"_a = py::none(), "progress"_a = py::none(),
         (std::string("Open-loop runs under constant inputs: x0 (cases, n), u (cases, n_inputs) (with a throttle input, "
                      "5), output at t_eval (shared), "
                      "wind_ned (cases, 3) or empty. Returns x (cases, n, len(t_eval)), NaN after a failure.") +

@@ -70,8 +70,8 @@ void bind_simulation(py::module_& m) {
       "model"_a, "accuracy"_a,
       "(IntegratorOptions, InputChange) of the accuracy preset 'fast', 'balanced' or 'accurate' for this "
       "model (its states set the absolute tolerances, its rotor speed mr_omega the fixed step of 'fast').");
-  m.def("state_atol", py::overload_cast<const std::vector<std::string>&, double, double>(&state_atol),
-        "state_names"_a, "scale"_a = 1.0, "rotor_rate_atol"_a = 0.0,
+  m.def("state_atol", py::overload_cast<const std::vector<std::string>&, double, double>(&state_atol), "state_names"_a,
+        "scale"_a = 1.0, "rotor_rate_atol"_a = 0.0,
         "Absolute tolerances by state name (for rtol 1e-4) times scale; rotor_rate_atol > 0 replaces "
         "that of the flapping and bar rates.");
   py::class_<BoundSimulator>(m, "Simulator", "Fixed-rate stepping of the helicopter with a zero-order hold.")
@@ -116,7 +116,8 @@ void bind_simulation(py::module_& m) {
           "t"_a, "x"_a, "Restart at (t, x).")
       .def_property_readonly("t", &BoundSimulator::time, "Current time [s].")
       .def_property_readonly("x", &BoundSimulator::state, "Current state.")
-      .def_property_readonly("u", [](const BoundSimulator& s) { return Eigen::VectorXd(s.input()); }, "The input held now.")
+      .def_property_readonly(
+          "u", [](const BoundSimulator& s) { return Eigen::VectorXd(s.input()); }, "The input held now.")
       .def_property_readonly("stats", &BoundSimulator::stats, "The integrator's counters.")
       .def_property_readonly("restarts_after_failure", &BoundSimulator::restarts_after_failure,
                              "Samples the continue policy redid with a restart after a solver failure.");

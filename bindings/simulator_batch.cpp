@@ -37,11 +37,12 @@ void bind_simulator_batch(py::module_& m) {
       .def(py::init([](std::vector<std::shared_ptr<Helicopter>> models, const RowMatrix& x0,
                        const IntegratorOptions& options, InputChange on_input_change, int rk4_substeps) {
              std::vector<std::shared_ptr<const Helicopter>> cm(models.begin(), models.end());
-             if (rk4_substeps != 0) return std::make_unique<SimulatorBatch>(std::move(cm), x0, RungeKutta4{rk4_substeps});
+             if (rk4_substeps != 0)
+               return std::make_unique<SimulatorBatch>(std::move(cm), x0, RungeKutta4{rk4_substeps});
              return std::make_unique<SimulatorBatch>(std::move(cm), x0, options, on_input_change);
            }),
-           "models"_a, "x0"_a, py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"), "on_input_change"_a = InputChange::Continue,
-           "rk4_substeps"_a = 0,
+           "models"_a, "x0"_a, py::arg_v("options", IntegratorOptions(), "IntegratorOptions()"),
+           "on_input_change"_a = InputChange::Continue, "rk4_substeps"_a = 0,
            "models: one HelicopterModel per member (same model options); x0: (N, n_states) initial states at "
            "t = 0; options: IntegratorOptions of every member's CVODE; on_input_change: InputChange policy; "
            "rk4_substeps: 0 for CVODE, n >= 1 for the classical Runge-Kutta method with n fixed substeps per "
@@ -80,8 +81,10 @@ void bind_simulator_batch(py::module_& m) {
           "reset",
           [](SimulatorBatch& b, int i, const Eigen::VectorXd& x, double t,
              std::optional<std::shared_ptr<Helicopter>> model) {
-            if (model && *model) b.reset(i, *model, x, t);
-            else b.reset(i, x, t);
+            if (model && *model)
+              b.reset(i, *model, x, t);
+            else
+              b.reset(i, x, t);
           },
           "i"_a, "x"_a, "t"_a = 0.0, "model"_a = py::none(),
           "Restart member i at (t, x) in calm air, clearing its failure; with a model, on a new Simulator of "
@@ -97,17 +100,19 @@ void bind_simulator_batch(py::module_& m) {
           },
           "The SolverError message of each failed member ('' for the others).")
       .def("time", &SimulatorBatch::time, "i"_a, "The time of member i [s].")
-      .def("model", [](const SimulatorBatch& b, int i) { return std::const_pointer_cast<Helicopter>(b.model(i)); },
-           "i"_a, "The HelicopterModel of member i.")
+      .def(
+          "model", [](const SimulatorBatch& b, int i) { return std::const_pointer_cast<Helicopter>(b.model(i)); },
+          "i"_a, "The HelicopterModel of member i.")
       .def("stats", &SimulatorBatch::stats, "i"_a,
            "Member i's counters: CVODE's since its Simulator was made, or for RK4 the steps and right-hand sides.");
 
   // The environments' per-step arithmetic (batch/env_step.hpp), beside the batch stepper they use.
   py::class_<EnvGusts>(m, "EnvGusts",
                        "The environments' Dryden gust filters (envs/gusts.py) stepped for many members in one call.")
-      .def(py::init([](const std::vector<int>& axis, const std::vector<int>& order, const std::vector<Eigen::MatrixXd>& F,
-                       const std::vector<Eigen::MatrixXd>& L, const std::vector<Eigen::VectorXd>& C, double cos_track,
-                       double sin_track, const Eigen::Vector3d& mean) {
+      .def(py::init([](const std::vector<int>& axis, const std::vector<int>& order,
+                       const std::vector<Eigen::MatrixXd>& F, const std::vector<Eigen::MatrixXd>& L,
+                       const std::vector<Eigen::VectorXd>& C, double cos_track, double sin_track,
+                       const Eigen::Vector3d& mean) {
              const std::size_t n = axis.size();
              if (order.size() != n || F.size() != n || L.size() != n || C.size() != n)
                throw std::invalid_argument("EnvGusts: axis, order, F, L and C need one entry per axis");
@@ -178,7 +183,8 @@ void bind_simulator_batch(py::module_& m) {
       "altitude_band"_a, "max_distance_sq"_a,
       "The environments' observations (20, m) of m members (simmodheli.envs): body (12, m) rows u v w p q r phi "
       "theta psi x y z; cos, sin (3, m) of phi theta psi (numpy's); reference (m, 7) position, velocity (NED) and "
-      "heading; prev_action (m, 4). With rate (m, 4), the action rates (or None: obs alone): (obs, cost, rate_cost, terminated) with "
+      "heading; prev_action (m, 4). With rate (m, 4), the action rates (or None: obs alone): (obs, cost, rate_cost, "
+      "terminated) with "
       "weights (position, velocity, heading, rate) = 1 / scale^2, terminated where cos(phi) cos(theta) < cos_tilt, "
       "|z error| > altitude_band, x/y error^2 > max_distance_sq (NaN: no bound) or the cost is not finite. The "
       "numbers of the numpy formulas bit for bit.");

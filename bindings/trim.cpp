@@ -29,18 +29,17 @@ void bind_trim(py::module_& m) {
       .def_readonly("iterations", &TrimResult::iterations);
   m.def(
       "trim",
-      [](std::shared_ptr<Helicopter> model, double speed, double flight_path_angle, double turn_rate,
-         double sideslip, double altitude, std::optional<TrimResult> guess, double tolerance,
-         long max_evaluations, bool allow_beyond_limits, bool allow_inverted) {
+      [](std::shared_ptr<Helicopter> model, double speed, double flight_path_angle, double turn_rate, double sideslip,
+         double altitude, std::optional<TrimResult> guess, double tolerance, long max_evaluations,
+         bool allow_beyond_limits, bool allow_inverted) {
         TrimCondition c{speed, flight_path_angle, turn_rate, sideslip, altitude};
         // guess is a copy: the Python object may change while the GIL is released.
         py::gil_scoped_release release;
         return trim(*model, c, guess ? &*guess : nullptr, tolerance, max_evaluations,
                     TrimChecks{allow_beyond_limits, allow_inverted});
       },
-      "model"_a, "speed"_a, "flight_path_angle"_a, "turn_rate"_a, "sideslip"_a, "altitude"_a,
-      "guess"_a = py::none(), "tolerance"_a = 1e-10, "max_evaluations"_a = 2000, "allow_beyond_limits"_a = false,
-      "allow_inverted"_a = false,
+      "model"_a, "speed"_a, "flight_path_angle"_a, "turn_rate"_a, "sideslip"_a, "altitude"_a, "guess"_a = py::none(),
+      "tolerance"_a = 1e-10, "max_evaluations"_a = 2000, "allow_beyond_limits"_a = false, "allow_inverted"_a = false,
       "Trim on a helix (eqs. 25-28) by Powell's hybrid method with the exact Jacobian, the GIL "
       "released; never raises for a solver failure (success False), ValueError for bad conditions. A converged "
       "iterate outside the state bounds, inverted (unless allow_inverted) or beyond the actuator limits (unless "

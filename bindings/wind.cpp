@@ -38,8 +38,8 @@ void bind_wind(py::module_& m) {
       .def_readonly("mean_ned", &DrydenParameters::mean_ned)
       .def_readonly("track", &DrydenParameters::track);
 
-  py::class_<DrydenTurbulence>(m, "DrydenTurbulence",
-                               "Dryden turbulence sampled at a fixed rate (exact discretisation of the forming filters).")
+  py::class_<DrydenTurbulence>(
+      m, "DrydenTurbulence", "Dryden turbulence sampled at a fixed rate (exact discretisation of the forming filters).")
       .def(py::init<const DrydenParameters&, double>(), "params"_a, "sample_time"_a,
            "params: DrydenParameters; sample_time [s] > 0.")
       .def_readonly_static("n_normals", &DrydenTurbulence::kStates, "Standard normals drawn per sample (5).")
@@ -50,7 +50,8 @@ void bind_wind(py::module_& m) {
       .def(
           "axis",
           [](const DrydenTurbulence& d, int i) {
-            if (i < 0 || i > 2) throw std::invalid_argument("axis: i = " + std::to_string(i) + " must be 0 (u), 1 (v) or 2 (w)");
+            if (i < 0 || i > 2)
+              throw std::invalid_argument("axis: i = " + std::to_string(i) + " must be 0 (u), 1 (v) or 2 (w)");
             const auto& a = d.axis(i);
             const int m = a.order;
             return py::dict("order"_a = m, "F"_a = Eigen::MatrixXd(a.F.topLeftCorner(m, m)),

@@ -6,24 +6,21 @@
 namespace simmodheli {
 
 namespace {
-std::string compose(const std::string& solver, const std::string& function, int flag,
-                    const std::string& flag_name, double t, const std::string& message,
-                    const std::string& cause) {
+std::string compose(const std::string& solver, const std::string& function, int flag, const std::string& flag_name,
+                    double t, const std::string& message, const std::string& cause) {
   std::ostringstream os;
   os.precision(10);
-  os << solver << " failed in " << function << " at t = " << t << " (" << flag_name << ", flag "
-     << flag << "): " << message;
+  os << solver << " failed in " << function << " at t = " << t << " (" << flag_name << ", flag " << flag
+     << "): " << message;
   // The cause's first line only (a Python exception's text carries its traceback).
   if (!cause.empty()) os << " [caused by: " << cause.substr(0, cause.find('\n')) << "]";
   return os.str();
 }
 }  // namespace
 
-SolverError::SolverError(std::string solver, std::string function, int flag,
-                         std::string flag_name, double t, std::string solver_message,
-                         std::string cause)
-    : std::runtime_error(
-          compose(solver, function, flag, flag_name, t, solver_message, cause)),
+SolverError::SolverError(std::string solver, std::string function, int flag, std::string flag_name, double t,
+                         std::string solver_message, std::string cause)
+    : std::runtime_error(compose(solver, function, flag, flag_name, t, solver_message, cause)),
       solver_(std::move(solver)),
       function_(std::move(function)),
       flag_(flag),
@@ -40,8 +37,8 @@ void check_size(const char* what, long expected, long got) {
   }
 }
 
-void check_finite_output(const char* what, const std::vector<std::string>& rows,
-                         const std::vector<std::string>& cols, const Eigen::Ref<const Eigen::MatrixXd>& m) {
+void check_finite_output(const char* what, const std::vector<std::string>& rows, const std::vector<std::string>& cols,
+                         const Eigen::Ref<const Eigen::MatrixXd>& m) {
   if (m.allFinite()) return;
   for (Eigen::Index i = 0; i < m.rows(); ++i)
     for (Eigen::Index j = 0; j < m.cols(); ++j)

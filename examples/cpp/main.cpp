@@ -25,8 +25,8 @@ int main() {
   const double t = 2.0;
   const Eigen::VectorXd& x = integrator.advance_to(t);
   const double z_exact = 0.5 * kStandardGravity * t * t;
-  std::printf("simmodheli %s: free fall for %.1f s: z = %.9f m (closed form %.9f m), %ld steps\n",
-              kVersion, t, x[rb::Z], z_exact, integrator.stats().steps);
+  std::printf("simmodheli %s: free fall for %.1f s: z = %.9f m (closed form %.9f m), %ld steps\n", kVersion, t,
+              x[rb::Z], z_exact, integrator.stats().steps);
   if (std::abs(x[rb::Z] - z_exact) > 1e-6) return 1;
 
   auto heli = std::make_shared<const Helicopter>(HelicopterParameters{});
@@ -49,8 +49,9 @@ int main() {
   in.references = Eigen::MatrixXd::Zero(4, 50);
   const ClosedLoopSolution cl = simulate_closed_loop(heli, ctl, tr.x, tr.u, in);
   const double drift = std::abs(cl.x(rb::U, cl.x.cols() - 1) - tr.x[rb::U]);
-  std::printf("trim at 2 m/s: theta0 = %.3f deg, residual %.1e; 1 s closed loop: %ld samples, %ld CVODE steps, "
-              "u drift %.1e m/s\n",
-              tr.u[0] * 180.0 / M_PI, tr.residual_norm, cl.samples, cl.stats.steps, drift);
+  std::printf(
+      "trim at 2 m/s: theta0 = %.3f deg, residual %.1e; 1 s closed loop: %ld samples, %ld CVODE steps, "
+      "u drift %.1e m/s\n",
+      tr.u[0] * 180.0 / M_PI, tr.residual_norm, cl.samples, cl.stats.steps, drift);
   return cl.success && drift < 1e-3 ? 0 : 1;
 }

@@ -33,8 +33,9 @@ std::shared_ptr<const DController> altitude_hold(int n_states) {
   g.Kx(0, rb::Z - 2) = -0.1;  // fb skips x and y (indices 9, 10): z is column 9
   g.Kx(0, rb::W) = -0.05;
   g.Ki(0, 0) = 0.2;
-  return std::make_shared<const DController>(fb, std::vector<int>{rb::Z, rb::PSI, rb::U, rb::V}, std::vector<LqGains>{g},
-                                             0.02, Eigen::Vector4d::Constant(-0.4), Eigen::Vector4d::Constant(0.4));
+  return std::make_shared<const DController>(fb, std::vector<int>{rb::Z, rb::PSI, rb::U, rb::V},
+                                             std::vector<LqGains>{g}, 0.02, Eigen::Vector4d::Constant(-0.4),
+                                             Eigen::Vector4d::Constant(0.4));
 }
 
 }  // namespace
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
   const HelicopterParameters nominal;
   const bool from_file = argc > 1 && std::string(argv[1]) != "-";
   const auto controller = from_file ? std::make_shared<const DController>(load_dcontroller(argv[1]))
-                                   : altitude_hold(Helicopter(nominal).n_states());
+                                    : altitude_hold(Helicopter(nominal).n_states());
   std::mt19937_64 rng(2003);  // the example's own draws; any generator will do
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<ClosedLoopCase> cases(static_cast<std::size_t>(n_cases));
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
     c.model.parameters.Ixx *= 1.0 + 0.10 * normal(rng);
     c.controller = controller;
     c.trim = TrimCondition{2.0, 0.0, 0.0, 0.0, 10.0};  // each case from its own trim at 2 m/s, 10 m up
-    c.relative_references = true;                     // climb 1 m from wherever it starts
+    c.relative_references = true;                      // climb 1 m from wherever it starts
     c.inputs.references = Eigen::MatrixXd::Zero(4, samples);
     c.inputs.noise = Eigen::MatrixXd::Zero(Helicopter(nominal).n_states(), samples);
     for (int k = 0; k < samples; ++k) {
@@ -92,9 +93,10 @@ int main(int argc, char** argv) {
     identical += out[i].success == ref[i].success && out[i].solution.x == ref[i].solution.x &&
                  out[i].solution.u == ref[i].solution.u;
   }
-  std::printf("%d cases on %d threads: %d completed, climbed %.2f..%.2f m (commanded 1 m); "
-              "%.2f s parallel, %.2f s serial (%.2fx); identical to the serial run: %d of %d\n",
-              n_cases, ThreadPool::default_threads(), ok, lo, hi, t_parallel, t_serial, t_serial / t_parallel,
-              identical, n_cases);
+  std::printf(
+      "%d cases on %d threads: %d completed, climbed %.2f..%.2f m (commanded 1 m); "
+      "%.2f s parallel, %.2f s serial (%.2fx); identical to the serial run: %d of %d\n",
+      n_cases, ThreadPool::default_threads(), ok, lo, hi, t_parallel, t_serial, t_serial / t_parallel, identical,
+      n_cases);
   return ok == n_cases && identical == n_cases ? 0 : 1;
 }

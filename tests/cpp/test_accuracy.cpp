@@ -61,8 +61,8 @@ TEST(Accuracy, StateAtolByName) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     const std::string& s = names[i];
     const double expected = (s == "u" || s == "v" || s == "w" || s == "x" || s == "y" || s == "z") ? 1e-5
-                            : (s.size() > 4 && s.substr(s.size() - 4) == "_dot")                 ? 1e-4
-                                                                                                 : 1e-6;
+                            : (s.size() > 4 && s.substr(s.size() - 4) == "_dot")                   ? 1e-4
+                                                                                                   : 1e-6;
     EXPECT_DOUBLE_EQ(a[static_cast<Eigen::Index>(i)], expected) << s;
   }
   const Eigen::VectorXd b = state_atol(*heli, 1.0, 0.05);

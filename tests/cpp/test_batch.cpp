@@ -127,10 +127,13 @@ TEST(ThreadPool, RunsEveryJobOnceAndReportsOnTheCallingThread) {
   EXPECT_EQ(sum.load(), 45);
   // Handed out 7 at a time (many short jobs): every job once, the last grain short.
   std::vector<std::atomic<int>> runs(100);
-  const auto ran7 = pool.parallel_for(100, [&](std::size_t i) { ++runs[i]; }, {}, 0.1, 7);
+  const auto ran7 = pool.parallel_for(
+      100, [&](std::size_t i) { ++runs[i]; }, {}, 0.1, 7);
   for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(runs[i].load(), 1) << i;
   EXPECT_EQ(std::count(ran7.begin(), ran7.end(), true), 100);
-  EXPECT_THROW(pool.parallel_for(3, [](std::size_t) {}, {}, 0.1, 0), std::invalid_argument);
+  EXPECT_THROW(pool.parallel_for(
+                   3, [](std::size_t) {}, {}, 0.1, 0),
+               std::invalid_argument);
 }
 
 TEST(ThreadPool, CancelsAndRethrowsAndRefusesNesting) {
@@ -231,9 +234,9 @@ TEST(RunBatch, ClosedLoopCarriesEveryModelOption) {
 
 TEST(RunBatch, FailedCasesAreMarkedAndTheOthersComplete) {
   auto cases = closed_loop_cases(5, 50);
-  cases[1].model.parameters.mass = -1.0;  // invalid parameters
-  cases[2].trim->speed = -3.0;            // an invalid trim condition
-  cases[3].options.max_steps = 2;         // the solver gives up
+  cases[1].model.parameters.mass = -1.0;               // invalid parameters
+  cases[2].trim->speed = -3.0;                         // an invalid trim condition
+  cases[3].options.max_steps = 2;                      // the solver gives up
   cases[4].inputs.wind = Eigen::MatrixXd::Zero(3, 7);  // bad input
   BatchOptions o;
   o.threads = 2;

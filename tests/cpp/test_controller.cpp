@@ -119,7 +119,7 @@ TEST(DController, BadArgumentsNamed) {
   }
   DController c = make({gains(0, 0, 0)}, 0.02, kMin, kMax);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(model()->n_states());
-  EXPECT_THROW(c.update(x, Eigen::Vector4d::Zero()), std::logic_error);  // before reset
+  EXPECT_THROW(c.update(x, Eigen::Vector4d::Zero()), std::logic_error);            // before reset
   EXPECT_THROW(c.reset(x, Eigen::Vector4d(1.0, 0, 0, 0)), std::invalid_argument);  // beyond the limit
   c.reset(x, Eigen::Vector4d::Zero());
   EXPECT_THROW(c.update(x, Eigen::Vector4d(NAN, 0, 0, 0)), std::invalid_argument);

@@ -47,8 +47,7 @@ Eigen::VectorXd test_input(const Helicopter& h) {
 
 }  // namespace
 
-class RotorSpeedOptions
-    : public ::testing::TestWithParam<std::tuple<RotorSpeedModel, FlappingModel, FlybarModel>> {};
+class RotorSpeedOptions : public ::testing::TestWithParam<std::tuple<RotorSpeedModel, FlappingModel, FlybarModel>> {};
 
 TEST_P(RotorSpeedOptions, JacobianMatchesCentralDifferences) {
   const auto [rs, f, b] = GetParam();
@@ -75,8 +74,8 @@ TEST(RotorSpeed, StatesAndInputs) {
   EXPECT_EQ(gov.state_names()[22], "omega");
   EXPECT_EQ(gov.state_names()[23], "governor_integral");
   EXPECT_EQ(gov.rotor_speed_offset(), 22);
-  const Helicopter thr(HelicopterParameters{}, options(RotorSpeedModel::Throttle, FlappingModel::QuasiSteady,
-                                                       FlybarModel::None));
+  const Helicopter thr(HelicopterParameters{},
+                       options(RotorSpeedModel::Throttle, FlappingModel::QuasiSteady, FlybarModel::None));
   EXPECT_EQ(thr.n_states(), 13);
   EXPECT_EQ(thr.n_inputs(), 5);
   EXPECT_EQ(thr.input_names()[4], "throttle");
@@ -101,34 +100,34 @@ TEST(RotorSpeed, LagrangeEquationsOfFuselageAndRotor) {
   // turning the other way), n_tr I_tr a_tr (tail rotor); c_rigid without the main rotor.
   // e is the shaft axis: tilted, the coupling follows it.
   for (int sense : {1, -1})
-   for (double tilt : {0.0, 0.1}) {
-    HelicopterParameters p;
-    p.mr_rotation = sense;
-    p.Ixz = 0.02;
-    p.mr_shaft_tilt_lon = tilt;
-    p.mr_shaft_tilt_lat = -0.5 * tilt;
-    p.tr_cant = 0.5 * tilt;
-    const Eigen::Vector3d e = shaft_axis(p.mr_shaft_tilt_lon, p.mr_shaft_tilt_lat);
-    const Helicopter h(p, options(RotorSpeedModel::Throttle));
-    const Eigen::VectorXd x = test_state(h), u = test_input(h);
-    Eigen::VectorXd f(h.n_states());
-    h.derivatives(x, u, f);
-    const ComponentLoads<double> c = h.component_loads(x, u);
-    const Eigen::Vector3d w = x.segment<3>(rb::P), wdot = f.segment<3>(rb::P);
-    const double om = x[h.rotor_speed_offset()], od = f[h.rotor_speed_offset()];
-    const Eigen::Matrix3d& I = h.body().inertia();
-    const double Ic = h.drivetrain().coupling_inertia(), Ie = h.drivetrain().effective_inertia();
-    const Eigen::Vector3d c_rigid = sense * p.engine_gear_ratio * p.engine_inertia * e +
-                                    p.tr_gear_ratio * p.tr_polar_inertia * h.tail_rotor().spin_axis();
-    const Eigen::Vector3d cc = c_rigid - sense * Ic * e;
-    EXPECT_LT((c.gyroscopic_moment + om * w.cross(c_rigid)).norm(), 1e-14);
-    const Eigen::Vector3d lhs = I * wdot + cc * od;
-    const Eigen::Vector3d rhs = c.total.moment - w.cross(I * w) - om * w.cross(c_rigid);
-    EXPECT_LT((lhs - rhs).norm(), 1e-9 * rhs.norm()) << "sense " << sense << " tilt " << tilt;
-    const double q_omega = c.engine_torque - c.mr_torque - p.tr_gear_ratio * c.tr_torque;
-    EXPECT_NEAR(Ie * od + cc.dot(wdot), q_omega, 1e-9 * std::abs(q_omega));
-    EXPECT_NEAR(c.rotor_speed_dot, od, 1e-12);
-  }
+    for (double tilt : {0.0, 0.1}) {
+      HelicopterParameters p;
+      p.mr_rotation = sense;
+      p.Ixz = 0.02;
+      p.mr_shaft_tilt_lon = tilt;
+      p.mr_shaft_tilt_lat = -0.5 * tilt;
+      p.tr_cant = 0.5 * tilt;
+      const Eigen::Vector3d e = shaft_axis(p.mr_shaft_tilt_lon, p.mr_shaft_tilt_lat);
+      const Helicopter h(p, options(RotorSpeedModel::Throttle));
+      const Eigen::VectorXd x = test_state(h), u = test_input(h);
+      Eigen::VectorXd f(h.n_states());
+      h.derivatives(x, u, f);
+      const ComponentLoads<double> c = h.component_loads(x, u);
+      const Eigen::Vector3d w = x.segment<3>(rb::P), wdot = f.segment<3>(rb::P);
+      const double om = x[h.rotor_speed_offset()], od = f[h.rotor_speed_offset()];
+      const Eigen::Matrix3d& I = h.body().inertia();
+      const double Ic = h.drivetrain().coupling_inertia(), Ie = h.drivetrain().effective_inertia();
+      const Eigen::Vector3d c_rigid = sense * p.engine_gear_ratio * p.engine_inertia * e +
+                                      p.tr_gear_ratio * p.tr_polar_inertia * h.tail_rotor().spin_axis();
+      const Eigen::Vector3d cc = c_rigid - sense * Ic * e;
+      EXPECT_LT((c.gyroscopic_moment + om * w.cross(c_rigid)).norm(), 1e-14);
+      const Eigen::Vector3d lhs = I * wdot + cc * od;
+      const Eigen::Vector3d rhs = c.total.moment - w.cross(I * w) - om * w.cross(c_rigid);
+      EXPECT_LT((lhs - rhs).norm(), 1e-9 * rhs.norm()) << "sense " << sense << " tilt " << tilt;
+      const double q_omega = c.engine_torque - c.mr_torque - p.tr_gear_ratio * c.tr_torque;
+      EXPECT_NEAR(Ie * od + cc.dot(wdot), q_omega, 1e-9 * std::abs(q_omega));
+      EXPECT_NEAR(c.rotor_speed_dot, od, 1e-12);
+    }
 }
 
 TEST(Gyroscopic, PitchAndRollRatesWithASpinningEngineAndTailRotor) {
@@ -227,7 +226,8 @@ TEST(RotorSpeed, GovernorSaturatesWithoutWindup) {
   EXPECT_NEAR(xi_dot, 5.0, 1e-15);
   // A large droop saturates the throttle at 1 and the back-calculation stops the integral:
   // xi' = 0 where Kp e + Ki xi = 1 + Ki T_t e.
-  const double e = 40.0, xi_eq = (1.0 + p.governor_ki * p.governor_tracking_time * e - p.governor_kp * e) / p.governor_ki;
+  const double e = 40.0,
+               xi_eq = (1.0 + p.governor_ki * p.governor_tracking_time * e - p.governor_kp * e) / p.governor_ki;
   EXPECT_EQ(d.governor(p.mr_omega - e, xi_eq, xi_dot), 1.0);
   EXPECT_NEAR(xi_dot, 0.0, 1e-12);
 }

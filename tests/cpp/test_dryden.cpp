@@ -40,7 +40,7 @@ TEST(NormalRandom, KnownStreamAndMoments) {
   EXPECT_NEAR(sum / n, 0.0, 5.0 / std::sqrt(n));
   EXPECT_NEAR(sum2 / n, 1.0, 0.01);
   EXPECT_NEAR(sum4 / n, 3.0, 0.05);  // the normal's kurtosis
-  EXPECT_GT(diff / n, 0.5);           // another seed, another stream
+  EXPECT_GT(diff / n, 0.5);          // another seed, another stream
   for (int i = 0; i < 1000; ++i) {
     const double u = b.uniform();
     EXPECT_TRUE(u >= 0.0 && u < 1.0);

@@ -60,8 +60,8 @@ TEST(PhiFunctions, MatchTheAugmentedExponential) {
   // stiff oscillator below is checked against its closed form instead.
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, 3);
   J << -1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0;
-  for (const Eigen::MatrixXd& M : {Eigen::MatrixXd(0.7 * R), Eigen::MatrixXd(4.0 * J),
-                                   Eigen::MatrixXd(Eigen::MatrixXd::Zero(4, 4))}) {
+  for (const Eigen::MatrixXd& M :
+       {Eigen::MatrixXd(0.7 * R), Eigen::MatrixXd(4.0 * J), Eigen::MatrixXd(Eigen::MatrixXd::Zero(4, 4))}) {
     const PhiFunctions p = phi_functions(M);
     const Eigen::MatrixXd* got[4] = {&p.phi0, &p.phi1, &p.phi2, &p.phi3};
     for (int k = 0; k < 4; ++k) EXPECT_LT(rel(*got[k], augmented_phi(M, k)), 1e-12) << "phi_" << k << " of\n" << M;

@@ -152,8 +152,8 @@ TEST(FmuVariables, EveryModelOptionIsAParameter) {
 TEST(FmuSlave, EveryOptionFliesAsTheSimulatorDoes) {
   // Options the FMU once lacked: a governed rotor with servos, on the ground model trimmed
   // 3 m up; the FMU's states are the Simulator's, the rotor speed is an output.
-  std::map<std::string, double> starts = {{"rotor_speed", 2.0}, {"ground", 1.0}, {"servos", 1.0},
-                                          {"trim_altitude", 3.0}, {"start_at_trim", 1.0}};
+  std::map<std::string, double> starts = {
+      {"rotor_speed", 2.0}, {"ground", 1.0}, {"servos", 1.0}, {"trim_altitude", 3.0}, {"start_at_trim", 1.0}};
   F::Slave s = fresh(starts);
   s.initialise();
   ModelOptions o;
@@ -345,14 +345,19 @@ TEST(FmuBinary, TwoInstancesAreIndependentAndErrorsAreLogged) {
   fmi2CallbackFunctions cb{logger, nullptr, nullptr, nullptr, nullptr};
   const std::string guid = F::guid();
 
-  EXPECT_EQ(instantiate("x", fmi2CoSimulation, "{wrong}", SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False), nullptr);
+  EXPECT_EQ(instantiate("x", fmi2CoSimulation, "{wrong}", SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False),
+            nullptr);
   EXPECT_NE(g_log.back().find("guid"), std::string::npos);
-  EXPECT_EQ(instantiate("x", fmi2CoSimulation, guid.c_str(), "file:///nonexistent", &cb, fmi2False, fmi2False), nullptr);
+  EXPECT_EQ(instantiate("x", fmi2CoSimulation, guid.c_str(), "file:///nonexistent", &cb, fmi2False, fmi2False),
+            nullptr);
   EXPECT_NE(g_log.back().find("start_values.txt"), std::string::npos) << g_log.back();
-  EXPECT_EQ(instantiate("x", fmi2ModelExchange, guid.c_str(), SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False), nullptr);
+  EXPECT_EQ(instantiate("x", fmi2ModelExchange, guid.c_str(), SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False),
+            nullptr);
 
-  fmi2Component a = instantiate("a", fmi2CoSimulation, guid.c_str(), SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False);
-  fmi2Component c = instantiate("c", fmi2CoSimulation, guid.c_str(), SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False);
+  fmi2Component a =
+      instantiate("a", fmi2CoSimulation, guid.c_str(), SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False);
+  fmi2Component c =
+      instantiate("c", fmi2CoSimulation, guid.c_str(), SIMMODHELI_FMU_RESOURCES, &cb, fmi2False, fmi2False);
   ASSERT_NE(a, nullptr);
   ASSERT_NE(c, nullptr);
   for (fmi2Component i : {a, c}) {

@@ -27,8 +27,7 @@ ModelOptions with_ground(RotorSpeedModel rs = RotorSpeedModel::Constant) {
 Eigen::VectorXd on_ground(const Helicopter& h) {
   const HelicopterParameters& p = h.parameters();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
-  x.head(12) << 0.3, -0.2, 0.05, 0.02, -0.03, 0.1, 0.01, -0.008, 0.4, 0.0, 0.0,
-      -p.ground_altitude - p.gear_z + 0.008;
+  x.head(12) << 0.3, -0.2, 0.05, 0.02, -0.03, 0.1, 0.01, -0.008, 0.4, 0.0, 0.0, -p.ground_altitude - p.gear_z + 0.008;
   for (int i = 12; i < h.n_states(); ++i) x[i] = 0.01 * ((i % 3) - 1) + 0.005;
   if (h.options().ground)  // bristles strained by a fraction of a millimetre, both signs
     for (int i = h.ground_offset(); i < h.n_states(); ++i) x[i] = 4e-4 * ((i % 3) - 1) + 1e-4;
@@ -71,12 +70,12 @@ TEST(LandingGear, StaticContact) {
   EXPECT_NEAR(pen, d, 1e-15);
   EXPECT_NEAR(rest.force.z(), -4.0 * p.gear_stiffness * d, 1e-9);
   EXPECT_EQ(rest.force.x(), 0.0);
-  EXPECT_EQ(zd.norm(), 0.0);  // unstrained at rest: nothing moves
+  EXPECT_EQ(zd.norm(), 0.0);                   // unstrained at rest: nothing moves
   EXPECT_NEAR(rest.moment.norm(), 0.0, 1e-9);  // symmetric points
   // Lifted 1 mm: no force, and the bristles relax towards zero.
   const Bristles z1 = Bristles::Constant(1e-4);
-  const Loads<double> air = gear.evaluate<double>(I, Eigen::Vector3d(0.0, 0.0, -p.gear_z - 0.001), zero, zero, 0.0,
-                                                  z1, zd, &pen);
+  const Loads<double> air =
+      gear.evaluate<double>(I, Eigen::Vector3d(0.0, 0.0, -p.gear_z - 0.001), zero, zero, 0.0, z1, zd, &pen);
   EXPECT_EQ(air.force.norm(), 0.0);
   EXPECT_NEAR(pen, -0.001, 1e-15);
   EXPECT_NEAR(zd[0], -1e-4 / kBristleRelaxation, 1e-15);

@@ -119,9 +119,7 @@ TEST(Inflow, DirectAndNestedPathsAgreeWithMomentumTheory) {
         using T = std::decay_t<decltype(lam)>;
         return T(T(sigma * a / 2) * (T(theta0 / 3) + (T(mu_z) - lam) / T(2.0)));
       };
-      auto thrust_s = [&](const A& lam) -> A {
-        return A(sigma * a / 2) * (th / A(3.0) + (A(mu_z) - lam) / A(2.0));
-      };
+      auto thrust_s = [&](const A& lam) -> A { return A(sigma * a / 2) * (th / A(3.0) + (A(mu_z) - lam) / A(2.0)); };
       const auto [CTa, la] = solve_inflow<A>(thrust_v, thrust_s, A(mu2), A(mu_z), 0.004, "test");
       const double h = 1e-7;
       const double fd = (solve(theta0 + h).second - solve(theta0 - h).second) / (2 * h);
@@ -151,11 +149,11 @@ TEST(Inflow, DescentWeightIsJohnsonsScaledVelocities) {
   // weight at any thrust for the same ratios; no axial model from mu = lambda_h on.
   for (double CT : {0.002, 0.006}) {
     const double lh = std::sqrt(CT / 2), lh2 = CT / 2;
-    EXPECT_EQ(descent_weight<double>(0.0, 1.2 * lh, lh2), 1.0);                  // axial descent
-    EXPECT_EQ(descent_weight<double>(std::pow(0.3 * lh, 2), 1.2 * lh, lh2), 1.0);  // e = 0.15: VRS
-    EXPECT_EQ(descent_weight<double>(std::pow(1.0 * lh, 2), 5.0 * lh, lh2), 0.0);  // mu = lambda_h
-    EXPECT_EQ(descent_weight<double>(std::pow(0.5 * lh, 2), 0.4 * lh, lh2), 0.0);  // e = 1.81
-    EXPECT_EQ(descent_weight<double>(std::pow(0.5 * lh, 2), -0.4 * lh, lh2), 0.0); // climb
+    EXPECT_EQ(descent_weight<double>(0.0, 1.2 * lh, lh2), 1.0);                     // axial descent
+    EXPECT_EQ(descent_weight<double>(std::pow(0.3 * lh, 2), 1.2 * lh, lh2), 1.0);   // e = 0.15: VRS
+    EXPECT_EQ(descent_weight<double>(std::pow(1.0 * lh, 2), 5.0 * lh, lh2), 0.0);   // mu = lambda_h
+    EXPECT_EQ(descent_weight<double>(std::pow(0.5 * lh, 2), 0.4 * lh, lh2), 0.0);   // e = 1.81
+    EXPECT_EQ(descent_weight<double>(std::pow(0.5 * lh, 2), -0.4 * lh, lh2), 0.0);  // climb
     const double w = descent_weight<double>(std::pow(0.8 * lh, 2), 2.0 * lh, lh2);  // e = 0.80
     EXPECT_GT(w, 0.0);
     EXPECT_LT(w, 1.0);

@@ -30,9 +30,7 @@ std::shared_ptr<FunctionOdeSystem> linear_system(const Eigen::Matrix2d& A, bool 
   if (with_jacobian)
     jac = [A](double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::MatrixXd> J) { J = A; };
   return std::make_shared<FunctionOdeSystem>(
-      2,
-      [A](double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) { d = A * x; },
-      jac);
+      2, [A](double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) { d = A * x; }, jac);
 }
 
 }  // namespace
@@ -215,10 +213,10 @@ TEST(Integrator, EveryMethodMatchesTheMatrixExponential) {
   const Eigen::Matrix4d A = oscillatory_matrix();
   const Eigen::Vector4d x0(1.0, -0.5, 0.3, 2.0);
   std::vector<IntegratorOptions> all;
-  for (ErkTable t : {ErkTable::HeunEuler_2_1_2, ErkTable::BogackiShampine_4_2_3, ErkTable::Zonneveld_5_3_4,
-                     ErkTable::CashKarp_6_4_5, ErkTable::Fehlberg_6_4_5, ErkTable::DormandPrince_7_4_5,
-                     ErkTable::Verner_8_5_6, ErkTable::Fehlberg_13_7_8, ErkTable::Ark324L2SA_4_2_3,
-                     ErkTable::Ark436L2SA_6_3_4})
+  for (ErkTable t :
+       {ErkTable::HeunEuler_2_1_2, ErkTable::BogackiShampine_4_2_3, ErkTable::Zonneveld_5_3_4, ErkTable::CashKarp_6_4_5,
+        ErkTable::Fehlberg_6_4_5, ErkTable::DormandPrince_7_4_5, ErkTable::Verner_8_5_6, ErkTable::Fehlberg_13_7_8,
+        ErkTable::Ark324L2SA_4_2_3, ErkTable::Ark436L2SA_6_3_4})
     // (Heun-Euler's error estimate is first order: (h w)^2 ~ rtol, so rtol 1e-9 would
     // take millions of steps.)
     all.push_back(erk(t, erk_order(t) <= 2 ? 1e-7 : erk_order(t) <= 3 ? 1e-9 : 1e-10, 1e-12));
@@ -251,8 +249,7 @@ TEST(Integrator, EveryMethodMatchesTheMatrixExponential) {
     const bool low = (o.method == Method::Erk && erk_order(o.erk_table) <= 3) || (o.max_order > 0 && o.max_order <= 3);
     const double bound = low ? 3e4 * o.rtol : o.rtol > 1e-10 ? 2e-6 : 2e-7;
     for (int k = 0; k < t_eval.size(); ++k)
-      EXPECT_NEAR((sol.x.col(k) - (A * t_eval[k]).exp() * x0).norm(), 0.0, bound)
-          << what << " t = " << t_eval[k];
+      EXPECT_NEAR((sol.x.col(k) - (A * t_eval[k]).exp() * x0).norm(), 0.0, bound) << what << " t = " << t_eval[k];
     if (o.method != Method::Bdf) {
       EXPECT_EQ(sol.stats.jac_evals, 0) << what;
       EXPECT_EQ(sol.stats.linear_solver_setups, 0) << what;
@@ -338,10 +335,8 @@ TEST(Integrator, ErkGoesOnExactlyAcrossAJumpOfTheRightHandSide) {
   // creeps up again from the solver's first-step estimate.
   auto run = [](bool restart) {
     auto u = std::make_shared<double>(0.0);
-    auto sys = std::make_shared<FunctionOdeSystem>(
-        1, [u](double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
-          d[0] = -x[0] + *u;
-        });
+    auto sys = std::make_shared<FunctionOdeSystem>(1, [u](double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                          Eigen::Ref<Eigen::VectorXd> d) { d[0] = -x[0] + *u; });
     auto integ = std::make_unique<ErkIntegrator>(sys, 0.0, Eigen::VectorXd::Ones(1),
                                                  erk(ErkTable::Ark436L2SA_6_3_4, 1e-9, 1e-12));
     integ->advance_to(1.0, /*stop=*/true);
@@ -401,7 +396,8 @@ TEST(Integrator, MethodOptionsAreValidatedByName) {
                 return std::string(e.what());
               }
               return std::string();
-            }()).find("ark436l2sa_erk_6_3_4"),
+            }())
+                .find("ark436l2sa_erk_6_3_4"),
             std::string::npos);
   IntegratorOptions bdf;
   EXPECT_THROW(ErkIntegrator(sys, 0.0, Eigen::Vector2d(1.0, 0.0), bdf), std::invalid_argument);

@@ -55,8 +55,7 @@ TEST(AllocationCounter, SeesOperatorNewAndMalloc) {
   EXPECT_GT(in_library, 0);
 }
 
-class NoAllocation
-    : public ::testing::TestWithParam<std::tuple<FlappingModel, FlybarModel, RotorSpeedModel>> {};
+class NoAllocation : public ::testing::TestWithParam<std::tuple<FlappingModel, FlybarModel, RotorSpeedModel>> {};
 
 std::string option_name(const ::testing::TestParamInfo<NoAllocation::ParamType>& info) {
   static const char* const flap[] = {"DynamicFlapping", "QuasiSteadyFlapping"};
@@ -196,7 +195,8 @@ TEST(NoAllocationFixedStep, SimulatorStepsDoNotAllocateAfterTheFirst) {
   // With the governed rotor speed, "fast" tests the rotor speed at every step for a new
   // Jacobian (docs/integrators.md): the test allocates nothing (Omega stays within 3 % here).
   const auto g = std::make_shared<const Helicopter>(
-      HelicopterParameters{}, ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder, RotorSpeedModel::Governed});
+      HelicopterParameters{},
+      ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder, RotorSpeedModel::Governed});
   const TrimResult hover = trim(*g, TrimCondition{});
   ASSERT_TRUE(hover.success) << hover.message;
   const Eigen::VectorXd xg = hover.x;

@@ -19,9 +19,7 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   return S;
 }
 
-RigidBody asymmetric_body(double gravity) {
-  return RigidBody::from_moments(8.2, 0.18, 0.34, 0.28, 0.03, gravity);
-}
+RigidBody asymmetric_body(double gravity) { return RigidBody::from_moments(8.2, 0.18, 0.34, 0.28, 0.03, gravity); }
 
 }  // namespace
 

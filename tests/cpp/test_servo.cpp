@@ -90,7 +90,8 @@ TEST(Servos, SecondOrderInsideTheLimitsAndTheRateLimitBeyond) {
     EXPECT_EQ(s.acceleration<double>(i, -0.9 * c.travel, 0.9 * c.travel, -c.rate_limit), 0.0);
     // Beyond the travel the command is the end point: a command of 3x the travel and one of
     // 1.1x it drive the servo alike.
-    EXPECT_EQ(s.acceleration<double>(i, 3.0 * c.travel, c.travel, 0.0), s.acceleration<double>(i, 1.1 * c.travel, c.travel, 0.0));
+    EXPECT_EQ(s.acceleration<double>(i, 3.0 * c.travel, c.travel, 0.0),
+              s.acceleration<double>(i, 1.1 * c.travel, c.travel, 0.0));
     EXPECT_NEAR(s.acceleration<double>(i, 3.0 * c.travel, c.travel, 0.0), 0.0, 1e-12);
   }
   // The channels take the airframe's travel and the tail its own servo.

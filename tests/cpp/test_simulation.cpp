@@ -32,7 +32,8 @@ IntegratorOptions tight() {
 TEST(Simulation, ConstantInputMatchesInputLawAndStepOutput) {
   Eigen::VectorXd t_eval = Eigen::VectorXd::LinSpaced(11, 0.0, 0.5);
   const Solution a = simulate(model(), start(), 0.5, kU, t_eval, tight());
-  const Solution b = simulate(model(), start(), 0.5, [](double, const Eigen::VectorXd&) { return kU; }, t_eval, tight());
+  const Solution b = simulate(
+      model(), start(), 0.5, [](double, const Eigen::VectorXd&) { return kU; }, t_eval, tight());
   ASSERT_TRUE(a.success);
   ASSERT_EQ(a.x.cols(), 11);
   EXPECT_LT((a.x - b.x).cwiseAbs().maxCoeff(), 1e-5);
@@ -156,7 +157,7 @@ TEST(Simulation, SimulatorFollowsALinearWind) {
   held.step(kU, 0.02);
   const double err = (a.state() - b.state()).cwiseAbs().maxCoeff();
   const double effect = (held.state() - b.state()).cwiseAbs().maxCoeff();
-  EXPECT_GT(effect, 1e-4);  // the ramp matters ...
+  EXPECT_GT(effect, 1e-4);        // the ramp matters ...
   EXPECT_LT(err, 1e-3 * effect);  // ... and is followed
   EXPECT_THROW(a.set_wind(w0, Eigen::Vector3d(0.0, NAN, 0.0)), std::invalid_argument);
 }

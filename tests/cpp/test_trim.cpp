@@ -17,10 +17,14 @@ TEST(Trim, HoverForwardFlightAndTurnAreEquilibria) {
     Eigen::VectorXd f(h.n_states());
     h.derivatives(r.x, r.u, f);
     for (int i = 0; i < h.n_states(); ++i) {
-      if (i == rb::PSI) EXPECT_NEAR(f[i], c.turn_rate, 1e-12);
-      else if (i == rb::X) EXPECT_NEAR(f[i], c.speed * std::cos(c.flight_path_angle), 1e-10);
-      else if (i == rb::Z) EXPECT_NEAR(f[i], -c.speed * std::sin(c.flight_path_angle), 1e-10);
-      else if (i != rb::Y) EXPECT_NEAR(f[i], 0.0, 1e-8) << h.state_names()[i];
+      if (i == rb::PSI)
+        EXPECT_NEAR(f[i], c.turn_rate, 1e-12);
+      else if (i == rb::X)
+        EXPECT_NEAR(f[i], c.speed * std::cos(c.flight_path_angle), 1e-10);
+      else if (i == rb::Z)
+        EXPECT_NEAR(f[i], -c.speed * std::sin(c.flight_path_angle), 1e-10);
+      else if (i != rb::Y)
+        EXPECT_NEAR(f[i], 0.0, 1e-8) << h.state_names()[i];
     }
     prev = r;
     guess = &prev;
@@ -64,8 +68,7 @@ TEST(Trim, GuessBeyondTheStateBoundsIsRefusedByName) {
     trim(h, TrimCondition{}, &guess);
     ADD_FAILURE();
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("trim: guess.x[3] (p) = 10000 rad/s is beyond the bound", 0), 0u)
-        << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("trim: guess.x[3] (p) = 10000 rad/s is beyond the bound", 0), 0u) << e.what();
   }
   guess.x.conservativeResize(5);
   EXPECT_THROW(trim(h, TrimCondition{}, &guess), std::invalid_argument);

@@ -61,7 +61,8 @@ TEST(WindInterpolation, EveryInterpolantPassesThroughTheSamplesAsSmoothAsItSays)
   EXPECT_EQ(s.middleRows(6, 3).col(0).norm(), 0.0);
   EXPECT_LT(at(s, n - 1, kT).col(2).norm(), 1e-9);
   const Eigen::MatrixXd l = wind_pieces(w, kT, WindInterpolation::Linear);
-  for (int k = 0; k < n; ++k) EXPECT_EQ(Eigen::Vector3d(l.block<3, 1>(3, k)), Eigen::Vector3d((w.col(k + 1) - w.col(k)) / kT));
+  for (int k = 0; k < n; ++k)
+    EXPECT_EQ(Eigen::Vector3d(l.block<3, 1>(3, k)), Eigen::Vector3d((w.col(k + 1) - w.col(k)) / kT));
   EXPECT_EQ(l.bottomRows(6).norm(), 0.0);
   // A cubic's samples are reproduced by the Hermite and spline interpolants to within their
   // errors; a straight line exactly by all of them.

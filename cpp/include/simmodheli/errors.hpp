@@ -12,8 +12,8 @@ namespace simmodheli {
 /// message, the routine that failed, its return flag and where (time) it failed.
 class SolverError : public std::runtime_error {
  public:
-  SolverError(std::string solver, std::string function, int flag, std::string flag_name,
-              double t, std::string solver_message, std::string cause = {});
+  SolverError(std::string solver, std::string function, int flag, std::string flag_name, double t,
+              std::string solver_message, std::string cause = {});
 
   const std::string& solver() const noexcept { return solver_; }
   const std::string& function() const noexcept { return function_; }
@@ -43,8 +43,8 @@ class RecoverableError : public std::runtime_error {
 /// Throws std::invalid_argument naming the first non-finite entry of a model output:
 /// "<what> d(<row>)/dt = nan is not finite: ..." for a vector (cols empty), or
 /// "<what>[<row>, <col>] = inf is not finite: ..." for a matrix. Free when all are finite.
-void check_finite_output(const char* what, const std::vector<std::string>& rows,
-                         const std::vector<std::string>& cols, const Eigen::Ref<const Eigen::MatrixXd>& m);
+void check_finite_output(const char* what, const std::vector<std::string>& rows, const std::vector<std::string>& cols,
+                         const Eigen::Ref<const Eigen::MatrixXd>& m);
 
 /// Throws std::invalid_argument "<what>: expected <expected>, got <got>" when sizes differ.
 void check_size(const char* what, long expected, long got);

@@ -8,7 +8,6 @@
 // Before anything instantiates Eigen's HybridNonLinearSolver: the fixed r1updt.
 #include "simmodheli/detail/eigen_r1updt_fix.hpp"
 
-
 #include "simmodheli/errors.hpp"
 
 namespace simmodheli {
@@ -23,7 +22,8 @@ void TrimCondition::validate() const {
   if (!std::isfinite(flight_path_angle) || std::abs(flight_path_angle) > M_PI / 2)
     bad("flight_path_angle", flight_path_angle, "must lie in [-pi/2, pi/2] rad");
   if (!std::isfinite(turn_rate)) bad("turn_rate", turn_rate, "must be finite");
-  if (!std::isfinite(sideslip) || std::abs(sideslip) >= M_PI / 2) bad("sideslip", sideslip, "must lie in (-pi/2, pi/2) rad");
+  if (!std::isfinite(sideslip) || std::abs(sideslip) >= M_PI / 2)
+    bad("sideslip", sideslip, "must lie in (-pi/2, pi/2) rad");
   if (!std::isfinite(altitude) || altitude < -1000.0 || altitude > 11000.0)
     bad("altitude", altitude, "must lie in the ISA troposphere model, -1000 m to 11000 m");
 }
@@ -179,18 +179,15 @@ const char* status_text(int s) {
   switch (s) {
     case Eigen::HybridNonLinearSolverSpace::RelativeErrorTooSmall:
       return "converged: the relative error between two iterates is at most the tolerance";
-    case Eigen::HybridNonLinearSolverSpace::TooManyFunctionEvaluation:
-      return "too many function evaluations";
+    case Eigen::HybridNonLinearSolverSpace::TooManyFunctionEvaluation: return "too many function evaluations";
     case Eigen::HybridNonLinearSolverSpace::TolTooSmall:
       return "the tolerance is too small: no further improvement possible";
     case Eigen::HybridNonLinearSolverSpace::NotMakingProgressJacobian:
       return "not making progress (as measured by the improvement from the last five Jacobian evaluations)";
     case Eigen::HybridNonLinearSolverSpace::NotMakingProgressIterations:
       return "not making progress (as measured by the improvement from the last ten iterations)";
-    case Eigen::HybridNonLinearSolverSpace::ImproperInputParameters:
-      return "improper input parameters";
-    default:
-      return "stopped";
+    case Eigen::HybridNonLinearSolverSpace::ImproperInputParameters: return "improper input parameters";
+    default: return "stopped";
   }
 }
 
@@ -207,8 +204,7 @@ std::string beyond_limits(const HelicopterParameters& p, const Eigen::VectorXd& 
     if (!(std::abs(u[i]) > limits[i])) continue;
     if (os.tellp() > 0) os << "; ";
     os << names[i] << " = " << u[i] * kDegPerRad << " deg is beyond its actuator limit +-" << limits[i] * kDegPerRad
-       << " deg (limit_" << names[i] << " = " << std::setprecision(4) << limits[i] << std::setprecision(3)
-       << " rad)";
+       << " deg (limit_" << names[i] << " = " << std::setprecision(4) << limits[i] << std::setprecision(3) << " rad)";
   }
   return os.str();
 }

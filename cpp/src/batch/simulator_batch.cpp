@@ -82,9 +82,9 @@ void SimulatorBatch::rk4_step(int i, const Eigen::Vector4d& u, double dt) {
   for (int s = 0; s < substeps_; ++s) {
     const double ts = t0 + s * h;
     try {
-      simmodheli::rk4_step(
-          [&](double, const Eigen::VectorXd& xs, Eigen::VectorXd& k) { model.derivatives<double>(xs, u, k, nullptr, wind); },
-          ts, h, m.x, m.x_next, m.work);
+      simmodheli::rk4_step([&](double, const Eigen::VectorXd& xs,
+                               Eigen::VectorXd& k) { model.derivatives<double>(xs, u, k, nullptr, wind); },
+                           ts, h, m.x, m.x_next, m.work);
     } catch (const std::exception& e) {
       std::ostringstream os;
       os << "RungeKutta4: the model failed at t = " << ts << ": " << e.what();
@@ -112,7 +112,8 @@ void SimulatorBatch::step(const Eigen::Ref<const RowMatrix>& inputs, double dt, 
     check_size("SimulatorBatch::step: rows of wind (members)", N, wind.rows());
     check_size("SimulatorBatch::step: columns of wind (north, east, down)", 3, wind.cols());
   }
-  if (!active.empty()) check_size("SimulatorBatch::step: length of active (members)", N, static_cast<long>(active.size()));
+  if (!active.empty())
+    check_size("SimulatorBatch::step: length of active (members)", N, static_cast<long>(active.size()));
   if (!std::isfinite(dt) || !(dt > 0.0)) {
     std::ostringstream os;
     os << "SimulatorBatch::step: dt = " << dt << " must be positive and finite";

@@ -174,7 +174,8 @@ DrydenTurbulence::DrydenTurbulence(const DrydenParameters& params, double sample
     os << "DrydenTurbulence: sample_time = " << sample_time << " must be positive and finite";
     throw std::invalid_argument(os.str());
   }
-  for (int i = 0; i < 3; ++i) axes_[static_cast<std::size_t>(i)] = discretise(p_.length[i], p_.airspeed, i == 0 ? 1 : 2, T_);
+  for (int i = 0; i < 3; ++i)
+    axes_[static_cast<std::size_t>(i)] = discretise(p_.length[i], p_.airspeed, i == 0 ? 1 : 2, T_);
 }
 
 Eigen::MatrixXd DrydenTurbulence::sample(Eigen::Index n, NormalRandom& rng) const {

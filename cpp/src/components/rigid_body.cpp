@@ -41,8 +41,7 @@ RigidBody::RigidBody(double mass, const Eigen::Matrix3d& inertia, double gravity
   inertia_inv_ = inertia.inverse();
 }
 
-RigidBody RigidBody::from_moments(double mass, double Ixx, double Iyy, double Izz, double Ixz,
-                                  double gravity) {
+RigidBody RigidBody::from_moments(double mass, double Ixx, double Iyy, double Izz, double Ixz, double gravity) {
   Eigen::Matrix3d I;
   I << Ixx, 0.0, -Ixz, 0.0, Iyy, 0.0, -Ixz, 0.0, Izz;
   return RigidBody(mass, I, gravity);
@@ -58,13 +57,11 @@ Eigen::Vector3d RigidBody::angular_momentum_earth(const Eigen::Ref<const Eigen::
   return rotation_body_to_earth<double>(x[rb::PHI], x[rb::THETA], x[rb::PSI]) * (inertia_ * w);
 }
 
-void RigidBodyOde::rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                       Eigen::Ref<Eigen::VectorXd> xdot) {
+void RigidBodyOde::rhs(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) {
   body_.derivatives<double>(x, force_, moment_, xdot);
 }
 
-void RigidBodyOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                            Eigen::Ref<Eigen::MatrixXd> jac) {
+void RigidBodyOde::jacobian(double, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> jac) {
   using AD = AutoDiff<rb::kSize>;
   const Eigen::Matrix<AD, rb::kSize, 1> xa = seed_autodiff<rb::kSize>(x);
   Eigen::Matrix<AD, rb::kSize, 1> da;

@@ -66,7 +66,8 @@ DController::DController(std::vector<int> feedback_states, std::vector<int> trac
   }
   for (int j = 0; j < 4; ++j) {
     const auto it = std::find(fb_.begin(), fb_.end(), tracked_[j]);
-    if (it != fb_.end()) tracked_slot_[j] = static_cast<int>(it - fb_.begin());
+    if (it != fb_.end())
+      tracked_slot_[j] = static_cast<int>(it - fb_.begin());
     else if (feedforward_)
       bad("reference feedforward needs the tracked state " + std::to_string(tracked_[j]) +
           " among the feedback states");
@@ -162,7 +163,8 @@ const Eigen::Vector4d& DController::update(const Eigen::Ref<const Eigen::VectorX
     r_prev_ = reference;
     have_reference_ = true;
   }
-  const double speed = schedule_on_ == ScheduleVariable::Reference ? reference[2] : std::hypot(x[tracked_[2]], x[tracked_[3]]);
+  const double speed =
+      schedule_on_ == ScheduleVariable::Reference ? reference[2] : std::hypot(x[tracked_[2]], x[tracked_[3]]);
   // One design: its gains as they are; a schedule: interpolated into the scratch.
   const Eigen::MatrixXd* Kx = &schedule_.front().Kx;
   const Eigen::Matrix4d* Ki = &schedule_.front().Ki;
@@ -247,7 +249,8 @@ DController load_dcontroller(const std::string& path) {
   const auto tracked = r.values<int>("tracked_states", 4);
   const bool ff = r.values<int>("reference_feedforward", 1)[0] != 0;
   const std::string on = r.word("schedule_on");
-  if (on != "reference" && on != "measured") r.fail("schedule_on: expected 'reference' or 'measured', got '" + on + "'");
+  if (on != "reference" && on != "measured")
+    r.fail("schedule_on: expected 'reference' or 'measured', got '" + on + "'");
   const int m = r.values<int>("designs", 1)[0];
   if (m < 1) r.fail("designs: expected at least 1, got " + std::to_string(m));
   std::vector<LqGains> schedule(static_cast<std::size_t>(m));

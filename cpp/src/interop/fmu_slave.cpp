@@ -104,14 +104,14 @@ const Variable& Slave::lookup(unsigned vr) const {
 double Slave::param(Group g, int index) const { return value(lookup(value_reference(g, index))); }
 
 void Slave::set_value(const Variable& v, double x, Type as) {
-  if (!same_api(v.type, as))
-    throw std::invalid_argument("FMU: " + v.name + " is " + type_word(v.type));
+  if (!same_api(v.type, as)) throw std::invalid_argument("FMU: " + v.name + " is " + type_word(v.type));
   if (v.causality == Causality::Output || v.causality == Causality::Independent)
     throw std::invalid_argument("FMU: " + v.name + " is an output and cannot be set");
   if (initialised_ && v.variability == Variability::Fixed)
     throw std::invalid_argument("FMU: " + v.name +
                                 " is a fixed parameter: it can only be set before the end of initialisation");
-  if (!std::isfinite(x)) throw std::invalid_argument("FMU: " + v.name + " = " + show(x) + " is invalid: must be finite");
+  if (!std::isfinite(x))
+    throw std::invalid_argument("FMU: " + v.name + " = " + show(x) + " is invalid: must be finite");
   if (v.type == Type::Enumeration) {
     const Enumeration& e = enumeration_of(v);
     if (x < 1 || x > static_cast<double>(e.items.size())) {
@@ -272,8 +272,7 @@ void Slave::ensure_model() {
     std::ostringstream os;
     os << "trim at trim_speed = " << c.speed << " m/s, trim_flight_path_angle = " << c.flight_path_angle
        << " rad, trim_turn_rate = " << c.turn_rate << " rad/s, trim_sideslip = " << c.sideslip
-       << " rad, trim_altitude = " << c.altitude << " m: " << r.message << " (residual norm " << r.residual_norm
-       << ")";
+       << " rad, trim_altitude = " << c.altitude << " m: " << r.message << " (residual norm " << r.residual_norm << ")";
     if (!r.success)
       throw SolverError("trim", "FMU initialisation", -1, "TRIM_NOT_CONVERGED", t0_, "the " + os.str() + " failed");
     x0 = r.x;
@@ -289,8 +288,10 @@ void Slave::ensure_model() {
       if (i >= 0)
         x0[i] = x;
       else if (x != 0.0)
-        throw std::invalid_argument("FMU: " + v.name + " = " + show(x) + " is invalid: the model's options "
-                                    "have no state " + v.name.substr(0, v.name.size() - 2) + ", so it must be 0");
+        throw std::invalid_argument("FMU: " + v.name + " = " + show(x) +
+                                    " is invalid: the model's options "
+                                    "have no state " +
+                                    v.name.substr(0, v.name.size() - 2) + ", so it must be 0");
     }
   }
   const IntegratorOptions opts = integrator_options(n);
@@ -328,7 +329,8 @@ void Slave::initialise() {
     // Deviations from the trim: inputs equal to the trim's absolute values add it twice.
     if (trim_u.cwiseAbs().maxCoeff() > tol && (given - trim_u).cwiseAbs().maxCoeff() < tol)
       warnings_.push_back("inputs_relative_to_trim = true, but the inputs hold the trim's absolute values (" +
-                          list(given) + "): the model gets twice the trim. The inputs are deviations from "
+                          list(given) +
+                          "): the model gets twice the trim. The inputs are deviations from "
                           "the trim here: set them to 0 to hold it");
   } else if ((given - trim_u).cwiseAbs().maxCoeff() > tol) {
     warnings_.push_back("the FMU starts at the trim of its current parameters, which needs " + list(trim_u) +
@@ -416,10 +418,8 @@ double Slave::output(const Variable& v) {
     case Group::Load:
       refresh_outputs();
       return load_outputs()[static_cast<std::size_t>(v.index)].value(loads_, model_->parameters());
-    case Group::TrimInput:
-      return trim_u_[v.index];
-    default:
-      throw std::logic_error("FMU: " + v.name + " is not an output");
+    case Group::TrimInput: return trim_u_[v.index];
+    default: throw std::logic_error("FMU: " + v.name + " is not an output");
   }
 }
 
@@ -512,7 +512,8 @@ Slave::State Slave::deserialize(const char* data, std::size_t size) {
   s.t0 = r.get<double>();
   s.t = r.get<double>();
   const auto nx = r.get<std::uint64_t>();
-  if (nx > static_cast<std::uint64_t>(kMaxStates)) throw std::invalid_argument("FMU: the serialized state has a wrong size");
+  if (nx > static_cast<std::uint64_t>(kMaxStates))
+    throw std::invalid_argument("FMU: the serialized state has a wrong size");
   s.x.resize(static_cast<Eigen::Index>(nx));
   for (Eigen::Index i = 0; i < s.x.size(); ++i) s.x[i] = r.get<double>();
   for (int i = 0; i < s.trim_u.size(); ++i) s.trim_u[i] = r.get<double>();

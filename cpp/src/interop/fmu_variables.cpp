@@ -69,7 +69,7 @@ std::string state_description(const StateTableEntry& e) {
   const std::string block = e.block->name, name = e.row->name;
   if (block == "flapping")
     d += e.row->rotor == RotorRole::Angle ? " (quasi-steady value with flapping = quasi_steady)"
-                                           : " (0 with flapping = quasi_steady)";
+                                          : " (0 with flapping = quasi_steady)";
   else if (block == "flybar")
     d += " (0 with flybar = none)";
   else if (block == "rotor_speed")
@@ -134,7 +134,10 @@ std::vector<Variable> build_table() {
   const char* wind[] = {"wind_north", "wind_east", "wind_down"};
   for (int i = 0; i < 3; ++i)
     add(Group::Input, 4 + i, wind[i], Type::Real, Causality::Input, Variability::Continuous, "m/s",
-        std::string("uniform wind, earth axes (NED), ") + (i == 0 ? "north" : i == 1 ? "east" : "down") +
+        std::string("uniform wind, earth axes (NED), ") +
+            (i == 0   ? "north"
+             : i == 1 ? "east"
+                      : "down") +
             " component, held over each step");
   range(add(Group::Input, 7, "throttle", Type::Real, Causality::Input, Variability::Continuous, "",
             "engine throttle, 0 to 1 (used with rotor_speed = throttle, ignored otherwise)", 0.0),
@@ -160,8 +163,8 @@ std::vector<Variable> build_table() {
     const auto& f = fields[i];
     // min/max: the field's physical range (an open end as given: the model refuses the
     // bound itself when the FMU is initialised or the parameter is set).
-    range(add(Group::Airframe, static_cast<int>(i), f.key, f.integer ? Type::Integer : Type::Real,
-              Causality::Parameter, Variability::Tunable, f.unit, f.doc, defaults.get(f.key)),
+    range(add(Group::Airframe, static_cast<int>(i), f.key, f.integer ? Type::Integer : Type::Real, Causality::Parameter,
+              Variability::Tunable, f.unit, f.doc, defaults.get(f.key)),
           f.range.min, f.range.max);
   }
 
@@ -203,8 +206,8 @@ std::vector<Variable> build_table() {
 
   for (std::size_t i = 0; i < states.size(); ++i) {
     const std::string name = states[i].row->name;
-    add(Group::InitialState, static_cast<int>(i), name + "_0", Type::Real, Causality::Parameter,
-        Variability::Fixed, states[i].row->unit, "initial " + name + " (used when start_at_trim = false)");
+    add(Group::InitialState, static_cast<int>(i), name + "_0", Type::Real, Causality::Parameter, Variability::Fixed,
+        states[i].row->unit, "initial " + name + " (used when start_at_trim = false)");
   }
 
   add(Group::Trim, 0, "start_at_trim", Type::Boolean, Causality::Parameter, Variability::Fixed, "",
@@ -226,8 +229,7 @@ std::vector<Variable> build_table() {
             "trim: altitude (the start position is (0, 0, -trim_altitude))"),
         -1000.0, 11000.0);
   add(Group::Trim, 6, "inputs_relative_to_trim", Type::Boolean, Causality::Parameter, Variability::Fixed, "",
-      "the inputs theta0 ... theta0t are deviations from the trim inputs (the model gets trim_<input> + input)",
-      0.0);
+      "the inputs theta0 ... theta0t are deviations from the trim inputs (the model gets trim_<input> + input)", 0.0);
   return t;
 }
 
@@ -269,11 +271,11 @@ struct BaseUnit {
 };
 const std::map<std::string, BaseUnit>& base_units() {
   static const std::map<std::string, BaseUnit> u = {
-      {"kg", {1, 0, 0, 0, 0}},      {"kg m^2", {1, 2, 0, 0, 0}}, {"m/s^2", {0, 1, -2, 0, 0}},
-      {"kg/m^3", {1, -3, 0, 0, 0}}, {"K", {0, 0, 0, 1, 0}},      {"m", {0, 1, 0, 0, 0}},
-      {"1/rad", {0, 0, 0, 0, -1}},  {"rad", {0, 0, 0, 0, 1}},    {"rad/s", {0, 0, -1, 0, 1}},
-      {"N m/rad", {1, 2, -2, 0, -1}}, {"m^2", {0, 2, 0, 0, 0}},  {"m/s", {0, 1, -1, 0, 0}},
-      {"N", {1, 1, -2, 0, 0}},      {"N m", {1, 2, -2, 0, 0}},   {"s", {0, 0, 1, 0, 0}},
+      {"kg", {1, 0, 0, 0, 0}},        {"kg m^2", {1, 2, 0, 0, 0}}, {"m/s^2", {0, 1, -2, 0, 0}},
+      {"kg/m^3", {1, -3, 0, 0, 0}},   {"K", {0, 0, 0, 1, 0}},      {"m", {0, 1, 0, 0, 0}},
+      {"1/rad", {0, 0, 0, 0, -1}},    {"rad", {0, 0, 0, 0, 1}},    {"rad/s", {0, 0, -1, 0, 1}},
+      {"N m/rad", {1, 2, -2, 0, -1}}, {"m^2", {0, 2, 0, 0, 0}},    {"m/s", {0, 1, -1, 0, 0}},
+      {"N", {1, 1, -2, 0, 0}},        {"N m", {1, 2, -2, 0, 0}},   {"s", {0, 0, 1, 0, 0}},
   };
   return u;
 }
@@ -312,8 +314,8 @@ const std::vector<LoadOutput>& load_outputs() {
   static const std::vector<LoadOutput> out = [] {
     std::vector<LoadOutput> o;
     const char* parts[] = {"main_rotor", "tail_rotor", "fuselage", "tailplane", "fin", "total"};
-    const char* meaning[] = {"main rotor", "tail rotor", "fuselage", "horizontal tailplane", "vertical fin",
-                             "sum of the components (eq. 2)"};
+    const char* meaning[] = {"main rotor",           "tail rotor",   "fuselage",
+                             "horizontal tailplane", "vertical fin", "sum of the components (eq. 2)"};
     using L = const ComponentLoads<double>&;
     using P = const HelicopterParameters&;
     for (int c = 0; c < 6; ++c)
@@ -343,8 +345,8 @@ const std::vector<LoadOutput>& load_outputs() {
     o.push_back({"tr_thrust", "N", "tail rotor thrust", [](L l, P) { return l.tr_thrust; }});
     o.push_back({"tr_torque", "N m", "tail rotor shaft torque required", [](L l, P) { return l.tr_torque; }});
     o.push_back({"tr_lambda0", "", "tail rotor inflow ratio", [](L l, P) { return l.tr_lambda0; }});
-    o.push_back({"air_density", "kg/m^3", "air density at the helicopter's altitude (ISA)",
-                 [](L l, P) { return l.density; }});
+    o.push_back(
+        {"air_density", "kg/m^3", "air density at the helicopter's altitude (ISA)", [](L l, P) { return l.density; }});
     o.push_back({"blade_theta1c", "rad", "main rotor blade cyclic pitch theta1c after the mixer (eq. 13)",
                  [](L l, P) { return l.blade_cyclic[0]; }});
     o.push_back({"blade_theta1s", "rad", "main rotor blade cyclic pitch theta1s after the mixer (eq. 13)",
@@ -378,10 +380,10 @@ const std::vector<Enumeration>& enumerations() {
       if constexpr (!std::is_same_v<T, bool>) out.push_back(from_table<T>());
     });
     out.push_back({"InputChange",
-       "CVODE's treatment of an input change at a communication point",
-       {{"restart", "CVodeReInit with CVODE's first-step estimate"},
-        {"restart_keep_step", "CVodeReInit with the last step as the first"},
-        {"continue", "no restart: stop exactly at the point and go on with CVODE's history"}}});
+                   "CVODE's treatment of an input change at a communication point",
+                   {{"restart", "CVodeReInit with CVODE's first-step estimate"},
+                    {"restart_keep_step", "CVodeReInit with the last step as the first"},
+                    {"continue", "no restart: stop exactly at the point and go on with CVODE's history"}}});
     return out;
   }();
   return e;
@@ -493,8 +495,7 @@ Description describe(const std::map<std::string, double>& starts, const Descript
     << "  generationTool=\""
     << escape(options.generation_tool.empty() ? std::string("SimModHeli ") + kVersion : options.generation_tool)
     << "\"\n";
-  if (!options.generation_date.empty())
-    x << "  generationDateAndTime=\"" << escape(options.generation_date) << "\"\n";
+  if (!options.generation_date.empty()) x << "  generationDateAndTime=\"" << escape(options.generation_date) << "\"\n";
   x << "  variableNamingConvention=\"flat\"\n  numberOfEventIndicators=\"0\">\n\n";
   x << "  <CoSimulation\n    modelIdentifier=\"" << kModelIdentifier << "\"\n"
     << "    needsExecutionTool=\"false\"\n    canHandleVariableCommunicationStepSize=\"true\"\n"
@@ -550,8 +551,8 @@ Description describe(const std::map<std::string, double>& starts, const Descript
   for (std::size_t i = 0; i < vars.size(); ++i) {
     const Variable& v = vars[i];
     x << "    <!-- " << i + 1 << " -->\n    <ScalarVariable name=\"" << escape(v.name) << "\" valueReference=\""
-      << v.value_reference << "\" description=\"" << escape(v.description) << "\" causality=\""
-      << name(v.causality) << "\" variability=\"" << name(v.variability) << "\"";
+      << v.value_reference << "\" description=\"" << escape(v.description) << "\" causality=\"" << name(v.causality)
+      << "\" variability=\"" << name(v.variability) << "\"";
     if (v.causality == Causality::Output) {
       x << " initial=\"calculated\"";
       outputs.push_back(static_cast<int>(i) + 1);
@@ -594,8 +595,7 @@ std::vector<std::pair<unsigned, double>> parse_start_values(const std::string& t
   int number_of_line = 0;
   bool have_guid = false;
   auto bad = [&](const std::string& why) {
-    throw std::invalid_argument(std::string(kStartValuesFile) + " line " + std::to_string(number_of_line) + ": " +
-                                why);
+    throw std::invalid_argument(std::string(kStartValuesFile) + " line " + std::to_string(number_of_line) + ": " + why);
   };
   while (std::getline(in, line)) {
     ++number_of_line;
@@ -607,7 +607,8 @@ std::vector<std::pair<unsigned, double>> parse_start_values(const std::string& t
       std::string g;
       fields >> g;
       if (g != guid())
-        bad("the guid " + g + " is not this binary's, " + guid() + ": rebuild the FMU with the same SimModHeli version");
+        bad("the guid " + g + " is not this binary's, " + guid() +
+            ": rebuild the FMU with the same SimModHeli version");
       have_guid = true;
       continue;
     }

@@ -57,8 +57,7 @@ namespace {
 void check_finite(const char* what, const std::vector<std::string>& names,
                   const Eigen::Ref<const Eigen::VectorXd>& values) {
   if (values.size() != static_cast<Eigen::Index>(names.size()))  // build the message only on failure
-    check_size((std::string("Helicopter: ") + what + " size").c_str(), static_cast<long>(names.size()),
-               values.size());
+    check_size((std::string("Helicopter: ") + what + " size").c_str(), static_cast<long>(names.size()), values.size());
   for (Eigen::Index i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i])) {
       std::ostringstream os;
@@ -89,7 +88,8 @@ std::string Helicopter::state_bound_message(const Eigen::Ref<const Eigen::Vector
   const auto fill = [&what](const char* key, double v) {
     std::ostringstream n;
     n << v;
-    for (std::size_t at; (at = what.find(key)) != std::string::npos;) what.replace(at, std::string(key).size(), n.str());
+    for (std::size_t at; (at = what.find(key)) != std::string::npos;)
+      what.replace(at, std::string(key).size(), n.str());
   };
   fill("{ratio}", b.value);
   fill("{factor}", b.factor);
@@ -106,7 +106,8 @@ std::string Helicopter::state_bound_message(const Eigen::Ref<const Eigen::Vector
 void Helicopter::check_state(const Eigen::Ref<const Eigen::VectorXd>& x, const char* who, const char* vector) const {
   if (x.size() != n_states_)  // build the message only on failure
     check_size((std::string(who) + ": " + (vector ? vector : "state") + " size").c_str(), n_states_, x.size());
-  if (const int i = state_bound_violation(x); i >= 0) throw std::invalid_argument(state_bound_message(x, i, who, vector));
+  if (const int i = state_bound_violation(x); i >= 0)
+    throw std::invalid_argument(state_bound_message(x, i, who, vector));
 }
 
 void Helicopter::check_input(const Eigen::Ref<const Eigen::VectorXd>& u) const {

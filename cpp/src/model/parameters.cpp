@@ -259,8 +259,10 @@ void HelicopterParameters::validate() const {
   // I = [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]] is positive definite iff the diagonal is
   // positive and the x-z block has a positive determinant.
   if (!(Ixx * Izz - Ixz * Ixz > 0.0))
-    fail("Ixz", Ixz, "the inertia tensor [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]] is not positive "
-                     "definite (needs Ixz^2 < Ixx*Izz = " + format_value(Ixx * Izz) + ")");
+    fail("Ixz", Ixz,
+         "the inertia tensor [[Ixx,0,-Ixz],[0,Iyy,0],[-Ixz,0,Izz]] is not positive "
+         "definite (needs Ixz^2 < Ixx*Izz = " +
+             format_value(Ixx * Izz) + ")");
   // Triangle inequality of a real body: each moment <= the sum of the other two, both for
   // the diagonal moments and the principal moments (a small relative tolerance admits the
   // equality of a flat body).
@@ -272,9 +274,9 @@ void HelicopterParameters::validate() const {
     const double mean = 0.5 * (Ixx + Izz), half = std::hypot(0.5 * (Ixx - Izz), Ixz);
     const double i_max = mean + half, i_min = mean - half;  // principal moments of the x-z block
     if (i_max > Iyy + i_min + tol)
-      fail("Ixz", Ixz, "the principal moments of inertia (" + format_value(i_min) + ", " +
-                           format_value(Iyy) + ", " + format_value(i_max) +
-                           ") violate the triangle inequality");
+      fail("Ixz", Ixz,
+           "the principal moments of inertia (" + format_value(i_min) + ", " + format_value(Iyy) + ", " +
+               format_value(i_max) + ") violate the triangle inequality");
   }
   // Rotor geometry: the blade chord within the radius, the paddles within the rotor.
   if (!(mr_chord < mr_radius))
@@ -282,15 +284,15 @@ void HelicopterParameters::validate() const {
   if (!(tr_chord < tr_radius))
     fail("tr_chord", tr_chord, "the blade chord must be smaller than tr_radius = " + format_value(tr_radius));
   if (!(flybar_R1 < flybar_R2))
-    fail("flybar_R1", flybar_R1, "the paddles' inner radius must be smaller than flybar_R2 = " +
-                                     format_value(flybar_R2));
+    fail("flybar_R1", flybar_R1,
+         "the paddles' inner radius must be smaller than flybar_R2 = " + format_value(flybar_R2));
   if (!(flybar_R2 <= mr_radius))
-    fail("flybar_R2", flybar_R2, "the paddles must not reach beyond the main rotor radius mr_radius = " +
-                                     format_value(mr_radius));
+    fail("flybar_R2", flybar_R2,
+         "the paddles must not reach beyond the main rotor radius mr_radius = " + format_value(mr_radius));
   // Landing gear: the skids have a length.
   if (!(gear_x_rear < gear_x_front))
-    fail("gear_x_rear", gear_x_rear, "the rear contact points must lie behind the front ones, gear_x_front = " +
-                                         format_value(gear_x_front));
+    fail("gear_x_rear", gear_x_rear,
+         "the rear contact points must lie behind the front ones, gear_x_front = " + format_value(gear_x_front));
 }
 
 }  // namespace simmodheli

@@ -68,8 +68,8 @@ IntegratorStats ErkIntegrator::Impl::current_counts() const {
   return s;
 }
 
-ErkIntegrator::ErkIntegrator(std::shared_ptr<OdeSystem> system, double t0,
-                             const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options)
+ErkIntegrator::ErkIntegrator(std::shared_ptr<OdeSystem> system, double t0, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                             const IntegratorOptions& options)
     : Integrator(t0, x0, options.max_steps), impl_(std::make_unique<Impl>()) {
   const int n = sundials::checked_size("ErkIntegrator", system.get());
   check_point("ErkIntegrator", t0, x0, n);

@@ -36,7 +36,8 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
     throw std::invalid_argument(os.str());
   }
   if (N < 1) throw std::invalid_argument("simulate_closed_loop: references: expected at least 1 sample, got 0");
-  if (!in.references.allFinite()) throw std::invalid_argument("simulate_closed_loop: the references are not all finite");
+  if (!in.references.allFinite())
+    throw std::invalid_argument("simulate_closed_loop: the references are not all finite");
   const bool noisy = in.noise.size() > 0, windy = in.wind.size() > 0;
   if (noisy && (in.noise.rows() != n || in.noise.cols() != N)) {
     std::ostringstream os;
@@ -49,9 +50,10 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
   if (windy && (in.wind.rows() != 3 || in.wind.cols() != n_wind)) {
     std::ostringstream os;
     os << "simulate_closed_loop: wind: expected shape (3, " << n_wind << ")"
-       << (hold ? "" : " (" + to_string(in.wind_interpolation) + " interpolation: one sample per sample time and the end time)")
-       << ", got ("
-       << in.wind.rows() << ", " << in.wind.cols() << ")";
+       << (hold ? ""
+                : " (" + to_string(in.wind_interpolation) +
+                      " interpolation: one sample per sample time and the end time)")
+       << ", got (" << in.wind.rows() << ", " << in.wind.cols() << ")";
     throw std::invalid_argument(os.str());
   }
   if ((noisy && !in.noise.allFinite()) || (windy && !in.wind.allFinite()))
@@ -59,8 +61,8 @@ ClosedLoopSolution simulate_closed_loop(std::shared_ptr<const Helicopter> model,
   const bool injected = in.actuator_signal.size() > 0;
   if (injected && (in.actuator_signal.rows() != 4 || in.actuator_signal.cols() != N)) {
     std::ostringstream os;
-    os << "simulate_closed_loop: actuator_signal: expected shape (4, " << N << "), got ("
-       << in.actuator_signal.rows() << ", " << in.actuator_signal.cols() << ")";
+    os << "simulate_closed_loop: actuator_signal: expected shape (4, " << N << "), got (" << in.actuator_signal.rows()
+       << ", " << in.actuator_signal.cols() << ")";
     throw std::invalid_argument(os.str());
   }
   if (injected && !in.actuator_signal.allFinite())

@@ -19,8 +19,7 @@ constexpr int kJacobianFailed = -6;  // ARK_LSETUP_FAIL: the linear part could n
 ExponentialRk4Integrator::ExponentialRk4Integrator(std::shared_ptr<OdeSystem> system, double t0,
                                                    const Eigen::Ref<const Eigen::VectorXd>& x0,
                                                    const IntegratorOptions& options)
-    : FixedStepIntegrator("ETDRK4", "ExponentialRk4Integrator", Method::Etdrk4, std::move(system), t0, x0,
-                          options) {
+    : FixedStepIntegrator("ETDRK4", "ExponentialRk4Integrator", Method::Etdrk4, std::move(system), t0, x0, options) {
   for (Eigen::VectorXd* v : {&d_, &a_, &b_, &c_, &n1_, &n2_, &n3_, &n4_, &stage_, &f_, &tmp_}) v->resize(size());
   threshold_ = options.relinearization_threshold;
   if (threshold_ > 0.0) s_.resize(system_->n_scheduling());
@@ -143,7 +142,7 @@ void ExponentialRk4Integrator::step(double t, double h, const Eigen::VectorXd& x
   //   c = e^{hL/2} a + h/2 phi1(hL/2) (2 N(b) - N(x))
   //   d' = e^{hL} d + h [b1 N(x) + b2 (N(a) + N(b)) + b4 N(c)].
   first_remainder(t, h, x, n1_);  // may take L again, and with it m_
-  const StepMatrices& m = *m_;     // for this h
+  const StepMatrices& m = *m_;    // for this h
   d_ = x - x_lin_;
   f_.noalias() = m.E2 * d_;
   a_ = f_;

@@ -76,8 +76,7 @@ ErkTable erk_table_from_string(const std::string& name) {
   throw std::invalid_argument("erk_table = '" + name + "' is not one of " + known);
 }
 
-FunctionOdeSystem::FunctionOdeSystem(int n, Rhs rhs, Jacobian jac)
-    : n_(n), rhs_(std::move(rhs)), jac_(std::move(jac)) {
+FunctionOdeSystem::FunctionOdeSystem(int n, Rhs rhs, Jacobian jac) : n_(n), rhs_(std::move(rhs)), jac_(std::move(jac)) {
   if (n <= 0) throw std::invalid_argument("FunctionOdeSystem: n must be positive, got " + std::to_string(n));
   if (!rhs_) throw std::invalid_argument("FunctionOdeSystem: the right-hand side is empty");
 }
@@ -132,7 +131,8 @@ void Integrator::check_point(const char* who, double t0, const Eigen::Ref<const 
 }
 
 void Integrator::check_advance(double t_out) const {
-  if (!std::isfinite(t_out)) throw std::invalid_argument(std::string(solver_name()) + " advance_to: t_out is not finite");
+  if (!std::isfinite(t_out))
+    throw std::invalid_argument(std::string(solver_name()) + " advance_to: t_out is not finite");
   if (t_out < t_) {
     std::ostringstream os;
     os.precision(17);

@@ -24,8 +24,16 @@ Eigen::VectorXd balance(Eigen::MatrixXd& A) {
       if (c == 0.0 || r == 0.0) continue;
       double f = 1.0, cc = c, rr = r;
       const double s = c + r;
-      while (cc < rr / 2.0) { cc *= 2.0; rr /= 2.0; f *= 2.0; }
-      while (cc >= rr * 2.0) { cc /= 2.0; rr *= 2.0; f /= 2.0; }
+      while (cc < rr / 2.0) {
+        cc *= 2.0;
+        rr /= 2.0;
+        f *= 2.0;
+      }
+      while (cc >= rr * 2.0) {
+        cc /= 2.0;
+        rr *= 2.0;
+        f /= 2.0;
+      }
       if (cc + rr < 0.95 * s) {
         changed = true;
         d[i] *= f;

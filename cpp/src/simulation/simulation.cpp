@@ -16,8 +16,7 @@ InputVector<double> HelicopterInputOde::input(double t, const Eigen::VectorXd& x
   const InputVector<double> u = u_(t, x);
   if (u.size() != model_->n_inputs()) {
     std::ostringstream os;
-    os << "the input function returned " << u.size() << " inputs at t = " << t << ", expected "
-       << model_->n_inputs();
+    os << "the input function returned " << u.size() << " inputs at t = " << t << ", expected " << model_->n_inputs();
     throw std::invalid_argument(os.str());
   }
   for (int i = 0; i < u.size(); ++i)
@@ -35,8 +34,7 @@ void HelicopterInputOde::rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& 
   model_->derivatives<double>(x, input(t, x), xdot, nullptr, calm_ ? nullptr : &wind_);
 }
 
-void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                  Eigen::Ref<Eigen::MatrixXd> J) {
+void HelicopterInputOde::jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
   if (const int i = model_->state_bound_violation(x); i >= 0) throw RecoverableError(model_->state_bound_message(x, i));
   B_.resize(model_->n_states(), model_->n_inputs());
   model_->jacobian(x, input(t, x), J, B_, calm_ ? nullptr : &wind_);
@@ -74,8 +72,8 @@ void check_wind(const char* who, const Eigen::Vector3d& w) {
 
 Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
                                  double t_final, const Eigen::Ref<const Eigen::VectorXd>& u,
-                                 const Eigen::VectorXd& t_eval, const IntegratorOptions& options,
-                                 bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
+                                 const Eigen::VectorXd& t_eval, const IntegratorOptions& options, bool raise_on_failure,
+                                 const Eigen::Vector3d& wind_ned) {
   model->check_state(x0, "simulate", "x0");
   model->check_input(u);
   check_wind("simulate", wind_ned);
@@ -84,17 +82,17 @@ Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const 
   return run(ode, x0, t_final, t_eval, options, raise_on_failure);
 }
 
-Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  double t_final, InputFunction u, const Eigen::VectorXd& t_eval,
-                  const IntegratorOptions& options, bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t_final,
+                  InputFunction u, const Eigen::VectorXd& t_eval, const IntegratorOptions& options,
+                  bool raise_on_failure, const Eigen::Vector3d& wind_ned) {
   model->check_state(x0, "simulate", "x0");
   check_wind("simulate", wind_ned);
   return run(std::make_shared<HelicopterInputOde>(model, std::move(u), wind_ned), x0, t_final, t_eval, options,
              raise_on_failure);
 }
 
-Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                     double t0, const IntegratorOptions& options, InputChange on_input_change)
+Simulator::Simulator(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t0,
+                     const IntegratorOptions& options, InputChange on_input_change)
     : model_((model->check_state(x0, "Simulator", "x0"), model)),
       ode_(std::make_shared<HelicopterOde>(model_, Eigen::VectorXd::Zero(model_->n_inputs()))),
       integ_(make_integrator(ode_, t0, x0, options)),

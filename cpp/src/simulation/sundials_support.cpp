@@ -50,7 +50,7 @@ int eigen_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realt
   const auto& perm = c->lu.permutationP().indices();
   for (Eigen::Index i = 0; i < n; ++i) w[perm[i]] = bd[i];
   const double* lu = c->lu.matrixLU().data();  // column-major, leading dimension n
-  for (Eigen::Index j = 0; j < n; ++j) {  // L (unit diagonal)
+  for (Eigen::Index j = 0; j < n; ++j) {       // L (unit diagonal)
     const double wj = w[j];
     const double* col = lu + j * n;
     for (Eigen::Index i = j + 1; i < n; ++i) w[i] -= col[i] * wj;
@@ -221,8 +221,10 @@ booleantype inv_test(N_Vector x, N_Vector z) {
   double* zd = data(z);
   booleantype ok = SUNTRUE;
   for (sunindextype i = 0, n = length(z); i < n; ++i) {
-    if (xd[i] == 0.0) ok = SUNFALSE;
-    else zd[i] = 1.0 / xd[i];
+    if (xd[i] == 0.0)
+      ok = SUNFALSE;
+    else
+      zd[i] = 1.0 / xd[i];
   }
   return ok;
 }
@@ -411,7 +413,8 @@ SUNMatrix new_matrix(sunindextype n, SUNContext ctx) {
 
 Context make_context(const char* who) {
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0 || !ctx) throw std::runtime_error(std::string(who) + ": SUNContext_Create failed");
+  if (SUNContext_Create(nullptr, &ctx) != 0 || !ctx)
+    throw std::runtime_error(std::string(who) + ": SUNContext_Create failed");
   return Context(ctx);
 }
 
@@ -509,7 +512,8 @@ void check_initial_step(const char* who, double h) {
 int checked_size(const char* who, const OdeSystem* system) {
   if (!system) throw std::invalid_argument(std::string(who) + ": system is null");
   const int n = system->size();
-  if (n <= 0) throw std::invalid_argument(std::string(who) + ": system size must be positive, got " + std::to_string(n));
+  if (n <= 0)
+    throw std::invalid_argument(std::string(who) + ": system size must be positive, got " + std::to_string(n));
   return n;
 }
 
@@ -527,12 +531,11 @@ void Callbacks::fail(const SolverCalls& api, void* mem, const char* function, in
   fail(api.solver, function, flag, api.name_of(flag), tcur);
 }
 
-void Callbacks::error_handler(int code, const char* module, const char* function, char* msg,
-                              void* user_data) noexcept {
+void Callbacks::error_handler(int code, const char* module, const char* function, char* msg, void* user_data) noexcept {
   auto* self = static_cast<Callbacks*>(user_data);
   try {
-    std::string text = std::string(module ? module : "SUNDIALS") + "/" + (function ? function : "?") + ": " +
-                       (msg ? msg : "");
+    std::string text =
+        std::string(module ? module : "SUNDIALS") + "/" + (function ? function : "?") + ": " + (msg ? msg : "");
     if (code == 99)  // CV_WARNING == ARK_WARNING
       self->warnings.push_back(std::move(text));
     else

@@ -50,7 +50,7 @@ LinearSolver eigen_lu_solver(int n, SUNContext ctx);
 
 /// The solver-specific calls the wrappers' error paths need (CVODE, ARKODE's ERKStep).
 struct SolverCalls {
-  const char* solver;                          // "CVODE"
+  const char* solver;                           // "CVODE"
   int (*current_time)(void* mem, realtype* t);  // CVodeGetCurrentTime
   char* (*flag_name)(long flag);                // CVodeGetReturnFlagName (malloc'ed)
   /// The name of a return flag ("CV_TOO_MUCH_WORK").
@@ -78,8 +78,7 @@ struct Callbacks {
   /// non-finite derivative) or -1 (fatal: any other exception, kept for the rethrow).
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept;
   /// CVErrHandlerFn / ARKErrHandlerFn: the message is stored (warnings apart), never printed.
-  static void error_handler(int code, const char* module, const char* function, char* msg,
-                            void* user_data) noexcept;
+  static void error_handler(int code, const char* module, const char* function, char* msg, void* user_data) noexcept;
   /// The dense Jacobian (CVLsJacFn), for CVODE's Newton iteration.
   static int jacobian(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user_data, N_Vector, N_Vector,
                       N_Vector) noexcept;
@@ -98,8 +97,7 @@ struct Callbacks {
   void clear();
   /// Throw SolverError(solver, function, flag, flag_name, t) with the solver's message and
   /// the callback's cause; a callback's own exception becomes the nested one.
-  [[noreturn]] void fail(const char* solver, const char* function, int flag, const std::string& flag_name,
-                         double t);
+  [[noreturn]] void fail(const char* solver, const char* function, int flag, const std::string& flag_name, double t);
   /// The same at the solver's current time (mem may be null: t = 0).
   [[noreturn]] void fail(const SolverCalls& api, void* mem, const char* function, int flag);
   /// fail(api, mem, function, flag) for a negative flag (a SUNDIALS call that failed).

@@ -53,7 +53,8 @@ inline void expect_jacobian_matches_central_differences(const Helicopter& h, con
   for (int j = 0; j < n + m; ++j) {
     for (int i = 0; i < n; ++i) {
       const double ad = j < n ? A(i, j) : B(i, j - n);
-      EXPECT_NEAR(ad, fd(i, j), tolerance * (1.0 + std::abs(fd(i, j)))) << "d " << h.state_names()[i] << " / d " << wrt[j];
+      EXPECT_NEAR(ad, fd(i, j), tolerance * (1.0 + std::abs(fd(i, j))))
+          << "d " << h.state_names()[i] << " / d " << wrt[j];
     }
   }
 }

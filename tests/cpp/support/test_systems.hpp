@@ -14,8 +14,8 @@ namespace simmodheli::test {
 /// `failures_left` calls after t = 0.3, counting them down: a retried step must succeed.
 inline std::shared_ptr<FunctionOdeSystem> flaky_decay(int& failures_left, const char* message = "try again") {
   return std::make_shared<FunctionOdeSystem>(
-      1, [&failures_left, message](double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                   Eigen::Ref<Eigen::VectorXd> d) {
+      1,
+      [&failures_left, message](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
         if (t > 0.3 && failures_left > 0) {
           --failures_left;
           throw RecoverableError(message);

@@ -42,11 +42,11 @@ struct TrimChecks {
 
 struct TrimResult {
   bool success = false;
-  std::string message;          ///< the solver's verdict, and why a converged iterate is not a trim
-  std::string beyond_limits;    ///< the inputs beyond their actuator limits, by name ("" if none)
-  Eigen::VectorXd x;            ///< the full state at t = 0 (psi = heading, position (0, 0, -altitude))
-  Eigen::VectorXd u;            ///< the model's n_inputs() inputs
-  Eigen::VectorXd residuals;    ///< one per equation, names in residual_names
+  std::string message;        ///< the solver's verdict, and why a converged iterate is not a trim
+  std::string beyond_limits;  ///< the inputs beyond their actuator limits, by name ("" if none)
+  Eigen::VectorXd x;          ///< the full state at t = 0 (psi = heading, position (0, 0, -altitude))
+  Eigen::VectorXd u;          ///< the model's n_inputs() inputs
+  Eigen::VectorXd residuals;  ///< one per equation, names in residual_names
   std::vector<std::string> residual_names;
   double residual_norm = 0.0;
   long function_evaluations = 0, jacobian_evaluations = 0, iterations = 0;

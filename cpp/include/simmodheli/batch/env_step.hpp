@@ -36,8 +36,8 @@ double env_wrap_angle(double a);
 /// The observations, and with the action rates the reward's cost and the terminations,
 /// of m members.
 struct EnvEvaluation {
-  EnvRows obs;                                   ///< (kEnvObservations, m), no noise
-  Eigen::VectorXd cost, rate_cost;               ///< (m): |e|^2 weighted, |rate|^2
+  EnvRows obs;                                        ///< (kEnvObservations, m), no noise
+  Eigen::VectorXd cost, rate_cost;                    ///< (m): |e|^2 weighted, |rate|^2
   Eigen::Matrix<bool, Eigen::Dynamic, 1> terminated;  ///< (m), see EnvRewardTerms
 };
 

@@ -106,7 +106,7 @@ struct TrimCase {
 struct TrimOutcome {
   bool success = false;
   std::string message;
-  TrimResult trim;     ///< the solver's result (the last iterate on failure)
+  TrimResult trim;       ///< the solver's result (the last iterate on failure)
   Eigen::MatrixXd A, B;  ///< with jacobians and a successful trim: (n_states, n_states), (n_states, n_inputs)
 };
 

@@ -39,8 +39,7 @@ class ThreadPool {
   /// thread's call throws std::logic_error, as does a call from inside a job). grain:
   /// consecutive indices handed out together (>= 1; a cancellation stops at a grain's end).
   std::vector<bool> parallel_for(std::size_t n, const std::function<void(std::size_t)>& job,
-                                 const ProgressFunction& progress = {}, double interval = 0.1,
-                                 std::size_t grain = 1);
+                                 const ProgressFunction& progress = {}, double interval = 0.1, std::size_t grain = 1);
 
   /// The number of threads 0 stands for (at least 1).
   static int default_threads();

@@ -9,11 +9,11 @@
 namespace simmodheli {
 
 struct Atmosphere {
-  double sea_level_density = 1.225;       ///< rho_0 [kg/m^3]
-  double sea_level_temperature = 288.15;  ///< T_0 [K]
-  static constexpr double kLapseRate = 0.0065;  ///< [K/m]
-  static constexpr double kGasConstant = 287.05287;  ///< dry air [J/(kg K)]
-  static constexpr double kTropopause = 11000.0;  ///< [m]
+  double sea_level_density = 1.225;                       ///< rho_0 [kg/m^3]
+  double sea_level_temperature = 288.15;                  ///< T_0 [K]
+  static constexpr double kLapseRate = 0.0065;            ///< [K/m]
+  static constexpr double kGasConstant = 287.05287;       ///< dry air [J/(kg K)]
+  static constexpr double kTropopause = 11000.0;          ///< [m]
   static constexpr double kStandardGravityISA = 9.80665;  ///< g0 of ISO 2533 [m/s^2]
 
   /// Density at geometric altitude h [m] (h = -z in the NED earth frame), 0 <= h... the

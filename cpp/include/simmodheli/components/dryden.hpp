@@ -48,7 +48,7 @@ struct DrydenParameters {
   double airspeed = 1.0;                                   ///< [m/s] > 0: the frozen field needs motion through the air
   Eigen::Vector3d sigma = Eigen::Vector3d(1.0, 1.0, 0.7);  ///< standard deviations (u, v, w) [m/s] >= 0
   Eigen::Vector3d length = Eigen::Vector3d(200.0, 200.0, 50.0);  ///< scale lengths (u, v, w) [m] > 0
-  Eigen::Vector3d mean_ned = Eigen::Vector3d::Zero();     ///< steady wind (north, east, down) [m/s]
+  Eigen::Vector3d mean_ned = Eigen::Vector3d::Zero();            ///< steady wind (north, east, down) [m/s]
   double track = 0.0;  ///< direction of the mean flight from north [rad]: u along it, v to its right
 
   /// MIL-HDBK-1797's low-altitude scales and intensities at `altitude` [m] (3 m to 1000 ft)
@@ -56,8 +56,7 @@ struct DrydenParameters {
   /// L_u = L_v = h / (0.177 + 0.000823 h)^1.2, sigma_w = 0.1 W20,
   /// sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4 (h in ft in the formulas).
   static DrydenParameters low_altitude(double airspeed, double altitude = 10.0, double wind_20ft = 5.0,
-                                       double track = 0.0,
-                                       const Eigen::Vector3d& mean_ned = Eigen::Vector3d::Zero());
+                                       double track = 0.0, const Eigen::Vector3d& mean_ned = Eigen::Vector3d::Zero());
   /// Throws std::invalid_argument naming the offending field and value.
   void validate() const;
 };

@@ -22,8 +22,8 @@ class Fin {
     const Eigen::Matrix<S, 3, 1> aw = a - tr_axis.cast<S>() * tr_wash;
     const double eps = p_.fin_tr_wash_fraction;
     auto side = [&](const Eigen::Matrix<S, 3, 1>& air, double area) -> S {
-      return rho * surface_normal_force<S>(air.y(), air.x(), 0.5 * area, p_.fin_incidence,
-                                           p_.fin_lift_slope, p_.fin_stall_angle);
+      return rho * surface_normal_force<S>(air.y(), air.x(), 0.5 * area, p_.fin_incidence, p_.fin_lift_slope,
+                                           p_.fin_stall_angle);
     };
     const S fy = side(a, (1.0 - eps) * p_.fin_area) + side(aw, eps * p_.fin_area);
     Loads<S> out;

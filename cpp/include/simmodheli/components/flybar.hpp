@@ -65,14 +65,12 @@ class Flybar {
   /// the rotor speed (null: the constant mr_omega). Returns db/dt (first order) or d2b/dt2
   /// (second order).
   template <class S>
-  Eigen::Matrix<S, 2, 1> dynamics(FlybarModel model, const Eigen::Matrix<S, 2, 1>& b,
-                                  const Eigen::Matrix<S, 2, 1>& db, const Eigen::Matrix<S, 2, 1>& sigma,
-                                  const S& mu_x, const S& mu_y, const S& mu_z, const S& pbar, const S& qbar,
-                                  const S& lambda0, const S& lambda1c, const S& lambda1s, const S& rho,
-                                  const S* omega = nullptr) const {
+  Eigen::Matrix<S, 2, 1> dynamics(FlybarModel model, const Eigen::Matrix<S, 2, 1>& b, const Eigen::Matrix<S, 2, 1>& db,
+                                  const Eigen::Matrix<S, 2, 1>& sigma, const S& mu_x, const S& mu_y, const S& mu_z,
+                                  const S& pbar, const S& qbar, const S& lambda0, const S& lambda1c, const S& lambda1s,
+                                  const S& rho, const S* omega = nullptr) const {
     const S gf = rho * S(lock_per_density_);  // eq. (23)
-    const closed_form::FlybarMatrices<S> fm =
-        closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
+    const closed_form::FlybarMatrices<S> fm = closed_form::flybar_matrices_hub<S>(mu_x, mu_y, gf, S(r1_), S(r2_));
     const Eigen::Matrix<S, 2, 1> om(pbar, qbar);
     const Eigen::Matrix<S, 4, 1> la(mu_z, lambda0, lambda1c, lambda1s);
     const Eigen::Matrix<S, 2, 1> rhs =

@@ -15,7 +15,8 @@ namespace simmodheli {
 class Fuselage {
  public:
   explicit Fuselage(const HelicopterParameters& p)
-      : area_(p.fus_area_x, p.fus_area_y, p.fus_area_z), pos_(p.fus_x, p.fus_y, p.fus_z),
+      : area_(p.fus_area_x, p.fus_area_y, p.fus_area_z),
+        pos_(p.fus_x, p.fus_y, p.fus_z),
         wash_axis_(shaft_axis(p.mr_shaft_tilt_lon, p.mr_shaft_tilt_lat)),
         tilted_(p.mr_shaft_tilt_lon != 0.0 || p.mr_shaft_tilt_lat != 0.0) {}
 
@@ -24,7 +25,10 @@ class Fuselage {
                     const S& rho) const {
     using std::abs;
     Eigen::Matrix<S, 3, 1> a = -point_velocity<S>(v, w, pos_);
-    if (tilted_) a += wash_axis_.cast<S>() * downwash; else a.z() += downwash;
+    if (tilted_)
+      a += wash_axis_.cast<S>() * downwash;
+    else
+      a.z() += downwash;
     Eigen::Matrix<S, 3, 1> f;
     for (int i = 0; i < 3; ++i) f[i] = S(0.5 * area_[i]) * rho * a[i] * abs(a[i]);
     Loads<S> out;

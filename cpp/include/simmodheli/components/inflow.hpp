@@ -72,7 +72,7 @@ S axial_inflow_ratio(const S& Xc) {
   // root is 1 / (the large one). The difference form -Xc/2 -+ sqrt(Xc^2/4 -+ 1) loses all
   // its digits, and its derivative, once |Xc| ~ 1e8 (a near-zero thrust in a fast climb or
   // descent, lambda_h -> 0), where x ~ 1/|Xc|.
-  if (xc >= 0.0) return S(1.0) / (Xc / S(2.0) + sqrt(Xc * Xc / S(4.0) + S(1.0)));  // normal working state
+  if (xc >= 0.0) return S(1.0) / (Xc / S(2.0) + sqrt(Xc * Xc / S(4.0) + S(1.0)));             // normal working state
   if (xc <= kWindmillJoin) return S(1.0) / (-Xc / S(2.0) + sqrt(Xc * Xc / S(4.0) - S(1.0)));  // windmill brake
   if (xc < -2.0) {
     // Hermite cubic from the windmill-brake branch at kWindmillJoin (value y0, slope m0) to
@@ -193,7 +193,10 @@ class SafeguardedNewton {
       : lo_(lo), hi_(hi), scale_(scale) {}
   /// The next iterate from x, where the residual is r (not 0) with slope d.
   double next(double x, double r, double d) {
-    if (r < 0.0) lo_ = std::max(lo_, x); else hi_ = std::min(hi_, x);
+    if (r < 0.0)
+      lo_ = std::max(lo_, x);
+    else
+      hi_ = std::min(hi_, x);
     const double newton = (d > 0.0 && std::isfinite(d)) ? x - r / d : HUGE_VAL;
     double n;
     if (bracketed()) {
@@ -281,8 +284,8 @@ double direct_start(const ThrustValues& thrust_values, double m2, double mz, dou
 /// blend is off at its C_T and l has the sign of C_T. Returns false otherwise (the
 /// caller then solves the nested problem). On success lam is the root and dF = F'(lam).
 template <class ThrustValues>
-bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz, double l_start,
-                         double& lam, double& dF) {
+bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz, double l_start, double& lam,
+                         double& dF) {
   using A = AutoDiff<1>;
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   double cm = 0.0;  // momentum_thrust at the last l given to F
@@ -299,7 +302,10 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
   for (int it = 0; it < kMaxIterations; ++it) {
     r = F(l, d);
     if (!std::isfinite(r) || !std::isfinite(d)) return false;
-    if (std::abs(r) <= eps * std::max(std::abs(cm), kThrustFloor)) { converged = true; break; }
+    if (std::abs(r) <= eps * std::max(std::abs(cm), kThrustFloor)) {
+      converged = true;
+      break;
+    }
     const double next = newton.next(l, r, d);
     if (newton.done(next, l, eps, kInflowFloor)) {
       l = next;
@@ -327,8 +333,8 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
 /// the S inputs): pass two callables, thrust_values and thrust_s. Returns (CT, lambda0).
 /// Solved to convergence by Newton's method with bracketing; SolverError on failure.
 template <class S, class ThrustValues, class ThrustS>
-std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& thrust_s,
-                             const S& mu2, const S& mu_z, double CT_guess, const char* who) {
+std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& thrust_s, const S& mu2, const S& mu_z,
+                             double CT_guess, const char* who) {
   using A = AutoDiff<1>;
   // Returning Eigen expression types from the callables would dangle: demand plain scalars.
   static_assert(std::is_same_v<std::decay_t<decltype(thrust_values(std::declval<A>()))>, A>,

@@ -78,10 +78,15 @@ class LandingGear {
   static constexpr int kStates = 2 * kPoints;
 
   explicit LandingGear(const HelicopterParameters& p)
-      : k_(p.gear_stiffness), c_(p.gear_damping), mu_(p.gear_friction), sigma0_(p.gear_bristle_stiffness),
-        sigma1_(p.gear_bristle_damping), vd_(p.gear_bristle_damping_speed) {
-    points_ = {Eigen::Vector3d(p.gear_x_front, -p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_front, p.gear_y, p.gear_z),
-               Eigen::Vector3d(p.gear_x_rear, -p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_rear, p.gear_y, p.gear_z)};
+      : k_(p.gear_stiffness),
+        c_(p.gear_damping),
+        mu_(p.gear_friction),
+        sigma0_(p.gear_bristle_stiffness),
+        sigma1_(p.gear_bristle_damping),
+        vd_(p.gear_bristle_damping_speed) {
+    points_ = {Eigen::Vector3d(p.gear_x_front, -p.gear_y, p.gear_z),
+               Eigen::Vector3d(p.gear_x_front, p.gear_y, p.gear_z), Eigen::Vector3d(p.gear_x_rear, -p.gear_y, p.gear_z),
+               Eigen::Vector3d(p.gear_x_rear, p.gear_y, p.gear_z)};
   }
   /// The contact points from the centre of mass, body axes: front left, front right, rear
   /// left, rear right.

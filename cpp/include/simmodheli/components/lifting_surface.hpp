@@ -29,8 +29,8 @@ S normal_force_coefficient(const S& alpha, double lift_slope, double stall_angle
 /// relative wind pushing the surface towards +n), ut = component along the chord.
 /// Incidence alpha = atan2(un, |ut|) + incidence. Returns the force along +n.
 template <class S>
-S surface_normal_force(const S& un, const S& ut, double rho_area_half, double incidence,
-                       double lift_slope, double stall_angle) {
+S surface_normal_force(const S& un, const S& ut, double rho_area_half, double incidence, double lift_slope,
+                       double stall_angle) {
   using std::abs;
   using std::atan2;
   const S q2 = un * un + ut * ut;

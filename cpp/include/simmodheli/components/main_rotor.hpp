@@ -38,9 +38,9 @@ template <class S>
 struct MainRotorInput {
   // Normalised hub velocity (mirrored to an anticlockwise rotor), hub axes.
   S mu_x, mu_y, mu_z, pbar, qbar;
-  S theta0, theta1c, theta1s;   // blade pitch (eq. 3)
-  S beta0, beta1c, beta1s;      // flapping (dynamic model only)
-  S dbeta0, dbeta1c, dbeta1s;   // flapping rates / Omega (dynamic model only)
+  S theta0, theta1c, theta1s;  // blade pitch (eq. 3)
+  S beta0, beta1c, beta1s;     // flapping (dynamic model only)
+  S dbeta0, dbeta1c, dbeta1s;  // flapping rates / Omega (dynamic model only)
   S rho;
   // The rotor speed and what follows from it (constants for the constant-speed model).
   S omega, tip_speed, area_tip2, lambda_beta2;
@@ -65,11 +65,11 @@ template <class S>
 struct MainRotorOutput {
   S CT = S(0.0), CQ = S(0.0), CX = S(0.0), CY = S(0.0);
   S lambda0 = S(0.0), lambda1c = S(0.0), lambda1s = S(0.0);
-  Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();  ///< the flapping used
+  Eigen::Matrix<S, 3, 1> beta = Eigen::Matrix<S, 3, 1>::Zero();        ///< the flapping used
   Eigen::Matrix<S, 3, 1> beta_accel = Eigen::Matrix<S, 3, 1>::Zero();  ///< d2beta/dt2 (dynamic)
-  Loads<S> loads;                 ///< at the centre of mass, body axes
-  S torque = S(0.0);              ///< shaft torque required [N m]
-  S induced_velocity = S(0.0);    ///< lambda0 Omega R [m/s], positive down
+  Loads<S> loads;                                                      ///< at the centre of mass, body axes
+  S torque = S(0.0);                                                   ///< shaft torque required [N m]
+  S induced_velocity = S(0.0);                                         ///< lambda0 Omega R [m/s], positive down
 };
 
 class MainRotor {
@@ -270,7 +270,9 @@ class MainRotor {
       // theory unchanged); the blade element sees lambda_IGE(l).
       const A m2v(value_of(mu2)), gv(value_of(in.ground));
       auto ge_values = [&](const A& l) -> A { return thrust_values(ground_effect_inflow<A>(l, m2v, gv)); };
-      auto ge_s = [&](const S& l) -> S { return thrust_coefficient<S>(in, ground_effect_inflow<S>(l, mu2, in.ground)); };
+      auto ge_s = [&](const S& l) -> S {
+        return thrust_coefficient<S>(in, ground_effect_inflow<S>(l, mu2, in.ground));
+      };
       const S l_oge = solve_inflow<S>(ge_values, ge_s, mu2, in.mu_z, ct_guess, "main rotor inflow").second;
       lambda0 = ground_effect_inflow<S>(l_oge, mu2, in.ground);
     }
@@ -323,8 +325,8 @@ class MainRotor {
 
   /// (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], eq. (4)'s right side.
   template <class T>
-  Eigen::Matrix<T, 3, 1> forcing(const MainRotorInput<T>& in, const closed_form::FlapMatrices<T>& fm,
-                                 const T& lambda0, const T& l1c, const T& l1s) const {
+  Eigen::Matrix<T, 3, 1> forcing(const MainRotorInput<T>& in, const closed_form::FlapMatrices<T>& fm, const T& lambda0,
+                                 const T& l1c, const T& l1s) const {
     const Eigen::Matrix<T, 4, 1> th(in.theta0, in.theta1c, in.theta1s, T(p_.mr_twist));
     const Eigen::Matrix<T, 2, 1> om(in.pbar, in.qbar);
     const Eigen::Matrix<T, 4, 1> la(in.mu_z, lambda0, l1c, l1s);
@@ -333,8 +335,8 @@ class MainRotor {
   }
 
   template <class T>
-  closed_form::HubLoadInputHub<T> hub_input(const MainRotorInput<T>& in, const T& lambda0, const T& l1c,
-                                            const T& l1s, const Eigen::Matrix<T, 3, 1>& beta,
+  closed_form::HubLoadInputHub<T> hub_input(const MainRotorInput<T>& in, const T& lambda0, const T& l1c, const T& l1s,
+                                            const Eigen::Matrix<T, 3, 1>& beta,
                                             const Eigen::Matrix<T, 3, 1>& dbeta) const {
     closed_form::HubLoadInputHub<T> h;
     h.mu_x = in.mu_x;

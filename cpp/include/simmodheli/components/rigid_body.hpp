@@ -29,7 +29,7 @@ namespace rb {
 /// Indices of the rigid-body states in the state vector.
 enum Index : int { U = 0, V, W, P, Q, R, PHI, THETA, PSI, X, Y, Z, kSize };
 inline const std::array<const char*, kSize>& state_names() {
-  static const std::array<const char*, kSize> names = {"u", "v", "w", "p", "q", "r",
+  static const std::array<const char*, kSize> names = {"u",   "v",     "w",   "p", "q", "r",
                                                        "phi", "theta", "psi", "x", "y", "z"};
   return names;
 }
@@ -45,8 +45,7 @@ template <class Scalar>
 Matrix3<Scalar> rotation_body_to_earth(const Scalar& phi, const Scalar& theta, const Scalar& psi) {
   using std::cos;
   using std::sin;
-  const Scalar cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta), cp = cos(psi),
-               sp = sin(psi);
+  const Scalar cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta), cp = cos(psi), sp = sin(psi);
   Matrix3<Scalar> Rm;
   Rm << ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,  //
       ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp,    //
@@ -96,8 +95,8 @@ class RigidBody {
   /// Eq. (1). x: the 12 rigid-body states; force, moment: the sum of eq. (2) at the
   /// centre of mass in body axes, gravity excluded (added here as f_g). Writes 12 derivatives.
   template <class Scalar, class DerivedX, class DerivedOut>
-  void derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<Scalar>& force,
-                   const Vector3<Scalar>& moment, Eigen::MatrixBase<DerivedOut>& xdot) const;
+  void derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<Scalar>& force, const Vector3<Scalar>& moment,
+                   Eigen::MatrixBase<DerivedOut>& xdot) const;
 
   /// Kinetic energy 1/2 m |v|^2 + 1/2 w.I w.
   double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& x) const;
@@ -113,8 +112,7 @@ class RigidBody {
 
 template <class Scalar, class DerivedX, class DerivedOut>
 void RigidBody::derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<Scalar>& force,
-                            const Vector3<Scalar>& moment,
-                            Eigen::MatrixBase<DerivedOut>& xdot) const {
+                            const Vector3<Scalar>& moment, Eigen::MatrixBase<DerivedOut>& xdot) const {
   using std::cos;
   using std::sin;
   const Vector3<Scalar> v(x[rb::U], x[rb::V], x[rb::W]);
@@ -148,11 +146,9 @@ class RigidBodyOde final : public OdeSystem {
   RigidBodyOde(RigidBody body, const Eigen::Vector3d& force, const Eigen::Vector3d& moment)
       : body_(std::move(body)), force_(force), moment_(moment) {}
   int size() const override { return rb::kSize; }
-  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-           Eigen::Ref<Eigen::VectorXd> xdot) override;
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override;
   bool has_jacobian() const override { return true; }
-  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                Eigen::Ref<Eigen::MatrixXd> jac) override;
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> jac) override;
   const RigidBody& body() const { return body_; }
 
  private:

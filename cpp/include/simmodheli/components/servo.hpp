@@ -32,10 +32,10 @@ inline constexpr int kServos = 4;
 
 /// One servo's constants.
 struct ServoChannel {
-  double frequency = 0.0;  ///< w_n [rad/s]
-  double damping = 0.0;    ///< zeta
-  double rate_limit = 0.0; ///< R [rad/s]
-  double travel = 0.0;     ///< +- travel limit [rad]
+  double frequency = 0.0;   ///< w_n [rad/s]
+  double damping = 0.0;     ///< zeta
+  double rate_limit = 0.0;  ///< R [rad/s]
+  double travel = 0.0;      ///< +- travel limit [rad]
 };
 
 class Servos {

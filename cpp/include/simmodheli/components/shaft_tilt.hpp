@@ -25,15 +25,13 @@ inline Eigen::Matrix3d hub_to_body(double tilt_lon, double tilt_lat) {
   const double cl = std::cos(tilt_lon), sl = std::sin(tilt_lon), ca = std::cos(tilt_lat), sa = std::sin(tilt_lat);
   Eigen::Matrix3d ry, rx;
   ry << cl, 0.0, -sl, 0.0, 1.0, 0.0, sl, 0.0, cl;  // Ry(-lon)
-  rx << 1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca;   // Rx(lat)
+  rx << 1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca;  // Rx(lat)
   return ry * rx;
 }
 
 /// The main rotor shaft's downward axis (hub z) in body axes: the direction of its thrust's
 /// reaction and of its downwash.
-inline Eigen::Vector3d shaft_axis(double tilt_lon, double tilt_lat) {
-  return hub_to_body(tilt_lon, tilt_lat).col(2);
-}
+inline Eigen::Vector3d shaft_axis(double tilt_lon, double tilt_lat) { return hub_to_body(tilt_lon, tilt_lat).col(2); }
 
 /// The tail rotor's thrust axis in body axes for the thrust side s = +-1 and the cant angle.
 inline Eigen::Vector3d tail_rotor_axis(double side, double cant) {

@@ -46,9 +46,8 @@ class TailRotor {
 
   template <class T>
   T thrust_coefficient(const T& theta0, const T& mu2, const T& mu_z, const T& lambda0) const {
-    return T(sigma_ * p_.tr_lift_slope / 2.0) *
-           (theta0 * (T(1.0 / 3.0) + mu2 / T(2.0)) + T(p_.tr_twist) * (T(0.25) + mu2 / T(4.0)) +
-            (mu_z - lambda0) / T(2.0));
+    return T(sigma_ * p_.tr_lift_slope / 2.0) * (theta0 * (T(1.0 / 3.0) + mu2 / T(2.0)) +
+                                                 T(p_.tr_twist) * (T(0.25) + mu2 / T(4.0)) + (mu_z - lambda0) / T(2.0));
   }
 
   /// main_rotor_speed: the main rotor speed of the state (variable rotor speed; the tail

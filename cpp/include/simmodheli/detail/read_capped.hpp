@@ -19,8 +19,8 @@ inline std::string read_capped(const std::string& path, std::size_t max_bytes, c
   while (in.read(chunk, sizeof chunk), in.gcount() > 0) {
     text.append(chunk, static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes)
-      throw std::invalid_argument(who + ": " + path + " is larger than " + std::to_string(max_bytes) +
-                                  " bytes, not " + what);
+      throw std::invalid_argument(who + ": " + path + " is larger than " + std::to_string(max_bytes) + " bytes, not " +
+                                  what);
   }
   return text;
 }

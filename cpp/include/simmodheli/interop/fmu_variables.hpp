@@ -48,9 +48,9 @@ struct Variable {
   Variability variability;
   Group group;
   int index;
-  std::string unit;         ///< the library's spelling ("kg m^2"), "" for dimensionless
+  std::string unit;  ///< the library's spelling ("kg m^2"), "" for dimensionless
   std::string description;
-  double start = 0.0;       ///< default start value (parameters and inputs)
+  double start = 0.0;  ///< default start value (parameters and inputs)
   double min = 0.0, max = 0.0;
   bool has_min = false, has_max = false;
   std::string declared_type;  ///< the enumeration's type name, for Type::Enumeration

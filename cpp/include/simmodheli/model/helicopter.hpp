@@ -173,8 +173,7 @@ class Helicopter {
   std::array<double, kMaxStates> lower_{}, upper_{};  // check_state's bounds
   template <int N>
   void jacobian_ad(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                   Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B,
-                   const Eigen::Vector3d* wind_ned) const;
+                   Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::MatrixXd> B, const Eigen::Vector3d* wind_ned) const;
   std::vector<std::string> state_names_, input_names_;
 };
 
@@ -311,9 +310,9 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
     const Eigen::Matrix<S, 2, 1> db = opt_.flybar == FlybarModel::SecondOrder
                                           ? Eigen::Matrix<S, 2, 1>(x[fb + 2], x[fb + 3])
                                           : Eigen::Matrix<S, 2, 1>::Zero();
-    const Eigen::Matrix<S, 2, 1> d = bar_.dynamics<S>(opt_.flybar, b, db, sigma, in.mu_x, in.mu_y, in.mu_z,
-                                                      in.pbar, in.qbar, mr.lambda0, mr.lambda1c,
-                                                      mr.lambda1s, rho, spin ? &omega_mr : nullptr);
+    const Eigen::Matrix<S, 2, 1> d =
+        bar_.dynamics<S>(opt_.flybar, b, db, sigma, in.mu_x, in.mu_y, in.mu_z, in.pbar, in.qbar, mr.lambda0,
+                         mr.lambda1c, mr.lambda1s, rho, spin ? &omega_mr : nullptr);
     if (opt_.flybar == FlybarModel::SecondOrder) {
       xdot[fb] = x[fb + 2];
       xdot[fb + 1] = x[fb + 3];

@@ -173,9 +173,9 @@ enum class RotorRole { None, Angle, Rate };
 /// The trim's starting value of a state it solves for.
 enum class TrimStart {
   Zero,
-  RotorSpeed,        ///< mr_omega
-  HalfThrottle,      ///< the governor's integral at half throttle, 0.5 / governor_ki
-  Pitch,             ///< kTrimStartPitch (a servo at the starting collective)
+  RotorSpeed,    ///< mr_omega
+  HalfThrottle,  ///< the governor's integral at half throttle, 0.5 / governor_ki
+  Pitch,         ///< kTrimStartPitch (a servo at the starting collective)
 };
 
 /// One state: the single place its name, unit, bound, tolerance, trim role, group and
@@ -184,13 +184,14 @@ struct StateRow {
   const char* name;
   const char* unit;
   StateBound bound;
-  double atol;           ///< absolute tolerance at rtol 1e-4 (state_atol's rule)
+  double atol;  ///< absolute tolerance at rtol 1e-4 (state_atol's rule)
   TrimStart trim_start;
-  bool trim_unknown;     ///< beyond the rigid body (eqs. (25)-(28)): trim solves for it (false: held at zero, the skids' bristles)
-  const char* group;     ///< for mode names and plots: longitudinal, lateral, position, coning, flap, bar, ...
+  bool trim_unknown;  ///< beyond the rigid body (eqs. (25)-(28)): trim solves for it (false: held at zero, the skids'
+                      ///< bristles)
+  const char* group;  ///< for mode names and plots: longitudinal, lateral, position, coning, flap, bar, ...
   const char* doc;
   RotorRole rotor = RotorRole::None;
-  int channel = -1;      ///< the servo channel (0..3) of a servo state
+  int channel = -1;  ///< the servo channel (0..3) of a servo state
 };
 
 namespace state_rows {
@@ -219,11 +220,12 @@ constexpr StateBound servo_rate() {
 }
 
 // Tolerances (state_atol, at rtol 1e-4), by what the state is:
-inline constexpr double kSpeedAtol = 1e-4;      // [m/s]: 0.1 mm/s, 1e-4 of a 1 m/s manoeuvre
-inline constexpr double kRateAtol = 1e-5;       // [rad/s]: 6e-4 deg/s, ~1e-3 of the commanded rates
-inline constexpr double kAngleAtol = 1e-5;      // Euler, flapping and bar angles, servo positions [rad]: 6e-4 deg
-inline constexpr double kPositionAtol = 1e-4;   // [m]: 0.1 mm; beyond metres rtol takes over
-inline constexpr double kRotorRateAtol = 1e-3;  // flapping and bar rates [rad/s]: at 160..320 rad/s an angle ripple of ~6e-6 rad
+inline constexpr double kSpeedAtol = 1e-4;     // [m/s]: 0.1 mm/s, 1e-4 of a 1 m/s manoeuvre
+inline constexpr double kRateAtol = 1e-5;      // [rad/s]: 6e-4 deg/s, ~1e-3 of the commanded rates
+inline constexpr double kAngleAtol = 1e-5;     // Euler, flapping and bar angles, servo positions [rad]: 6e-4 deg
+inline constexpr double kPositionAtol = 1e-4;  // [m]: 0.1 mm; beyond metres rtol takes over
+inline constexpr double kRotorRateAtol =
+    1e-3;  // flapping and bar rates [rad/s]: at 160..320 rad/s an angle ripple of ~6e-6 rad
 
 using TS = TrimStart;
 using RR = RotorRole;
@@ -268,9 +270,14 @@ inline constexpr std::array<StateRow, 4> kFlybar = {{
 /// The drivetrain (components/drivetrain.hpp): the rotor speed, then the governor's integral.
 inline constexpr std::array<StateRow, 2> kRotorSpeed = {{
     // 1e-3 rad/s: 1e-5 of the head speed.
-    {"omega", "rad/s",
-     {BoundKind::RotorSpeed, kMaxRotorSpeedRatio, 1.0, "0 < omega", "rotor speed ({ratio} mr_omega)"}, 1e-3,
-     TS::RotorSpeed, true, "drivetrain", "main rotor speed Omega"},
+    {"omega",
+     "rad/s",
+     {BoundKind::RotorSpeed, kMaxRotorSpeedRatio, 1.0, "0 < omega", "rotor speed ({ratio} mr_omega)"},
+     1e-3,
+     TS::RotorSpeed,
+     true,
+     "drivetrain",
+     "main rotor speed Omega"},
     // 1e-4 rad: a throttle of 2e-6.
     {"governor_integral", "rad", finite(), 1e-4, TS::HalfThrottle, true, "drivetrain",
      "the governor's integral of the rotor speed error"},
@@ -286,8 +293,8 @@ inline constexpr std::array<StateRow, 2 * kServos> kServoStates = {{
      "longitudinal cyclic servo position", RR::None, 2},
     {"theta0t_servo", "rad", servo_position(), kAngleAtol, TS::Pitch, true, "servo_theta0t",
      "tail rotor servo position (the tail rotor's collective pitch)", RR::None, 3},
-    {"theta0_servo_dot", "rad/s", servo_rate(), 1e-4, TS::Zero, true, "servo_theta0", "rate of theta0_servo",
-     RR::None, 0},
+    {"theta0_servo_dot", "rad/s", servo_rate(), 1e-4, TS::Zero, true, "servo_theta0", "rate of theta0_servo", RR::None,
+     0},
     {"theta1c_servo_dot", "rad/s", servo_rate(), 1e-4, TS::Zero, true, "servo_theta1c", "rate of theta1c_servo",
      RR::None, 1},
     {"theta1s_servo_dot", "rad/s", servo_rate(), 1e-4, TS::Zero, true, "servo_theta1s", "rate of theta1s_servo",
@@ -299,14 +306,20 @@ inline constexpr std::array<StateRow, 2 * kServos> kServoStates = {{
 /// contact point in LandingGear::points() order. 1e-7 m: 1e-4 of the 1 mm presliding range.
 /// No trim unknowns: a trim is a flight off the ground, where they relax to zero.
 inline constexpr std::array<StateRow, LandingGear::kStates> kGround = {{
-    {"bristle_fl_x", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, front left skid point, earth x"},
-    {"bristle_fl_y", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, front left skid point, earth y"},
-    {"bristle_fr_x", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, front right skid point, earth x"},
-    {"bristle_fr_y", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, front right skid point, earth y"},
+    {"bristle_fl_x", "m", finite(), 1e-7, TS::Zero, false, "gear",
+     "bristle deflection, front left skid point, earth x"},
+    {"bristle_fl_y", "m", finite(), 1e-7, TS::Zero, false, "gear",
+     "bristle deflection, front left skid point, earth y"},
+    {"bristle_fr_x", "m", finite(), 1e-7, TS::Zero, false, "gear",
+     "bristle deflection, front right skid point, earth x"},
+    {"bristle_fr_y", "m", finite(), 1e-7, TS::Zero, false, "gear",
+     "bristle deflection, front right skid point, earth y"},
     {"bristle_rl_x", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, rear left skid point, earth x"},
     {"bristle_rl_y", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, rear left skid point, earth y"},
-    {"bristle_rr_x", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, rear right skid point, earth x"},
-    {"bristle_rr_y", "m", finite(), 1e-7, TS::Zero, false, "gear", "bristle deflection, rear right skid point, earth y"},
+    {"bristle_rr_x", "m", finite(), 1e-7, TS::Zero, false, "gear",
+     "bristle deflection, rear right skid point, earth x"},
+    {"bristle_rr_y", "m", finite(), 1e-7, TS::Zero, false, "gear",
+     "bristle deflection, rear right skid point, earth y"},
 }};
 }  // namespace state_rows
 

@@ -15,8 +15,10 @@
 namespace simmodheli {
 
 enum class Accuracy {
-  Fast,      ///< ETDRK4 (exact linear part) with fixed steps of min(3.5 / Omega, 1.4 / servo omega_n): a cost independent of gusts and noise (BDF2 with the skids' bristles)
-  Balanced,  ///< the default: ARKODE's ARK4(3)6L explicit table, within today's balanced errors at about twice its speed
+  Fast,  ///< ETDRK4 (exact linear part) with fixed steps of min(3.5 / Omega, 1.4 / servo omega_n): a cost independent
+         ///< of gusts and noise (BDF2 with the skids' bristles)
+  Balanced,  ///< the default: ARKODE's ARK4(3)6L explicit table, within today's balanced errors at about twice its
+             ///< speed
   Accurate,  ///< ARKODE's Fehlberg 8(7): errors below 1e-6 of each group's excursion
 };
 

@@ -34,10 +34,10 @@ struct ClosedLoopInputs {
 };
 
 struct ClosedLoopSolution {
-  Eigen::VectorXd t;         ///< (n_samples + 1) sample times, the last one the end of the run
-  Eigen::MatrixXd x;         ///< (n_states, n_samples + 1) the true state at the samples
-  Eigen::MatrixXd u;         ///< (4, n_samples + 1) the command computed at each sample (held after it)
-  Eigen::MatrixXd error;     ///< (4, n_samples + 1) the controller's e = r - y at each sample
+  Eigen::VectorXd t;      ///< (n_samples + 1) sample times, the last one the end of the run
+  Eigen::MatrixXd x;      ///< (n_states, n_samples + 1) the true state at the samples
+  Eigen::MatrixXd u;      ///< (4, n_samples + 1) the command computed at each sample (held after it)
+  Eigen::MatrixXd error;  ///< (4, n_samples + 1) the controller's e = r - y at each sample
   Eigen::Matrix<bool, 4, Eigen::Dynamic> saturated;  ///< which actuators were at a limit
   /// (4, n_samples + 1) what the actuators receive: u plus the actuator signal, held at the
   /// actuator limits (equal to u without an actuator signal).
@@ -47,7 +47,7 @@ struct ClosedLoopSolution {
   bool success = true;
   std::string message;
   IntegratorStats stats;
-  long samples = 0;  ///< samples completed
+  long samples = 0;                 ///< samples completed
   long restarts_after_failure = 0;  ///< samples redone with a restart (InputChange::Continue)
 };
 

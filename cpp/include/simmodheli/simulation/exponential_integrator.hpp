@@ -5,13 +5,12 @@
 //   x' = L (x - x_L) + N(t, x),   N(t, x) = f(t, x) - L (x - x_L),
 // with L = df/dx at a linearization point x_L, taken at the first step (with the input the
 // system then holds) and at the first step after a reinit() to a new point; a restart in
-// place (reinit at the current time and state, as after an input change) keeps it. The linear part is integrated exactly, through the phi functions of h L
-// (phi_functions.hpp), the remainder N by a four-stage Runge-Kutta scheme; any L gives a
-// consistent fourth-order method (Hochbruck & Ostermann, Acta Numerica 19, 2010, sec. 2.3),
-// and the closer L is to the Jacobian along the solution, the smaller and slower N is and
-// the longer the step it allows. For the helicopter, L holds the lightly damped 51 Hz rotor
-// and bar modes, which bound the step of every explicit method (RK4: 2.83 / 323 rad/s =
-// 8.8 ms, 4 ms for its accuracy); here they are exact, and the remainder (the changes of the
+// place (reinit at the current time and state, as after an input change) keeps it. The linear part is integrated
+// exactly, through the phi functions of h L (phi_functions.hpp), the remainder N by a four-stage Runge-Kutta scheme;
+// any L gives a consistent fourth-order method (Hochbruck & Ostermann, Acta Numerica 19, 2010, sec. 2.3), and the
+// closer L is to the Jacobian along the solution, the smaller and slower N is and the longer the step it allows. For
+// the helicopter, L holds the lightly damped 51 Hz rotor and bar modes, which bound the step of every explicit method
+// (RK4: 2.83 / 323 rad/s = 8.8 ms, 4 ms for its accuracy); here they are exact, and the remainder (the changes of the
 // trim along a manoeuvre, the held inputs, the gusts) varies on the body's time scales: a
 // 50 Hz sample in one step of 4 evaluations instead of RK4's 20 (docs/integrators.md).
 //

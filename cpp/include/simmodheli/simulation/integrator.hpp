@@ -23,8 +23,7 @@ class OdeSystem {
  public:
   virtual ~OdeSystem() = default;
   virtual int size() const = 0;
-  virtual void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                   Eigen::Ref<Eigen::VectorXd> xdot) = 0;
+  virtual void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) = 0;
   /// Whether jacobian() is implemented; if not, CVODE's difference quotients are used.
   virtual bool has_jacobian() const { return false; }
   /// J(i, j) = d f_i / d x_j. J arrives zeroed.
@@ -46,19 +45,15 @@ class OdeSystem {
 /// An OdeSystem made of two callables.
 class FunctionOdeSystem final : public OdeSystem {
  public:
-  using Rhs = std::function<void(double, const Eigen::Ref<const Eigen::VectorXd>&,
-                                 Eigen::Ref<Eigen::VectorXd>)>;
-  using Jacobian = std::function<void(double, const Eigen::Ref<const Eigen::VectorXd>&,
-                                      Eigen::Ref<Eigen::MatrixXd>)>;
+  using Rhs = std::function<void(double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd>)>;
+  using Jacobian = std::function<void(double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::MatrixXd>)>;
   FunctionOdeSystem(int n, Rhs rhs, Jacobian jac = nullptr);
   int size() const override { return n_; }
-  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-           Eigen::Ref<Eigen::VectorXd> xdot) override {
+  void rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) override {
     rhs_(t, x, xdot);
   }
   bool has_jacobian() const override { return static_cast<bool>(jac_); }
-  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                Eigen::Ref<Eigen::MatrixXd> jac) override {
+  void jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> jac) override {
     jac_(t, x, jac);
   }
 
@@ -70,11 +65,11 @@ class FunctionOdeSystem final : public OdeSystem {
 
 /// The integration method.
 enum class Method {
-  Bdf,    ///< CVODE, backward differentiation formulas (orders 1..5), Newton with a dense direct solver
-  Adams,  ///< CVODE, Adams-Moulton (orders 1..12), fixed-point iteration (no Jacobian)
-  Erk,    ///< ARKODE ERKStep, an explicit Runge-Kutta method with an embedded error estimate
-  Rk4,    ///< the classical Runge-Kutta method with fixed steps of at most max_step (rk4_integrator.hpp)
-  Etdrk4, ///< Cox & Matthews' exponential RK4, fixed steps of at most max_step, L frozen (exponential_integrator.hpp)
+  Bdf,     ///< CVODE, backward differentiation formulas (orders 1..5), Newton with a dense direct solver
+  Adams,   ///< CVODE, Adams-Moulton (orders 1..12), fixed-point iteration (no Jacobian)
+  Erk,     ///< ARKODE ERKStep, an explicit Runge-Kutta method with an embedded error estimate
+  Rk4,     ///< the classical Runge-Kutta method with fixed steps of at most max_step (rk4_integrator.hpp)
+  Etdrk4,  ///< Cox & Matthews' exponential RK4, fixed steps of at most max_step, L frozen (exponential_integrator.hpp)
 };
 
 /// ARKODE's built-in explicit Butcher tables (ARKODE_<NAME>_<stages>_<embedding>_<order>).
@@ -118,7 +113,7 @@ struct IntegratorOptions {
   double atol = 1e-10;
   /// Per-component absolute tolerances (size n) if not empty.
   Eigen::VectorXd atol_vector;
-  long max_steps = 100000;    ///< between two output times
+  long max_steps = 100000;  ///< between two output times
   /// 0: unbounded. With Method::Rk4 and Method::Etdrk4 the step bound itself (> 0): each
   /// interval between output times is divided into the fewest equal steps no longer than it.
   double max_step = 0.0;
@@ -150,7 +145,7 @@ struct IntegratorStats {
   long nonlinear_iterations = 0;
   long nonlinear_convergence_failures = 0;
   long linear_solver_setups = 0;
-  long rhs_evals_for_jacobian = 0;  ///< used by difference-quotient Jacobians
+  long rhs_evals_for_jacobian = 0;      ///< used by difference-quotient Jacobians
   long stability_order_reductions = 0;  ///< BDF orders lowered by stability-limit detection
   double last_step = 0.0;
   int last_order = 0;
@@ -255,8 +250,8 @@ class FixedStepIntegrator : public Integrator {
  protected:
   /// Checks the system, the point and the options (options.method must be `method`, and
   /// max_step positive and finite): std::invalid_argument naming the offending value.
-  FixedStepIntegrator(const char* solver, const char* who, Method method, std::shared_ptr<OdeSystem> system,
-                      double t0, const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options);
+  FixedStepIntegrator(const char* solver, const char* who, Method method, std::shared_ptr<OdeSystem> system, double t0,
+                      const Eigen::Ref<const Eigen::VectorXd>& x0, const IntegratorOptions& options);
 
   /// One step of size h from (t, x) into x_next (never x itself); may throw
   /// RecoverableError. A non-finite x_next is treated as a recoverable failure.
@@ -301,7 +296,7 @@ std::unique_ptr<Integrator> make_integrator(std::shared_ptr<OdeSystem> system, d
 
 }  // namespace simmodheli
 
-#include "simmodheli/simulation/arkode_integrator.hpp"  // IWYU pragma: export
-#include "simmodheli/simulation/cvode_integrator.hpp"   // IWYU pragma: export
+#include "simmodheli/simulation/arkode_integrator.hpp"       // IWYU pragma: export
+#include "simmodheli/simulation/cvode_integrator.hpp"        // IWYU pragma: export
 #include "simmodheli/simulation/exponential_integrator.hpp"  // IWYU pragma: export
-#include "simmodheli/simulation/rk4_integrator.hpp"     // IWYU pragma: export
+#include "simmodheli/simulation/rk4_integrator.hpp"          // IWYU pragma: export

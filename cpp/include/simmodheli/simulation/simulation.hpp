@@ -49,17 +49,16 @@ Solution simulate_constant_input(std::shared_ptr<const Helicopter> model, const 
 /// simulate with a constant input: any Eigen vector (a template, so that it is an exact
 /// match beside the InputFunction overload).
 template <class Derived>
-Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  double t_final, const Eigen::MatrixBase<Derived>& u, const Eigen::VectorXd& t_eval = {},
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t_final,
+                  const Eigen::MatrixBase<Derived>& u, const Eigen::VectorXd& t_eval = {},
                   const IntegratorOptions& options = {}, bool raise_on_failure = true,
                   const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero()) {
   const Eigen::VectorXd uv = u;
   return simulate_constant_input(std::move(model), x0, t_final, uv, t_eval, options, raise_on_failure, wind_ned);
 }
-Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  double t_final, InputFunction u, const Eigen::VectorXd& t_eval = {},
-                  const IntegratorOptions& options = {}, bool raise_on_failure = true,
-                  const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
+Solution simulate(std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x0, double t_final,
+                  InputFunction u, const Eigen::VectorXd& t_eval = {}, const IntegratorOptions& options = {},
+                  bool raise_on_failure = true, const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
 
 /// What the Simulator does with the integrator when the held input changes at a sample.
 enum class InputChange {

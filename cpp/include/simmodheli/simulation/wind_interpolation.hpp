@@ -41,7 +41,6 @@ inline Eigen::Index wind_samples_needed(WindInterpolation w, Eigen::Index n_samp
 /// jerk (NED; [m/s], [m/s^2], [m/s^3], [m/s^4]), for Simulator::set_wind. `samples` is
 /// (3, wind_samples_needed(w, n_samples)). Throws std::invalid_argument for a bad shape or
 /// sample time.
-Eigen::MatrixXd wind_pieces(const Eigen::Ref<const Eigen::MatrixXd>& samples, double sample_time,
-                            WindInterpolation w);
+Eigen::MatrixXd wind_pieces(const Eigen::Ref<const Eigen::MatrixXd>& samples, double sample_time, WindInterpolation w);
 
 }  // namespace simmodheli

@@ -119,8 +119,8 @@ fmi2Status get_values(fmi2Component c, const char* function, const fmi2ValueRefe
 }
 
 template <class T, class Set>
-fmi2Status set_values(fmi2Component c, const char* function, const fmi2ValueReference vr[], size_t nvr,
-                      const T value[], Set set) {
+fmi2Status set_values(fmi2Component c, const char* function, const fmi2ValueReference vr[], size_t nvr, const T value[],
+                      Set set) {
   return guarded(c, function, kSet, [&](Component& comp) {
     if (nvr > 0 && (!vr || !value)) throw std::invalid_argument("null array");
     for (size_t i = 0; i < nvr; ++i) set(comp.slave, vr[i], value[i]);
@@ -196,8 +196,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean /*visible*/, fmi2Boolean loggingOn) {
   auto fail = [&](const std::string& message) -> fmi2Component {
     if (functions && functions->logger)
-      functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error,
-                        "logStatusError", Component::escaped(message).c_str());
+      functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error, "logStatusError",
+                        Component::escaped(message).c_str());
     return nullptr;
   };
   try {
@@ -226,8 +226,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 
 void fmi2FreeInstance(fmi2Component c) { delete static_cast<Component*>(c); }
 
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean /*stopTimeDefined*/, fmi2Real /*stopTime*/) {
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime,
+                               fmi2Boolean /*stopTimeDefined*/, fmi2Real /*stopTime*/) {
   return guarded(c, "fmi2SetupExperiment", Instantiated, [&](Component& comp) {
     comp.slave.set_start_time(startTime);
     comp.last_successful_time = startTime;
@@ -380,8 +380,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
   });
 }
 
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference[], size_t,
-                                        const fmi2ValueReference[], size_t, const fmi2Real[], fmi2Real[]) {
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference[], size_t, const fmi2ValueReference[],
+                                        size_t, const fmi2Real[], fmi2Real[]) {
   return unsupported(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative = false");
 }
 

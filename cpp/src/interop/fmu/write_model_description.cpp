@@ -29,9 +29,9 @@ int main(int argc, char** argv) {
     }
     const auto files = simmodheli::fmu::describe(starts);
     const std::string dir = argv[1];
-    for (const auto& [path, text] : {std::pair<std::string, const std::string*>{dir + "/modelDescription.xml",
-                                                                                 &files.model_description},
-                                     {dir + "/resources/" + simmodheli::fmu::kStartValuesFile, &files.start_values}}) {
+    for (const auto& [path, text] :
+         {std::pair<std::string, const std::string*>{dir + "/modelDescription.xml", &files.model_description},
+          {dir + "/resources/" + simmodheli::fmu::kStartValuesFile, &files.start_values}}) {
       std::ofstream out(path, std::ios::binary);
       out << *text;
       if (!out) throw std::runtime_error("cannot write " + path);
