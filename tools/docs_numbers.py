@@ -667,14 +667,9 @@ def blade360cfx_costs() -> str:
 def blade360cfx_modes() -> str:
     """validation.md §4: the hover rotor-body modes of the identified model and the preset."""
     _, v = _blade360cfx()
-
-    def two(ev):
-        ev = ev[(ev.imag > 0) & (np.abs(ev) > 5) & (np.abs(ev) < 200)]
-        return sorted(ev, key=abs)
-
+    m = v.rotor_body_modes()
     rows = ["| mode | identified: wn [rad/s], zeta | full model | reduced model |", "|---|---|---|---|"]
-    for name, a, b, c in zip(("pitch-flap", "roll-flap"), two(v.identified_eigenvalues), two(v.model_eigenvalues),
-                             two(v.reduced_eigenvalues)):
+    for name, a, b, c in zip(("pitch-flap", "roll-flap"), m["identified"], m["model"], m["reduced"]):
         cell = lambda e: f"{_g(abs(e))}, {-e.real / abs(e):.2f}"
         rows.append(f"| {name} | {cell(a)} | {cell(b)} | {cell(c)} |")
     return "\n".join(rows) + "\n"

@@ -58,7 +58,7 @@ def _named_vector(what: str, values, names) -> np.ndarray:
 OPTIONS: Dict[str, dict] = {row["name"]: row for row in MODEL_OPTIONS}
 
 
-def _checked_options(options: Dict[str, object]) -> Dict[str, object]:
+def check_options(options: Dict[str, object]) -> Dict[str, object]:
     """Every option of :data:`OPTIONS`, in table order: those given, checked (ValueError
     naming an unknown option or a bad value), and the defaults of the others."""
     unknown = sorted(set(options) - set(OPTIONS))
@@ -114,7 +114,7 @@ class Helicopter:
         if not isinstance(params, Parameters):
             raise ValueError(f"params must be a simmodheli.Parameters, got {type(params).__name__}")
         params, with_servos = _servos.resolve(options.pop("servos", None), params)
-        self._options = _checked_options({**options, "servos": with_servos})
+        self._options = check_options({**options, "servos": with_servos})
         self._params = params
         self._model = _core.HelicopterModel(params.to_core(), **self._options)
         self._state_names = tuple(self._model.state_names)

@@ -73,14 +73,10 @@ def test_the_reduction_lags_the_shaft_for_either_rotation(preset):
 
 def test_the_reduction_keeps_the_rotor_body_modes(blade):
     """The reduced model's pitch-flap and roll-flap modes are the full linearization's."""
-    _, lin = blade
-    red = reduce_to_hybrid(lin).eigenvalues()
-    full = np.linalg.eigvals(lin.A)
-
-    def modes(ev):
-        return sorted(ev[(ev.imag > 0) & (np.abs(ev) > 5) & (np.abs(ev) < 200)], key=abs)
-
-    for a, b in zip(modes(red), modes(full)):
+    h, lin = blade
+    m = validate(h, load_identified("blade360cfx"), trim_point=lin.trim_point).rotor_body_modes()
+    assert len(m["reduced"]) == len(m["model"]) == 2
+    for a, b in zip(m["reduced"], m["model"]):
         assert abs(a - b) < 0.03 * abs(b)
 
 
@@ -102,12 +98,8 @@ def test_the_preset_has_the_identified_rotor_body_modes(ident, blade):
     """The hover pitch-flap and roll-flap modes: natural frequency within 15 % of the
     identified model's, damping ratio within a factor of 2 (docs/validation.md §4)."""
     h, lin = blade
-    v = validate(h, ident, trim_point=lin.trim_point)
-
-    def modes(ev):
-        return sorted(ev[(ev.imag > 0) & (np.abs(ev) > 5) & (np.abs(ev) < 200)], key=abs)
-
-    ours, theirs = modes(v.model_eigenvalues), modes(v.identified_eigenvalues)
+    m = validate(h, ident, trim_point=lin.trim_point).rotor_body_modes()
+    ours, theirs = m["model"], m["identified"]
     assert len(ours) == len(theirs) == 2
     for a, b in zip(ours, theirs):
         assert abs(a) == pytest.approx(abs(b), rel=0.15)

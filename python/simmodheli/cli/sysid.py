@@ -154,7 +154,8 @@ def _sweep_figures(heli, tp, records, axes, out: Path) -> None:
 def cmd_identify(args: argparse.Namespace) -> int:
     from .. import sysid
 
-    records = [_read(sysid, p, args) for p in args.logs]  # CSV, ArduPilot .bin or PX4 .ulg by extension
+    mapping = None if args.mapping is None else sysid.SwashplateMapping.from_toml(args.mapping)  # read once
+    records = [_read(sysid, p, args, mapping) for p in args.logs]  # CSV, ArduPilot .bin or PX4 .ulg by extension
     heli = _heli(args)
     f_min = None if args.f_min is None else float(args.f_min)
     f_max = None if args.f_max is None else float(args.f_max)
@@ -173,7 +174,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
     return 0 if res.success else 1
 
 
-def _read(sysid, path, args):
+def _read(sysid, path, args, mapping):
     """A flight record: a CSV as written; a .bin or .ulg through the mapping, at the trim
     speed given (a log says nothing of the flight condition the model is trimmed at)."""
     if Path(path).suffix.lower() == ".csv":
@@ -183,7 +184,7 @@ def _read(sysid, path, args):
             raise ValueError(f"{path}: a flight-record CSV holds its inputs and trim already; "
                              f"{', '.join(given)} are for .bin and .ulg logs")
         return sysid.read_log(path)
-    if args.mapping is None:
+    if mapping is None:
         raise ValueError(f"{path}: a .bin or .ulg log needs --mapping FILE.toml (the servo outputs to blade "
                          "pitch: docs/flight_logs.md)")
     options = {"trim": {"speed": 0.0 if args.speed is None else float(args.speed)}}
@@ -193,7 +194,7 @@ def _read(sysid, path, args):
         options["sysid_run"] = int(args.sysid_run)
     if args.preset and not str(args.preset).lower().endswith(".toml"):
         options["preset"] = str(args.preset)
-    return sysid.read_log(path, mapping=sysid.SwashplateMapping.from_toml(args.mapping), **options)
+    return sysid.read_log(path, mapping=mapping, **options)
 
 
 def _identify_figures(heli, res, records, out: Path, f_min, f_max) -> None:

@@ -20,7 +20,7 @@ from typing import Dict, Mapping, Optional, Tuple, Union
 from .. import _core
 from .. import servos as _servos
 from .._io import write_atomic
-from .._tables import MODEL_OPTIONS
+from ..helicopter import OPTIONS, check_options
 from ..parameters import Parameters, load_airframe
 
 __all__ = ["build_fmu", "binary_path", "variables", "describe"]
@@ -61,22 +61,12 @@ def _parameters(preset: Union[str, os.PathLike, Parameters]) -> Parameters:
 
 
 def _option_starts(options: Mapping[str, object]) -> Dict[str, float]:
-    """The FMU start values of model options (the table ``MODEL_OPTIONS``, C++
-    ``ModelOptions::fields()``): an enumeration by its item's name, a flag by a bool."""
-    table = {o["name"]: o for o in MODEL_OPTIONS}
+    """The FMU start values of model options, checked and completed with their defaults as
+    ``Helicopter`` takes them (:func:`simmodheli.helicopter.check_options`): an enumeration
+    by its item's number, a flag as 0 or 1."""
     out: Dict[str, float] = {}
-    for name, value in options.items():
-        if name not in table:
-            raise ValueError(f"model option {name!r}: expected one of {', '.join(table)}")
-        if table[name]["type"] == "bool":
-            if not isinstance(value, bool):
-                raise ValueError(f"{name} = {value!r}: expected True or False")
-            out[name] = 1.0 if value else 0.0
-        else:
-            items = [item[0] for item in table[name]["items"]]
-            if value not in items:
-                raise ValueError(f"{name} = {value!r}: expected one of {', '.join(items)}")
-            out[name] = float(_enum_value(name, value))
+    for name, value in check_options(dict(options)).items():
+        out[name] = float(value) if OPTIONS[name]["type"] == "bool" else float(_enum_value(name, value))
     return out
 
 

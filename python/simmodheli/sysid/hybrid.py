@@ -33,11 +33,13 @@ so that its derivatives can be set beside identified ones term by term:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Mapping, Optional, Sequence
+from pathlib import Path
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ["HYBRID_STATES", "HYBRID_INPUTS", "HYBRID_DERIVATIVES", "HybridModel", "reduce_to_hybrid"]
+__all__ = ["HYBRID_STATES", "HYBRID_INPUTS", "HYBRID_DERIVATIVES", "HybridModel", "ReducedModel", "reduce",
+           "reduce_to_hybrid", "input_map", "identified_models", "load_identified", "IdentifiedHelicopter"]
 
 #: The hybrid model's states and inputs, in order.
 HYBRID_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "a", "b")
@@ -148,19 +150,41 @@ class HybridModel:
         return np.linalg.eigvals(self.matrices()[0])
 
 
-def _solve_out(A: np.ndarray, B: np.ndarray, rows: Sequence[int], cols: Sequence[int]):
-    """Eliminate the variables ``cols`` with the equations ``rows`` set to zero
-    (0 = A[rows] x + B[rows] u, solved for x[cols]); the remaining system."""
-    rows, cols = list(rows), list(cols)
-    keep = [i for i in range(A.shape[0]) if i not in cols]
-    keep_rows = [i for i in range(A.shape[0]) if i not in rows]
-    K = np.linalg.solve(A[np.ix_(rows, cols)], np.eye(len(rows)))
-    # x[cols] = -K (A[rows, keep] x_keep + B[rows] u)
-    Xc_x = -K @ A[np.ix_(rows, keep)]
-    Xc_u = -K @ B[rows]
-    Ar = A[np.ix_(keep_rows, keep)] + A[np.ix_(keep_rows, cols)] @ Xc_x
-    Br = B[keep_rows] + A[np.ix_(keep_rows, cols)] @ Xc_u
-    return Ar, Br, keep, keep_rows
+def _solve_out(A: np.ndarray, B: np.ndarray, idx: Sequence[int]):
+    """Eliminate the variables ``idx`` with their own equations set to zero
+    (0 = A[idx] x + B[idx] u, solved for x[idx]); the remaining system and its indices."""
+    idx = list(idx)
+    keep = [i for i in range(A.shape[0]) if i not in idx]
+    K = np.linalg.solve(A[np.ix_(idx, idx)], np.eye(len(idx)))
+    # x[idx] = -K (A[idx, keep] x_keep + B[idx] u)
+    Ar = A[np.ix_(keep, keep)] - A[np.ix_(keep, idx)] @ K @ A[np.ix_(idx, keep)]
+    Br = B[keep] - A[np.ix_(keep, idx)] @ K @ B[idx]
+    return Ar, Br, keep
+
+
+@dataclass(frozen=True)
+class ReducedModel:
+    """A physical model's linearization in the hybrid states (steps 1-3 of the module
+    docstring, :func:`reduce`): ``A``, ``B`` per radian of each of the model's inputs
+    (``input_names``). Reduce once, then take its :meth:`input_map` and :meth:`hybrid`."""
+
+    A: np.ndarray
+    B: np.ndarray
+    input_names: Tuple[str, ...]
+
+    def input_map(self, gains: Mapping[str, float]) -> Dict[str, Dict[str, float]]:
+        """:func:`input_map` of this reduction."""
+        return _input_map((self.A, self.B, list(self.input_names)), gains)
+
+    def hybrid(self, input_map=None, delay: float = 0.0, gravity: float = 9.80665) -> HybridModel:
+        """:func:`reduce_to_hybrid` of this reduction."""
+        return _hybrid((self.A, self.B, list(self.input_names)), input_map, delay, gravity)
+
+
+def reduce(linear_model) -> ReducedModel:
+    """Steps 1-3 of the module docstring on a ``LinearModel`` (see :func:`reduce_to_hybrid`)."""
+    A, B, inputs = _reduced(linear_model)
+    return ReducedModel(A, B, tuple(inputs))
 
 
 def _reduced(linear_model):
@@ -181,10 +205,10 @@ def _reduced(linear_model):
     # 1. beta'' = 0: the rows of the rates' derivatives solved for the rates; the angles'
     # rows (beta' = beta_dot) then hold the substituted rates. Coning residualised: beta0' = 0.
     rate_cols = [ix["beta0_dot"], ix["beta1c_dot"], ix["beta1s_dot"]]
-    A1, B1, keep, _ = _solve_out(A, B, rate_cols, rate_cols)
+    A1, B1, keep = _solve_out(A, B, rate_cols)
     n1 = [need[i] for i in keep]
     c = n1.index("beta0")
-    A2, B2, keep2, _ = _solve_out(A1, B1, [c], [c])
+    A2, B2, keep2 = _solve_out(A1, B1, [c])
     n2 = [n1[i] for i in keep2]
     i2 = {n: i for i, n in enumerate(n2)}
     fl = [i2["beta1c"], i2["beta1s"]]
@@ -229,7 +253,12 @@ def input_map(linear_model, gains: Mapping[str, float]) -> Dict[str, Dict[str, f
     lat, lon, col and ped on the cyclic that rolls, the cyclic that pitches, the collective
     and the tail collective, signed so that a positive input has the identified models'
     sense (lat: flap right, lon: flap aft, col: up, ped: nose right)."""
-    Ah, Bp, inputs = _reduced(linear_model)
+    return _input_map(_reduced(linear_model), gains)
+
+
+def _input_map(reduced, gains: Mapping[str, float]) -> Dict[str, Dict[str, float]]:
+    """:func:`input_map` of a model already reduced (:func:`_reduced`)."""
+    _, Bp, inputs = reduced
     which = _pitch_inputs(Bp, inputs)
     si = {s: i for i, s in enumerate(HYBRID_STATES)}
     effect = {"lat": Bp[si["b"], inputs.index(which["lat"])], "lon": Bp[si["a"], inputs.index(which["lon"])],
@@ -256,7 +285,12 @@ def reduce_to_hybrid(linear_model, input_map: Optional[Mapping[str, Mapping[str,
     default one radian of the cyclic that rolls, of the other, of theta0 and of theta0t.
     The returned model carries ``delay`` [s] and, in ``rate_coupling``, the reduced
     flapping rows' body-rate terms (the identified structure's -1 and 0)."""
-    Ah, Bp, inputs = _reduced(linear_model)
+    return _hybrid(_reduced(linear_model), input_map, delay, gravity)
+
+
+def _hybrid(reduced, input_map, delay: float, gravity: float) -> HybridModel:
+    """:func:`reduce_to_hybrid` of a model already reduced (:func:`_reduced`)."""
+    Ah, Bp, inputs = reduced
     if input_map is None:
         input_map = {h: {p: 1.0} for h, p in _pitch_inputs(Bp, inputs).items()}
     T = np.zeros((len(inputs), len(HYBRID_INPUTS)))
@@ -282,13 +316,14 @@ def reduce_to_hybrid(linear_model, input_map: Optional[Mapping[str, Mapping[str,
     return HybridModel(d, delay=delay, gravity=gravity, rate_coupling={k: float(v) for k, v in rc.items()})
 
 
+#: Where the identified models shipped with the package are.
+_IDENTIFIED_DIR = Path(__file__).resolve().parent.parent / "presets" / "identified"
+
+
 def identified_models() -> List[str]:
     """The names of the identified models shipped with the package
     (``presets/identified/<name>.toml``)."""
-    from pathlib import Path
-
-    d = Path(__file__).resolve().parent.parent / "presets" / "identified"
-    return sorted(p.stem for p in d.glob("*.toml"))
+    return sorted(p.stem for p in _IDENTIFIED_DIR.glob("*.toml"))
 
 
 @dataclass(frozen=True)
@@ -309,15 +344,13 @@ class IdentifiedHelicopter:
 
 def load_identified(name: str) -> IdentifiedHelicopter:
     """An identified model shipped with the package by name (:func:`identified_models`)."""
-    from pathlib import Path
-
     from .._io import read_toml
 
     names = identified_models()
     key = str(name).strip().lower()
     if key not in names:
         raise ValueError(f"load_identified: name = {name!r} is not an identified model; available: {', '.join(names)}")
-    path = Path(__file__).resolve().parent.parent / "presets" / "identified" / f"{key}.toml"
+    path = _IDENTIFIED_DIR / f"{key}.toml"
     data = read_toml(path, 1 << 20, "an identified model")
     try:
         gains = {k: float(data["input_gain"][k]) for k in HYBRID_INPUTS}

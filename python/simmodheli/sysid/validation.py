@@ -17,8 +17,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .cost import N_COST_FREQUENCIES, cost_frequencies, tischler_residuals
-from .hybrid import (HYBRID_DERIVATIVES, HYBRID_INPUTS, HybridModel, IdentifiedHelicopter, input_map,
-                     reduce_to_hybrid)
+from .hybrid import HYBRID_DERIVATIVES, HYBRID_INPUTS, HybridModel, IdentifiedHelicopter, input_map, reduce
 
 __all__ = ["RESPONSES", "FIT_RESPONSES", "FREE", "Validation", "validate", "fit_to_identified", "model_responses"]
 
@@ -62,7 +61,11 @@ def model_responses(linear_model, gains: Mapping[str, float], delay: float,
     """The physical model's responses (full linearization, every rotor state) to the hybrid
     inputs scaled by ``gains`` [rad/unit] and delayed by ``delay`` [s], at each response's
     ``n`` cost frequencies."""
-    imap = input_map(linear_model, gains)
+    return _model_responses(linear_model, input_map(linear_model, gains), delay, responses, n)
+
+
+def _model_responses(linear_model, imap, delay: float, responses, n: int) -> List[np.ndarray]:
+    """:func:`model_responses` through an input map (:func:`.hybrid.input_map`)."""
     names = list(linear_model.input_names)
     T = np.zeros((len(names), len(HYBRID_INPUTS)))
     for j, h in enumerate(HYBRID_INPUTS):
@@ -85,9 +88,9 @@ def _identified_responses(model: HybridModel, responses, n: int) -> List[np.ndar
     return [model.response(cost_frequencies(lo, hi, n), o, i) for o, i, lo, hi in responses]
 
 
-def _residuals(linear_model, identified: IdentifiedHelicopter, gains, responses, n, data=None) -> List[np.ndarray]:
+def _residuals(linear_model, identified: IdentifiedHelicopter, imap, responses, n, data=None) -> List[np.ndarray]:
     data = _identified_responses(identified.model, responses, n) if data is None else data
-    model = model_responses(linear_model, gains, identified.model.delay, responses, n)
+    model = _model_responses(linear_model, imap, identified.model.delay, responses, n)
     return [tischler_residuals(m, d, np.ones(d.size)) for m, d in zip(model, data)]
 
 
@@ -118,6 +121,17 @@ class Validation:
         j = ", ".join(f"{o}/{i} {c:.0f}" for (o, i), c in self.costs.items())
         return f"Validation({len(self.derivatives)} derivatives; J: {j})"
 
+    def rotor_body_modes(self) -> Dict[str, List[complex]]:
+        """The coupled rotor-body oscillations of each model ("identified", "model",
+        "reduced"): the eigenvalues with positive imaginary part between 5 and 200 rad/s,
+        by frequency (pitch-flap, then roll-flap)."""
+        def pick(ev):
+            ev = np.asarray(ev)
+            return sorted(ev[(ev.imag > 0) & (np.abs(ev) > 5) & (np.abs(ev) < 200)], key=abs)
+
+        return {"identified": pick(self.identified_eigenvalues), "model": pick(self.model_eigenvalues),
+                "reduced": pick(self.reduced_eigenvalues)}
+
     def ratio(self, name: str) -> float:
         """The model's derivative over the identified one."""
         ident, model = self.derivatives[name]
@@ -132,12 +146,13 @@ def validate(heli, identified: IdentifiedHelicopter, gains: Optional[Mapping[str
     unit of the identified inputs (default: the identified model's ``input_gain``)."""
     gains = dict(identified.input_gain if gains is None else gains)
     lin = _linear(heli, trim_point)
-    reduced = reduce_to_hybrid(lin, input_map(lin, gains), delay=identified.model.delay,
-                               gravity=float(heli.params.gravity))
+    red = reduce(lin)  # once: the input map and the hybrid model both read it
+    imap = red.input_map(gains)
+    reduced = red.hybrid(imap, identified.model.delay, float(heli.params.gravity))
     derivs = {k: (float(identified.model.derivatives[k]), float(reduced.derivatives[k]))
               for k in HYBRID_DERIVATIVES if k in identified.model.derivatives}
     costs = dict(zip([(o, i) for o, i, _, _ in responses],
-                     _costs(_residuals(lin, identified, gains, responses, n), n)))
+                     _costs(_residuals(lin, identified, imap, responses, n), n)))
     return Validation(derivs, costs, gains, dict(reduced.rate_coupling), identified.model.eigenvalues(),
                       reduced.eigenvalues(), np.linalg.eigvals(lin.A))
 
@@ -167,7 +182,7 @@ def fit_to_identified(params, identified: IdentifiedHelicopter, free: Sequence[s
     def res(z):
         p, gains = unpack(z)
         lin = _linear(Helicopter(p, **options))
-        return np.concatenate(_residuals(lin, identified, gains, responses, n, data))
+        return np.concatenate(_residuals(lin, identified, input_map(lin, gains), responses, n, data))
 
     sol = least_squares(res, z0, x_scale=1.0, diff_step=1e-4, max_nfev=200)
     p, gains = unpack(sol.x)
