@@ -178,6 +178,29 @@ TEST(Inflow, HeaveDampingIsLostInsideJohnsonsBoundary) {
   }
 }
 
+TEST(Inflow, VortexRingIncrementsScaleWithJohnsonsEdgewiseFactor) {
+  // At the nodes N and X the total inflow is momentum theory's there plus Johnson's axial
+  // increment (g_N, g_X less momentum theory's in axial flow) times (1 - (Y/V_xM)^6)^(1/2)
+  // (NASA TP-2005-213477), below the library's fade near the nose ((Y/V_xM)^2 < kFadeFrom).
+  using namespace vortex_ring_detail;
+  const double CT = 0.004, lh = std::sqrt(CT / 2);
+  const auto g_mom = [](double Y, double X) { return X + glauert_ratio<double>(Y * Y, X); };
+  const auto g_axial = [](double X) { return X / 2 + std::sqrt(X * X / 4 + 1); };
+  for (double Y : {0.0, 0.3, 0.5, 0.7, 0.8, 0.85}) {
+    ASSERT_LT(Y * Y / (kXM * kXM), kFadeFrom);
+    const double s = 1.0 - Y * Y / (kXM * kXM), a = std::sqrt(1.0 - std::pow(Y / kXM, 6));
+    const double floor_one = kNoseFloor + 0.5 * ((1.0 - kNoseFloor) + std::hypot(1.0 - kNoseFloor, kNoseFloor));
+    const double sm = s - kNoseFloor,
+                 sf = (kNoseFloor + 0.5 * (sm + std::sqrt(sm * sm + kNoseFloor * kNoseFloor))) / floor_one;
+    const double xn = kZM + kHalfWidth * std::pow(sf, 0.2), xx = kZM - kHalfWidth * std::pow(sf, 1.5);
+    const double nodes[2][3] = {{xn, kZN, kGN}, {xx, kZX, kGX}};  // node, its axial position and g
+    for (const auto& node : nodes) {
+      const double X = node[0], g = X + momentum_inflow<double>(CT, Y * Y * CT / 2, -X * lh) / lh;
+      EXPECT_NEAR(g, g_mom(Y, X) + a * (node[2] - g_axial(node[1])), 1e-9) << "Y " << Y << " X " << X;
+    }
+  }
+}
+
 TEST(Inflow, VortexRingInflowIncreasesWithThrust) {
   // The fixed point with the blade-element thrust is unique only if the momentum inflow
   // increases with C_T at fixed mu and mu_z: the exact derivative on a grid of the scaled

@@ -187,14 +187,21 @@ TEST(Trim, AConvergedIterateMustBeAFlyingHelicopter) {
   ModelOptions governed{FlappingModel::Dynamic, FlybarModel::SecondOrder};
   governed.rotor_speed = RotorSpeedModel::Governed;
   const TrimResult fast = trim(Helicopter(xcell60_parameters(), governed), TrimCondition{70.0});
-  // Without the engine behind a one-way clutch it converged to the rotor turning backwards
-  // (omega about -490 rad/s) and was refused by that bound; with it, Powell's method makes no
-  // progress from the default start. Either way: no trim, and an iterate that leaves a state
-  // bound is never reported as one.
+  // (With the engine behind its one-way clutch, which cannot drive a rotor turning backwards,
+  // Powell's method makes no progress here: no trim.)
   EXPECT_FALSE(fast.success);
-  EXPECT_TRUE(fast.message.find("outside the bound 0 < omega") != std::string::npos ||
-              fast.message.find("not making progress") != std::string::npos)
-      << fast.message;
+  // A converged iterate beyond a state bound: the free rotor of the X-Treme (the struct's
+  // defaults) at 40 m/s converges to the rotor turning backwards (omega about -175 rad/s),
+  // a root of the equations but no state of the model; refused by that bound, by name.
+  ModelOptions free_rotor{FlappingModel::Dynamic, FlybarModel::SecondOrder};
+  free_rotor.rotor_speed = RotorSpeedModel::Free;
+  const Helicopter free_model(HelicopterParameters{}, free_rotor);
+  const TrimResult backwards = trim(free_model, TrimCondition{40.0});
+  EXPECT_FALSE(backwards.success);
+  EXPECT_NE(backwards.message.find("converged"), std::string::npos) << backwards.message;
+  EXPECT_NE(backwards.message.find("state omega = -"), std::string::npos) << backwards.message;
+  EXPECT_NE(backwards.message.find("outside the bound 0 < omega"), std::string::npos) << backwards.message;
+  EXPECT_LT(backwards.x[free_model.rotor_speed_offset()], 0.0);  // the last iterate, for inspection
   // Within every check: a trim, with nothing beyond the limits.
   const TrimResult level = trim(h, TrimCondition{5.0});
   EXPECT_TRUE(level.success) << level.message;

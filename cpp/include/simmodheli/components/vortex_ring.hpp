@@ -16,22 +16,20 @@
 // V_zD = -0.2. Between the points g is a cubic (Hermite) with g' = 0 at N and X, the value
 // and slope of momentum theory at D and of the baseline (deep-descent) curve at E, so the
 // model is C1 in X and Y. The node values are momentum theory's at (Y, X_N) and (Y, X_X)
-// plus Johnson's axial increments (0.85 and 1.25 less momentum theory's g at V_zN, V_zX).
-// Where each number comes from: NASA TP-2005-213477 (the model's algorithm and constants
-// tables): V_zD, V_zN, g_N, V_zX, g_X, V_zE, V_xM, the boundary's exponents 0.2 and 1.5 and
-// the shift of E with X_X, the zero slope of g at N and X, momentum theory's value and slope
-// at D, kappa = 1 (the induced velocity is momentum theory's: the blade element carries the
-// losses) and f = 1 (Johnson's full vortex-ring increment). This library's: the baseline's
-// slope at E besides its value (a C1 join), the deep-descent baseline (the axial curve of
-// inflow.hpp), the smoothing constants below (kNoseFloor, kFadeFrom, kDeepGlauertFrom,
-// kGlauertFrom). Not yet as published: the report scales the increments with edgewise speed
-// by (1 - (Y/V_xM)^6)^(1/2); here they are unscaled up to (Y/V_xM)^2 = kFadeFrom (25 % more
-// at Y = 0.8; the region of lost damping is the same, as it is set by the nodes).
+// plus Johnson's axial increments (0.85 and 1.25 less momentum theory's g at V_zN, V_zX)
+// scaled by his (1 - (Y/V_xM)^6)^(1/2). Where each number comes from (NASA TP-2005-213477,
+// the model's algorithm and constants tables): V_zD, V_zN, g_N, V_zX, g_X, V_zE, V_xM, the
+// boundary's exponents 0.2 and 1.5 and the shift of E with X_X, the zero slope of g at N and
+// X, momentum theory's value and slope at D, the increments' (1 - (Y/V_xM)^6)^(1/2); kappa = 1
+// (the induced velocity is momentum theory's: the blade element carries the losses) and
+// f = 1 (Johnson's full vortex-ring increment). This library's: the baseline's slope at E
+// besides its value (a C1 join), the deep-descent baseline (the axial curve of inflow.hpp), and
+// the smoothing constants below (kNoseFloor, kFadeFrom, kDeepGlauertFrom, kGlauertFrom).
 // Two choices of this library keep the model smooth where the published boundary closes
-// (its nose at Y = V_xM, where X_N(Y) has an infinite slope): the nodes use s = 1 - (Y/V_xM)^2
-// floored smoothly at kNoseFloor (they never meet), and the increments fade out over
-// (Y/V_xM)^2 = kFadeFrom .. 1 (a quintic smoothstep), which closes the region of lost
-// damping at Y = 0.92 instead of 0.95. From
+// (its nose at Y = V_xM, where X_N(Y) and the increments' factor have an infinite slope): the
+// nodes use s = 1 - (Y/V_xM)^2 floored smoothly at kNoseFloor (they never meet), and the
+// increments fade out over (Y/V_xM)^2 = kFadeFrom .. 1 (a quintic smoothstep times Johnson's
+// factor), which closes the region of lost damping at Y = 0.92 instead of 0.95. From
 // Y = V_xM on the curve is blended into Glauert's root (smoothstep in Y up to kGlauertFrom);
 // beyond E (deep descent) the baseline is the axial curve (axial_inflow_ratio), blended into
 // Glauert's root over kDeepGlauertFrom .. V_xM (where that root is unique: Y > (4/27)^(1/4)
@@ -156,18 +154,22 @@ S vortex_ring_ratio(const S& Y2, const S& X, const S& fG) {
   const S gD = S(kZD) + fD, sD = S(1.0) + dfD;
   // Nodes N and X, and E. Johnson's boundary on s = 1 - (Y/V_xM)^2, floored smoothly at
   // kNoseFloor (so the nodes move at a bounded rate in Y near the boundary's nose, where
-  // s^0.2 has an infinite slope); his increments faded out over (Y/V_xM)^2 = kFadeFrom .. 1.
+  // s^0.2 has an infinite slope); his increments scaled by (1 - (Y/V_xM)^6)^(1/2) and faded
+  // out over (Y/V_xM)^2 = kFadeFrom .. 1.
   // (Normalized to s = 1 in axial flow, where the nodes are Johnson's exactly.)
   const S s0 = S(1.0) - Y2 / S(kXM * kXM), sm = s0 - S(kNoseFloor);
   const double one = kNoseFloor + 0.5 * ((1.0 - kNoseFloor) + std::hypot(1.0 - kNoseFloor, kNoseFloor));
   const S s = (S(kNoseFloor) + S(0.5) * (sm + sqrt(sm * sm + S(kNoseFloor * kNoseFloor)))) / S(one);
   const S xN = S(kZM) + S(kHalfWidth) * pow(s, 0.2), xX = S(kZM) - S(kHalfWidth) * pow(s, 1.5);
-  // Not Johnson's (1 - (V_x/V_xM)^6)^(1/2) on the increments (the header's note): the fade alone.
+  // Johnson's scaling of the increments with edgewise speed, (1 - (V_x/V_xM)^6)^(1/2), times
+  // this library's fade near the nose (C1 where his factor has an infinite slope, Y = V_xM).
   S a(1.0);
-  if (y2 >= 1.0)
+  if (y2 >= 1.0) {
     a = S(0.0);
-  else if (y2 > kFadeFrom)
-    a = S(1.0) - quintic_step<S>((Y2 / S(kXM * kXM) - S(kFadeFrom)) / S(1.0 - kFadeFrom));
+  } else {
+    a = sqrt(S(1.0) - Y2 * Y2 * Y2 / S(std::pow(kXM, 6)));
+    if (y2 > kFadeFrom) a *= S(1.0) - quintic_step<S>((Y2 / S(kXM * kXM) - S(kFadeFrom)) / S(1.0 - kFadeFrom));
+  }
   const S gN = xN + glauert_ratio<S>(Y2, xN) + a * S(kDN), gX = xX + glauert_ratio<S>(Y2, xX) + a * S(kDX);
   const S xE = S(kZE) + (xX - S(kZX));
   S f;
