@@ -197,12 +197,9 @@ TEST_P(IntegratorContract, ARecoverableFailureIsRetried) {
 
 TEST_P(IntegratorContract, AFatalRightHandSideIsASolverErrorWithTheNestedCause) {
   const MethodCase& c = GetParam();
-  if (std::string(c.method) == "adams") {
-    // A known defect, seen here first: CVODE's Adams (fixed-point iteration) does not stop at
-    // the callback's fatal return; it goes on at t = 0.5 until mxstep and reports
-    // CV_TOO_MUCH_WORK after seconds. Skipped, visibly, until it is fixed.
-    GTEST_SKIP() << "adams: a fatal right-hand side ends as CV_TOO_MUCH_WORK (known defect)";
-  }
+  // (With Adams this needs the wrapper of SUNDIALS 6's fixed-point solve in
+  // cvode_integrator.cpp: without it the fatal return was taken for a convergence failure
+  // and the run crept toward t = 0.5 until CV_TOO_MUCH_WORK.)
   auto integ = make_integrator(test::decay_exploding_after_05(), 0.0, Eigen::VectorXd::Ones(1), options_of(c));
   try {
     integ->advance_to(1.0);

@@ -22,6 +22,21 @@ struct NonlinearSolverDeleter {
 
 const sundials::SolverCalls kCvode{"CVODE", &CVodeGetCurrentTime, &CVodeGetReturnFlagName};
 
+// SUNDIALS 6's fixed-point solver (Adams) breaks out of its iteration when the system
+// function, CVODE's wrapper of our right-hand side, fails, and then reports a convergence
+// failure (SUN_NLS_CONV_RECVR) whether the failure was recoverable or fatal (SUNDIALS 7
+// returns the function's own code). CVODE then retries ever smaller steps toward the
+// failure until max_steps. Its solve, wrapped: a recoverable return after one of our
+// callbacks returned -1 is the fatal CV_RHSFUNC_FAIL it was (`mem` is CVODE's memory).
+int fixed_point_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector w, realtype tol,
+                      booleantype call_setup, void* mem) {
+  const int flag = SUNNonlinSolSolve_FixedPoint(nls, y0, ycor, w, tol, call_setup, mem);
+  void* user = nullptr;
+  if (flag > 0 && CVodeGetUserData(mem, &user) == CV_SUCCESS && user && static_cast<sundials::Callbacks*>(user)->fatal)
+    return CV_RHSFUNC_FAIL;
+  return flag;
+}
+
 // The counters (not the last step and order) of b added to a: CVodeReInit zeroes CVODE's.
 void add_counts(IntegratorStats& a, const IntegratorStats& b) {
   a.steps += b.steps;
@@ -136,6 +151,7 @@ CvodeIntegrator::CvodeIntegrator(std::shared_ptr<OdeSystem> system, double t0,
     // Adams for non-stiff problems: fixed-point (functional) iteration, no Jacobian.
     d.NLS.reset(SUNNonlinSol_FixedPoint(d.y.get(), 0, ctx));
     if (!d.NLS) throw std::bad_alloc();
+    d.NLS->ops->solve = &fixed_point_solve;  // each solver has its own ops table
     d.check("CVodeSetNonlinearSolver", CVodeSetNonlinearSolver(mem, d.NLS.get()));
   }
   d.check("CVodeSetMaxNumSteps", CVodeSetMaxNumSteps(mem, options.max_steps));

@@ -442,10 +442,7 @@ namespace {
 /// (fatal) for any other exception, kept with the time for the rethrow after the solver
 /// returns. `prefix` starts the kept message ("Jacobian: "), `what` names the callback.
 template <class Fn>
-int guarded(Callbacks* self, realtype t, const char* what, const char* prefix, Fn&& fn) noexcept {
-  // An interrupt is final: a solver that retries (CVODE's fixed-point iteration takes a
-  // failed evaluation for a convergence failure) must not go on past it.
-  if (self->interrupted) return -1;
+int guarded_call(Callbacks* self, realtype t, const char* what, const char* prefix, Fn&& fn) noexcept {
   try {
     const int code = fn();
     return code == 1 ? self->recoverable(t) : code;
@@ -470,6 +467,17 @@ int guarded(Callbacks* self, realtype t, const char* what, const char* prefix, F
     return -1;
   }
 }
+
+template <class Fn>
+int guarded(Callbacks* self, realtype t, const char* what, const char* prefix, Fn&& fn) noexcept {
+  // An interrupt is final: a solver that retries (CVODE's fixed-point iteration takes a
+  // failed evaluation for a convergence failure) must not go on past it.
+  if (self->interrupted) return -1;
+  const int code = guarded_call(self, t, what, prefix, fn);
+  if (code < 0) self->fatal = true;
+  return code;
+}
+
 }  // namespace
 
 int Callbacks::rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
@@ -576,6 +584,7 @@ int Callbacks::recoverable(double t) noexcept {
 void Callbacks::clear() {
   exception = nullptr;
   interrupted = false;
+  fatal = false;
   message.clear();
   last_error.clear();
 }

@@ -69,6 +69,7 @@ struct Callbacks {
   // What went wrong inside a callback, rethrown after the solver returns.
   std::exception_ptr exception;
   bool interrupted = false;  // an Interrupted was thrown: every callback fails until clear()
+  bool fatal = false;        // a callback returned -1 (fatal) since clear()
   std::string message;
   double exception_t = 0.0;  // the time the throwing callback was called at
   // The solver's own error messages (from its error handler instead of stderr).
