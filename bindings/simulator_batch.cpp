@@ -7,6 +7,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <simmodheli/batch/env_fleet.hpp>
 #include <simmodheli/batch/env_step.hpp>
 #include <simmodheli/errors.hpp>
 #include <simmodheli/batch/simulator_batch.hpp>
@@ -20,6 +21,54 @@ namespace simmodheli::bindings {
 
 namespace {
 using RowMatrix = SimulatorBatch::RowMatrix;
+
+// A numpy view of a member array of an EnvFleet (owner keeps the fleet alive).
+template <class M>
+py::array view(M& m, py::handle owner, bool vector = false) {
+  using T = typename M::Scalar;
+  if (vector) return py::array_t<T>({m.size()}, {static_cast<py::ssize_t>(sizeof(T))}, m.data(), owner);
+  return py::array_t<T>({m.rows(), m.cols()},
+                        {static_cast<py::ssize_t>(m.cols() * sizeof(T)), static_cast<py::ssize_t>(sizeof(T))}, m.data(),
+                        owner);
+}
+
+std::vector<char> mask_of(const std::optional<py::array_t<bool, py::array::c_style | py::array::forcecast>>& active,
+                          int n, const char* who) {
+  std::vector<char> mask;
+  if (!active) return mask;
+  if (active->ndim() != 1 || active->shape(0) != n)
+    throw std::invalid_argument(std::string(who) + ": active: expected " + std::to_string(n) +
+                                " booleans, got shape of " + std::to_string(active->size()) + " values");
+  auto a = active->unchecked<1>();
+  mask.resize(n);
+  for (int i = 0; i < n; ++i) mask[i] = a(i) ? 1 : 0;
+  return mask;
+}
+
+template <class M>
+void member_view(py::class_<EnvFleet>& c, const char* name, M EnvFleet::*field, bool vector, const char* doc) {
+  c.def_property_readonly(
+      name,
+      [field, vector](py::object self) {
+        EnvFleet& f = self.cast<EnvFleet&>();
+        return view(f.*field, self, vector);
+      },
+      doc);
+}
+
+// The reward and termination terms from their Python arguments (weights = 1 / scale^2).
+EnvRewardTerms reward_terms(const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
+                            double max_distance_sq) {
+  EnvRewardTerms t;
+  t.position = weights[0];
+  t.velocity = weights[1];
+  t.heading = weights[2];
+  t.rate = weights[3];
+  t.cos_tilt = cos_tilt;
+  t.altitude_band = altitude_band;
+  t.max_distance_sq = max_distance_sq;
+  return t;
+}
 
 py::array_t<bool> failed_array(const SimulatorBatch& b) {
   py::array_t<bool> out(b.size());
@@ -64,15 +113,7 @@ void bind_simulator_batch(py::module_& m) {
           [](SimulatorBatch& b, const RowMatrix& inputs, double dt, std::optional<RowMatrix> wind,
              std::optional<py::array_t<bool, py::array::c_style | py::array::forcecast>> active) {
             const RowMatrix empty;
-            std::vector<char> mask;
-            if (active) {
-              if (active->ndim() != 1 || active->shape(0) != b.size())
-                throw std::invalid_argument("SimulatorBatch.step: active: expected " + std::to_string(b.size()) +
-                                            " booleans, got shape of " + std::to_string(active->size()) + " values");
-              auto a = active->unchecked<1>();
-              mask.resize(b.size());
-              for (int i = 0; i < b.size(); ++i) mask[i] = a(i) ? 1 : 0;
-            }
+            const std::vector<char> mask = mask_of(active, b.size(), "SimulatorBatch.step");
             {
               py::gil_scoped_release release;  // pure C++ from here
               b.step(inputs, dt, wind ? *wind : empty, mask);
@@ -167,6 +208,88 @@ void bind_simulator_batch(py::module_& m) {
           "X"_a, "W"_a,
           "(wind (m, 3) NED [m/s] of the filter states X (m, dim), the states one sample on for the standard "
           "normals W (m, dim)).");
+  using ActiveMask = std::optional<py::array_t<bool, py::array::c_style | py::array::forcecast>>;
+  py::class_<EnvFleet> fleet(
+      m, "EnvFleet",
+      "The environments' step in one call (envs/fleet.py): action scaling, noise, gusts, the "
+      "SimulatorBatch's sample, observation, reward terms, termination, truncation. The members' "
+      "arrays are numpy views of the fleet's own (read and written in place).");
+  fleet
+      .def(py::init([](SimulatorBatch& batch, const Eigen::Vector4d& u_trim, const Eigen::Vector4d& limit, double dt,
+                       int n_steps, const RowMatrix& reference, const std::array<int, 12>& body,
+                       const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
+                       double max_distance_sq, double action_rate_weight, std::optional<EnvGusts> gusts,
+                       const std::vector<int>& noisy, const std::vector<double>& noise_std, double noise_clip,
+                       int noise_block, const Eigen::VectorXf& high) {
+             EnvFleetSettings s;
+             s.u_trim = u_trim;
+             s.limit = limit;
+             s.dt = dt;
+             s.n_steps = n_steps;
+             s.reference = reference;
+             s.body = body;
+             s.terms = reward_terms(weights, cos_tilt, altitude_band, max_distance_sq);
+             s.action_rate_weight = action_rate_weight;
+             if (gusts) s.gusts = *gusts;
+             s.noisy = noisy;
+             s.noise_std = noise_std;
+             s.noise_clip = noise_clip;
+             s.noise_block = noise_block;
+             return std::make_unique<EnvFleet>(batch, std::move(s), high);
+           }),
+           py::keep_alive<1, 2>(), "batch"_a, "u_trim"_a, "limit"_a, "dt"_a, "n_steps"_a, "reference"_a, "body"_a,
+           "weights"_a, "cos_tilt"_a, "altitude_band"_a, "max_distance_sq"_a, "action_rate_weight"_a, "gusts"_a,
+           "noisy"_a, "noise_std"_a, "noise_clip"_a, "noise_block"_a, "high"_a,
+           "batch: the members' SimulatorBatch; u_trim, limit: the action's centre and scale [rad]; dt [s]; "
+           "n_steps: samples of an episode; reference (n_steps + 1, 7): position, velocity (NED), heading; body: "
+           "the state indices of u v w p q r phi theta psi x y z; weights, cos_tilt, altitude_band, "
+           "max_distance_sq: as env_evaluate; gusts: EnvGusts or None (calm); noisy, noise_std: the observations "
+           "with sensor noise and its standard deviations, clipped at noise_clip of them; noise_block: noise rows "
+           "drawn at once; high (20) float32: the observation Box's upper bounds.")
+      .def_property_readonly("size", &EnvFleet::size)
+      .def_property_readonly("width", &EnvFleet::width, "Standard normals a member draws per step.")
+      .def(
+          "exhausted",
+          [](const EnvFleet& f, ActiveMask active) { return f.exhausted(mask_of(active, f.size(), "EnvFleet")); },
+          "active"_a = py::none(), "The members of active whose noise block is used up (draw them a new one).")
+      .def(
+          "step",
+          [](EnvFleet& f, const Eigen::Ref<const RowMatrix>& actions, ActiveMask active, int limit) {
+            const std::vector<char> mask = mask_of(active, f.size(), "EnvFleet.step");
+            py::gil_scoped_release release;  // pure C++ from here
+            return f.step(actions, mask, limit);
+          },
+          "actions"_a, "active"_a, "limit"_a,
+          "One sample of the active members (None: all) with actions (N, 4) in [-1, 1], truncating at limit "
+          "samples: -1 (nothing done) if a noise block is used up, else the number of refused samples.")
+      .def("reset_member", &EnvFleet::reset_member, "i"_a, "x"_a, "gust"_a, "noise"_a,
+           "Start member i's episode at x (its batch member reset there) with its gust filter state and the "
+           "first observation's noise.")
+      .def(
+          "refusal",
+          [](const EnvFleet& f, int i) {
+            const EnvRefusal& r = f.refusal(i);
+            return py::make_tuple(r.observation, r.value);
+          },
+          "i"_a, "(the first observation outside the Box or -1 for a failed integration, its value).");
+  // The member arrays as numpy views of the fleet's memory.
+  member_view(fleet, "states", &EnvFleet::states, false, "(N, n_states) of the last accepted samples");
+  member_view(fleet, "u_applied", &EnvFleet::u_applied, false, "(N, 4) [rad], at the stops");
+  member_view(fleet, "saturated", &EnvFleet::saturated, false, "(N, 4): which inputs are at a stop");
+  member_view(fleet, "wind", &EnvFleet::wind, false, "(N, 3) NED [m/s]");
+  member_view(fleet, "prev_action", &EnvFleet::prev_action, false, "(N, 4)");
+  member_view(fleet, "gust_state", &EnvFleet::gust_state, false, "(N, dim)");
+  member_view(fleet, "block", &EnvFleet::block, false, "(N, noise_block * width): the noise rows");
+  member_view(fleet, "cursor", &EnvFleet::cursor, true, "(N,): the next row of each block");
+  member_view(fleet, "k", &EnvFleet::k, true, "(N,): samples since the episode's start");
+  member_view(fleet, "obs", &EnvFleet::obs, false, "(N, 20) float32: the last observations");
+  member_view(fleet, "high", &EnvFleet::high, true, "(20,) float32: the Box's upper bounds");
+  member_view(fleet, "neg_cost", &EnvFleet::neg_cost, true, "(N,): -cost of the last step");
+  member_view(fleet, "rate_term", &EnvFleet::rate_term, true, "(N,): the action-rate term of the last step");
+  member_view(fleet, "terminated", &EnvFleet::terminated, false, "(N, 1)");
+  member_view(fleet, "truncated", &EnvFleet::truncated, false, "(N, 1)");
+  member_view(fleet, "refused", &EnvFleet::refused, false, "(N, 1): the last step refused the sample");
+
   m.def(
       "env_evaluate",
       [](const Eigen::Ref<const EnvRows>& body, const Eigen::Ref<const EnvRows>& cos,
@@ -174,14 +297,7 @@ void bind_simulator_batch(py::module_& m) {
          const Eigen::Ref<const EnvRows>& prev_action, const std::optional<EnvRows>& rate,
          const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
          double max_distance_sq) -> py::object {
-        EnvRewardTerms terms;
-        terms.position = weights[0];
-        terms.velocity = weights[1];
-        terms.heading = weights[2];
-        terms.rate = weights[3];
-        terms.cos_tilt = cos_tilt;
-        terms.altitude_band = altitude_band;
-        terms.max_distance_sq = max_distance_sq;
+        const EnvRewardTerms terms = reward_terms(weights, cos_tilt, altitude_band, max_distance_sq);
         EnvEvaluation e = env_evaluate(body, cos, sin, reference, prev_action, rate ? &*rate : nullptr, terms);
         if (!rate) return py::cast(std::move(e.obs));
         return py::make_tuple(std::move(e.obs), std::move(e.cost), std::move(e.rate_cost), std::move(e.terminated));

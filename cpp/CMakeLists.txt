@@ -55,6 +55,7 @@ add_library(simmodheli_objects OBJECT
   src/batch/thread_pool.cpp
   src/batch/run_batch.cpp
   src/batch/env_step.cpp
+  src/batch/env_fleet.cpp
   src/interop/fmu_variables.cpp
   src/interop/fmu_slave.cpp
 )
@@ -70,7 +71,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # (inlined sqrt, shared sin/cos of one angle), as clang does by default on Darwin.
   target_compile_options(simmodheli_objects PRIVATE -fno-math-errno)
   # The environments' arithmetic equals numpy's bit for bit: no fused multiply-adds.
-  set_source_files_properties(src/batch/env_step.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  set_source_files_properties(src/batch/env_step.cpp src/batch/env_fleet.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
 
 add_library(simmodheli $<TARGET_OBJECTS:simmodheli_objects>)

@@ -108,3 +108,170 @@ def test_env_gusts_equal_the_numpy_formulas(track):
     assert np.array_equal(wind_ned, ref) and np.array_equal(nxt, out)
     with pytest.raises(ValueError, match="expected 5, got 4"):
         g.step(X[:, :4], W[:, :4])
+
+
+def _libm(f, a):
+    """f (math.cos or math.sin: the C library's, which the fleet calls) elementwise; numpy's
+    float64 cos and sin are the C library's where numpy has no vectorised ones of its own."""
+    return np.array([f(v) for v in a.ravel()]).reshape(a.shape)
+
+
+class FormerFleet:
+    """The former numpy step of envs/fleet.py (the oracle of _core.EnvFleet): its own batch,
+    the same configuration, the members idx stepped with their actions."""
+
+    def __init__(self, cfg, n):
+        from simmodheli.envs.bounds import NOISE_CLIP, observation_bounds
+        self.cfg, self.n, self.clip = cfg, n, NOISE_CLIP
+        heli = cfg.heli
+        self.batch = _core.SimulatorBatch([heli.core] * n, np.tile(cfg.x_trim, (n, 1)), cfg.options, cfg.policy,
+                                          cfg.substeps if cfg.integrator == "rk4" else 0)
+        self.gust = GustFilter(cfg.gusts, cfg.dt) if cfg.gusts is not None else None
+        self.n_gust = self.gust.dim if self.gust else 0
+        self.noisy = np.flatnonzero(cfg.noise_std > 0)
+        self.width = self.n_gust + self.noisy.size
+        self.body = [heli.state_index(s) for s in ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z")]
+        self.k = np.zeros(n, dtype=np.int64)
+        self.prev = np.zeros((n, 4))
+        self.g = np.zeros((n, self.n_gust))
+        self.block = np.zeros((n, 64, self.width))
+        self.cursor = np.full(n, 64)
+        self.states = np.tile(cfg.x_trim, (n, 1))
+        self.u = np.tile(cfg.u_trim, (n, 1))
+        self.wind = np.zeros((n, 3))
+        self.obs = np.zeros((n, 20), dtype=np.float32)
+        self.rngs = [None] * n
+        ref = cfg.reference
+        self.ref = np.column_stack([ref.position, ref.velocity, ref.heading])
+        s = cfg.reward_scales
+        self.terms = dict(weights=(1 / s["position"] ** 2, 1 / s["velocity"] ** 2, 1 / s["heading"] ** 2,
+                                   1 / s["rate"] ** 2), cos_tilt=math.cos(cfg.max_tilt),
+                          altitude_band=float(cfg.altitude_band), max_distance_sq=float(cfg.max_distance) ** 2)
+        self.high = observation_bounds(cfg)[1]
+
+    def reset(self, i, x, rng, model):
+        self.rngs[i] = rng
+        self.batch.reset(i, x, 0.0, model)
+        if self.gust is not None:
+            self.g[i] = self.gust.initial_state(rng.standard_normal(self.n_gust))
+        self.cursor[i], self.k[i], self.prev[i], self.states[i], self.wind[i] = 64, 0, 0.0, x, 0.0
+        noise = rng.standard_normal(self.noisy.size) if self.noisy.size else None
+        self.obs[i] = self.evaluate(np.array([i]), None if noise is None else noise[None, :])[0]
+
+    def evaluate(self, idx, noise, rate=None):
+        xt = np.ascontiguousarray(self.states[np.ix_(idx, self.body)].T)
+        ang = xt[6:9]
+        out = _core.env_evaluate(xt, _libm(math.cos, ang), _libm(math.sin, ang),
+                                 self.ref[np.minimum(self.k[idx], self.cfg.n_steps)], self.prev[idx], rate,
+                                 **self.terms)
+        obs_t = out if rate is None else out[0]
+        rp = obs_t[6:8]
+        if not (rp.max() < math.pi and rp.min() >= -math.pi):
+            obs_t[6:8] = np.remainder(rp + math.pi, 2.0 * math.pi) - math.pi
+        if noise is not None:
+            obs_t[self.noisy] += (np.clip(noise, -self.clip, self.clip) * self.cfg.noise_std[self.noisy]).T
+        obs = np.ascontiguousarray(obs_t.T, dtype=np.float32)
+        if rate is None:
+            return obs
+        return obs, np.exp(-out[1]) - self.cfg.action_rate_weight * out[2], out[3]
+
+    def step(self, a, idx):
+        cfg = self.cfg
+        a = a[idx]
+        u = cfg.u_trim + a * cfg.limit
+        sat = (u > cfg.limit) | (u < -cfg.limit)
+        u = np.minimum(np.maximum(u, -cfg.limit), cfg.limit)
+        rows = None
+        if self.width:
+            for i in idx[self.cursor[idx] >= 64]:
+                self.block[i] = self.rngs[i].standard_normal((64, self.width))
+                self.cursor[i] = 0
+            rows = self.block[idx, self.cursor[idx]]
+            self.cursor[idx] += 1
+        wind_all = None
+        if self.gust is not None:
+            self.wind[idx], self.g[idx] = self.gust.step(self.g[idx], rows[:, :self.n_gust])
+            wind_all = self.wind
+        self.u[idx] = u
+        active = np.zeros(self.n, dtype=bool)
+        active[idx] = True
+        previous = self.states
+        self.states, failed = self.batch.step(self.u, cfg.dt, wind_all, active)
+        self.k[idx] += 1
+        rate = a - self.prev[idx]
+        self.prev[idx] = a
+        obs, reward, terminated = self.evaluate(idx, rows[:, self.n_gust:] if self.noisy.size else None, rate)
+        fail = failed[idx] | ~(np.abs(obs) <= self.high).all(axis=1)
+        obs[fail] = self.obs[idx[fail]]
+        self.states[idx[fail]] = previous[idx[fail]]
+        reward = np.where(fail, 0.0, reward)
+        terminated |= fail
+        self.obs[idx] = obs
+        truncated = (self.k[idx] >= cfg.n_steps) & ~terminated
+        return obs, reward, terminated, truncated, sat
+
+
+@pytest.mark.parametrize("integrator", ["etdrk4", "rk4"])
+def test_env_fleet_equals_the_former_numpy_step(integrator):
+    """_core.EnvFleet (the step in one C++ call, envs/fleet.py) gives the former numpy
+    step's numbers bit for bit: observations with noise, rewards, terminations,
+    truncations, inputs, stops, wind and states, over episodes ended by crashes and the
+    time limit, with members left out of steps and reset (randomised airframes), and
+    samples refused for leaving a narrowed Box."""
+    from simmodheli.envs.config import make_config
+    from simmodheli.envs.fleet import Fleet
+    from simmodheli.helicopter import Helicopter
+
+    randomize = {"mass": {"dist": "normal", "std": 0.03, "relative": True}}
+    cfg = make_config("hover", duration=0.5, gusts=6.0, integrator=integrator, randomize=randomize,
+                      observation_noise={"u": 0.3, "phi": 0.05, "x_error": 0.2, "psi_error": 0.1})
+    n = 5
+    new, old = Fleet(cfg, n), FormerFleet(cfg, n)
+    j = 7  # theta: a Box the pitch leaves under large actions
+    new.high[j] = old.high[j] = np.float32(0.12)
+    rng = np.random.default_rng(4)
+    seeds = iter(range(1000))
+
+    def reset(i):
+        s = next(seeds)
+        new.reset(i, np.random.default_rng(s))
+        r = np.random.default_rng(s)  # the same draws: airframe, state, gusts, noise
+        params = cfg.uncertainty.sample(r)
+        x = cfg.x_trim.copy()
+        p = np.flatnonzero(cfg.perturbation > 0)
+        x[p] += cfg.perturbation[p] * r.uniform(-1.0, 1.0, p.size)
+        old.reset(i, x, r, Helicopter(params, **cfg.heli.options).core)
+
+    for i in range(n):
+        reset(i)
+    assert np.array_equal(new.obs, old.obs) and np.array_equal(new.states, old.states)
+    ended, partial, notes = 0, 0, []
+    done = np.zeros(n, dtype=bool)
+    for step in range(150):
+        a = rng.uniform(-1, 1, (n, 4)) * np.linspace(0.1, 1.0, n)[:, None]
+        active = ~done if done.any() else None
+        idx = np.arange(n) if active is None else np.flatnonzero(active)
+        partial += active is not None
+        reward, term, trunc, messages = new.step(a, active)
+        obs, r, t, tr, sat = old.step(a, idx)
+        # (the former code showed a left-out member's refused state again until its reset)
+        assert np.array_equal(new.obs[idx], obs) and np.array_equal(new.states[idx], old.states[idx])
+        assert np.array_equal(reward[idx], r) and np.array_equal(term[idx], t) and np.array_equal(trunc[idx], tr)
+        assert np.array_equal(new.u_applied, old.u) and np.array_equal(new.saturated[idx], sat)
+        assert np.array_equal(new.wind, old.wind) and np.array_equal(new.k, old.k)
+        if active is not None:  # the members left out: reward 0, not ended
+            assert not reward[~active].any() and not (term | trunc)[~active].any()
+        notes += list((messages or {}).values())
+        for i in np.flatnonzero(done):
+            reset(i)
+        done = term | trunc
+        ended += int(done.sum())
+    assert ended > n and partial > 0 and any("observation theta = " in m for m in notes)
+    with pytest.raises(ValueError, match=r"action\[2\] = 1.5 of member 3 is outside the action space"):
+        bad = np.zeros((n, 4))
+        bad[3, 2] = 1.5
+        new.step(bad, None)
+    bad[3, 2] = np.nan
+    inactive = np.ones(n, dtype=bool)
+    inactive[3] = False
+    new.step(bad, inactive)  # a member left out: its action is not read

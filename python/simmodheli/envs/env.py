@@ -11,8 +11,6 @@ from .bounds import observation_bounds
 from .config import make_config
 from .fleet import Fleet
 
-_ALL = np.array([0])
-
 
 def observation_space(cfg) -> gym.spaces.Box:
     """The observations' Box for an EnvConfig: physical bounds that a running episode cannot
@@ -95,13 +93,13 @@ class HelicopterEnv(gym.Env):
         f = self._fleet
         a = _check.array("action", action)  # a complex or text action refused, never cast
         a = f.check_actions(a.reshape(1, -1) if a.ndim == 1 else a)
-        obs, reward, terminated, truncated, messages = f.step(a, _ALL)
+        reward, terminated, truncated, messages = f.step(a)
         if terminated[0] or truncated[0]:
             self._ended = (f"the episode ended at t = {self.time:g} s "
                            f"({'terminated' if terminated[0] else 'truncated'})")
         if self.render_mode is not None:
             self._trace.append(f.states[0].copy())
-        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), \
+        return f.obs[0].copy(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), \
             self._info(messages[0] if messages else None)
 
     def render(self):

@@ -69,7 +69,6 @@ class HelicopterVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs: List[Optional[np.random.Generator]] = [None] * self.num_envs
-        self._obs = np.zeros((self.num_envs, self.single_observation_space.shape[0]), dtype=np.float32)
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._all = np.arange(self.num_envs)
         self._started = False
@@ -80,7 +79,7 @@ class HelicopterVectorEnv(VectorEnv):
     def _reset_member(self, i: int, seed: Optional[int]) -> None:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
-        self._obs[i] = self._fleet.reset(i, self._rngs[i])
+        self._fleet.reset(i, self._rngs[i])
         self._ended[i] = False
         if self.render_mode is not None:
             self._traces[i] = [self._fleet.states[i].copy()]
@@ -114,7 +113,7 @@ class HelicopterVectorEnv(VectorEnv):
         for i in np.flatnonzero(mask):
             self._reset_member(int(i), seeds[i])
         self._started = True
-        return self._obs.copy(), self._infos(np.flatnonzero(mask), None)
+        return self._fleet.obs.copy(), self._infos(np.flatnonzero(mask), None)
 
     # --- step -----------------------------------------------------------------------------
     def step(self, actions):
@@ -125,40 +124,19 @@ class HelicopterVectorEnv(VectorEnv):
         actions = np.asarray(actions, dtype=np.float64)
         if actions.shape != (n, 4):
             raise ValueError(f"actions: expected shape ({n}, 4), got {actions.shape}")
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            to_reset = self._ended.copy()
-        else:
-            to_reset = np.zeros(n, dtype=bool)
-            if self.autoreset_mode == AutoresetMode.DISABLED and self._ended.any():
-                raise ValueError(f"step: sub-environments {np.flatnonzero(self._ended).tolist()} have ended; reset them "
-                                 f"with reset(options={{'reset_mask': mask}}) (autoreset is disabled)")
-        any_reset = bool(to_reset.any())
-        if any_reset:
-            stepped = np.flatnonzero(~to_reset)
-            checked = actions.copy()
-            checked[to_reset] = 0.0  # the actions of sub-environments being reset are ignored
-        else:
-            stepped, checked = self._all, actions
-        f.check_actions(checked)
-        messages = None
-        if stepped.size == n:  # every sub-environment steps: its arrays are the fleet's
-            self._obs[...], rewards, terminated, truncated, msgs = f.step(checked, stepped, self._limit)
-            if msgs is not None:
-                messages = dict(enumerate(msgs))
-        else:
-            rewards = np.zeros(n)
-            terminated = np.zeros(n, dtype=bool)
-            truncated = np.zeros(n, dtype=bool)
-            if stepped.size:
-                obs, r, term, trunc, msgs = f.step(checked, stepped, self._limit)
-                self._obs[stepped] = obs
-                rewards[stepped], terminated[stepped], truncated[stepped] = r, term, trunc
-                if msgs is not None:
-                    messages = dict(zip(stepped.tolist(), msgs))
+        to_reset = None
+        if self._ended.any():
+            if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+                to_reset = self._ended  # their actions are ignored (not read)
+            elif self.autoreset_mode == AutoresetMode.DISABLED:
+                raise ValueError(f"step: sub-environments {np.flatnonzero(self._ended).tolist()} have ended; reset "
+                                 f"them with reset(options={{'reset_mask': mask}}) (autoreset is disabled)")
+        active = None if to_reset is None else ~to_reset
+        rewards, terminated, truncated, messages = f.step(f.check_actions(actions), active, self._limit)
         if self.render_mode is not None:
-            for i in stepped:
+            for i in (self._all if active is None else np.flatnonzero(active)):
                 self._traces[i].append(f.states[i].copy())
-        if any_reset:
+        if to_reset is not None:
             for i in np.flatnonzero(to_reset):
                 self._reset_member(int(i), None)
         ended = terminated | truncated
@@ -167,7 +145,7 @@ class HelicopterVectorEnv(VectorEnv):
             final_obs = np.full(n, None, dtype=object)
             final_info = self._infos(np.flatnonzero(ended), messages)
             for i in np.flatnonzero(ended):
-                final_obs[i] = self._obs[i].copy()
+                final_obs[i] = f.obs[i].copy()
                 self._reset_member(int(i), None)
             reset_infos = self._infos(np.flatnonzero(ended), None)
             for key, value in reset_infos.items():
@@ -176,7 +154,7 @@ class HelicopterVectorEnv(VectorEnv):
             infos["final_obs"], infos["_final_obs"] = final_obs, ended.copy()
             infos["final_info"], infos["_final_info"] = final_info, ended.copy()
         self._ended = ended
-        return self._obs.copy(), rewards, terminated, truncated, infos
+        return f.obs.copy(), rewards, terminated, truncated, infos
 
     def _infos(self, idx: np.ndarray, messages: Optional[Dict[int, str]]) -> Dict[str, Any]:
         """The single environments' infos batched as Gymnasium does: infos[key][i] and the

@@ -33,6 +33,20 @@ struct EnvRewardTerms {
 /// An angle wrapped to [-pi, pi): numpy's remainder(a + pi, 2 pi) - pi, bit for bit.
 double env_wrap_angle(double a);
 
+/// One member's reward cost |e|^2 weighted, its action-rate cost |rate|^2, its termination.
+struct EnvCost {
+  double cost = 0.0, rate_cost = 0.0;
+  bool terminated = false;
+};
+
+/// One member's observation obs[kEnvObservations] (no noise) from its body states body[12]
+/// (u v w p q r phi theta psi x y z), the cosines and sines of phi, theta, psi, its
+/// reference[7] (position, velocity (NED), heading) and prev_action[4]; with the action
+/// rate[4] (not null), its costs and termination in out (as env_evaluate below).
+void env_evaluate_member(const double* body, const double* cos, const double* sin, const double* reference,
+                         const double* prev_action, const double* rate, const EnvRewardTerms& terms, double* obs,
+                         EnvCost& out);
+
 /// The observations, and with the action rates the reward's cost and the terminations,
 /// of m members.
 struct EnvEvaluation {
@@ -75,6 +89,8 @@ struct EnvGusts {
   /// The filter states per member (the axes' orders summed); std::invalid_argument if an
   /// axis does not fit.
   int dim() const;
+  /// One member: wind[3] of its filter states X[dim], X_next[dim] for the normals W[dim].
+  void step_member(const double* X, const double* W, double* wind, double* X_next) const;
   void step(const Eigen::Ref<const EnvRows>& X, const Eigen::Ref<const EnvRows>& W, EnvRows& wind,
             EnvRows& X_next) const;
 };
