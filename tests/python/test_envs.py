@@ -323,6 +323,21 @@ def test_actions_and_scaling():
     assert r > 0.99 and np.abs(obs[9:16]).max() < 0.05
 
 
+def test_etdrk4_steps_per_sample():
+    """The default ETDRK4 takes the fewest steps of at most half the "fast" preset's step
+    (1.75 / Omega) per sample (2 at 50 Hz, 1 at 100 Hz), or ``substeps``; RK4 its
+    stability rule's 4."""
+    for kw, n in ((dict(), 2), (dict(rate_hz=100.0), 1), (dict(substeps=3), 3), (dict(integrator="rk4"), 4)):
+        env = HoverEnv(gusts=None, **kw)
+        assert env.config.integrator == kw.get("integrator", "etdrk4") and env.config.substeps == n
+        env.reset(seed=0)
+        for _ in range(5):
+            env.step(np.zeros(4, dtype=np.float32))
+        assert env.unwrapped._fleet.batch.stats(0).steps == 5 * n, kw
+    fast = HoverEnv(integrator="cvode").config.options.max_step  # the "fast" preset's ETDRK4 step
+    assert math.isclose(fast, 3.5 / env.helicopter.params["mr_omega"])
+
+
 def test_bad_options():
     for kw, match in ((dict(airframe="nope"), "airframe"), (dict(accuracy="exact"), "accuracy"),
                       (dict(gusts=-1.0), "gusts"), (dict(rate_hz=0), "rate_hz"),

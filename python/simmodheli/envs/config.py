@@ -40,11 +40,18 @@ DEFAULT_PERTURBATION = {"u": 0.3, "v": 0.3, "w": 0.2, "p": 0.1, "q": 0.1, "r": 0
 #: Samples of random numbers drawn at once per member (sensor noise and gusts).
 NOISE_BLOCK = 64
 #: The environments' integrators (the first the default; docs/envs.md, "Integration"):
-#: the classical RK4 in fixed substeps; the exponential ETDRK4 of the "fast" preset, one
-#: step a sample about each member's exact Jacobian (1.5 times RK4's speed, but 3-8 % off
-#: in the body states under the held gusts where RK4 is within 0.6 %: bench/bench_envs.py);
-#: the Simulator's presets of ``accuracy``.
-INTEGRATORS = ("rk4", "etdrk4", "cvode")
+#: the exponential ETDRK4 of the "fast" preset about each member's exact Jacobian, in steps
+#: of half its step (2 a 50 Hz sample: within 0.2 % in every state group under gusts, and
+#: faster than RK4); the classical RK4 in fixed substeps (the former default,
+#: 11-24 % off in the flapping and bar rates); the Simulator's presets of ``accuracy``
+#: (bench/bench_envs.py).
+INTEGRATORS = ("etdrk4", "rk4", "cvode")
+#: The environments' ETDRK4 steps are at most this fraction of the "fast" preset's step
+#: (3.5 / Omega): 1.75 / Omega, 10.9 ms for the xtreme preset, 2 steps a 50 Hz sample. Under
+#: the gusts, which jump at every sample, one step a sample is 4-8 % off in the body states
+#: and the bar, two are within 0.2 % in every state group (re-taking L at every sample
+#: instead of halving the step leaves 5.5 %): bench/bench_envs.py, docs/envs.md "Integration".
+ETDRK4_STEP_FRACTION = 0.5
 #: The largest h |lambda| of the RK4 substeps chosen by default (the method is stable to
 #: 2.78 on the imaginary axis and 2.79 on the negative real axis).
 RK4_STABILITY = 2.0
@@ -56,6 +63,13 @@ def rk4_substeps(heli: Helicopter, trim_point, dt: float) -> int:
     A, _ = heli.jacobian(trim_point.x, trim_point.u)
     lam = float(np.max(np.abs(np.linalg.eigvals(np.asarray(A)))))
     return max(1, int(math.ceil(dt * lam / RK4_STABILITY)))
+
+
+def etdrk4_substeps(fast_step: float, dt: float) -> int:
+    """ETDRK4 steps per sample: the fewest of at most ETDRK4_STEP_FRACTION of the "fast"
+    preset's step ``fast_step`` (a span a rounding error above a whole number of steps
+    takes no extra step, as the integrator divides a sample)."""
+    return max(1, int(math.ceil(dt / (ETDRK4_STEP_FRACTION * fast_step) * (1.0 - 1e-12))))
 
 
 @dataclass(frozen=True)
@@ -233,9 +247,8 @@ def make_config(task: str = "hover", *, airframe="xtreme", flapping: str = "dyna
 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator = {integrator!r}: expected one of {list(INTEGRATORS)}")
-    if substeps is None:
-        substeps = rk4_substeps(heli, tp, T)
-    elif isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+    if substeps is not None and (isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer))
+                                 or substeps < 1):
         raise ValueError(f"substeps = {substeps!r} must be a positive integer")
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
@@ -247,6 +260,11 @@ def make_config(task: str = "hover", *, airframe="xtreme", flapping: str = "dyna
     options, policy = accuracy_options(heli, "fast" if integrator == "etdrk4" else accuracy, int(max_solver_steps))
     if integrator == "etdrk4":
         options.method = "etdrk4"  # (the preset's for the environments' models, which have no skids)
+        if substeps is None:
+            substeps = etdrk4_substeps(options.max_step, T)
+        options.max_step = T / substeps  # the batch divides a sample into the fewest steps of at most this
+    elif substeps is None:
+        substeps = rk4_substeps(heli, tp, T)
 
     if gusts is None or isinstance(gusts, DrydenTurbulence):
         turbulence = gusts

@@ -37,13 +37,14 @@ class HelicopterEnv(gym.Env):
     duration : the episode's length [s] (default 20 s for hover, the manoeuvre's t_final
         for track); the environment truncates there itself.
     rate_hz : the control rate (50 Hz, the paper's).
-    integrator : "rk4" (default: the classical Runge-Kutta method with ``substeps`` fixed
-        steps per sample, by default the fewest that keep h |lambda| <= 2 for the model's
-        fastest mode at the trim: 4 at 50 Hz), "etdrk4" (Cox & Matthews' exponential RK4 of
-        the "fast" preset, one step of 4 evaluations per 50 Hz sample about the helicopter's
-        exact Jacobian, taken at the first step of each episode: faster, less accurate in
-        the body states under gusts) or "cvode" (the Simulator's ``accuracy`` presets with
-        ``max_solver_steps``). See docs/envs.md for why and what each costs.
+    integrator : "etdrk4" (default: Cox & Matthews' exponential RK4 of the "fast" preset
+        about the helicopter's exact Jacobian, taken at the first step of each episode, in
+        ``substeps`` steps of 4 evaluations per sample, by default the fewest of at most
+        half the preset's step, 1.75 / Omega: 2 at 50 Hz), "rk4" (the classical Runge-Kutta method with
+        ``substeps`` fixed steps per sample, by default the fewest that keep h |lambda| <= 2
+        for the model's fastest mode at the trim: 4 at 50 Hz) or "cvode" (the Simulator's
+        ``accuracy`` presets with ``max_solver_steps``). See docs/envs.md for why and what
+        each costs.
     accuracy : with "cvode", the closed-loop accuracy preset, "fast" (default: the same
         ETDRK4 as "etdrk4"), "balanced" or "accurate"
         (:data:`simmodheli.control.ACCURACY_PRESETS`).
