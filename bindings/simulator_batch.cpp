@@ -136,6 +136,10 @@ void bind_simulator_batch(py::module_& m) {
           "i"_a, "x"_a, "t"_a = 0.0, "model"_a = py::none(),
           "Restart member i at (t, x) in calm air, clearing its failure; with a model, on a new Simulator of "
           "that model.")
+      .def("linearize_at", &SimulatorBatch::linearize_at, "i"_a, "x"_a, "u"_a,
+           "ETDRK4: after reset(i, ...), member i's linear part is the exact Jacobian at (x, u) in calm air and its "
+           "phi functions instead of the Jacobian at its first step; one, computed once, for every member given the "
+           "same model and point bit for bit.")
       .def_property_readonly("states", &SimulatorBatch::states, "The members' states, (N, n_states).")
       .def_property_readonly("failed", &failed_array, "Which members' solvers failed since their last reset.")
       .def_property_readonly(

@@ -275,3 +275,46 @@ def test_env_fleet_equals_the_former_numpy_step(integrator):
     inactive = np.ones(n, dtype=bool)
     inactive[3] = False
     new.step(bad, inactive)  # a member left out: its action is not read
+
+
+def test_batch_linear_part_at_a_given_point_is_shared():
+    """SimulatorBatch.linearize_at: the members given one model and point share one linear
+    part (one Jacobian for all); at a member's own first-step point it gives that member's
+    own numbers bit for bit; bad points and other methods are refused."""
+    from simmodheli import Helicopter, load_preset
+    from simmodheli.control import accuracy_options
+
+    heli = Helicopter(load_preset("xtreme"))
+    tp = heli.trim(speed=0.0, altitude=10.0)
+    opts, _ = accuracy_options(heli, "fast")
+    x0 = np.tile(tp.x, (3, 1))
+    x0[1, 0] += 0.1
+    x0[2, 3] -= 0.05
+    u = np.tile(tp.u, (3, 1))
+    u[:, 1] += 0.01
+
+    def run(point):
+        b = _core.SimulatorBatch([heli.core] * 3, x0, opts)
+        for i in range(3):
+            b.reset(i, x0[i])
+            if point is not None:
+                b.linearize_at(i, *point(i))
+        for _ in range(5):
+            states, failed = b.step(u, 0.02)
+        assert not failed.any()
+        return states, sum(b.stats(i).jac_evals for i in range(3))
+
+    own, n_own = run(None)
+    at_start, n_start = run(lambda i: (x0[i], u[i]))
+    at_trim, n_trim = run(lambda i: (tp.x, tp.u))
+    assert n_own == n_start == 3 and n_trim == 1
+    assert np.array_equal(at_start, own)
+    assert not np.array_equal(at_trim, own) and np.abs(at_trim - own).max() < 1e-3  # another L, the same flight
+    b = _core.SimulatorBatch([heli.core] * 3, x0, opts)
+    with pytest.raises(ValueError, match="theta1c = nan is not finite"):
+        b.linearize_at(0, tp.x, [tp.u[0], math.nan, 0.0, 0.0])
+    with pytest.raises(ValueError, match="expected 22, got 3"):
+        b.linearize_at(0, tp.x[:3], tp.u)
+    rk4 = _core.SimulatorBatch([heli.core], x0[:1], rk4_substeps=4)
+    with pytest.raises(Exception, match="not an ETDRK4 batch"):
+        rk4.linearize_at(0, tp.x, tp.u)

@@ -172,16 +172,7 @@ void SimulatorBatch::prepare_exponential(const Eigen::Ref<const RowMatrix>& inpu
     ExpMember& m = exp_[i];
     Etdrk4Linear& lin = *m.lin;
     try {
-      lin.L.setZero(n_, n_);
-      m.ode->jacobian(m.t, m.x, lin.L);
-      if (!lin.L.allFinite()) throw std::runtime_error("the Jacobian is not finite");
-      lin.x = m.x;
-      lin.clear();
-      if (m.s.size() > 0) {
-        m.ode->scheduling_rhs(m.t, m.x, m.n1, m.s);
-        lin.s = m.s;
-        lin.s_set = true;  // the first step starts at x_L
-      }
+      linearize(m, m.x, lin);  // the first step starts at x_L
       const double t_out = m.t + dt;
       lin.matrices_for((t_out - m.t) / static_cast<double>(fixed_steps(t_out - m.t, options_.max_step)));
     } catch (const std::exception& e) {
@@ -203,7 +194,71 @@ void SimulatorBatch::prepare_exponential(const Eigen::Ref<const RowMatrix>& inpu
         failed_[i] = 1;
         messages_[i] = messages_[j];
       }
+  }  // A linear part given at a reset (linearize_at), shared by several members: its step
+  // matrices for this sample's step, taken once here, before the members step.
+  for (int i = 0; i < size(); ++i) {
+    if (failed_[i] || (!active.empty() && !active[i])) continue;
+    ExpMember& m = exp_[i];
+    const double span = (m.t + dt) - m.t;
+    const double h = span / static_cast<double>(fixed_steps(span, options_.max_step));
+    if (!m.lin || m.lin->find(h)) continue;
+    try {
+      m.lin->matrices_for(h);
+    } catch (const std::exception& e) {
+      std::ostringstream os;
+      os << "ETDRK4: the step matrices could not be taken at t = " << m.t << ": " << e.what();
+      failed_[i] = 1;
+      messages_[i] = os.str();
+    }
   }
+}
+
+void SimulatorBatch::linearize(ExpMember& m, const Eigen::VectorXd& x, Etdrk4Linear& lin) const {
+  lin.L.setZero(n_, n_);
+  m.ode->jacobian(m.t, x, lin.L);
+  if (!lin.L.allFinite()) throw std::runtime_error("the Jacobian is not finite");
+  lin.x = x;
+  lin.clear();
+  if (m.s.size() > 0) {  // L's scheduling quantities, those of a step that starts at x
+    m.ode->scheduling_rhs(m.t, x, m.n1, m.s);
+    lin.s = m.s;
+    lin.s_set = true;
+  }
+}
+
+void SimulatorBatch::linearize_at(int i, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  const Eigen::Ref<const Eigen::VectorXd>& u) {
+  check_member("linearize_at", i);
+  if (!exponential_) throw std::logic_error("SimulatorBatch::linearize_at: not an ETDRK4 batch");
+  check_size("SimulatorBatch::linearize_at: length of x (states)", n_, x.size());
+  check_size("SimulatorBatch::linearize_at: length of u (inputs)", kInputs, u.size());
+  models_[i]->check_state(x);
+  for (int j = 0; j < kInputs; ++j)
+    if (!std::isfinite(u[j])) {
+      std::ostringstream os;
+      os << "SimulatorBatch::linearize_at: input " << models_[i]->input_names()[j] << " = " << u[j] << " is not finite";
+      throw std::invalid_argument(os.str());
+    }
+  ExpMember& m = exp_[i];
+  for (const SharedLinear& e : shared_)
+    if (e.model == models_[i] && same_bits(e.x.data(), x.data(), n_) && same_bits(e.u.data(), u.data(), kInputs)) {
+      m.lin = e.lin;
+      return;
+    }
+  // L at (x, u) in calm air, as prepare_exponential takes a member's own at its first step.
+  const Eigen::Vector4d u4 = u;
+  m.ode->set_input(u4);
+  m.ode->set_wind(Eigen::Vector3d::Zero());
+  auto lin = std::make_shared<Etdrk4Linear>();
+  try {
+    linearize(m, Eigen::VectorXd(x), *lin);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("SimulatorBatch::linearize_at: ") + e.what() + " at the given point");
+  }
+  ++m.jac_evals;
+  if (shared_.size() >= kSharedLinearParts) shared_.erase(shared_.begin());  // the oldest
+  shared_.push_back(SharedLinear{models_[i], x, u4, lin});
+  m.lin = std::move(lin);
 }
 
 // Member i by one sample of n equal steps, as ExponentialRk4Integrator takes them (the

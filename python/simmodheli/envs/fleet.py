@@ -31,6 +31,10 @@ class Fleet:
         self.index = {name: heli.state_index(name) for name in heli.state_names}
         self.batch = _core.SimulatorBatch([heli.core] * self.n, np.tile(cfg.x_trim, (self.n, 1)), cfg.options,
                                           cfg.policy, cfg.substeps if cfg.integrator == "rk4" else 0)
+        # The environments' ETDRK4 (not the "cvode" presets, which are the Simulator's): the
+        # members of the nominal airframe share one linear part, taken at the start trim in
+        # calm air (no Jacobian per episode; one set of step matrices in the cache).
+        self._shared_linear = cfg.integrator == "etdrk4"
         self.gust = GustFilter(cfg.gusts, cfg.dt) if cfg.gusts is not None else None
         self.n_gust = self.gust.dim if self.gust else 0
         self.noisy = np.flatnonzero(cfg.noise_std > 0)
@@ -78,6 +82,8 @@ class Fleet:
             x[self.perturbed] += cfg.perturbation[self.perturbed] * rng.uniform(-1.0, 1.0, self.perturbed.size)
         self.params[i] = params
         self.batch.reset(i, x, 0.0, model)
+        if self._shared_linear and model is None:  # the nominal airframe's L at its start trim, one for all
+            self.batch.linearize_at(i, cfg.x_trim, cfg.u_trim)
         gust = self.gust.initial_state(rng.standard_normal(self.n_gust)) if self.gust is not None else self._no_gust
         self.episodes[i] += 1
         noise = rng.standard_normal(self.n_noise) if self.n_noise else self._no_noise

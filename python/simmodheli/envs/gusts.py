@@ -8,8 +8,9 @@ control rate); here each member keeps its filter state from one step to the next
 likes. Every update is written element by element over the members, so that member i's
 numbers do not depend on how many members are stepped together (a vector environment
 equals its single environments bit for bit); the per-step update runs in C++ with the
-same operations in the same order (tests/python/test_envs.py keeps the numpy formulas as
-the oracle).
+same operations in the same order, inside the environments' step (``_core.EnvFleet``,
+which takes this filter's ``_core.EnvGusts``; tests/python/test_env_kernels.py keeps the
+numpy formulas as the oracle).
 """
 from __future__ import annotations
 
@@ -60,5 +61,6 @@ class GustFilter:
         """(the wind (N, 3) NED [m/s] of the filter states X (N, dim), the states one sample
         on, F X + L W, for W (N, dim) standard normals), in one C++ call
         (``_core.EnvGusts``, batch/env_step.hpp): per axis the gust C x (sigma included)
-        in the turbulence frame, rotated by the track, plus the mean wind."""
+        in the turbulence frame, rotated by the track, plus the mean wind (the environments
+        step the same kernel member by member inside their C++ step)."""
         return self._core.step(X, W)

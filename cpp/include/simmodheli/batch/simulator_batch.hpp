@@ -24,7 +24,10 @@
 //    same options bit for bit while neither fails (the Simulator retries a failed sample
 //    with more steps; the batch ends the member). Members whose first step starts from
 //    the same model object, state, input and wind (bit for bit) share one linear part:
-//    their L would be equal anyway, so sharing changes no number.
+//    their L would be equal anyway, so sharing changes no number. linearize_at gives a
+//    member the linear part at a point of the caller's instead (e.g. the trim), shared by
+//    every member given that model and point: a member so linearised is no longer a
+//    Simulator's trajectory bit for bit, but takes no Jacobian of its own.
 // A failure does not throw: it marks the member failed, with the message (CVODE's, or
 // the model's for RK4 and ETDRK4, or a non-finite state), and the member is left out of
 // later steps until it is reset.
@@ -93,6 +96,16 @@ class SimulatorBatch {
   void reset(int i, std::shared_ptr<const Helicopter> model, const Eigen::Ref<const Eigen::VectorXd>& x,
              double t = 0.0);
 
+  /// ETDRK4: member i's linear part (until it is reset or re-linearised) is the exact
+  /// Jacobian at (x, u) in calm air and its phi functions, instead of the Jacobian at its
+  /// first step: one linear part, computed once, for every member given the same model and
+  /// point bit for bit (the last kSharedLinearParts points are kept), so a batch of one
+  /// airframe takes no Jacobian per episode and its members share one set of step matrices
+  /// (e.g. the trim an environment's episodes start near). Call it after reset(i, ...).
+  /// std::logic_error for another method, std::invalid_argument for a bad point.
+  void linearize_at(int i, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u);
+  static constexpr std::size_t kSharedLinearParts = 8;
+
   /// The members' states, one row each (a failed member keeps the state where it stopped).
   const RowMatrix& states() const { return states_; }
   /// failed()[i] != 0: member i's integration failed since its last reset.
@@ -128,14 +141,24 @@ class SimulatorBatch {
     double t = 0.0;
     long steps = 0, jac_evals = 0;
   };
+  // A linear part of linearize_at, by model and point.
+  struct SharedLinear {
+    std::shared_ptr<const Helicopter> model;
+    Eigen::VectorXd x;
+    Eigen::Vector4d u;
+    std::shared_ptr<Etdrk4Linear> lin;
+  };
   void init(std::vector<std::shared_ptr<const Helicopter>>& models, const Eigen::Ref<const RowMatrix>& x0);
   void init_exponential(int i, const Eigen::Ref<const Eigen::VectorXd>& x, double t);
   /// Before the members step (in the calling thread): the linear parts of the members
   /// that start an episode, one per distinct (model, state, input, wind), computed on
-  /// the workers; the step matrices for this sample's step.
+  /// the workers; the step matrices for this sample's step (of shared linear parts too).
   void prepare_exponential(const Eigen::Ref<const RowMatrix>& inputs, double dt,
                            const Eigen::Ref<const RowMatrix>& wind, const std::vector<char>& active);
   void exp_step(int i, double dt);
+  /// lin: the exact Jacobian at (m.t, x) with m's input and wind, and its scheduling
+  /// quantities there (std::runtime_error if it is not finite).
+  void linearize(ExpMember& m, const Eigen::VectorXd& x, Etdrk4Linear& lin) const;
   void check_member(const char* who, int i) const;
   void rk4_step(int i, const Eigen::Vector4d& u, double dt);
   void advance(int i, const Eigen::Ref<const RowMatrix>& inputs, double dt, const Eigen::Ref<const RowMatrix>& wind);
@@ -145,7 +168,8 @@ class SimulatorBatch {
   std::vector<RkMember> rk_;                         // RK4
   std::vector<ExpMember> exp_;                       // ETDRK4
   bool exponential_ = false;
-  std::vector<int> fresh_;  // prepare_exponential: the members whose L is taken this step
+  std::vector<int> fresh_;            // prepare_exponential: the members whose L is taken this step
+  std::vector<SharedLinear> shared_;  // linearize_at's
   IntegratorOptions options_;
   InputChange policy_ = InputChange::Continue;
   int substeps_ = 0;
