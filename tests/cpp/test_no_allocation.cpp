@@ -11,12 +11,14 @@
 #include <gtest/gtest.h>
 
 #include <simmodheli/analysis/trim.hpp>
+#include <simmodheli/batch/env_fleet.hpp>
 #include <simmodheli/batch/simulator_batch.hpp>
 #include <simmodheli/model/helicopter.hpp>
 #include <simmodheli/simulation/accuracy.hpp>
 #include <simmodheli/numerics/make_integrator.hpp>
 #include <simmodheli/simulation/simulation.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -299,6 +301,57 @@ TEST(NoAllocationBatch, Etdrk4BatchStepsDoNotAllocateAfterTheFirst) {
             0)
       << "allocations in 100 batch steps";
   for (int i = 0; i < N; ++i) EXPECT_FALSE(batch.failed()[i]) << batch.message(i);
+}
+
+TEST(NoAllocationEnvFleet, StepsDoNotAllocate) {
+  // The environments' step (EnvFleet): the inputs at the stops, the noise rows, a gust
+  // filter, the batch's ETDRK4 sample about a shared linear part (linearize_at), the
+  // observation with noise and the reward's terms: nothing allocated after the first step.
+  const auto h = std::make_shared<const Helicopter>(HelicopterParameters{},
+                                                    ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder});
+  const TrimResult hover = trim(*h, TrimCondition{});
+  ASSERT_TRUE(hover.success) << hover.message;
+  const int N = 4;
+  const SimulatorBatch::RowMatrix x0 = hover.x.transpose().replicate(N, 1);
+  IntegratorOptions o = accuracy_preset(*h, Accuracy::Fast).options;
+  o.max_step = 0.01;  // two steps a 20 ms sample, as the environments take
+  SimulatorBatch batch(std::vector<std::shared_ptr<const Helicopter>>(N, h), x0, o);
+  EnvFleetSettings s;
+  s.u_trim = hover.u;
+  s.limit = Eigen::Vector4d::Constant(0.14);
+  s.n_steps = 1000;
+  s.reference = EnvRows::Zero(s.n_steps + 1, 7);
+  for (int r = 0; r < 12; ++r) s.body[r] = r;  // u v w p q r phi theta psi x y z lead the state
+  EnvGustAxis axis;
+  axis.F[0][0] = 0.9;
+  axis.L[0][0] = 0.1;
+  axis.C[0] = 1.0;
+  s.gusts.axes = {axis};
+  s.noisy = {0, 5};
+  s.noise_std = {0.01, 0.02};
+  EnvFleet fleet(batch, s, Eigen::VectorXf::Constant(kEnvObservations, 1e6f));
+  for (int i = 0; i < N; ++i) {
+    batch.reset(i, hover.x);
+    batch.linearize_at(i, hover.x, hover.u);
+    fleet.reset_member(i, hover.x, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(2));
+  }
+  for (Eigen::Index j = 0; j < fleet.block.size(); ++j) fleet.block.data()[j] = 0.5 * std::sin(0.7 * j);
+  EnvRows a = EnvRows::Zero(N, 4);
+  const std::vector<char> every;
+  int k = 0;
+  auto sample = [&] {
+    ++k;
+    a(0, 1) = 0.01 * (k % 3);
+    a(2, 0) = -0.02 * (k % 5);
+    if (fleet.step(a, every, s.n_steps) < 0) {  // the noise rows used up: the caller's new block
+      fleet.cursor.setZero();
+      fleet.step(a, every, s.n_steps);
+    }
+  };
+  sample();  // the first: the shared linear part's step matrices
+  EXPECT_EQ(allocations(sample), 0) << "allocations in 100 environment steps";
+  for (int i = 0; i < N; ++i) EXPECT_FALSE(fleet.refused(i, 0)) << batch.message(i);
+  EXPECT_EQ(fleet.k[0], 102);  // one, a warm-up and 100 counted
 }
 
 TEST(NoAllocationAdaptiveExponential, StepsDoNotAllocateOnceTheRungsAreTaken) {
