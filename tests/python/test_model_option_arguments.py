@@ -1,10 +1,11 @@
 """Every model option of the table (C++ ``ModelOptions::fields()``, Python
 ``simmodheli.helicopter.OPTIONS``) reaches the model through every entry point that takes
-model options: ``build_fmu`` / ``describe`` (the FMU's start value of the option) and the
-command line (``fmu``, ``fly``, ``montecarlo``). The tests iterate the table, so an option
+model options: ``build_fmu`` / ``describe`` (the FMU's start value of the option), the
+command line (``fmu``, ``fly``, ``montecarlo``) and the Gymnasium environments. The tests iterate the table, so an option
 added to it and missing from one of them fails here."""
 import zipfile
 
+import numpy as np
 import pytest
 
 from simmodheli import _core, cli
@@ -118,3 +119,53 @@ def test_simmodheli_fmu_writes_every_option(tmp_path, capsys, name):
         starts = _start_values(z.read(f"resources/{_core.FMU_START_VALUES_FILE}").decode())
     expected = True if name in NAMED_OPTION_VALUES else value
     assert starts[name] == _fmu_start(OPTIONS[name], expected)
+
+
+def _every_other_value(row):
+    """Every value of the option other than its default."""
+    if row["type"] == "bool":
+        return [not row["default"]]
+    return [item for item, _ in row["items"] if item != row["default"]]
+
+
+@pytest.mark.parametrize("name,value", [(n, v) for n, r in OPTIONS.items() for v in _every_other_value(r)])
+def test_the_environments_take_every_option(name, value):
+    """The environments (make_config, HelicopterEnv, the vector env) build their model with
+    every option of the table; the throttle model, whose fifth input is no action, is
+    refused by name, and the free rotor, which has no trim to start from, as the trim's
+    failure."""
+    from simmodheli import TrimError
+    from simmodheli.envs import HelicopterEnv, HelicopterVectorEnv
+    from simmodheli.envs.config import make_config
+
+    if (name, value) == ("rotor_speed", "throttle"):
+        with pytest.raises(ValueError, match=r"rotor_speed = 'throttle': the model's inputs are \[.*'throttle'\]"):
+            make_config("hover", rotor_speed="throttle")
+        return
+    if (name, value) == ("rotor_speed", "free"):
+        with pytest.raises(TrimError):
+            make_config("hover", rotor_speed="free")
+        return
+    kw = {name: value}
+    if name == "ground":  # the skids' contact: the Simulator's presets, not fixed steps
+        with pytest.raises(ValueError, match=r"integrator = 'etdrk4' with ground = True: .*integrator='cvode'"):
+            make_config("hover", ground=True)
+        kw["integrator"] = "cvode"
+    cfg = make_config("hover", duration=0.1, **kw)
+    assert cfg.heli.options == {**Helicopter().options, name: value}
+    env = HelicopterEnv("hover", duration=0.1, **kw)
+    obs, _ = env.reset(seed=3)
+    for _ in range(3):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample() * 0.1)
+        assert not terminated and np.all(np.isfinite(obs)) and reward > 0, info
+    venv = HelicopterVectorEnv(2, "hover", duration=0.1, **kw)
+    obs, _ = venv.reset(seed=3)
+    obs, reward, terminated, truncated, _ = venv.step(np.zeros((2, 4), dtype=np.float32))
+    assert not terminated.any() and np.all(np.isfinite(obs))
+
+
+def test_the_environments_refuse_an_unknown_option_by_name():
+    from simmodheli.envs.config import make_config
+
+    with pytest.raises(ValueError, match="environment: unknown option 'rotor_sped'"):
+        make_config("hover", rotor_sped="governed")

@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import _check
 from ..control.closed_loop import ACCURACY_PRESETS, accuracy_options
-from ..helicopter import Helicopter
+from ..helicopter import INPUT_NAMES, Helicopter, resolve_options
 from ..maneuvers import Maneuver, paper_maneuver
 from ..parameters import Parameters, available_presets, load_preset
 from ..uncertainty import Uncertainty
@@ -203,18 +203,27 @@ class EnvConfig:
         return self.n_steps * self.dt
 
 
-def make_config(task: str = "hover", *, airframe="xtreme", flapping: str = "dynamic", flybar: str = "second_order",
+def make_config(task: str = "hover", *, airframe="xtreme",
                 maneuver: Optional[Maneuver] = None, duration: Optional[float] = None, rate_hz: float = 50.0,
                 integrator: str = INTEGRATORS[0], substeps: Optional[int] = None, accuracy: str = "fast",
                 max_solver_steps: int = 5000, altitude: float = 10.0, gusts=None, randomize=None,
                 observation_noise=None, initial_perturbation="default", reward_scales=None,
                 action_rate_weight: float = 0.1, max_tilt: float = math.radians(45.0),
                 altitude_band: float = 5.0, max_distance: Optional[float] = 20.0,
-                render_mode: Optional[str] = None) -> EnvConfig:
+                render_mode: Optional[str] = None, **options) -> EnvConfig:
+    """The environment's configuration; ``**options``: the model options, every one of the
+    table (:data:`simmodheli.helicopter.OPTIONS`) by name, as ``Helicopter`` takes them
+    (an unknown name is refused by name; the four blade-pitch actions leave out
+    ``rotor_speed="throttle"``)."""
     if task not in ("hover", "track"):
         raise ValueError(f"task = {task!r}: expected 'hover' or 'track'")
     params = _airframe(airframe)
-    heli = Helicopter(params, flapping, flybar)
+    params, options = resolve_options(params, options, "environment")
+    heli = Helicopter(params, **options)
+    if tuple(heli.input_names) != INPUT_NAMES:
+        raise ValueError(f"rotor_speed = {options['rotor_speed']!r}: the model's inputs are "
+                         f"{list(heli.input_names)}, the environments' actions the blade pitch "
+                         f"{list(INPUT_NAMES)} (rotor_speed='governed' holds the rotor speed with the throttle)")
     rate_hz = _positive("rate_hz", rate_hz)
     T = 1.0 / rate_hz
     altitude = _positive("altitude", altitude)
@@ -247,6 +256,13 @@ def make_config(task: str = "hover", *, airframe="xtreme", flapping: str = "dyna
 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator = {integrator!r}: expected one of {list(INTEGRATORS)}")
+    if heli.options["ground"] and integrator != "cvode":
+        # The fixed steps are chosen from the modes in flight: the skids' contact stiffness
+        # (a touchdown) would leave RK4 unstable and ETDRK4's linear part far behind, which is
+        # why the "fast" preset itself takes BDF2 with the skids.
+        raise ValueError(f"integrator = {integrator!r} with ground = True: the fixed-step integrators are "
+                         f"sized for flight, not for the skids' contact; use integrator='cvode' (with "
+                         f"accuracy 'balanced', or 'fast', which takes BDF2 with the skids)")
     if substeps is not None and (isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer))
                                  or substeps < 1):
         raise ValueError(f"substeps = {substeps!r} must be a positive integer")

@@ -31,7 +31,10 @@ class HelicopterEnv(gym.Env):
     ----------
     task : "hover" (hold the start point and heading) or "track" (follow ``maneuver``).
     airframe : a preset name ("xtreme", "xcell60"), a .toml file or a Parameters.
-    flapping, flybar : the model options (see :class:`simmodheli.Helicopter`).
+    flapping, flybar, rotor_speed, ground, servos, gyroscopic, inflow, ... : the model
+        options, every one of :data:`simmodheli.helicopter.OPTIONS` by name, as
+        :class:`simmodheli.Helicopter` takes them (defaults: the paper's model; not
+        ``rotor_speed="throttle"``, whose throttle is no action: ``"governed"`` is).
     maneuver : for "track", a :class:`simmodheli.maneuvers.Maneuver` (default: the
         paper's, Figs. 14-20).
     duration : the episode's length [s] (default 20 s for hover, the manoeuvre's t_final
