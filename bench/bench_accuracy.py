@@ -268,7 +268,8 @@ def skids_case():
 
 #: The candidate configurations of the error-controlled ETDRK4 (adaptive_etdrk4): rtol and the
 #: closed_loop_atol scale, on the "fast" preset's step bound and relinearization rule.
-AETD = {"aetd-1e-2": (1e-2, 10.0), "aetd-1e-3": (1e-3, 1.0), "aetd-3e-4": (3e-4, 1.0), "aetd-1e-4": (1e-4, 1.0), "aetd-1e-4s": (1e-4, 0.3)}
+AETD = {"aetd-1e-2": (1e-2, 10.0), "aetd-3e-3": (3e-3, 3.0), "aetd-2e-3": (2e-3, 2.0), "aetd-1e-3": (1e-3, 1.0),
+        "aetd-3e-4": (3e-4, 1.0), "aetd-1e-4": (1e-4, 1.0), "aetd-1e-4s": (1e-4, 0.3)}
 
 
 def configs(explore=False):

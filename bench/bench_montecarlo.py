@@ -20,8 +20,11 @@ The overhead per task is measured apart: ``--overhead-tasks`` (64) tasks of one 
 one sample (20 ms) on each executor, the wall time per task minus the serial cost of that
 flight, times the workers.
 
-**Target:** n = 10,000 flights in at most 60 s with the best executor and the "fast"
-preset; the script says ``met`` or ``NOT met``. Tests check only that the executors agree;
+**Targets:** n = 10,000 flights in at most 60 s with the best executor and the "fast"
+preset, and in at most 15 s with the default preset (``montecarlo.DEFAULT_ACCURACY``, the
+error-controlled "balanced"); the script says ``met`` or ``NOT met`` for each, by the best
+executor's wall time and by the CPU time (serial's CPU time per flight times 10,000 over the
+workers: what the cores would take without the other jobs of a shared machine). Tests check only that the executors agree;
 speed-ups depend on the machine (two virtual cores shared with other jobs do not give
 two cores' speed), so the script states the machine's load.
 
@@ -44,7 +47,7 @@ from simmodheli.batch import default_workers
 from simmodheli.cli.montecarlo import DEFAULT_NOISE, DEFAULT_UNCERTAINTY
 from simmodheli.uncertainty import Uncertainty
 
-TARGET_S = 60.0
+TARGET_S = {"fast": 60.0, montecarlo.DEFAULT_ACCURACY: 15.0}  # seconds for TARGET_N flights, per preset
 TARGET_N = 10000  # the target is for this many flights: other --n are scaled to it
 
 
@@ -126,6 +129,7 @@ def main(argv=None) -> int:
         return time.perf_counter() - t0, ds, peak_rss_mb() - rss0, cpu_seconds() - c0
 
     best = {}
+    cpu_per_flight = {}
     try:
         run("fast", "serial", 2)  # warm-up: imports, caches
         for preset in [p for p in args.presets.split(",") if p]:
@@ -157,6 +161,8 @@ def main(argv=None) -> int:
                       f"{int((~ds.success).sum()):6d}{note}")
                 if ex != "serial" or n == args.n:
                     best[preset] = min(best.get(preset, (np.inf, "")), (scaled, ex))
+                if ex == "serial":
+                    cpu_per_flight[preset] = cpu / n
                 steps = float(ds.steps.where(ds.success).mean())
             print(f"  integrator steps per flight (mean): {steps:.0f}; {np.mean(ds.refused_draws):.2f} unphysical draws "
                   f"redrawn per flight")
@@ -189,10 +195,17 @@ def main(argv=None) -> int:
     print()
     for preset, (t, ex) in best.items():
         t_target = t * TARGET_N / args.n
-        verdict = "met" if t_target <= TARGET_S else "NOT met"
+        limit = TARGET_S.get(preset)
         scaled = "" if args.n == TARGET_N else f", {t_target:.0f} s scaled to {TARGET_N} flights"
-        target = f" (target <= {TARGET_S:g} s for {TARGET_N} flights: {verdict})" if preset == "fast" else ""
+        target = ""
+        if limit is not None:
+            target = f" (target <= {limit:g} s for {TARGET_N} flights: {'met' if t_target <= limit else 'NOT met'})"
         print(f"best for {args.n} flights, accuracy={preset}: {t:.1f} s with {ex}{scaled}{target}")
+        if limit is not None and preset in cpu_per_flight:
+            t_cpu = cpu_per_flight[preset] * TARGET_N / workers
+            print(f"  by CPU time: {1e3 * cpu_per_flight[preset]:.1f} ms per flight serial, {t_cpu:.0f} s for "
+                  f"{TARGET_N} flights on {workers} workers (target <= {limit:g} s: "
+                  f"{'met' if t_cpu <= limit else 'NOT met'})")
     return 0
 
 

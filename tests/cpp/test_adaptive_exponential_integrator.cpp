@@ -1,15 +1,22 @@
 // The error-controlled ETDRK4 (numerics/adaptive_exponential_integrator.hpp): exact on a
 // linear system with constant forcing in one step an interval, fourth order with the error
 // test out of the way, the embedded estimate against the true error of the second-order
-// solution, rejection and recovery at a sudden input, L taken again where the rejections
-// say it is out of date, the ladder (every output a step's end), and every failure path.
+// solution, the doubled steps' estimate against their true error after the collective jumps
+// of sensor noise through an LQ gain, rejection and recovery at a sudden input, L taken
+// again where the rejections say it is out of date, the ladder (every output a step's end),
+// and every failure path.
 #include <gtest/gtest.h>
 
+#include <simmodheli/analysis/trim.hpp>
 #include <simmodheli/errors.hpp>
+#include <simmodheli/model/helicopter.hpp>
 #include <simmodheli/numerics/make_integrator.hpp>
 #include <simmodheli/numerics/phi_functions.hpp>
+#include <simmodheli/simulation/accuracy.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -121,6 +128,60 @@ TEST(AdaptiveExponentialIntegrator, EstimateAgainstTheTrueError) {
     }
     previous = est.norm();
   }
+}
+
+// The helicopter in hover under the default preset, the collective jumping at every 20 ms
+// sample by up to 1.5 deg (what the Monte Carlo runs' sensor noise does through the LQ
+// gains): the embedded estimate fails at most samples (the coning transients' quadratic
+// terms), the doubled steps take them, and the Richardson estimate of each sample taken in
+// one doubled step is within [0.25, 12] of its true error (Fehlberg 8(7) at rtol 1e-12 from
+// the same point; measured 0.35 to 5.1, median 2.3, in 59 of the 60 samples; docs/integrators.md
+// gives the band on other cases), its median within [0.5, 5].
+TEST(AdaptiveExponentialIntegrator, DoubledStepsEstimateAgainstTheTrueErrorAfterCollectiveJumps) {
+  const auto heli = std::make_shared<const Helicopter>(HelicopterParameters{},
+                                                       ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder});
+  const TrimResult hover = trim(*heli, TrimCondition{});
+  ASSERT_TRUE(hover.success) << hover.message;
+  const IntegratorOptions o = accuracy_preset(*heli, Accuracy::Balanced).options;
+  ASSERT_EQ(o.method, Method::AdaptiveEtdrk4);
+  auto ode = std::make_shared<HelicopterOde>(heli, hover.u);
+  AdaptiveExponentialIntegrator integ(ode, 0.0, hover.x, o);
+  IntegratorOptions ref_options;
+  ref_options.method = Method::Erk;
+  ref_options.erk_table = erk_table_from_string("fehlberg_13_7_8");
+  ref_options.rtol = 1e-12;
+  ref_options.atol = 1e-14;
+  ref_options.max_steps = 1000000;
+  std::vector<double> ratios;
+  Eigen::VectorXd u = hover.u;
+  long failures = 0;
+  for (int k = 0; k < 60; ++k) {
+    u[0] = hover.u[0] + 1.5 * M_PI / 180.0 * std::sin(2.3999632 * k);  // golden-angle steps: irregular jumps
+    ode->set_input(u);
+    integ.rhs_changed();
+    const Eigen::VectorXd x0 = integ.state();
+    const IntegratorStats before = integ.stats();
+    const Eigen::VectorXd x1 = integ.advance_to(0.02 * (k + 1));
+    failures += integ.stats().error_test_failures - before.error_test_failures;
+    if (!(integ.last_step_doubled() && integ.stats().steps - before.steps == 2)) continue;
+    auto exact_ode = std::make_shared<HelicopterOde>(heli, u);
+    const Eigen::VectorXd exact = make_integrator(exact_ode, 0.02 * k, x0, ref_options)->advance_to(0.02 * (k + 1));
+    double est = 0.0, truth = 0.0;
+    for (Eigen::Index i = 0; i < x1.size(); ++i) {
+      const double w = o.atol_vector[i] + o.rtol * std::max(std::abs(x0[i]), std::abs(x1[i]));
+      est = std::max(est, std::abs(integ.error_estimate()[i]) / w);
+      truth = std::max(truth, std::abs(x1[i] - exact[i]) / w);
+    }
+    ratios.push_back(est / truth);
+  }
+  EXPECT_GE(failures, 20) << "the embedded estimate should fail at most samples";
+  ASSERT_GE(ratios.size(), 10u) << "too few samples taken in one doubled step";
+  std::sort(ratios.begin(), ratios.end());
+  EXPECT_GE(ratios.front(), 0.25);
+  EXPECT_LE(ratios.back(), 12.0);
+  const double median = ratios[ratios.size() / 2];
+  EXPECT_GE(median, 0.5);
+  EXPECT_LE(median, 5.0);
 }
 
 // A forcing that jumps inside a sample: the step over the jump is rejected and that sample

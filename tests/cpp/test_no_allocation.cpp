@@ -17,6 +17,7 @@
 #include <simmodheli/numerics/make_integrator.hpp>
 #include <simmodheli/simulation/simulation.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -301,10 +302,20 @@ TEST(NoAllocationBatch, Etdrk4BatchStepsDoNotAllocateAfterTheFirst) {
   for (int i = 0; i < N; ++i) EXPECT_FALSE(batch.failed()[i]) << batch.message(i);
 }
 
+// 50 samples to take L and the rungs in use, then 100 that must not allocate; the stats before them.
+template <class F>
+IntegratorStats settle_then_expect_no_allocation(const Simulator& sim, F&& sample, const char* what) {
+  for (int i = 0; i < 50; ++i) sample();
+  const IntegratorStats before = sim.stats();
+  EXPECT_EQ(allocations(sample), 0) << what << ": allocations in 100 samples";
+  return before;
+}
+
 TEST(NoAllocationAdaptiveExponential, StepsDoNotAllocateOnceTheRungsAreTaken) {
   // The error-controlled ETDRK4: a step allocates only where L is taken or a rung's phi
   // functions are first needed; after 50 samples of the cycle of held inputs, 100 more
-  // allocate nothing (the counters say that no L and no rung was new in them).
+  // allocate nothing (the counters say that no L and no rung was new in them), and so do the
+  // doubled steps (below).
   const auto h = std::make_shared<const Helicopter>(HelicopterParameters{},
                                                     ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder});
   const TrimResult hover = trim(*h, TrimCondition{});
@@ -318,10 +329,21 @@ TEST(NoAllocationAdaptiveExponential, StepsDoNotAllocateOnceTheRungsAreTaken) {
     u[1] = hover.u[1] + 2e-3 * ((++k) % 3);
     sim.step(u, 0.02);
   };
-  for (int i = 0; i < 50; ++i) sample();
-  const IntegratorStats before = sim.stats();
-  EXPECT_EQ(allocations(sample), 0) << "adaptive_etdrk4: allocations in 100 samples";
+  const IntegratorStats before = settle_then_expect_no_allocation(sim, sample, "adaptive_etdrk4");
   EXPECT_EQ(sim.stats().jac_evals, before.jac_evals);
   EXPECT_EQ(sim.stats().linear_solver_setups, before.linear_solver_setups);
   EXPECT_GE(sim.stats().steps, before.steps + 101);  // at least one step a sample
+  // The default preset under collective jumps of up to 1.5 deg a sample (sensor noise through
+  // an LQ gain): the embedded estimate fails and the steps are doubled; after 50 samples, 100
+  // more allocate nothing.
+  const AccuracyPreset balanced = accuracy_preset(*h, Accuracy::Balanced);
+  ASSERT_EQ(balanced.options.method, Method::AdaptiveEtdrk4);
+  Simulator noisy(h, hover.x, 0.0, balanced.options, balanced.on_input_change);
+  auto jump = [&] {
+    u[0] = hover.u[0] + 0.026 * std::sin(2.3999632 * (++k % 7));
+    noisy.step(u, 0.02);
+  };
+  const IntegratorStats start = settle_then_expect_no_allocation(noisy, jump, "adaptive_etdrk4, doubled steps");
+  EXPECT_GE(noisy.stats().error_test_failures, start.error_test_failures + 20);  // the steps were doubled
+  EXPECT_GE(noisy.stats().steps, start.steps + 150);
 }

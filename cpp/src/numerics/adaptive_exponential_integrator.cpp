@@ -30,6 +30,13 @@ constexpr long kStepsPerRejectionRelinearization = 50;
 // The amortized rule's interval doubles (up to this) after each new L that fails the step
 // the old one failed, and halves back after each that passes it.
 constexpr long kMaxStepsPerRejectionRelinearization = 50L << 6;
+// Step doubling (Hairer, Norsett & Wanner, sec. II.4): the error of two half steps of a
+// method of order p is (two halves - one step) / (2^p - 1).
+constexpr double kRichardsonDivisor = 15.0;
+// The embedded estimate decides alone again once a doubled step's one-step result was within
+// this fraction of the tolerance (its error is then about that: the difference measures it
+// to within 25 % on the reference cases, docs/integrators.md).
+constexpr double kDoublingExit = 0.2;
 constexpr long kUnits = 1L << AdaptiveExponentialIntegrator::kMaxRung;  // grid points a base step
 long rung_units(int k) { return 1L << (AdaptiveExponentialIntegrator::kMaxRung - k); }
 }  // namespace
@@ -48,7 +55,7 @@ AdaptiveExponentialIntegrator::AdaptiveExponentialIntegrator(std::shared_ptr<Ode
   if (threshold_ > 0.0) s_.resize(system_->n_scheduling());
   lin_.s.resize(s_.size());
   lin_.cache.resize(kCachedStepSizes);
-  for (Eigen::VectorXd* v : {&n1_, &f_, &tmp_, &x_next_, &err_}) v->resize(n);
+  for (Eigen::VectorXd* v : {&n1_, &f_, &tmp_, &x_next_, &err_, &x_one_, &x_half_, &n1_half_, &err_half_}) v->resize(n);
   work_.resize(n);
   stats_.last_order = 4;
 }
@@ -67,7 +74,9 @@ void AdaptiveExponentialIntegrator::reinit(double t0, const Eigen::Ref<const Eig
   // A new point takes L again; a restart in place (an input change) keeps it and the rung.
   stale_ = stale_ || moved;
   lin_here_ = lin_here_ && !moved;
+  doubling_ = doubling_ && !moved;
   n1_valid_ = false;
+  half_valid_ = false;
   in_segment_ = false;
   if (initial_step > 0.0) {
     initial_step_ = initial_step;
@@ -79,6 +88,7 @@ void AdaptiveExponentialIntegrator::linearize(double t, const Eigen::VectorXd& x
   take_linear_part(*system_, t, x, lin_.L, f_, tmp_, stats_, "AETDRK4");
   lin_.x = x;
   lin_.clear();
+  half_valid_ = false;
   stale_ = false;
   lin_here_ = true;
   unusable_ = false;
@@ -100,6 +110,7 @@ const Etdrk4Matrices& AdaptiveExponentialIntegrator::matrices_for(double h) {
   if (warnings_.empty() || warnings_.back().rfind("the phi functions", 0) != 0) warnings_.push_back(os.str());
   lin_.L.setZero();
   lin_.clear();
+  half_valid_ = false;
   unusable_ = true;
   etdrk4_remainder(evaluator(), t_, x_, lin_, n1_, tmp_);
   const Etdrk4Matrices& zero = lin_.matrices_for(h);
@@ -136,11 +147,11 @@ void AdaptiveExponentialIntegrator::first_remainder() {
   n1_valid_ = true;
 }
 
-double AdaptiveExponentialIntegrator::error_norm() const {
+double AdaptiveExponentialIntegrator::error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_end) const {
   double e = 0.0;
-  for (Eigen::Index i = 0; i < err_.size(); ++i) {
-    const double w = atol_[i] + rtol_ * std::max(std::abs(x_[i]), std::abs(x_next_[i]));
-    e = std::max(e, std::abs(err_[i]) / w);
+  for (Eigen::Index i = 0; i < err.size(); ++i) {
+    const double w = atol_[i] + rtol_ * std::max(std::abs(x_[i]), std::abs(x_end[i]));
+    e = std::max(e, std::abs(err[i]) / w);
   }
   return e;
 }
@@ -150,37 +161,94 @@ int AdaptiveExponentialIntegrator::aligned(int k) const {
   return k;
 }
 
-bool AdaptiveExponentialIntegrator::attempt(int k) {
-  const double h = std::ldexp(base_h_, -k);
-  first_remainder();  // may take L again
-  const Etdrk4Matrices& m = matrices_for(h);
-  etdrk4_step(evaluator(), t_, h, x_, n1_, lin_, m, x_next_, work_);  // etdrk4_step.hpp
-  if (!x_next_.allFinite()) {
+void AdaptiveExponentialIntegrator::step_into(double t, double h, const Eigen::VectorXd& x, const Eigen::VectorXd& n1,
+                                              const Etdrk4Matrices& m, Eigen::VectorXd& out) {
+  etdrk4_step(evaluator(), t, h, x, n1, lin_, m, out, work_);  // etdrk4_step.hpp
+  if (!out.allFinite()) {
     std::ostringstream os;
-    os << "the step from t = " << t_ << " (h = " << h << ") gave a non-finite state";
+    os << "the step from t = " << t << " (h = " << h << ") gave a non-finite state";
     throw RecoverableError(os.str());
   }
-  // e = h (4 phi_3 - phi_2) (N1 + N4 - N2 - N3): the fourth-order result minus the
-  // second-order one (weights phi_1 - 2 phi_2, phi_2, phi_2, 0).
-  tmp_ = n1_ + work_.n4 - work_.n2 - work_.n3;
-  err_.noalias() = m.B4 * tmp_;
-  const double e = error_norm();
-  const double factor = e > 0.0 ? std::clamp(kSafety * std::pow(e, -1.0 / 3.0), kMinFactor, kMaxFactor) : kMaxFactor;
-  // The rung of h * factor: k - floor(log2(factor)), at least one rung down after a rejection.
-  const int next = k - static_cast<int>(std::floor(std::log2(factor)));
-  if (!(e <= 1.0)) {
-    rung_ = std::min(std::max(next, k + 1), kMaxRung);
-    return false;
-  }
-  // Accepted: the fourth-order result; an accepted step never shortens the next one.
+}
+
+int AdaptiveExponentialIntegrator::rung_after(int k, double e, double order) {
+  const double factor = e > 0.0 ? std::clamp(kSafety * std::pow(e, -1.0 / order), kMinFactor, kMaxFactor) : kMaxFactor;
+  // The rung of h * factor: k - floor(log2(factor)).
+  return k - static_cast<int>(std::floor(std::log2(factor)));
+}
+
+void AdaptiveExponentialIntegrator::accept(int k, long steps, double h) {
   pos_ += rung_units(k);
   t_ = pos_ == end_pos_ ? seg_t1_ : seg_t0_ + static_cast<double>(pos_) * (base_h_ / static_cast<double>(kUnits));
   x_.swap(x_next_);
-  ++stats_.steps;
+  half_valid_ = false;
+  last_doubled_ = false;
+  stats_.steps += steps;
   stats_.last_step = h;
   n1_valid_ = false;
   lin_here_ = false;
   stale_ = stale_ || unusable_;
+}
+
+void AdaptiveExponentialIntegrator::embedded_estimate(const Etdrk4Matrices& m, Eigen::VectorXd& err) {
+  // e = h (4 phi_3 - phi_2) (N1 + N4 - N2 - N3) of the step just taken (work_): the
+  // fourth-order result minus the second-order one (weights phi_1 - 2 phi_2, phi_2, phi_2, 0).
+  tmp_ = n1_ + work_.n4 - work_.n2 - work_.n3;
+  err.noalias() = m.B4 * tmp_;
+}
+
+bool AdaptiveExponentialIntegrator::attempt(int k) {
+  const double h = std::ldexp(base_h_, -k);
+  first_remainder();  // may take L again
+  if (half_valid_ && k == half_rung_) {
+    // The first half of the doubled step that failed here is this step: taken already.
+    x_next_.swap(x_half_);
+    err_.swap(err_half_);
+  } else {
+    const Etdrk4Matrices& m = matrices_for(h);
+    step_into(t_, h, x_, n1_, m, x_next_);
+    embedded_estimate(m, err_);
+  }
+  half_valid_ = false;
+  const double e = error_norm(err_, x_next_);
+  const int next = rung_after(k, e, 3.0);  // the estimate is the second-order solution's: err ~ h^3
+  passed_ = e <= 1.0;
+  if (!passed_) {
+    rung_ = std::min(std::max(next, k + 1), kMaxRung);
+    return false;
+  }
+  if (doubling_) return false;  // not trusted alone: the caller doubles this step (accepted_step)
+  // Accepted: the fourth-order result; an accepted step never shortens the next one.
+  accept(k, 1, h);
+  rung_ = std::clamp(next, 0, k);
+  return true;
+}
+
+bool AdaptiveExponentialIntegrator::doubled(int k) {
+  // x_next_ holds the one-step result of rung k from (t_, x_) (attempt): the same interval in
+  // two steps of rung k + 1, the first sharing its first remainder.
+  const double h = std::ldexp(base_h_, -(k + 1));
+  x_one_.swap(x_next_);
+  const Etdrk4Matrices& m = matrices_for(h);  // may set L = 0 (and n1_ anew): both halves use it
+  step_into(t_, h, x_, n1_, m, x_half_);
+  embedded_estimate(m, err_half_);  // kept for a retry at rung k + 1 (attempt)
+  const double t_half =
+      seg_t0_ + static_cast<double>(pos_ + rung_units(k + 1)) * (base_h_ / static_cast<double>(kUnits));
+  etdrk4_remainder(evaluator(), t_half, x_half_, lin_, n1_half_, tmp_);
+  step_into(t_half, h, x_half_, n1_half_, m, x_next_);
+  // The two halves' error (Richardson, order 4), and the one step's (the whole difference).
+  err_ = (x_next_ - x_one_) / kRichardsonDivisor;
+  const double e = error_norm(err_, x_next_);
+  const int next = rung_after(k + 1, e, 5.0) - 1;  // the halves' local error ~ h^5; the rung of the one step
+  if (!(e <= 1.0)) {
+    rung_ = std::min(std::max(next, k + 1), kMaxRung);
+    half_valid_ = true;
+    half_rung_ = k + 1;
+    return false;
+  }
+  doubling_ = kRichardsonDivisor * e > kDoublingExit;
+  accept(k, 2, h);
+  last_doubled_ = true;
   rung_ = std::clamp(next, 0, k);
   return true;
 }
@@ -189,18 +257,16 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
   int error_failures = 0, recoverable_failures = 0, rejections_here = 0;
   const int k0 = aligned(rung_);
   int k = k0;
+  bool doubled_next = false;  // the next try is rung k's step doubled (its one-step result in x_next_)
   for (;;) {
     bool ok = false;
     try {
-      ok = attempt(k);
+      ok = doubled_next ? doubled(k) : attempt(k);
     } catch (const RecoverableError& e) {
       failure_ = e.what();
-      if (++recoverable_failures >= kMaxConvergenceFailures || k >= kMaxRung) {
-        std::ostringstream os;
-        os << "At t = " << t_ << ", the right-hand side failed recoverably " << recoverable_failures
-           << " times, down to a step of " << std::ldexp(base_h_, -k) << " s.";
-        throw SolverError("AETDRK4", function, kRepeatedRecoverable, flag("REPTD_RHSFUNC_ERR"), t_, os.str(), failure_);
-      }
+      if (++recoverable_failures >= kMaxConvergenceFailures || k >= kMaxRung)
+        throw_repeated(function, doubled_next ? k + 1 : k, recoverable_failures);
+      doubled_next = false;
       ++k;
       continue;
     } catch (const SolverError&) {
@@ -212,15 +278,41 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
                       "The right-hand side routine failed in an unrecoverable manner.", cause);
       std::throw_with_nested(err);
     }
-    if (probing_) {
-      // Whether the new L passed the step its predecessor failed: if not, the rejections
-      // were not L's (an input jump's transient), and the amortized rule waits twice as long.
-      probing_ = false;
-      relinearization_interval_ = ok ? std::max(kStepsPerRejectionRelinearization, relinearization_interval_ / 2)
-                                     : std::min(kMaxStepsPerRejectionRelinearization, 2 * relinearization_interval_);
-    }
     if (ok) return;
-    ++stats_.error_test_failures;
+    if (!doubled_next) {
+      // The one step was not accepted: its embedded estimate failed (passed_ false), or passed
+      // where it is not trusted alone (doubling_).
+      if (probing_) {
+        // Whether the new L passed the step its predecessor failed: if not, the rejections
+        // were not L's (an input jump's transient), and the amortized rule waits twice as long.
+        probing_ = false;
+        relinearization_interval_ = passed_
+                                        ? std::max(kStepsPerRejectionRelinearization, relinearization_interval_ / 2)
+                                        : std::min(kMaxStepsPerRejectionRelinearization, 2 * relinearization_interval_);
+      }
+      if (!passed_) {
+        ++stats_.error_test_failures;
+        // Not while the steps are doubled: there the embedded estimate fails by its own excess
+        // (an input jump's coning transient, whose quadratic terms no L holds).
+        if (!doubling_ && relinearize_at_rejection(rejections_here)) {
+          k = k0;
+          continue;
+        }
+      }
+      if (k < kMaxRung) {
+        // The same interval in two halves, judged by the difference of the two results.
+        doubled_next = true;
+        continue;
+      }
+    } else {
+      // A doubled step rejected: its error is real, L may be out of date.
+      doubled_next = false;
+      ++stats_.error_test_failures;
+      if (relinearize_at_rejection(rejections_here)) {
+        k = k0;
+        continue;
+      }
+    }
     if (++error_failures >= kMaxErrorTestFailures || k >= kMaxRung) {
       std::ostringstream os;
       os << "At t = " << t_ << " and h = " << std::ldexp(base_h_, -k)
@@ -230,17 +322,26 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
             << kMaxRung;
       throw SolverError("AETDRK4", function, kErrFailure, flag("ERR_FAILURE"), t_, os.str(), cause.str());
     }
-    const bool amortized = stats_.steps >= relinearization_interval_ * stats_.jac_evals;
-    if (!lin_here_ && !unusable_ && (++rejections_here >= kRejectionsBeforeRelinearization || amortized)) {
-      // Rejected where L was not taken (twice, or once with the Jacobians amortized): L is
-      // out of date; take it here and try again.
-      linearize(t_, x_);
-      probing_ = true;
-      k = k0;
-      continue;
-    }
     k = rung_;
   }
+}
+
+bool AdaptiveExponentialIntegrator::relinearize_at_rejection(int& rejections_here) {
+  // Rejected where L was not taken (twice, or once with the Jacobians amortized): L is out of
+  // date; take it here, the caller tries again.
+  if (lin_here_ || unusable_) return false;
+  const bool amortized = stats_.steps >= relinearization_interval_ * stats_.jac_evals;
+  if (!(++rejections_here >= kRejectionsBeforeRelinearization || amortized)) return false;
+  linearize(t_, x_);
+  probing_ = true;
+  return true;
+}
+
+void AdaptiveExponentialIntegrator::throw_repeated(const char* function, int k, int failures) const {
+  std::ostringstream os;
+  os << "At t = " << t_ << ", the right-hand side failed recoverably " << failures << " times, down to a step of "
+     << std::ldexp(base_h_, -k) << " s.";
+  throw SolverError("AETDRK4", function, kRepeatedRecoverable, flag("REPTD_RHSFUNC_ERR"), t_, os.str(), failure_);
 }
 
 void AdaptiveExponentialIntegrator::begin_segment(double t_end) {

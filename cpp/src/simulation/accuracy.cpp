@@ -21,9 +21,9 @@ constexpr std::array<AccuracyInfo, 3> kAccuracies{{
      "stiff bristles are states)"},
     {Accuracy::Balanced, "balanced",
      "the default: the error-controlled ETDRK4 (adaptive_etdrk4: fast's split, step bound and relinearization rule "
-     "with an embedded error estimate, rtol 1e-3, closed_loop_atol x 1): fast's cost where fast is accurate, and "
-     "every state group within 3 % of its excursion where it is not (a throttle cut, a collective dump to "
-     "near-zero thrust, the skids)"},
+     "with an embedded error estimate, and step doubling where that fails, rtol 3e-3, closed_loop_atol x 3): "
+     "fast's cost where fast is accurate, and every state group within 3.5 % of its excursion where it is not (a "
+     "throttle cut, a collective dump to near-zero thrust, the skids, sensor noise)"},
     {Accuracy::Accurate, "accurate",
      "ARKODE explicit Fehlberg 8(7), rtol 5e-8, atol 5e-10: every group within 1e-6 of its excursion (the former "
      "BDF rtol 1e-7 preset: 5e-5), at that preset's speed"},
@@ -62,8 +62,8 @@ bool is_rotor_angle(const std::string& s) {
   return e && e->row->rotor == RotorRole::Angle;
 }
 // "balanced" (adaptive_etdrk4): its rtol, and the scale of its state_atol (bench/bench_accuracy.py).
-constexpr double kBalancedRtol = 1e-3;
-constexpr double kBalancedAtolScale = 1.0;
+constexpr double kBalancedRtol = 3e-3;
+constexpr double kBalancedAtolScale = 3.0;
 bool has_bristles(const std::vector<std::string>& names) {
   for (const auto& s : names)
     if (const StateTableEntry* e = find_state_row(s); e && e->block == &kStateBlocks[static_cast<int>(Block::Ground)])

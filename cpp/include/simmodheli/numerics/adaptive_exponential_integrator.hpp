@@ -13,6 +13,16 @@
 // weighted max norm max_i |e_i| / (atol_i + rtol max(|x_i|, |x_i'|)) is at most 1, and the
 // solution goes on with the fourth-order result (local extrapolation).
 //
+// Where it fails, the step is doubled instead of retried smaller: the same interval in two
+// steps of the next rung (the first sharing N1), accepted when Richardson's estimate of
+// their error, (two halves - one step) / (2^4 - 1) (Hairer, Norsett & Wanner, sec. II.4),
+// passes the same test. The embedded estimate goes as h^3 while the result's error goes as
+// h^5: below the base step it overestimates 20 to 100 times (after the collective jumps of
+// sensor noise, measured: docs/integrators.md), where Richardson's is within 0.2..11 of the
+// true error. Every step is doubled from then on until the difference shows that the one
+// step alone was within kDoublingExit of the tolerance (.cpp), where the embedded estimate
+// (up to 6 times low at the base step, measured) decides alone again.
+//
 // Steps on a ladder: each interval between output times is divided, as the fixed-step
 // methods do, into the fewest equal steps H no longer than max_step (0: one), and every step
 // is a rung h_k = H / 2^k, k = 0..kMaxRung; the controller (h_new = h min(5, max(0.2, 0.9
@@ -24,8 +34,9 @@
 //
 // L is taken at the first step, after a reinit() to a new point, where a scheduling
 // quantity has moved by more than IntegratorOptions::relinearization_threshold (the
-// ETDRK4 rule), and at a rejected step where L was not taken when it is the second
-// rejection there or at least 50 steps per Jacobian have been accepted so far: far from
+// ETDRK4 rule), and at a rejection where L was not taken (an embedded-estimate failure while
+// the steps are not doubled, or a rejected doubled step) when it is the second rejection
+// there or at least 50 steps per Jacobian have been accepted so far: far from
 // x_L the remainder holds (J - L)(x - x_L), whose fast part the error test sees, so the
 // rejections themselves say when L is out of date, and the rate bounds the Jacobians' cost.
 // They do not always: under sensor noise through an LQ gain the collective jumps by about
@@ -44,8 +55,8 @@
 // Failures, as the fixed-step methods' (solver "AETDRK4", ARKODE's numbers): a recoverable
 // failure of the right-hand side (RecoverableError, a non-finite derivative or state) is
 // a rejected step with half the step, up to kMaxConvergenceFailures in a row
-// (AETDRK4_REPTD_RHSFUNC_ERR); the error test failing kMaxErrorTestFailures times in a row
-// or at the smallest rung is AETDRK4_ERR_FAILURE; more than max_steps steps between two
+// (AETDRK4_REPTD_RHSFUNC_ERR); kMaxErrorTestFailures rejected doubled steps in a row, or the
+// embedded estimate failing at the smallest rung, is AETDRK4_ERR_FAILURE; more than max_steps steps between two
 // output times AETDRK4_TOO_MUCH_WORK; any other exception of the right-hand side
 // AETDRK4_RHSFUNC_FAIL (nested); a Jacobian that cannot be evaluated AETDRK4_LSETUP_FAIL.
 // stats().linear_solver_setups counts the phi-function evaluations. A step allocates only
@@ -89,8 +100,11 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   /// The rung the next step will try (h = H / 2^rung).
   int rung() const { return rung_; }
   /// The last attempted step's error estimate: its fourth-order result minus the embedded
-  /// second-order one.
+  /// second-order one, or for a doubled step its two halves' error by Richardson's
+  /// (two halves - one step) / 15.
   const Eigen::VectorXd& error_estimate() const { return err_; }
+  /// Whether the last accepted step was a doubled one (two steps of half its length).
+  bool last_step_doubled() const { return last_doubled_; }
 
  private:
   /// The phi functions kept: one step size per slot (the rungs in use).
@@ -104,9 +118,25 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   void begin_segment(double t_end);
   /// One accepted step on the current segment (rejected attempts retried inside).
   void accepted_step(const char* function);
-  /// One attempt at rung k: true if accepted (t_, x_ moved), false if rejected. Throws
+  /// One step at rung k into x_next_: true if accepted (t_, x_ moved) by its embedded
+  /// estimate; false if that failed (passed_ false) or passed while doubling_. Throws
   /// RecoverableError from the right-hand side.
   bool attempt(int k);
+  /// After attempt(k) left its result in x_next_: the same interval in two steps of rung k + 1,
+  /// accepted if the Richardson estimate of their error passes.
+  bool doubled(int k);
+  /// One ETDRK4 step from (t, x) with its first remainder n1 into out; RecoverableError if not finite.
+  void step_into(double t, double h, const Eigen::VectorXd& x, const Eigen::VectorXd& n1, const Etdrk4Matrices& m,
+                 Eigen::VectorXd& out);
+  /// The rung of the step the controller chooses after an error e of a step at rung k whose
+  /// estimate goes as h^order.
+  static int rung_after(int k, double e, double order);
+  /// Moves to the end of the accepted step of rung k (x_next_), counting steps steps of h.
+  void accept(int k, long steps, double h);
+  /// At a rejection (rejections_here counts them at this point): takes L here if the rule
+  /// says it is out of date (above), then true.
+  bool relinearize_at_rejection(int& rejections_here);
+  [[noreturn]] void throw_repeated(const char* function, int k, int failures) const;
   void linearize(double t, const Eigen::VectorXd& x);
   /// f(t, x) into out, counted and checked (the kernel's evaluation).
   auto evaluator() {
@@ -121,7 +151,10 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   const Etdrk4Matrices& matrices_for(double h);
   /// The longest rung not below k that ends on its own grid from the current position.
   int aligned(int k) const;
-  double error_norm() const;
+  /// The weighted max norm of err for a step from x_ to x_end.
+  double error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_end) const;
+  /// The embedded estimate of the step just taken with the matrices m (its remainders in work_).
+  void embedded_estimate(const Etdrk4Matrices& m, Eigen::VectorXd& err);
   std::string flag(const char* what) const { return std::string("AETDRK4_") + what; }
 
   std::shared_ptr<OdeSystem> system_;
@@ -148,9 +181,20 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   bool n1_valid_ = false;  // n1_ is N(t_, x_) with the current L and input
   long relinearization_interval_ = 50;  // accepted steps per Jacobian of the amortized rule (.cpp)
   bool probing_ = false;                // the next attempt is the first with an L taken at a rejection
+  bool passed_ = false;                 // the last attempt's embedded estimate passed
+  bool last_doubled_ = false;           // the last accepted step was doubled
+  bool doubling_ = false;               // every step is doubled (the embedded estimate failed, and the last
+                                        // doubled step's one-step result was beyond kDoublingExit, .cpp)
 
   // The first remainder, the kernel's stages and remainders, the result and the error estimate.
   Eigen::VectorXd n1_, f_, tmp_, x_next_, err_;
+  // A doubled step: the one-step result, the first half's end and the second half's first remainder.
+  Eigen::VectorXd x_one_, x_half_, n1_half_;
+  // After a doubled step failed: its first half (x_half_, its estimate err_half_) is the step of
+  // rung half_rung_ from the same point, which the retry takes without computing it again.
+  Eigen::VectorXd err_half_;
+  bool half_valid_ = false;
+  int half_rung_ = 0;
   Etdrk4Work work_;
   std::string failure_;  // the last recoverable failure's message
 };
