@@ -81,6 +81,19 @@ def test_identical_whatever_the_executor_and_chunking(setup, reference, dask_cli
         assert ds.identical(reference), (executor, kw)
 
 
+def test_the_default_preset_identical_whatever_the_executor(setup, dask_client):
+    """The error-controlled default under the command line's sensor noise doubles its steps
+    (more than one a sample) and stays bit for bit the same on every executor and thread count."""
+    from simmodheli.cli.montecarlo import DEFAULT_NOISE
+
+    default = dict(accuracy=montecarlo.DEFAULT_ACCURACY, noise=DEFAULT_NOISE)
+    ref = run(setup, "serial", n=4, chunk_size=4, **default)
+    assert float((ref.steps / ref.samples).mean()) > 1.2
+    for executor, kw in [("threads", dict(chunk_size=1, threads=2)), ("processes", dict(chunk_size=2, workers=2)),
+                         (dask_client, dict(chunk_size=3))]:
+        assert run(setup, executor, n=4, **kw, **default).identical(ref), (executor, kw)
+
+
 def test_every_model_option_on_every_executor(setup, dask_client):
     """A governed rotor speed with the ground: processes and Dask workers rebuild the
     unpickled Helicopter with all its options (tests/python/test_batch_options.py checks
