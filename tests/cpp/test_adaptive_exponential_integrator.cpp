@@ -1,10 +1,10 @@
 // The error-controlled ETDRK4 (numerics/adaptive_exponential_integrator.hpp): exact on a
 // linear system with constant forcing in one step an interval, fourth order with the error
-// test out of the way, the embedded estimate against the true error of the second-order
-// solution, the doubled steps' estimate against their true error after the collective jumps
-// of sensor noise through an LQ gain, rejection and recovery at a sudden input, L taken
-// again where the rejections say it is out of date, the ladder (every output a step's end),
-// and every failure path.
+// test out of the way and with the steps doubled, the embedded estimate against the true
+// error of the second-order solution, the doubled steps' estimate against their true error
+// after the collective jumps of sensor noise through an LQ gain, rejection and recovery at a
+// sudden input, L taken again where the rejections say it is out of date, the ladder (every
+// output a step's end), and every failure path.
 #include <gtest/gtest.h>
 
 #include <simmodheli/analysis/trim.hpp>
@@ -98,6 +98,35 @@ TEST(AdaptiveExponentialIntegrator, FourthOrderWithTheErrorTestPassing) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_GT(e[i] / e[i + 1], 11.0) << e[i] << " " << e[i + 1];
     EXPECT_LT(e[i] / e[i + 1], 22.0) << e[i] << " " << e[i + 1];
+  }
+}
+
+// Error control with the steps doubled: at tolerances the embedded estimate fails at, every
+// sample is a doubled step, and as the tolerance falls (1e-5, 1e-8, 1e-11: 100, 200 and 800
+// steps on the ladder) the error falls as the steps' fourth power (measured: 5.7 and 4.1,
+// the first raised by the two whole base steps of the loosest run).
+TEST(AdaptiveExponentialIntegrator, FourthOrderWithDoubledSteps) {
+  const Eigen::VectorXd x0 = Eigen::Vector2d(0.3, 0.0);
+  const Eigen::VectorXd ref = tight(nonlinear, 2, x0, 0.0, 1.0);
+  double previous_error = 0.0, previous_steps = 0.0;
+  for (double tol : {1e-5, 1e-8, 1e-11}) {
+    AdaptiveExponentialIntegrator integ(std::make_shared<FunctionOdeSystem>(2, nonlinear, nonlinear_jac), 0.0, x0,
+                                        aetd(tol, tol, 0.02));
+    long doubled = 0;
+    for (int k = 1; k <= 50; ++k) {
+      integ.advance_to(0.02 * k);
+      doubled += integ.last_step_doubled();
+    }
+    const double e = (integ.state() - ref).cwiseAbs().maxCoeff();
+    const double steps = static_cast<double>(integ.stats().steps);
+    EXPECT_GE(doubled, 45) << tol;
+    if (previous_error > 0.0) {
+      const double order = std::log(previous_error / e) / std::log(steps / previous_steps);
+      EXPECT_GT(order, 3.5) << tol << ": " << e << " in " << steps << " steps";
+      EXPECT_LT(order, 6.5) << tol << ": " << e << " in " << steps << " steps";
+    }
+    previous_error = e;
+    previous_steps = steps;
   }
 }
 
