@@ -371,14 +371,16 @@ const Eigen::VectorXd& AdaptiveExponentialIntegrator::advance_to(double t_out, b
   check_advance(t_out);
   if (t_out == t_) return x_;
   begin_segment(t_out);
-  long taken = 0;
+  const long steps0 = stats_.steps;
+  long tries = 0;
   while (pos_ < end_pos_) {
-    if (++taken > max_steps_) {
+    // No step begins once max_steps were taken (a doubled step is two).
+    if (stats_.steps - steps0 >= max_steps_) {
       in_segment_ = false;
       too_much_work(t_out);
     }
     try {
-      if (taken % poll_steps() == 0) poll_interrupt();  // Ctrl-C inside a long interval
+      if (++tries % poll_steps() == 0) poll_interrupt();  // Ctrl-C inside a long interval
       accepted_step("advance_to");
     } catch (...) {
       in_segment_ = false;

@@ -56,8 +56,8 @@
 // failure of the right-hand side (RecoverableError, a non-finite derivative or state) is
 // a rejected step with half the step, up to kMaxConvergenceFailures in a row
 // (AETDRK4_REPTD_RHSFUNC_ERR); kMaxErrorTestFailures rejected doubled steps in a row, or the
-// embedded estimate failing at the smallest rung, is AETDRK4_ERR_FAILURE; more than max_steps steps between two
-// output times AETDRK4_TOO_MUCH_WORK; any other exception of the right-hand side
+// embedded estimate failing at the smallest rung, is AETDRK4_ERR_FAILURE; more than max_steps steps (a
+// doubled step is two) between two output times AETDRK4_TOO_MUCH_WORK; any other exception of the right-hand side
 // AETDRK4_RHSFUNC_FAIL (nested); a Jacobian that cannot be evaluated AETDRK4_LSETUP_FAIL.
 // stats().linear_solver_setups counts the phi-function evaluations. A step allocates only
 // when L is taken or a rung's phi functions are first needed.
