@@ -226,6 +226,62 @@ def derive_hub_loads_hub():
     return derive_hub_loads(U_T_HUB, U_P_HUB)
 
 
+# The hub loads as the model evaluates them: U_P = up0(psi) + r up1(psi), up0 with harmonics
+# 0..2 (the flapping times the in-plane velocity), up1 with 0..1 (eight numbers); the loads
+# are polynomials in these, mu_x, mu_y, the pitch and the flapping with a fifth of the terms
+# they have in the 21 inputs, evaluated by Horner's scheme (a third of the operations).
+UP_SYMS = sp.symbols("up0 up0c up0s up0c2 up0s2 up1 up1c up1s", real=True)
+_cos2, _sin2 = c**2 - s**2, 2 * s * c
+
+
+def up_harmonics():
+    """{symbol of UP_SYMS: its value in the inputs}, the harmonics of U_P_HUB (exact)."""
+    poly = sp.Poly(sp.expand(U_P_HUB), r)
+    assert poly.degree() <= 1, poly
+    p0, p1 = poly.coeff_monomial(1), poly.coeff_monomial(r)
+    vals = [azimuth_average(p0), 2 * azimuth_average(p0 * c), 2 * azimuth_average(p0 * s),
+            2 * azimuth_average(p0 * _cos2), 2 * azimuth_average(p0 * _sin2),
+            azimuth_average(p1), 2 * azimuth_average(p1 * c), 2 * azimuth_average(p1 * s)]
+    return dict(zip(UP_SYMS, [sp.expand(v) for v in vals]))
+
+
+def up_in_harmonics():
+    """U_P written in the harmonics' symbols."""
+    u0, u0c, u0s, u0c2, u0s2, u1, u1c, u1s = UP_SYMS
+    return u0 + u0c * c + u0s * s + u0c2 * _cos2 + u0s2 * _sin2 + r * (u1 + u1c * c + u1s * s)
+
+
+def derive_hub_loads_in_harmonics():
+    """hub_loads_hub's CX, CY, CT, CQ in the harmonics of U_P (and mu_x, mu_y, pitch, flapping)."""
+    return derive_hub_loads(U_T_HUB, up_in_harmonics())
+
+
+# Horner's scheme in this order of the variables (the fewest operations of those tried).
+HORNER_ORDER = [beta0, beta1c, beta1s, *UP_SYMS, theta0, theta1c, theta1s, theta_tw, mu_x, mu_y]
+
+
+def horner_loads(hub_u):
+    """(lhs, expr): sigma (lift_slope A + cd0 D) with A and D in Horner's scheme."""
+    from sympy.polys.polyfuncs import horner
+    out = []
+    for name in ("CX", "CY", "CT", "CQ"):
+        e = sp.expand(hub_u[name] / sigma)
+        A = e.coeff(lift_slope)
+        D = sp.expand(e - A * lift_slope)
+        D_cd0 = D.coeff(cd0)
+        assert sp.expand(D - D_cd0 * cd0) == 0 and sigma not in e.free_symbols, name
+        out.append((f"out.{name}", sigma * (lift_slope * horner(sp.Poly(A, *HORNER_ORDER))
+                                            + cd0 * horner(sp.Poly(D_cd0, *HORNER_ORDER)))))
+    return out
+
+
+def thrust_inflow_coefficients(hub_h):
+    """[C_T at zero inflow, dC_T/dlambda0, dC_T/dlambda1c, dC_T/dlambda1s] of hub_loads_hub."""
+    ct = hub_h["CT"]
+    zero = {lambda0: 0, lambda1c: 0, lambda1s: 0}
+    return [sp.expand(ct.subs(zero))] + [sp.expand(sp.diff(ct, v)) for v in (lambda0, lambda1c, lambda1s)]
+
+
 # ----------------------------------------------------------------------------- flybar
 # Teetering two-paddle bar turning at Omega, paddles from r1 to r2 (units of the main rotor R),
 # pitch theta_f = sc cos psi_f + ss sin psi_f, no spring, no coning, no hinge offset.
@@ -411,6 +467,20 @@ def run_checks_hub(flap, hub, flap_h, hub_h, fb, fbk, verbose=True):
     same = all(sp.expand(hub_h[k].subs(at_wind) - hub[k]) == 0 for k in hub)
     report("hub_loads_hub(mu_x = mu, mu_y = 0) == hub_loads(mu)", same)
 
+    harm = up_harmonics()
+    rebuilt = sp.expand(up_in_harmonics().subs(harm, simultaneous=True) - U_P_HUB)
+    report("U_P == its harmonics up0 ... up1s", sp.expand(rebuilt.subs(s**2, 1 - c**2)) == 0)
+    hub_u = derive_hub_loads_in_harmonics()
+    report("hub loads in U_P's harmonics == hub_loads_hub",
+           all(sp.expand(hub_u[k].subs(harm, simultaneous=True) - hub_h[k]) == 0 for k in hub_h))
+    report("hub loads in Horner's scheme == hub loads in U_P's harmonics",
+           all(sp.expand(e - hub_u[lhs[4:]]) == 0 for lhs, e in horner_loads(hub_u)))
+    tc = thrust_inflow_coefficients(hub_h)
+    report("C_T affine in the inflow: C_T(0) + its slopes (thrust_inflow_coefficients_hub)",
+           sp.expand(tc[0] + tc[1] * lambda0 + tc[2] * lambda1c + tc[3] * lambda1s - hub_h["CT"]) == 0)
+    report("C_T does not depend on the flapping beta (only on its rates)",
+           all(sp.diff(hub_h["CT"], b_) == 0 for b_ in BETA))
+
     # rotation covariance, psi_wind = psi + psi_w, exact for rational (cos, sin) points
     for cw, sw in rotation_pairs():
         Rh, Rv = harmonic_rotation(cw, sw), vector_rotation(cw, sw)
@@ -524,7 +594,7 @@ def cxx(expr) -> str:
     return _printer.doprint(expr)
 
 
-def emit_block(assignments, indent="  "):
+def emit_block(assignments, indent="  ", prefix="x"):
     """assignments: list of (lhs C++ string, sympy expr); returns C++ lines using one CSE pass.
 
     Long sums are accumulated term by term into named temporaries (``S acc = a; acc += b;``):
@@ -533,7 +603,7 @@ def emit_block(assignments, indent="  "):
     accumulation is linear. For double it makes no difference.
     """
     exprs = [e for _, e in assignments]
-    syms = sp.numbered_symbols("x")
+    syms = sp.numbered_symbols(prefix)
     repl, reduced = sp.cse(exprs, symbols=syms, optimizations="basic")
     lines = []
     counter = itertools.count()
@@ -543,7 +613,7 @@ def emit_block(assignments, indent="  "):
             return e
         new = e.func(*[lower(a) for a in e.args], evaluate=False)
         if new.is_Add and len(new.args) > 3:
-            name = sp.Symbol(f"acc{next(counter)}")
+            name = sp.Symbol(f"{prefix}acc{next(counter)}" if prefix != "x" else f"acc{next(counter)}")
             terms = new.args
             lines.append(f"{indent}S {name} = {cxx(terms[0])};")
             lines.extend(f"{indent}{name} += {cxx(t)};" for t in terms[1:])
@@ -681,6 +751,10 @@ def generate_hub_axes(flap_h, hub_h, fbk) -> str:
               "theta0", "theta1c", "theta1s", "theta_tw", "beta0", "beta1c", "beta1s",
               "dbeta0", "dbeta1c", "dbeta1s", "sigma", "lift_slope", "cd0"]
     ct = [("const S CT", hl[2][1])]
+    harm = [(f"const S {k}", v) for k, v in up_harmonics().items()]
+    loads = horner_loads(derive_hub_loads_in_harmonics())
+    tic = [(f"out[{i}]", sp.collect(e, [sigma, lift_slope]))
+           for i, e in enumerate(thrust_inflow_coefficients(hub_h))]
     fb = _matrix_assignments(fbk, ("C", "K", "B_theta", "B_omega", "B_lambda"))
     return f"""
 // ============================================================================ hub axes
@@ -722,8 +796,22 @@ struct HubLoadInputHub {{
 template <class S>
 HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {{
 {chr(10).join(_unpack(fields, hl))}
+  // U_P = up0 + up0c cos psi + up0s sin psi + up0c2 cos 2psi + up0s2 sin 2psi
+  //       + r (up1 + up1c cos psi + up1s sin psi); the loads in Horner's scheme in them
+{chr(10).join(emit_block(harm, prefix="h"))}
   HubLoadCoefficients<S> out;
-{chr(10).join(emit_block(hl))}
+{chr(10).join(emit_block(loads))}
+  return out;
+}}
+
+/// C_T of hub_loads_hub at zero inflow and its slopes dC_T/d(lambda0, lambda1c, lambda1s):
+/// C_T is affine in the inflow and does not depend on the flapping beta, only on its rates
+/// (both checked by the generator), so these four numbers give C_T at every inflow.
+template <class S>
+Eigen::Matrix<S, 4, 1> thrust_inflow_coefficients_hub(const HubLoadInputHub<S>& in) {{
+{chr(10).join(_unpack(fields, tic))}
+  Eigen::Matrix<S, 4, 1> out;
+{chr(10).join(emit_block(tic))}
   return out;
 }}
 

@@ -20,7 +20,7 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
       fus_(params),
       tp_(params),
       fin_(params),
-      drive_(params, options.rotor_speed),
+      drive_(params, options.rotor_speed, mr_.hub_axes().col(2), tr_.spin_axis(), body_.inertia_inverse()),
       gear_(params),
       servos_(params),
       inflow_(params, options.inflow) {
@@ -28,12 +28,9 @@ Helicopter::Helicopter(const HelicopterParameters& params, const ModelOptions& o
   n_states_ = layout_.size;
   n_inputs_ = opt_.rotor_speed == RotorSpeedModel::Throttle ? kInputs + 1 : kInputs;
   shaft_ = mr_.hub_axes().col(2);  // the shaft axis (e_z untilted) couples Omega with the body rates
-  spin_total_ = drive_.spin_momentum(shaft_, tr_.spin_axis(), true);
-  spin_rigid_ = drive_.spin_momentum(shaft_, tr_.spin_axis(), false);
-  inv_inertia_spin_ = body_.inertia_inverse() * spin_total_;
-  spin_engine_ = drive_.engine_spin_momentum(shaft_);
-  inv_inertia_engine_ = body_.inertia_inverse() * spin_engine_;
-  if (layout_.count_of(Block::RotorSpeed)) drive_.check(spin_total_, inv_inertia_spin_);
+  spin_rigid_ = drive_.spin_rigid();
+  spin_engine_ = drive_.spin_engine();
+  if (layout_.count_of(Block::RotorSpeed)) drive_.check();
   for (int b = 0; b < kBlocks; ++b)
     for (int k = 0; k < layout_.count[b]; ++k) rows_.push_back({&kStateBlocks[b].rows[k], &kStateBlocks[b]});
   input_names_ = {"theta0", "theta1c", "theta1s", "theta0t"};

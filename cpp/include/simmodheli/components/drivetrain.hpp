@@ -47,6 +47,7 @@
 // throttle = sat(Kp e + Ki xi) on [0, 1], anti-windup by back-calculation
 // xi' = e + (throttle - (Kp e + Ki xi)) / (Ki T_t) (Astrom & Hagglund, Advanced PID
 // Control, 2006).
+#include <Eigen/Core>
 #include <cmath>
 #include <stdexcept>
 
@@ -82,7 +83,14 @@ inline constexpr double kEngineDragThrottle = 0.1;
 
 class Drivetrain {
  public:
-  explicit Drivetrain(const HelicopterParameters& p, RotorSpeedModel model = RotorSpeedModel::Constant)
+  /// e: the shaft axis, a_tr: the tail rotor's rotation vector (body axes), inertia_inverse:
+  /// I^-1 of the whole helicopter; the coupling with the body (c, g = I^-1 c, c_e, g_e and the
+  /// accelerations' matrix) follows from them and the parameters, once. The defaults: an
+  /// untilted shaft and tail rotor and a fuselage held fixed (I^-1 = 0).
+  explicit Drivetrain(const HelicopterParameters& p, RotorSpeedModel model = RotorSpeedModel::Constant,
+                      const Eigen::Vector3d& e = Eigen::Vector3d::UnitZ(),
+                      const Eigen::Vector3d& a_tr = Eigen::Vector3d::UnitY(),
+                      const Eigen::Matrix3d& inertia_inverse = Eigen::Matrix3d::Zero())
       : p_(p),
         sense_(p.mr_rotation >= 0 ? 1.0 : -1.0),
         engine_state_(model == RotorSpeedModel::Governed || model == RotorSpeedModel::Throttle),
@@ -90,7 +98,17 @@ class Drivetrain {
         i_c_(p.mr_polar_inertia),
         i_engine_(model == RotorSpeedModel::Constant ? p.engine_gear_ratio * p.engine_inertia : 0.0),
         q_ref_(p.engine_max_power / p.engine_peak_speed),
-        k_clutch_(p.engine_inertia / p.clutch_time_constant) {}
+        k_clutch_(p.engine_inertia / p.clutch_time_constant) {
+    c_ = spin_momentum(e, a_tr, true);
+    c_rigid_ = spin_momentum(e, a_tr, false);
+    g_ = inertia_inverse * c_;
+    c_e_ = engine_spin_momentum(e);
+    g_e_ = inertia_inverse * c_e_;
+    a_ = i_eff_ - c_.dot(g_);
+    b_ = -c_.dot(g_e_);
+    d_ = p_.engine_inertia - c_e_.dot(g_e_);
+    inv_det_ = 1.0 / (a_ * d_ - b_ * b_);
+  }
 
   /// Whether the engine has its own speed state behind the clutch (Governed, Throttle).
   bool engine_state() const { return engine_state_; }
@@ -114,6 +132,11 @@ class Drivetrain {
   Eigen::Vector3d engine_spin_momentum(const Eigen::Vector3d& e) const {
     return -sense_ * kEngineSense * p_.engine_inertia * e;
   }
+  /// c = spin_momentum(e, a_tr, true), c_rigid = spin_momentum(e, a_tr, false) and c_e =
+  /// engine_spin_momentum(e) at the construction's axes.
+  const Eigen::Vector3d& spin_total() const { return c_; }
+  const Eigen::Vector3d& spin_rigid() const { return c_rigid_; }
+  const Eigen::Vector3d& spin_engine() const { return c_e_; }
   /// Full-throttle engine torque at omega_e -> 0, P_max / omega_peak [N m at the engine].
   double reference_torque() const { return q_ref_; }
   /// k = I_e / tau_c: the clutch torque per unit slip speed [N m s/rad at the engine].
@@ -156,38 +179,33 @@ class Drivetrain {
 
   /// Body angular acceleration and rotor-speed acceleration from the rigid body's
   /// w'_0 = I^-1 (n - w x I w - gyroscopic moment) (wdot, corrected in place) and the torque
-  /// balance Q_Omega, by the equations above with c = spin_momentum(e, a_tr, true) and
-  /// g = I^-1 c: Omega' = (Q_Omega - c.w'_0) / (I_eff - c.g), w' = w'_0 - g Omega'.
+  /// balance Q_Omega, by the equations above with c = spin_total() and g = I^-1 c:
+  /// Omega' = (Q_Omega - c.w'_0) / (I_eff - c.g), w' = w'_0 - g Omega'.
   template <class S>
-  S accelerations(const Eigen::Vector3d& c, const Eigen::Vector3d& g, Eigen::Matrix<S, 3, 1>& wdot,
-                  const S& q_omega) const {
-    const S omega_dot = (q_omega - wdot.dot(c.cast<S>())) / S(i_eff_ - c.dot(g));
-    wdot -= g.cast<S>() * omega_dot;
+  S accelerations(Eigen::Matrix<S, 3, 1>& wdot, const S& q_omega) const {
+    const S omega_dot = (q_omega - wdot.dot(c_.cast<S>())) / S(a_);
+    wdot -= g_.cast<S>() * omega_dot;
     return omega_dot;
   }
-  /// The same with the engine behind its clutch (c_e = engine_spin_momentum(e), g_e =
-  /// I^-1 c_e, q_engine = Q_e - Q_c): the 2 x 2 system
+  /// The same with the engine behind its clutch (c_e = spin_engine(), g_e = I^-1 c_e,
+  /// q_engine = Q_e - Q_c): the 2 x 2 system (its matrix taken at construction)
   ///   (I_eff - c.g) Omega' - (c.g_e) omega_e' = Q_Omega - c.w'_0
   ///   -(c_e.g) Omega' + (I_e - c_e.g_e) omega_e' = q_engine - c_e.w'_0
   /// then w' = w'_0 - g Omega' - g_e omega_e'. Returns Omega', engine_dot = omega_e'.
   template <class S>
-  S accelerations(const Eigen::Vector3d& c, const Eigen::Vector3d& g, const Eigen::Vector3d& c_e,
-                  const Eigen::Vector3d& g_e, Eigen::Matrix<S, 3, 1>& wdot, const S& q_omega, const S& q_engine,
-                  S& engine_dot) const {
-    const double a = i_eff_ - c.dot(g), b = -c.dot(g_e), d = p_.engine_inertia - c_e.dot(g_e);
-    const double inv_det = 1.0 / (a * d - b * b);
-    const S r1 = q_omega - wdot.dot(c.cast<S>()), r2 = q_engine - wdot.dot(c_e.cast<S>());
-    const S omega_dot = (S(d) * r1 - S(b) * r2) * S(inv_det);
-    engine_dot = (S(a) * r2 - S(b) * r1) * S(inv_det);
-    wdot -= g.cast<S>() * omega_dot + g_e.cast<S>() * engine_dot;
+  S accelerations(Eigen::Matrix<S, 3, 1>& wdot, const S& q_omega, const S& q_engine, S& engine_dot) const {
+    const S r1 = q_omega - wdot.dot(c_.cast<S>()), r2 = q_engine - wdot.dot(c_e_.cast<S>());
+    const S omega_dot = (S(d_) * r1 - S(b_) * r2) * S(inv_det_);
+    engine_dot = (S(a_) * r2 - S(b_) * r1) * S(inv_det_);
+    wdot -= g_.cast<S>() * omega_dot + g_e_.cast<S>() * engine_dot;
     return omega_dot;
   }
 
   /// Throws std::invalid_argument if the fuselage without the spinning rotor would have
   /// no positive inertia about the shaft axis (c.I^-1 c / I_eff must be < 1; c, g as in
   /// accelerations), or if an engine behind its clutch has no inertia.
-  void check(const Eigen::Vector3d& c, const Eigen::Vector3d& g) const {
-    if (!(c.dot(g) < i_eff_))
+  void check() const {
+    if (!(c_.dot(g_) < i_eff_))
       throw std::invalid_argument(
           "HelicopterParameters: mr_polar_inertia = " + std::to_string(p_.mr_polar_inertia) +
           " is invalid: the main rotor's polar inertia must be smaller than the helicopter's yaw "
@@ -203,6 +221,10 @@ class Drivetrain {
   double sense_;
   bool engine_state_;
   double i_eff_, i_c_, i_engine_, q_ref_, k_clutch_;
+  // The coupling with the body: c, c_rigid, g = I^-1 c, c_e, g_e = I^-1 c_e, and the
+  // accelerations' matrix [[a, b], [b, d]] with 1 / its determinant.
+  Eigen::Vector3d c_, c_rigid_, g_, c_e_, g_e_;
+  double a_ = 0.0, b_ = 0.0, d_ = 0.0, inv_det_ = 0.0;
 };
 
 }  // namespace simmodheli

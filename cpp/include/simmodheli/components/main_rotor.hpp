@@ -74,8 +74,7 @@ struct MainRotorOutput {
 };
 
 /// The flap matrices at an input and, for the quasi-steady flapping, K's inverse: none of
-/// them depends on the inflow, so one evaluation takes them once for its inflow iteration's
-/// thrust and its loads.
+/// them depends on the inflow, so an evaluation takes them once (in doubles) for its loads.
 template <class S>
 struct FlapSolve {
   closed_form::FlapMatrices<S> fm;
@@ -247,64 +246,36 @@ class MainRotor {
 
   /// The blade-element thrust at the plain values of `in` as an affine function of the
   /// inflow: C_T = c0 + c1 lambda0 + c2 lambda1c + c3 lambda1s. Blade-element theory with
-  /// a linear lift curve is linear in the normal velocity U_P, hence in the inflow, and the
-  /// quasi-steady flapping of eq. (5) is linear in it too (tested: Inflow.
-  /// MainRotorThrustIsAffineInTheInflow). Taken once per evaluation, by one pass in three AD
-  /// directions, it leaves the inflow iteration only the wake skew's few operations.
-  /// (`flap`: flap_solve at the plain values of `in`, if already taken.)
+  /// a linear lift curve is linear in the normal velocity U_P, hence in the inflow (tested:
+  /// Inflow.MainRotorThrustIsAffineInTheInflow), and in hub axes C_T does not depend on the
+  /// flapping beta, only on its rates (zero with the quasi-steady flapping), so eq. (5) does
+  /// not enter: the generated c0 and slopes, in doubles, once per evaluation, leave the
+  /// inflow iteration only the wake skew's few operations.
   template <class S>
-  Eigen::Vector4d thrust_inflow_coefficients(const MainRotorInput<S>& in,
-                                             const FlapSolve<double>* flap = nullptr) const {
-    using A3 = AutoDiff<3>;
-    MainRotorInput<A3> iv;
-    cast_values(in, iv);
-    using D = Eigen::Matrix<double, 3, 1>;
-    const A3 l0(0.0, D::Unit(0)), l1c(0.0, D::Unit(1)), l1s(0.0, D::Unit(2));
-    if (flapping_ != FlappingModel::QuasiSteady) {
-      const A3 ct = thrust_at<A3>(iv, l0, l1c, l1s);
-      return Eigen::Vector4d(ct.value(), ct.derivatives()[0], ct.derivatives()[1], ct.derivatives()[2]);
-    }
-    // K does not depend on the inflow, so eq. (5)'s beta = K^-1 f(lambda) is b0 + D_beta
-    // lambda with f's affine terms: taken in doubles, not through the flap matrices and K's
-    // inverse in AD scalars (half the cost of an evaluation).
+  Eigen::Vector4d thrust_inflow_coefficients(const MainRotorInput<S>& in) const {
     MainRotorInput<double> dv;
     cast_values(in, dv);
-    FlapSolve<double> own;
-    if (!flap) {
-      own = flap_solve<double>(dv);
-      flap = &own;
+    Eigen::Vector3d beta = Eigen::Vector3d::Zero(), dbeta = Eigen::Vector3d::Zero();
+    if (flapping_ != FlappingModel::QuasiSteady) {
+      beta << dv.beta0, dv.beta1c, dv.beta1s;
+      dbeta << dv.dbeta0, dv.dbeta1c, dv.dbeta1s;
     }
-    const closed_form::FlapMatrices<double>& fm = flap->fm;
-    const Eigen::Matrix3d& k_inv = flap->k_inv;
-    const Eigen::Vector3d b0 = k_inv * forcing<double>(dv, fm, 0.0, 0.0, 0.0);
-    const Eigen::Matrix3d d_beta = k_inv * ((dv.rho * lock_per_density_ / 8.0) * fm.B_lambda.rightCols<3>());
-    Eigen::Matrix<A3, 3, 1> beta, dbeta;
-    for (int i = 0; i < 3; ++i) {
-      beta[i] = A3(b0[i], d_beta.row(i).transpose());
-      dbeta[i] = A3(0.0);
-    }
-    const A3 ct = closed_form::thrust_coefficient_hub<A3>(hub_input<A3>(iv, l0, l1c, l1s, beta, dbeta));
-    return Eigen::Vector4d(ct.value(), ct.derivatives()[0], ct.derivatives()[1], ct.derivatives()[2]);
+    return closed_form::thrust_inflow_coefficients_hub<double>(hub_input<double>(dv, 0.0, 0.0, 0.0, beta, dbeta));
   }
 
   /// Full evaluation: inflow solved to convergence, flapping, loads at the centre of mass.
   template <class S>
   MainRotorOutput<S> evaluate(const MainRotorInput<S>& in) const {
     using A = AutoDiff<1>;
-    // The flap matrices (and K^-1) at the plain values, once: for the iteration's thrust with
-    // the quasi-steady flapping, and in doubles for the loads too.
+    // In doubles the flap matrices (and K^-1) for the loads, once.
     constexpr bool plain = std::is_same_v<S, double>;
     FlapSolve<double> flap;
-    if (plain || flapping_ == FlappingModel::QuasiSteady) {
-      MainRotorInput<double> dv;
-      cast_values(in, dv);
-      flap = flap_solve<double>(dv);
-    }
+    if constexpr (plain) flap = flap_solve<double>(in);
     // The iteration's thrust on the plain values, in doubles with its slope: the affine form
     // of thrust_inflow_coefficients with wake_skew's lambda1c = P k mu_x, lambda1s = -P k mu_y
     // (k = wake_skew_ratio): c0 + c1 lambda0 + K k with K = P (c2 mu_x - c3 mu_y). The AD
     // path's final Newton step calls wake_skew itself, through thrust_s.
-    const Eigen::Vector4d c = thrust_inflow_coefficients(in, &flap);
+    const Eigen::Vector4d c = thrust_inflow_coefficients(in);
     const double mxv = value_of(in.mu_x), myv = value_of(in.mu_y), mzv = value_of(in.mu_z);
     const double m2v = mxv * mxv + myv * myv, K = kPittPetersFactor * (c[2] * mxv - c[3] * myv);
     auto thrust_values = [&](const A& l) -> A {

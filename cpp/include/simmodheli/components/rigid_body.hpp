@@ -40,40 +40,62 @@ using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
 template <class Scalar>
 using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
 
-/// R(lambda): rotates body-frame vectors into the earth frame (Z-Y-X: R = Rz(psi) Ry(theta) Rx(phi)).
+/// The cosines and sines of the Euler angles lambda = (phi, theta, psi), taken once for
+/// R(lambda) and Q(lambda).
+template <class Scalar>
+struct EulerTrig {
+  Scalar cf, sf, ct, st, cp, sp;
+  EulerTrig() = default;
+  EulerTrig(const Scalar& phi, const Scalar& theta, const Scalar& psi) : EulerTrig(phi, theta) {
+    using std::cos;
+    using std::sin;
+    cp = cos(psi);
+    sp = sin(psi);
+  }
+  /// Without psi (Q(lambda) does not depend on it): cos psi = 1, sin psi = 0.
+  EulerTrig(const Scalar& phi, const Scalar& theta) {
+    using std::cos;
+    using std::sin;
+    cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta), cp = Scalar(1), sp = Scalar(0);
+  }
+  /// R(lambda): rotates body-frame vectors into the earth frame (Z-Y-X: R = Rz(psi) Ry(theta) Rx(phi)).
+  Matrix3<Scalar> rotation_body_to_earth() const {
+    Matrix3<Scalar> Rm;
+    Rm << ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,  //
+        ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp,    //
+        -st, sf * ct, cf * ct;
+    return Rm;
+  }
+  /// Q(lambda): body rates (p, q, r) -> Euler angle rates. Throws std::invalid_argument
+  /// near theta = +-90 deg, where it is singular.
+  Matrix3<Scalar> euler_rate_matrix() const {
+    const double ct_value = value_of(ct);
+    if (!(std::abs(ct_value) >= kEulerSingularityCosine)) {
+      std::ostringstream os;
+      os << "Euler angle singularity: theta = " << std::acos(std::min(1.0, std::abs(ct_value))) * 180.0 / M_PI
+         << " deg in magnitude (|cos theta| = " << std::abs(ct_value) << " < " << kEulerSingularityCosine
+         << "); Z-Y-X Euler angles cannot represent this attitude";
+      throw std::invalid_argument(os.str());
+    }
+    const Scalar tt = st / ct;
+    Matrix3<Scalar> Qm;
+    Qm << Scalar(1), sf * tt, cf * tt,  //
+        Scalar(0), cf, -sf,             //
+        Scalar(0), sf / ct, cf / ct;
+    return Qm;
+  }
+};
+
+/// R(lambda) (EulerTrig::rotation_body_to_earth).
 template <class Scalar>
 Matrix3<Scalar> rotation_body_to_earth(const Scalar& phi, const Scalar& theta, const Scalar& psi) {
-  using std::cos;
-  using std::sin;
-  const Scalar cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta), cp = cos(psi), sp = sin(psi);
-  Matrix3<Scalar> Rm;
-  Rm << ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,  //
-      ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp,    //
-      -st, sf * ct, cf * ct;
-  return Rm;
+  return EulerTrig<Scalar>(phi, theta, psi).rotation_body_to_earth();
 }
 
-/// Q(lambda): body rates (p, q, r) -> Euler angle rates. Throws std::invalid_argument
-/// near theta = +-90 deg, where it is singular.
+/// Q(lambda) (EulerTrig::euler_rate_matrix); std::invalid_argument near theta = +-90 deg.
 template <class Scalar>
 Matrix3<Scalar> euler_rate_matrix(const Scalar& phi, const Scalar& theta) {
-  using std::cos;
-  using std::sin;
-  const Scalar ct = cos(theta);
-  const double ct_value = value_of(ct);
-  if (!(std::abs(ct_value) >= kEulerSingularityCosine)) {
-    std::ostringstream os;
-    os << "Euler angle singularity: theta = " << std::acos(std::min(1.0, std::abs(ct_value))) * 180.0 / M_PI
-       << " deg in magnitude (|cos theta| = " << std::abs(ct_value) << " < " << kEulerSingularityCosine
-       << "); Z-Y-X Euler angles cannot represent this attitude";
-    throw std::invalid_argument(os.str());
-  }
-  const Scalar cf = cos(phi), sf = sin(phi), tt = sin(theta) / ct;
-  Matrix3<Scalar> Qm;
-  Qm << Scalar(1), sf * tt, cf * tt,  //
-      Scalar(0), cf, -sf,             //
-      Scalar(0), sf / ct, cf / ct;
-  return Qm;
+  return EulerTrig<Scalar>(phi, theta).euler_rate_matrix();
 }
 
 /// Mass properties of the rigid body: mass, full inertia tensor about the centre of mass
@@ -94,9 +116,10 @@ class RigidBody {
 
   /// Eq. (1). x: the 12 rigid-body states; force, moment: the sum of eq. (2) at the
   /// centre of mass in body axes, gravity excluded (added here as f_g). Writes 12 derivatives.
+  /// trig: the Euler angles' cosines and sines if the caller has them (null: taken here).
   template <class Scalar, class DerivedX, class DerivedOut>
   void derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<Scalar>& force, const Vector3<Scalar>& moment,
-                   Eigen::MatrixBase<DerivedOut>& xdot) const;
+                   Eigen::MatrixBase<DerivedOut>& xdot, const EulerTrig<Scalar>* trig = nullptr) const;
 
   /// Kinetic energy 1/2 m |v|^2 + 1/2 w.I w.
   double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& x) const;
@@ -112,17 +135,17 @@ class RigidBody {
 
 template <class Scalar, class DerivedX, class DerivedOut>
 void RigidBody::derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<Scalar>& force,
-                            const Vector3<Scalar>& moment, Eigen::MatrixBase<DerivedOut>& xdot) const {
-  using std::cos;
-  using std::sin;
+                            const Vector3<Scalar>& moment, Eigen::MatrixBase<DerivedOut>& xdot,
+                            const EulerTrig<Scalar>* trig) const {
   const Vector3<Scalar> v(x[rb::U], x[rb::V], x[rb::W]);
   const Vector3<Scalar> w(x[rb::P], x[rb::Q], x[rb::R]);
   const Scalar& phi = x[rb::PHI];
   const Scalar& theta = x[rb::THETA];
   const Scalar& psi = x[rb::PSI];
 
-  const Matrix3<Scalar> Qm = euler_rate_matrix<Scalar>(phi, theta);
-  const Matrix3<Scalar> Rm = rotation_body_to_earth<Scalar>(phi, theta, psi);
+  const EulerTrig<Scalar> own = trig ? *trig : EulerTrig<Scalar>(phi, theta, psi);
+  const Matrix3<Scalar> Qm = own.euler_rate_matrix();
+  const Matrix3<Scalar> Rm = own.rotation_body_to_earth();
   // f_g = R^T (0, 0, m g): the third row of R, since R^T e3 = (R row 3)^T.
   const Vector3<Scalar> fg = Rm.row(2).transpose() * Scalar(mass_ * gravity_);
 

@@ -172,11 +172,9 @@ class Helicopter {
   Servos servos_;
   DynamicInflow inflow_;
   Eigen::Vector3d shaft_;  // the shaft axis e in body axes
-  // h / Omega of the spinning parts (Drivetrain::spin_momentum): all of them (c) and I^-1 c,
-  // the rigidly spinning ones (c_rigid)
-  Eigen::Vector3d spin_total_, inv_inertia_spin_, spin_rigid_;
-  // h_e / omega_e of the engine behind its clutch and I^-1 of it (Drivetrain::engine_spin_momentum)
-  Eigen::Vector3d spin_engine_, inv_inertia_engine_;
+  // h / Omega of the rigidly spinning parts (c_rigid) and h_e / omega_e of the engine behind
+  // its clutch (Drivetrain::spin_rigid, spin_engine)
+  Eigen::Vector3d spin_rigid_, spin_engine_;
   StateLayout layout_;
   int n_states_ = 12, n_inputs_ = kInputs;
   std::vector<StateTableEntry> rows_;
@@ -192,10 +190,15 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
                              Eigen::MatrixBase<DO>& xdot, ComponentLoads<S>* out,
                              const Eigen::Vector3d* wind_ned) const {
   Eigen::Matrix<S, 3, 1> v(x[rb::U], x[rb::V], x[rb::W]);  // air-relative below
-  if (wind_ned) {
-    const Matrix3<S> R = rotation_body_to_earth<S>(x[rb::PHI], x[rb::THETA], x[rb::PSI]);
-    v -= R.transpose() * wind_ned->template cast<S>();
+  // The attitude's R(lambda) for the wind and the ground, its trigonometry shared with the rigid body.
+  const bool attitude = wind_ned || opt_.ground;
+  EulerTrig<S> trig;
+  Matrix3<S> R;
+  if (attitude) {
+    trig = EulerTrig<S>(x[rb::PHI], x[rb::THETA], x[rb::PSI]);
+    R = trig.rotation_body_to_earth();
   }
+  if (wind_ned) v -= R.transpose() * wind_ned->template cast<S>();
   const Eigen::Matrix<S, 3, 1> w(x[rb::P], x[rb::Q], x[rb::R]);
   const S rho = atm_.density<S>(-x[rb::Z]);
   const bool variable = opt_.rotor_speed != RotorSpeedModel::Constant;
@@ -226,7 +229,7 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   Loads<S> gear;
   S penetration = S(0.0), hub_height = S(0.0);
   if (opt_.ground) {
-    const Matrix3<S> Rg = rotation_body_to_earth<S>(x[rb::PHI], x[rb::THETA], x[rb::PSI]);
+    const Matrix3<S>& Rg = R;
     const Eigen::Matrix<S, 3, 1> pos(x[rb::X], x[rb::Y], x[rb::Z]), vb(x[rb::U], x[rb::V], x[rb::W]);
     const double ground_z = -p_.ground_altitude;  // NED
     hub_height = S(ground_z) - (pos.z() + (Rg * mr_.hub().cast<S>()).z());
@@ -287,8 +290,8 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
   const S omega_e = engine ? S(x[rs + 1]) : S(0.0);
   if (spin) gyro = -omega * w.cross(spin_rigid_.cast<S>());  // the tail rotor's (and the engine's at constant speed)
   if (engine) gyro -= omega_e * w.cross(spin_engine_.cast<S>());  // the engine's behind its clutch
-  body_.derivatives<S>(x.template head<rb::kSize>(), f, spin ? Eigen::Matrix<S, 3, 1>(n + gyro) : n,
-                       rbdot);  // inertial v, eq. (1)
+  body_.derivatives<S>(x.template head<rb::kSize>(), f, spin ? Eigen::Matrix<S, 3, 1>(n + gyro) : n, rbdot,
+                       attitude ? &trig : nullptr);  // inertial v, eq. (1)
 
   // Drivetrain: the engine (throttle from the governor or the input) behind its one-way
   // clutch, or none (free), against the rotors' aerodynamic torques, coupled with the body.
@@ -307,12 +310,11 @@ void Helicopter::derivatives(const Eigen::MatrixBase<DX>& x, const Eigen::Matrix
       q_clutch = drive_.clutch_torque<S>(omega_e, omega);
       q_shaft = S(p_.engine_gear_ratio) * q_clutch;
       S engine_dot;
-      omega_dot =
-          drive_.accelerations<S>(spin_total_, inv_inertia_spin_, spin_engine_, inv_inertia_engine_, wdot,
-                                  q_shaft + q_air, drive_.engine_torque<S>(throttle, omega_e) - q_clutch, engine_dot);
+      omega_dot = drive_.accelerations<S>(wdot, q_shaft + q_air, drive_.engine_torque<S>(throttle, omega_e) - q_clutch,
+                                          engine_dot);
       xdot[rs + 1] = engine_dot;
     } else {
-      omega_dot = drive_.accelerations<S>(spin_total_, inv_inertia_spin_, wdot, q_air);
+      omega_dot = drive_.accelerations<S>(wdot, q_air);
     }
     rbdot.template segment<3>(rb::P) = wdot;
     xdot[rs] = omega_dot;
