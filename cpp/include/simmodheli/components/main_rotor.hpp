@@ -269,8 +269,12 @@ class MainRotor {
     using A = AutoDiff<1>;
     // In doubles the flap matrices (and K^-1) for the loads, once.
     constexpr bool plain = std::is_same_v<S, double>;
-    FlapSolve<double> flap;
-    if constexpr (plain) flap = flap_solve<double>(in);
+    const FlapSolve<double> flap = [&] {
+      if constexpr (plain)
+        return flap_solve<double>(in);
+      else
+        return FlapSolve<double>{};
+    }();
     // The iteration's thrust on the plain values, in doubles with its slope: the affine form
     // of thrust_inflow_coefficients with wake_skew's lambda1c = P k mu_x, lambda1s = -P k mu_y
     // (k = wake_skew_ratio): c0 + c1 lambda0 + K k with K = P (c2 mu_x - c3 mu_y). The AD
