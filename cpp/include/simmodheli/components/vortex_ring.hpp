@@ -98,7 +98,7 @@ S deep(const S& Y2, const S& X, S& dfdX, const S* fG = nullptr, const S* dfG = n
   using std::sqrt;
   using namespace inflow_detail;
   const double y = std::sqrt(value_of(Y2));
-  S fg, dg;
+  S fg(0.0), dg(0.0);  // (set below whenever used; -Wmaybe-uninitialized cannot see it at -O1)
   if (y > kDeepGlauertFrom) {
     if (fG) {
       fg = *fG;
