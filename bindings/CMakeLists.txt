@@ -1,6 +1,10 @@
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
+# No link-time optimisation of the module (pybind11 adds it by default): the bindings are
+# thin wrappers of the library, whose objects are not LTO objects, and the LTO link alone
+# took about 20 s of wall time, a third of the module's build (docs/development.md).
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_core
   module.cpp
   errors.cpp

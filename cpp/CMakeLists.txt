@@ -72,6 +72,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(simmodheli_objects PRIVATE -fno-math-errno)
   # The environments' arithmetic equals numpy's bit for bit: no fused multiply-adds.
   set_source_files_properties(src/batch/env_step.cpp src/batch/env_fleet.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  # The exact Jacobians (the model in forward-mode AD: 26 directions for the paper's model,
+  # more with the options) at -O2 in Release: measured against -O3 (docs/development.md, build
+  # times), a third faster to run and a quarter faster to compile.
+  set_source_files_properties(src/model/jacobian_paper.cpp src/model/jacobian_one_extension.cpp
+                              src/model/jacobian_full.cpp PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O2>)
 endif()
 
 add_library(simmodheli $<TARGET_OBJECTS:simmodheli_objects>)
