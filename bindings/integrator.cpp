@@ -59,57 +59,126 @@ py::dict capabilities_dict(const IntegratorCapabilities& c) {
                   "stability_limit_detection"_a = c.stability_limit_detection);
 }
 
+// One IntegratorOptions field to and from Python, by its type: the enumerations by name,
+// None for atol_vector as the empty array (no per-state tolerances); a value of the wrong
+// type is refused by the field's name.
+template <class T>
+py::object field_to_python(const T& v) {
+  return py::cast(v);
+}
+py::object field_to_python(Method v) { return py::str(to_string(v)); }
+py::object field_to_python(ErkTable v) { return py::str(to_string(v)); }
+py::object field_to_python(LinearSolver v) { return py::str(to_string(v)); }
+
+template <class T>
+void field_from_python(T& out, const char* name, const py::handle& v) {
+  try {
+    if constexpr (std::is_same_v<T, Method>) {
+      out = method_from_string(v.cast<std::string>());
+    } else if constexpr (std::is_same_v<T, ErkTable>) {
+      out = erk_table_from_string(v.cast<std::string>());
+    } else if constexpr (std::is_same_v<T, LinearSolver>) {
+      out = linear_solver_from_string(v.cast<std::string>());
+    } else if constexpr (std::is_same_v<T, Eigen::VectorXd>) {
+      out = v.is_none() ? Eigen::VectorXd() : v.cast<Eigen::VectorXd>();
+    } else {
+      out = v.cast<T>();
+    }
+  } catch (const py::cast_error&) {
+    const char* kind = std::is_same_v<T, bool>              ? "True or False"
+                       : std::is_floating_point_v<T>        ? "a number"
+                       : std::is_integral_v<T>              ? "an integer"
+                       : std::is_same_v<T, Eigen::VectorXd> ? "a 1-D array of numbers or None"
+                                                            : "a name";
+    throw std::invalid_argument(std::string("IntegratorOptions.") + name + ": expected " + kind + ", got " +
+                                py::repr(v).cast<std::string>());
+  }
+}
+
+// IntegratorOptions from positional values (in IntegratorOptions::fields() order) and
+// keywords; an unknown keyword, a value given twice or too many values are refused by name.
+IntegratorOptions options_from(const py::args& args, const py::kwargs& kwargs) {
+  IntegratorOptions o;
+  std::size_t n = 0;
+  IntegratorOptions::fields([&](const char*, auto, const char*) { ++n; });
+  if (args.size() > n)
+    throw std::invalid_argument("IntegratorOptions: " + std::to_string(args.size()) + " positional values, but " +
+                                std::to_string(n) + " options");
+  std::size_t i = 0, by_name = 0;
+  IntegratorOptions::fields([&](const char* name, auto member, const char*) {
+    using T = std::remove_reference_t<decltype(o.*member)>;
+    const bool positional = i++ < args.size(), named = kwargs.contains(name);
+    if (positional && named) throw std::invalid_argument(std::string("IntegratorOptions: ") + name + " given twice");
+    if (positional) field_from_python<T>(o.*member, name, args[i - 1]);
+    if (named) {
+      field_from_python<T>(o.*member, name, kwargs[py::str(name)]);
+      ++by_name;
+    }
+  });
+  if (by_name < kwargs.size())
+    for (const auto& kv : kwargs) {
+      const std::string key = kv.first.cast<std::string>();
+      bool known = false;
+      std::string names;
+      IntegratorOptions::fields([&](const char* name, auto, const char*) {
+        known |= key == name;
+        names += (names.empty() ? "" : ", ") + std::string(name);
+      });
+      if (!known)
+        throw std::invalid_argument("IntegratorOptions: unknown option '" + key + "'; the options are " + names);
+    }
+  return o;
+}
+
+// The constructor's doc: every field with its default, from the table.
+const std::string& options_doc() {
+  static const std::string doc = [] {
+    const IntegratorOptions defaults;
+    std::string d =
+        "IntegratorOptions(*values, **options): the options by position (in this order) or by name, each "
+        "defaulting to the value given:";
+    IntegratorOptions::fields([&](const char* name, auto member, const char* text) {
+      d += std::string("\n  ") + name + " = " +
+           py::repr(field_to_python(defaults.*member)).template cast<std::string>() + ": " + text;
+    });
+    return d;
+  }();
+  return doc;
+}
+
 }  // namespace
 
 void bind_integrator(py::module_& m) {
-  py::class_<IntegratorOptions>(m, "IntegratorOptions", "Method, tolerances and limits of the integrator.")
-      .def(py::init([](double rtol, double atol, std::optional<Eigen::VectorXd> atol_vector, long max_steps,
-                       double max_step, double initial_step, int max_order, const std::string& method,
-                       const std::string& erk_table, bool stability_limit_detection) {
-             IntegratorOptions o;
-             o.rtol = rtol;
-             o.atol = atol;
-             if (atol_vector) o.atol_vector = *atol_vector;
-             o.max_steps = max_steps;
-             o.max_step = max_step;
-             o.initial_step = initial_step;
-             o.max_order = max_order;
-             o.method = method_from_string(method);
-             o.erk_table = erk_table_from_string(erk_table);
-             o.stability_limit_detection = stability_limit_detection;
-             return o;
-           }),
-           "rtol"_a = 1e-8, "atol"_a = 1e-10, "atol_vector"_a = py::none(), "max_steps"_a = 100000, "max_step"_a = 0.0,
-           "initial_step"_a = 0.0, "max_order"_a = 0, "method"_a = "bdf", "erk_table"_a = "ark436l2sa_erk_6_3_4",
-           "stability_limit_detection"_a = false,
-           "rtol: relative tolerance; atol: scalar absolute tolerance (or atol_vector, one per "
-           "state); max_steps: steps allowed between two output times; max_step: largest step "
-           "(0: unbounded); initial_step (0: the solver's estimate); max_order: BDF 1..5 or Adams "
-           "1..12 (0: the largest); method: 'bdf' (CVODE), 'adams' (CVODE), 'erk' (ARKODE "
-           "explicit Runge-Kutta with erk_table, e.g. 'ark436l2sa_erk_6_3_4', 'dormand_prince_7_4_5'), "
-           "'rk4' (classical Runge-Kutta, fixed steps of at most max_step), 'etdrk4' (Cox & Matthews' "
-           "exponential RK4 with the Jacobian at the start frozen, fixed steps of at most max_step) or "
-           "'adaptive_etdrk4' (ETDRK4 with an embedded error estimate, steps H / 2^k of the base step "
-           "H <= max_step); "
-           "stability_limit_detection: CVODE's BDF stability-limit detection.")
-      .def_readwrite("rtol", &IntegratorOptions::rtol)
-      .def_readwrite("atol", &IntegratorOptions::atol)
-      .def_readwrite("atol_vector", &IntegratorOptions::atol_vector)
-      .def_readwrite("max_steps", &IntegratorOptions::max_steps)
-      .def_readwrite("max_step", &IntegratorOptions::max_step)
-      .def_readwrite("initial_step", &IntegratorOptions::initial_step)
-      .def_readwrite("max_order", &IntegratorOptions::max_order)
-      .def_property(
-          "method", [](const IntegratorOptions& o) { return to_string(o.method); },
-          [](IntegratorOptions& o, const std::string& v) { o.method = method_from_string(v); })
-      .def_property(
-          "erk_table", [](const IntegratorOptions& o) { return to_string(o.erk_table); },
-          [](IntegratorOptions& o, const std::string& v) { o.erk_table = erk_table_from_string(v); })
-      .def_readwrite("stability_limit_detection", &IntegratorOptions::stability_limit_detection)
-      .def_readwrite(
-          "relinearization_threshold", &IntegratorOptions::relinearization_threshold,
-          "etdrk4, adaptive_etdrk4: L is taken again where the rotor speed over the nominal one has moved by more than "
-          "this since L was taken (0: L frozen).");
+  py::class_<IntegratorOptions> options(m, "IntegratorOptions", "Method, tolerances and limits of the integrator.");
+  options.def(py::init([](const py::args& args, const py::kwargs& kwargs) { return options_from(args, kwargs); }),
+              options_doc().c_str());
+  IntegratorOptions::fields([&](const char* name, auto member, const char* doc) {
+    using T = std::remove_reference_t<decltype(std::declval<IntegratorOptions&>().*member)>;
+    options.def_property(
+        name, [member](const IntegratorOptions& o) { return field_to_python(o.*member); },
+        [member, name](IntegratorOptions& o, const py::handle& v) { field_from_python<T>(o.*member, name, v); }, doc);
+  });
+  options.def_static(
+      "fields",
+      [] {
+        const IntegratorOptions defaults;
+        py::list rows;
+        IntegratorOptions::fields([&](const char* name, auto member, const char* doc) {
+          rows.append(py::dict("name"_a = name, "doc"_a = doc, "default"_a = field_to_python(defaults.*member)));
+        });
+        return rows;
+      },
+      "The options (C++ IntegratorOptions::fields()), in their positional order: dicts of name, doc and default.");
+  options.def("__repr__", [](const IntegratorOptions& o) {
+    std::string out = "IntegratorOptions(";
+    bool first = true;
+    IntegratorOptions::fields([&](const char* name, auto member, const char*) {
+      out += (first ? "" : ", ") + std::string(name) + "=" +
+             py::repr(field_to_python(o.*member)).template cast<std::string>();
+      first = false;
+    });
+    return out + ")";
+  });
 
   m.def(
       "method_table",

@@ -123,6 +123,20 @@ ErkTable erk_table_from_string(const std::string& name) {
   throw std::invalid_argument("erk_table = '" + name + "' is not one of " + known);
 }
 
+std::string to_string(LinearSolver s) {
+  switch (s) {
+    case LinearSolver::EigenDense: return "eigen_dense";
+    case LinearSolver::SundialsDense: return "sundials_dense";
+  }
+  throw std::invalid_argument("to_string: unknown LinearSolver " + std::to_string(static_cast<int>(s)));
+}
+
+LinearSolver linear_solver_from_string(const std::string& name) {
+  for (LinearSolver s : {LinearSolver::EigenDense, LinearSolver::SundialsDense})
+    if (name == to_string(s)) return s;
+  throw std::invalid_argument("linear_solver = '" + name + "' is not one of eigen_dense, sundials_dense");
+}
+
 FunctionOdeSystem::FunctionOdeSystem(int n, Rhs rhs, Jacobian jac) : n_(n), rhs_(std::move(rhs)), jac_(std::move(jac)) {
   if (n <= 0) throw std::invalid_argument("FunctionOdeSystem: n must be positive, got " + std::to_string(n));
   if (!rhs_) throw std::invalid_argument("FunctionOdeSystem: the right-hand side is empty");
@@ -135,6 +149,7 @@ void IntegratorOptions::validate(int n) const {
     throw std::invalid_argument(os.str());
   };
   to_string(method);  // an enum value out of range throws
+  to_string(linear_solver);
   if (method == Method::Erk) erk_order(erk_table);
   if (!(rtol > 0.0) || !std::isfinite(rtol)) bad("rtol", rtol, "must be positive and finite");
   if (rtol < 1e-15) bad("rtol", rtol, "must be at least 1e-15");

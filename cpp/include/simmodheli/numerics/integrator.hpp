@@ -112,6 +112,9 @@ std::string to_string(ErkTable t);
 /// The inverse of to_string; std::invalid_argument listing the known names.
 Method method_from_string(const std::string& name);
 ErkTable erk_table_from_string(const std::string& name);
+/// "eigen_dense", "sundials_dense"; the inverse refuses an unknown name, listing the known ones.
+std::string to_string(LinearSolver s);
+LinearSolver linear_solver_from_string(const std::string& name);
 /// The order of a table's main method (2..8).
 int erk_order(ErkTable t);
 
@@ -182,6 +185,36 @@ struct IntegratorOptions {
   double relinearization_threshold = 0.0;
   /// Throws std::invalid_argument naming the bad option.
   void validate(int n) const;
+
+  /// Every option, once: visitor(name, member pointer, doc) in declaration order. The
+  /// bindings (construction by position and keyword, the attributes, repr, their docs)
+  /// read it; a new option is one line here.
+  template <class Visitor>
+  static void fields(Visitor&& v) {
+    v("rtol", &IntegratorOptions::rtol, "relative tolerance");
+    v("atol", &IntegratorOptions::atol, "scalar absolute tolerance, used when atol_vector is empty");
+    v("atol_vector", &IntegratorOptions::atol_vector, "absolute tolerances, one per state (empty or None: atol)");
+    v("max_steps", &IntegratorOptions::max_steps, "steps allowed between two output times");
+    v("max_step", &IntegratorOptions::max_step,
+      "largest step (0: unbounded); for rk4 and etdrk4 the step bound itself, for adaptive_etdrk4 the base step H "
+      "(steps H / 2^k)");
+    v("initial_step", &IntegratorOptions::initial_step, "the first step (0: the solver's estimate)");
+    v("max_order", &IntegratorOptions::max_order, "largest order of BDF (1..5) or Adams (1..12); 0: the largest");
+    v("linear_solver", &IntegratorOptions::linear_solver,
+      "BDF's dense linear solver: 'eigen_dense' (Eigen's LU, the default) or 'sundials_dense'");
+    v("method", &IntegratorOptions::method,
+      "'bdf' (CVODE), 'adams' (CVODE), 'erk' (ARKODE explicit Runge-Kutta with erk_table), 'rk4' (classical "
+      "Runge-Kutta, fixed steps), 'etdrk4' (Cox & Matthews' exponential RK4, the Jacobian at the start frozen, fixed "
+      "steps) or 'adaptive_etdrk4' (ETDRK4 with an embedded error estimate)");
+    v("erk_table", &IntegratorOptions::erk_table,
+      "the Butcher table of 'erk', by ARKODE's name in lower case, e.g. 'ark436l2sa_erk_6_3_4', "
+      "'dormand_prince_7_4_5'");
+    v("stability_limit_detection", &IntegratorOptions::stability_limit_detection,
+      "BDF: CVODE's stability-limit detection (lowers the order where a BDF instability grows)");
+    v("relinearization_threshold", &IntegratorOptions::relinearization_threshold,
+      "etdrk4, adaptive_etdrk4: L is taken again where a scheduling quantity (the rotor speed over the nominal one) "
+      "has moved by more than this since L was taken (0: L frozen)");
+  }
 };
 
 /// The solver's counters, accumulated since construction (they survive reinit()).
