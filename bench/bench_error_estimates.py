@@ -22,11 +22,23 @@ the 1-step error is above 5 % of the tolerance (where something happens). Cases:
 * ``doublet``: bench_accuracy.py's theta1c doublet from hover;
 * ``collective-dump``: bench_fast_relinearization.py's collective dump to near-zero thrust.
 
-    python bench/bench_error_estimates.py [--cases noise,doublet,collective-dump]
+It also prints the fraction of the samples whose 1-step result is beyond the tolerance (the
+samples that need more than one step a sample), and the state where that error is largest.
+
+``--flight`` measures what that costs globally: the Monte Carlo's flight (the paper's 12 s
+closed loop with the sensor noise and the Dryden gusts, 5 m/s at 20 ft, seeds 3 and 7, no
+parameter uncertainty) with ETDRK4 in one and in two fixed steps a sample (``fast`` and its
+step bound halved) and with ``balanced``, against Fehlberg 8(7) at rtol 1e-10 with the same
+noise and gusts: per state group the largest error over the group's peak excursion, and the
+steps, evaluations and CPU time of each.
+
+    python bench/bench_error_estimates.py [--cases noise,doublet,collective-dump] [--flight]
 """
 from __future__ import annotations
 
 import argparse
+import collections
+import time
 
 import numpy as np
 import scipy.linalg
@@ -107,7 +119,8 @@ def measure(name):
     ref = np.array(ref).T
     L, _ = heli.jacobian(x0, U[:, 0])
     methods = {m: Etdrk4(heli, np.asarray(L), x0, T / m) for m in STEPS}
-    rows = []
+    rows, worst_state = [], []
+    names = list(heli.state_names)
     for j in range(U.shape[1]):
         x, u, exact = ref[:, j], U[:, j], ref[:, j + 1]
 
@@ -122,6 +135,7 @@ def measure(name):
                 worst = max(worst, norm(e))
             ends[m], est[m] = y, worst
         true = {m: norm(ends[m] - exact) for m in STEPS}
+        worst_state.append(names[int(np.argmax(np.abs(ends[1] - exact) / (atol + rtol * np.abs(exact))))])
         diff = norm(ends[2] - ends[1])
         rows.append([true[m] for m in STEPS] + [est[m] / true[m] for m in STEPS]
                     + [diff / 15.0 / true[2], diff / true[1]])
@@ -129,6 +143,10 @@ def measure(name):
     active = r[:, 0] > 0.05
     print(f"=== {name}: {U.shape[1]} samples, {int(active.sum())} with a 1-step error above 5 % of the tolerance "
           f"(rtol {rtol:g}, the preset's atol)")
+    beyond = r[:, 0] > 1.0
+    print(f"  1-step result beyond the tolerance at {beyond.mean():.0%} of the samples, 2 steps at "
+          f"{(r[:, 1] > 1.0).mean():.0%}; the state of the largest 1-step error: "
+          + ", ".join(f"{n} {c}" for n, c in collections.Counter(worst_state).most_common(3)))
     print("  true error (tolerance units), median: " + ", ".join(
         f"{m} step{'s' if m > 1 else ''} {np.median(r[active, i]):.3g}" for i, m in enumerate(STEPS)))
 
@@ -141,13 +159,44 @@ def measure(name):
     print(f"  (x2 - x1) / true error of x1:                   {pct(7)}")
 
 
+FLIGHT_CONFIGS = {"1 step a sample (fast)": dict(accuracy="fast"),
+                  "2 steps a sample": dict(accuracy="fast", max_step=0.0101),
+                  "balanced": dict(accuracy="balanced")}
+
+
+def flight(seeds=(3, 7)):
+    """The global error per group on the Monte Carlo's flight (--flight)."""
+    from simmodheli import wind
+    from simmodheli._accuracy_groups import group_errors
+
+    heli = smh.Helicopter()
+    man = maneuvers.paper_maneuver()
+    lq = control.design_lq(heli, heli.trim(speed=man.initial_speed))
+    gust = wind.DrydenTurbulence.low_altitude(airspeed=man.initial_speed, altitude=10.0, wind_20ft=5.0)
+    for seed in seeds:
+        kw = dict(noise=DEFAULT_NOISE, wind=gust, seed=seed)
+        ref = control.simulate_closed_loop(heli, lq, man, man.t_final, method="fehlberg_13_7_8", accuracy="accurate",
+                                           rtol=1e-10, atol=1e-12, max_steps=10 ** 6, **kw)
+        print(f"=== the flight, seed {seed}: error over the peak excursion per group")
+        for label, config in FLIGHT_CONFIGS.items():
+            c0 = time.process_time()
+            r = control.simulate_closed_loop(heli, lq, man, man.t_final, **config, **kw)
+            cpu = time.process_time() - c0
+            e = group_errors(heli.state_names, np.asarray(r.x), np.asarray(ref.x))
+            print(f"  {label:24s} {r.stats['steps']:5d} steps {r.stats['rhs_evals']:5d} evaluations "
+                  f"{1e3 * cpu:5.1f} ms CPU | " + ", ".join(f"{g} {100 * v:.2g} %" for g, v in e.items()))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="noise,doublet,collective-dump")
+    ap.add_argument("--flight", action="store_true", help="also the global error on the Monte Carlo's flight")
     args = ap.parse_args(argv)
     print("percentiles 0, 10, 50, 90, 100 over the active samples")
-    for name in args.cases.split(","):
+    for name in [c for c in args.cases.split(",") if c]:
         measure(name)
+    if args.flight:
+        flight()
     return 0
 
 

@@ -60,6 +60,22 @@ Eigen::VectorXd tight(FunctionOdeSystem::Rhs f, int n, const Eigen::VectorXd& x0
   return integ->advance_to(t1);
 }
 
+// Fehlberg 8(7) at rtol 1e-12: the true error of a sample.
+IntegratorOptions fehlberg_reference() {
+  IntegratorOptions o;
+  o.method = Method::Erk;
+  o.erk_table = erk_table_from_string("fehlberg_13_7_8");
+  o.rtol = 1e-12;
+  o.atol = 1e-14;
+  o.max_steps = 1000000;
+  return o;
+}
+
+std::shared_ptr<const Helicopter> dynamic_flapping_helicopter() {
+  return std::make_shared<const Helicopter>(HelicopterParameters{},
+                                            ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder});
+}
+
 }  // namespace
 
 TEST(AdaptiveExponentialIntegrator, ExactInOneStepOnALinearSystemWithConstantForcing) {
@@ -162,28 +178,23 @@ TEST(AdaptiveExponentialIntegrator, EstimateAgainstTheTrueError) {
 // The helicopter in hover under the default preset, the collective jumping at every 20 ms
 // sample by up to 1.5 deg (what the Monte Carlo runs' sensor noise does through the LQ
 // gains): the embedded estimate fails at most samples (the coning transients' quadratic
-// terms), the doubled steps take them, and the Richardson estimate of each sample taken in
-// one doubled step is within [0.25, 12] of its true error (Fehlberg 8(7) at rtol 1e-12 from
-// the same point; measured 0.35 to 5.1, median 2.3, in 59 of the 60 samples; docs/integrators.md
-// gives the band on other cases), its median within [0.5, 5].
+// terms), the doubled steps take them, and the estimate of each sample taken in one doubled
+// step (Richardson's at the checks, the calibrated embedded estimates between them) is
+// within [0.25, 12] of its true error (Fehlberg 8(7) at rtol 1e-12 from the same point;
+// measured 0.35 to 5.1, median 2.3, in 59 of the 60 samples before the calibrated ones;
+// docs/integrators.md gives the band on other cases), its median within [0.5, 5].
 TEST(AdaptiveExponentialIntegrator, DoubledStepsEstimateAgainstTheTrueErrorAfterCollectiveJumps) {
-  const auto heli = std::make_shared<const Helicopter>(HelicopterParameters{},
-                                                       ModelOptions{FlappingModel::Dynamic, FlybarModel::SecondOrder});
+  const auto heli = dynamic_flapping_helicopter();
   const TrimResult hover = trim(*heli, TrimCondition{});
   ASSERT_TRUE(hover.success) << hover.message;
   const IntegratorOptions o = accuracy_preset(*heli, Accuracy::Balanced).options;
   ASSERT_EQ(o.method, Method::AdaptiveEtdrk4);
   auto ode = std::make_shared<HelicopterOde>(heli, hover.u);
   AdaptiveExponentialIntegrator integ(ode, 0.0, hover.x, o);
-  IntegratorOptions ref_options;
-  ref_options.method = Method::Erk;
-  ref_options.erk_table = erk_table_from_string("fehlberg_13_7_8");
-  ref_options.rtol = 1e-12;
-  ref_options.atol = 1e-14;
-  ref_options.max_steps = 1000000;
+  const IntegratorOptions ref_options = fehlberg_reference();
   std::vector<double> ratios;
   Eigen::VectorXd u = hover.u;
-  long failures = 0;
+  long failures = 0, doubled = 0, checked = 0;
   for (int k = 0; k < 60; ++k) {
     u[0] = hover.u[0] + 1.5 * M_PI / 180.0 * std::sin(2.3999632 * k);  // golden-angle steps: irregular jumps
     ode->set_input(u);
@@ -193,6 +204,8 @@ TEST(AdaptiveExponentialIntegrator, DoubledStepsEstimateAgainstTheTrueErrorAfter
     const Eigen::VectorXd x1 = integ.advance_to(0.02 * (k + 1));
     failures += integ.stats().error_test_failures - before.error_test_failures;
     if (!(integ.last_step_doubled() && integ.stats().steps - before.steps == 2)) continue;
+    ++doubled;
+    checked += integ.last_step_checked();
     auto exact_ode = std::make_shared<HelicopterOde>(heli, u);
     const Eigen::VectorXd exact = make_integrator(exact_ode, 0.02 * k, x0, ref_options)->advance_to(0.02 * (k + 1));
     double est = 0.0, truth = 0.0;
@@ -203,7 +216,9 @@ TEST(AdaptiveExponentialIntegrator, DoubledStepsEstimateAgainstTheTrueErrorAfter
     }
     ratios.push_back(est / truth);
   }
-  EXPECT_GE(failures, 20) << "the embedded estimate should fail at most samples";
+  EXPECT_GE(failures, 3) << "the embedded estimate should fail where the doubling starts";
+  EXPECT_GE(doubled, 40) << "most samples should be doubled steps";
+  EXPECT_LE(checked, doubled / 2) << "the checks should thin out";
   ASSERT_GE(ratios.size(), 10u) << "too few samples taken in one doubled step";
   std::sort(ratios.begin(), ratios.end());
   EXPECT_GE(ratios.front(), 0.25);
@@ -211,6 +226,106 @@ TEST(AdaptiveExponentialIntegrator, DoubledStepsEstimateAgainstTheTrueErrorAfter
   const double median = ratios[ratios.size() / 2];
   EXPECT_GE(median, 0.5);
   EXPECT_LE(median, 5.0);
+}
+
+// While the steps are doubled, the one step only checks them, ever further apart: the
+// helicopter in hover under the default preset with the collective jumping at every sample
+// (as in the test above). Between the checks the halves alone, judged by their embedded
+// estimates times calibration(): that estimate against each sample's true error, and
+// Richardson's at the checks; then a collective jump inside a sample between two checks
+// (rejected there), and a recoverable failure of the right-hand side between two checks (retried, the
+// run goes on); the result against a tight run of the same inputs.
+TEST(AdaptiveExponentialIntegrator, BetweenChecksTheHalvesAloneCalibrated) {
+  const auto heli = dynamic_flapping_helicopter();
+  const TrimResult hover = trim(*heli, TrimCondition{});
+  ASSERT_TRUE(hover.success) << hover.message;
+  const IntegratorOptions o = accuracy_preset(*heli, Accuracy::Balanced).options;
+  auto ode = std::make_shared<HelicopterOde>(heli, hover.u);
+  bool fail_once = false;
+  int throws = 0;
+  Eigen::VectorXd u = hover.u, u_jump = hover.u, exact = hover.x;
+  double jump_at = INFINITY;  // the input u_jump from then on (inside a sample)
+  auto f = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+    if (fail_once) {
+      fail_once = false;
+      ++throws;
+      throw RecoverableError("a rotor angle beyond its bound");
+    }
+    ode->set_input(t >= jump_at ? u_jump : u);
+    ode->rhs(t, x, d);
+  };
+  auto jac = [&](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) {
+    ode->jacobian(t, x, J);
+  };
+  AdaptiveExponentialIntegrator integ(std::make_shared<FunctionOdeSystem>(heli->n_states(), f, jac), 0.0, hover.x, o);
+  const IntegratorOptions ref_options = fehlberg_reference();
+  auto norm = [&](const Eigen::VectorXd& e, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    double n = 0.0;
+    for (Eigen::Index i = 0; i < e.size(); ++i)
+      n = std::max(n, std::abs(e[i]) / (o.atol_vector[i] + o.rtol * std::max(std::abs(a[i]), std::abs(b[i]))));
+    return n;
+  };
+  // One sample at the collective theta0 (rad from the hover's): the estimate over the true error
+  // (that error, in the error test's norm, in truth_norm).
+  double truth_norm = 0.0;
+  auto sample = [&](int k, double theta0) {
+    u[0] = hover.u[0] + theta0;
+    integ.rhs_changed();
+    const Eigen::VectorXd x0 = integ.state();
+    const Eigen::VectorXd x1 = integ.advance_to(0.02 * (k + 1));
+    auto exact_ode = std::make_shared<FunctionOdeSystem>(heli->n_states(), f);
+    const Eigen::VectorXd truth = make_integrator(exact_ode, 0.02 * k, x0, ref_options)->advance_to(0.02 * (k + 1));
+    exact = make_integrator(exact_ode, 0.02 * k, exact, ref_options)->advance_to(0.02 * (k + 1));
+    truth_norm = norm(x1 - truth, x0, x1);
+    return norm(integ.error_estimate(), x0, x1) / truth_norm;
+  };
+  auto noise = [](int k) { return 1.5 * M_PI / 180.0 * std::sin(2.3999632 * k); };  // golden-angle steps
+  std::vector<double> calibrated_ratios, checked_ratios;
+  long doubled = 0;
+  for (int k = 0; k < 80; ++k) {
+    const IntegratorStats s0 = integ.stats();
+    const double ratio = sample(k, noise(k));
+    if (!(integ.last_step_doubled() && integ.stats().steps - s0.steps == 2)) continue;
+    ++doubled;
+    (integ.last_step_checked() ? checked_ratios : calibrated_ratios).push_back(ratio);
+  }
+  EXPECT_GE(doubled, 70);
+  EXPECT_LE(checked_ratios.size(), 25u) << "the checks should thin out";
+  EXPECT_GT(integ.calibration(), 0.0);
+  EXPECT_LT(integ.calibration(), 1.0);
+  // Measured: the calibrated 0.53 to 9.9, median 2.1, in 69 samples; Richardson's 0.35 to 4.6.
+  for (auto* r : {&calibrated_ratios, &checked_ratios}) {
+    ASSERT_GE(r->size(), 5u);
+    std::sort(r->begin(), r->end());
+    EXPECT_GE(r->front(), 0.25);
+    EXPECT_LE(r->back(), 20.0);
+    EXPECT_GE((*r)[r->size() / 2], 0.5);
+    EXPECT_LE((*r)[r->size() / 2], 5.0);
+  }
+  // A collective jump of 3 deg inside a sample between two checks (no step ends there): the
+  // calibrated estimate fails, the check rejects, that sample is divided finer. (A jump inside a
+  // step breaks every estimate's asymptotics: measured 6 times the tolerance after 8 steps.)
+  int k = 80;
+  for (; integ.last_step_checked() || !integ.last_step_doubled(); ++k) sample(k, noise(k));
+  const IntegratorStats s0 = integ.stats();
+  jump_at = 0.02 * k + 0.0131;
+  u_jump = u;
+  u_jump[0] = hover.u[0] + noise(k) + 3.0 * M_PI / 180.0;
+  sample(k, noise(k));
+  jump_at = INFINITY;
+  EXPECT_GE(integ.stats().error_test_failures, s0.error_test_failures + 1);
+  EXPECT_GT(integ.stats().steps, s0.steps + 4);
+  EXPECT_LT(truth_norm, 20.0);
+  ++k;
+  // A recoverable failure between two checks: the sample is retried at a shorter step.
+  for (; integ.last_step_checked() || !integ.last_step_doubled(); ++k) sample(k, noise(k));
+  fail_once = true;
+  sample(k, noise(k));
+  EXPECT_EQ(throws, 1);
+  for (int j = 1; j <= 10; ++j) sample(k + j, noise(k + j));
+  EXPECT_NEAR(integ.time(), 0.02 * (k + 11), 1e-12);
+  // The whole run against the tight one (measured: 4.1 times the error test's tolerance after 104 samples).
+  EXPECT_LT(norm(integ.state() - exact, exact, exact), 40.0);
 }
 
 // A forcing that jumps inside a sample: the step over the jump is rejected and that sample

@@ -386,8 +386,9 @@ TEST(NoAllocationAdaptiveExponential, StepsDoNotAllocateOnceTheRungsAreTaken) {
   EXPECT_EQ(sim.stats().linear_solver_setups, before.linear_solver_setups);
   EXPECT_GE(sim.stats().steps, before.steps + 101);  // at least one step a sample
   // The default preset under collective jumps of up to 1.5 deg a sample (sensor noise through
-  // an LQ gain): the embedded estimate fails and the steps are doubled; after 50 samples, 100
-  // more allocate nothing.
+  // an LQ gain): the embedded estimate fails and the steps are doubled, checked by the one step
+  // ever further apart (the halves alone between the checks); after 50 samples, 100 more
+  // allocate nothing.
   const AccuracyPreset balanced = accuracy_preset(*h, Accuracy::Balanced);
   ASSERT_EQ(balanced.options.method, Method::AdaptiveEtdrk4);
   Simulator noisy(h, hover.x, 0.0, balanced.options, balanced.on_input_change);
@@ -396,6 +397,5 @@ TEST(NoAllocationAdaptiveExponential, StepsDoNotAllocateOnceTheRungsAreTaken) {
     noisy.step(u, 0.02);
   };
   const IntegratorStats start = settle_then_expect_no_allocation(noisy, jump, "adaptive_etdrk4, doubled steps");
-  EXPECT_GE(noisy.stats().error_test_failures, start.error_test_failures + 20);  // the steps were doubled
-  EXPECT_GE(noisy.stats().steps, start.steps + 150);
+  EXPECT_GE(noisy.stats().steps, start.steps + 150);  // at least half of them doubled
 }

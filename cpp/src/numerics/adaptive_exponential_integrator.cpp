@@ -37,6 +37,22 @@ constexpr double kRichardsonDivisor = 15.0;
 // this fraction of the tolerance (its error is then about that: the difference measures it
 // to within 25 % on the reference cases, docs/integrators.md).
 constexpr double kDoublingExit = 0.2;
+// The halves' embedded estimates between two checks are scaled by the last check's ratio of
+// Richardson's estimate to them, but never by less than this (a check where the halves'
+// error vanished does not switch their test off), nor more than 1; and the next check's
+// ratio lowers the scale at most by half (one sample's low ratio does not carry alone).
+constexpr double kMinCalibration = 1.0 / 256.0;
+// The checks stay at every doubled step until this many more than one have stayed in doubling
+// mode (then every 2nd, 4th, ...): a short episode (a transient that ends within a few steps)
+// is checked at every step, so its end is found at once (measured: the skids' take-off and
+// landing took 20 % more evaluations when the checks thinned out from the first,
+// bench_accuracy.py).
+constexpr int kChecksBeforeCalibrated = 2;
+// Between two checks the next step is a check where the halves' embedded estimates say that
+// the one step's would pass: it is this many times theirs or less (2^3 where the steps are in
+// the asymptotic range, where the estimate goes as h^3; 2.3 under sensor noise, measured;
+// bench_error_estimates.py).
+constexpr double kEmbeddedPerHalving = 4.0;
 constexpr long kUnits = 1L << AdaptiveExponentialIntegrator::kMaxRung;  // grid points a base step
 long rung_units(int k) { return 1L << (AdaptiveExponentialIntegrator::kMaxRung - k); }
 }  // namespace
@@ -55,7 +71,8 @@ AdaptiveExponentialIntegrator::AdaptiveExponentialIntegrator(std::shared_ptr<Ode
   if (threshold_ > 0.0) s_.resize(system_->n_scheduling());
   lin_.s.resize(s_.size());
   lin_.cache.resize(kCachedStepSizes);
-  for (Eigen::VectorXd* v : {&n1_, &f_, &tmp_, &x_next_, &err_, &x_one_, &x_half_, &n1_half_, &err_half_}) v->resize(n);
+  for (Eigen::VectorXd* v : {&n1_, &f_, &tmp_, &x_next_, &err_, &x_one_, &x_half_, &n1_half_, &err_half_, &err2_})
+    v->resize(n);
   work_.resize(n);
   stats_.last_order = 4;
 }
@@ -147,10 +164,11 @@ void AdaptiveExponentialIntegrator::first_remainder() {
   n1_valid_ = true;
 }
 
-double AdaptiveExponentialIntegrator::error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_end) const {
+double AdaptiveExponentialIntegrator::error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_start,
+                                                 const Eigen::VectorXd& x_end) const {
   double e = 0.0;
   for (Eigen::Index i = 0; i < err.size(); ++i) {
-    const double w = atol_[i] + rtol_ * std::max(std::abs(x_[i]), std::abs(x_end[i]));
+    const double w = atol_[i] + rtol_ * std::max(std::abs(x_start[i]), std::abs(x_end[i]));
     e = std::max(e, std::abs(err[i]) / w);
   }
   return e;
@@ -183,6 +201,7 @@ void AdaptiveExponentialIntegrator::accept(int k, long steps, double h) {
   x_.swap(x_next_);
   half_valid_ = false;
   last_doubled_ = false;
+  last_checked_ = false;
   stats_.steps += steps;
   stats_.last_step = h;
   n1_valid_ = false;
@@ -190,10 +209,11 @@ void AdaptiveExponentialIntegrator::accept(int k, long steps, double h) {
   stale_ = stale_ || unusable_;
 }
 
-void AdaptiveExponentialIntegrator::embedded_estimate(const Etdrk4Matrices& m, Eigen::VectorXd& err) {
+void AdaptiveExponentialIntegrator::embedded_estimate(const Etdrk4Matrices& m, const Eigen::VectorXd& n1,
+                                                      Eigen::VectorXd& err) {
   // e = h (4 phi_3 - phi_2) (N1 + N4 - N2 - N3) of the step just taken (work_): the
   // fourth-order result minus the second-order one (weights phi_1 - 2 phi_2, phi_2, phi_2, 0).
-  tmp_ = n1_ + work_.n4 - work_.n2 - work_.n3;
+  tmp_ = n1 + work_.n4 - work_.n2 - work_.n3;
   err.noalias() = m.B4 * tmp_;
 }
 
@@ -207,7 +227,7 @@ bool AdaptiveExponentialIntegrator::attempt(int k) {
   } else {
     const Etdrk4Matrices& m = matrices_for(h);
     step_into(t_, h, x_, n1_, m, x_next_);
-    embedded_estimate(m, err_);
+    embedded_estimate(m, n1_, err_);
   }
   half_valid_ = false;
   const double e = error_norm(err_, x_next_);
@@ -224,21 +244,68 @@ bool AdaptiveExponentialIntegrator::attempt(int k) {
   return true;
 }
 
-bool AdaptiveExponentialIntegrator::doubled(int k) {
-  // x_next_ holds the one-step result of rung k from (t_, x_) (attempt): the same interval in
-  // two steps of rung k + 1, the first sharing its first remainder.
+void AdaptiveExponentialIntegrator::halves(int k, double& e_first, double& e_second) {
+  // Two steps of rung k + 1 from (t_, x_), the first sharing the step's first remainder.
   const double h = std::ldexp(base_h_, -(k + 1));
-  x_one_.swap(x_next_);
   const Etdrk4Matrices& m = matrices_for(h);  // may set L = 0 (and n1_ anew): both halves use it
   step_into(t_, h, x_, n1_, m, x_half_);
-  embedded_estimate(m, err_half_);  // kept for a retry at rung k + 1 (attempt)
+  embedded_estimate(m, n1_, err_half_);  // kept for a retry at rung k + 1 (attempt)
+  e_first = error_norm(err_half_, x_, x_half_);
   const double t_half =
       seg_t0_ + static_cast<double>(pos_ + rung_units(k + 1)) * (base_h_ / static_cast<double>(kUnits));
   etdrk4_remainder(evaluator(), t_half, x_half_, lin_, n1_half_, tmp_);
   step_into(t_half, h, x_half_, n1_half_, m, x_next_);
+  embedded_estimate(m, n1_half_, err2_);
+  e_second = error_norm(err2_, x_half_, x_next_);
+}
+
+bool AdaptiveExponentialIntegrator::calibrated(int k) {
+  // Between two checks: the halves alone, their embedded estimates (which go as h^3, the
+  // halves' error as h^5) scaled by the last check's ratio.
+  first_remainder();
+  double e_first = 0.0, e_second = 0.0;
+  halves(k, e_first, e_second);
+  half_valid_ = false;
+  const double e = calibration_ * std::max(e_first, e_second);
+  err_ = (e_first >= e_second ? err_half_ : err2_) * calibration_;
+  passed_ = e <= 1.0;
+  if (!passed_) return false;  // the caller checks these halves (doubled(k, true))
+  ++since_check_;
+  // The next step is a check (which may leave doubling mode) where the one step would now pass
+  // kDoublingExit (the halves' error is about the one step's over 2^4) or its embedded estimate
+  // would pass (kEmbeddedPerHalving): the end of the episode is found without waiting for the
+  // next check.
+  if (kRichardsonDivisor * e <= kDoublingExit || kEmbeddedPerHalving * std::max(e_first, e_second) <= 1.0)
+    since_check_ = check_interval_;
+  accept(k, 2, std::ldexp(base_h_, -(k + 1)));
+  last_doubled_ = true;
+  rung_ = std::clamp(rung_after(k + 1, e, 5.0) - 1, 0, k);
+  return true;
+}
+
+bool AdaptiveExponentialIntegrator::doubled(int k, bool halves_ready) {
+  // The one-step result of rung k from (t_, x_) in x_one_ and the same interval in two steps of
+  // rung k + 1 in x_next_ (the first half in x_half_): from attempt(k)'s result and two new
+  // halves, or from calibrated(k)'s halves and the one step computed now.
+  const double h = std::ldexp(base_h_, -(k + 1));
+  double e_first = 0.0, e_second = 0.0;
+  if (halves_ready) {
+    e_first = error_norm(err_half_, x_, x_half_);
+    e_second = error_norm(err2_, x_half_, x_next_);
+    const Etdrk4Matrices& m = matrices_for(2.0 * h);
+    step_into(t_, 2.0 * h, x_, n1_, m, x_one_);
+  } else {
+    x_one_.swap(x_next_);
+    halves(k, e_first, e_second);
+  }
   // The two halves' error (Richardson, order 4), and the one step's (the whole difference).
   err_ = (x_next_ - x_one_) / kRichardsonDivisor;
   const double e = error_norm(err_, x_next_);
+  // The scale of the halves' embedded estimates until the next check (calibrated()).
+  const double ratio = e / std::max(e_first, e_second);
+  const double lowest = std::max(kMinCalibration, 0.5 * calibration_);
+  calibration_ = std::isfinite(ratio) ? std::clamp(ratio, lowest, 1.0) : 1.0;
+  calibration_rung_ = k + 1;
   const int next = rung_after(k + 1, e, 5.0) - 1;  // the halves' local error ~ h^5; the rung of the one step
   if (!(e <= 1.0)) {
     rung_ = std::min(std::max(next, k + 1), kMaxRung);
@@ -246,9 +313,20 @@ bool AdaptiveExponentialIntegrator::doubled(int k) {
     half_rung_ = k + 1;
     return false;
   }
+  // Checks at every doubled step on entering doubling mode, then twice as far apart at each
+  // check that stays in it.
+  const bool stays = doubling_;
   doubling_ = kRichardsonDivisor * e > kDoublingExit;
+  // (check_interval_ counts the first checks up from 1 - kChecksBeforeCalibrated to 1.)
+  if (!(doubling_ && stays))
+    check_interval_ = 1 - kChecksBeforeCalibrated;
+  else
+    check_interval_ = check_interval_ < 1 ? check_interval_ + 1 : std::min(2 * check_interval_, kMaxCheckInterval);
+  since_check_ = 0;
+  if (!stays) calibration_ = std::isfinite(ratio) ? std::clamp(ratio, kMinCalibration, 1.0) : 1.0;
   accept(k, 2, h);
   last_doubled_ = true;
+  last_checked_ = true;
   rung_ = std::clamp(next, 0, k);
   return true;
 }
@@ -257,16 +335,23 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
   int error_failures = 0, recoverable_failures = 0, rejections_here = 0;
   const int k0 = aligned(rung_);
   int k = k0;
-  bool doubled_next = false;  // the next try is rung k's step doubled (its one-step result in x_next_)
+  // The next try: rung k's one step; that step doubled (its one-step result in x_next_); between
+  // two checks while the steps are doubled, the halves alone; or those halves checked.
+  enum class Try { One, Doubled, Calibrated, Check };
+  // (The scale is the check's rung's: the embedded estimate goes as h^3, the halves' error as
+  // h^5, so at a longer step the scaled estimate would be low.)
+  Try next = doubling_ && since_check_ + 1 < check_interval_ && k < kMaxRung && k + 1 >= calibration_rung_
+                 ? Try::Calibrated
+                 : Try::One;
   for (;;) {
     bool ok = false;
     try {
-      ok = doubled_next ? doubled(k) : attempt(k);
+      ok = next == Try::One ? attempt(k) : next == Try::Calibrated ? calibrated(k) : doubled(k, next == Try::Check);
     } catch (const RecoverableError& e) {
       failure_ = e.what();
       if (++recoverable_failures >= kMaxConvergenceFailures || k >= kMaxRung)
-        throw_repeated(function, doubled_next ? k + 1 : k, recoverable_failures);
-      doubled_next = false;
+        throw_repeated(function, next == Try::One ? k : k + 1, recoverable_failures);
+      next = Try::One;
       ++k;
       continue;
     } catch (const SolverError&) {
@@ -279,7 +364,12 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
       std::throw_with_nested(err);
     }
     if (ok) return;
-    if (!doubled_next) {
+    if (next == Try::Calibrated) {
+      // The calibrated estimate failed: the one step is computed and Richardson judges the halves.
+      next = Try::Check;
+      continue;
+    }
+    if (next == Try::One) {
       // The one step was not accepted: its embedded estimate failed (passed_ false), or passed
       // where it is not trusted alone (doubling_).
       if (probing_) {
@@ -301,12 +391,12 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
       }
       if (k < kMaxRung) {
         // The same interval in two halves, judged by the difference of the two results.
-        doubled_next = true;
+        next = Try::Doubled;
         continue;
       }
     } else {
       // A doubled step rejected: its error is real, L may be out of date.
-      doubled_next = false;
+      next = Try::One;
       ++stats_.error_test_failures;
       if (relinearize_at_rejection(rejections_here)) {
         k = k0;

@@ -23,6 +23,24 @@
 // step alone was within kDoublingExit of the tolerance (.cpp), where the embedded estimate
 // (up to 6 times low at the base step, measured) decides alone again.
 //
+// While the steps are doubled, the one step is computed only to check them: at the first few
+// doubled steps of an episode and then at every 2nd, 4th, ... up to every kMaxCheckInterval-th
+// (the interval doubles at each check that stays in doubling mode). The doubled steps between
+// two checks are the two halves alone (8 evaluations, not 11), accepted when their embedded
+// estimates, scaled by the last check's ratio of Richardson's estimate to them, pass; where
+// that fails the check is made on them at once (the one step computed, Richardson decides).
+// A step longer than the check's is checked too, and so is the step after halves whose
+// estimates say that the one step would now pass (its error within kDoublingExit, or its
+// embedded estimate within the tolerance): the episode's end is found without waiting. The scale
+// is an a-posteriori calibration of an asymptotically correct estimate's constant (the
+// embedded estimate goes as h^3, the halves' error as h^5: at one rung their ratio is set by
+// the solution's derivatives, which vary from sample to sample far less than the inputs;
+// Hairer, Norsett & Wanner, sec. II.4, on estimates from two methods of different order).
+// Under the Monte Carlo's sensor noise the halves are needed for accuracy at most samples
+// (the one step's true error is beyond the tolerance at two thirds of them, and with one step
+// a sample the bar rates are 12 % off, measured: docs/integrators.md), so they are what a
+// sample costs; the sparse checks bring it from 11.8 to 8.9 evaluations on that flight.
+//
 // Steps on a ladder: each interval between output times is divided, as the fixed-step
 // methods do, into the fewest equal steps H no longer than max_step (0: one), and every step
 // is a rung h_k = H / 2^k, k = 0..kMaxRung; the controller (h_new = h min(5, max(0.2, 0.9
@@ -79,6 +97,9 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   /// Rejections in a row at one point before L is taken there (or one, with at least 50
   /// accepted steps per Jacobian so far: adaptive_exponential_integrator.cpp).
   static constexpr int kRejectionsBeforeRelinearization = 2;
+  /// While the steps are doubled, the one step (Richardson's check) is computed at least
+  /// every this many doubled steps (.cpp: from every one, doubling at each check).
+  static constexpr int kMaxCheckInterval = 16;
 
   /// options.method must be AdaptiveEtdrk4 (std::invalid_argument otherwise, or naming a bad
   /// option); rtol and atol (or atol_vector) are the error test's.
@@ -101,10 +122,16 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   int rung() const { return rung_; }
   /// The last attempted step's error estimate: its fourth-order result minus the embedded
   /// second-order one, or for a doubled step its two halves' error by Richardson's
-  /// (two halves - one step) / 15.
+  /// (two halves - one step) / 15, or between two checks the larger (in the error norm) of the
+  /// halves' embedded estimates times calibration().
   const Eigen::VectorXd& error_estimate() const { return err_; }
   /// Whether the last accepted step was a doubled one (two steps of half its length).
   bool last_step_doubled() const { return last_doubled_; }
+  /// Whether the last accepted step was doubled and checked by the one step (Richardson).
+  bool last_step_checked() const { return last_checked_; }
+  /// The scale of the halves' embedded estimates between two checks (the last check's ratio
+  /// of Richardson's estimate to them; 1 before the first).
+  double calibration() const { return calibration_; }
 
  private:
   /// The phi functions kept: one step size per slot (the rungs in use).
@@ -122,9 +149,16 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   /// estimate; false if that failed (passed_ false) or passed while doubling_. Throws
   /// RecoverableError from the right-hand side.
   bool attempt(int k);
-  /// After attempt(k) left its result in x_next_: the same interval in two steps of rung k + 1,
-  /// accepted if the Richardson estimate of their error passes.
-  bool doubled(int k);
+  /// After attempt(k) left its result in x_next_ (or, with halves_ready, after calibrated(k)
+  /// left the two halves): the same interval in two steps of rung k + 1, accepted if the
+  /// Richardson estimate of their error passes; sets calibration_.
+  bool doubled(int k, bool halves_ready);
+  /// Between two checks: the two steps of rung k + 1 alone, accepted if their calibrated
+  /// embedded estimates pass (false: the halves are left for doubled(k, true)).
+  bool calibrated(int k);
+  /// The two steps of rung k + 1 from (t_, x_): x_half_ and x_next_, their embedded estimates'
+  /// norms into e_first, e_second (the estimates in err_half_, err2_).
+  void halves(int k, double& e_first, double& e_second);
   /// One ETDRK4 step from (t, x) with its first remainder n1 into out; RecoverableError if not finite.
   void step_into(double t, double h, const Eigen::VectorXd& x, const Eigen::VectorXd& n1, const Etdrk4Matrices& m,
                  Eigen::VectorXd& out);
@@ -151,10 +185,14 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   const Etdrk4Matrices& matrices_for(double h);
   /// The longest rung not below k that ends on its own grid from the current position.
   int aligned(int k) const;
-  /// The weighted max norm of err for a step from x_ to x_end.
-  double error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_end) const;
-  /// The embedded estimate of the step just taken with the matrices m (its remainders in work_).
-  void embedded_estimate(const Etdrk4Matrices& m, Eigen::VectorXd& err);
+  /// The weighted max norm of err for a step from x_start (x_) to x_end.
+  double error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_end) const {
+    return error_norm(err, x_, x_end);
+  }
+  double error_norm(const Eigen::VectorXd& err, const Eigen::VectorXd& x_start, const Eigen::VectorXd& x_end) const;
+  /// The embedded estimate of the step just taken from the first remainder n1 with the
+  /// matrices m (its other remainders in work_).
+  void embedded_estimate(const Etdrk4Matrices& m, const Eigen::VectorXd& n1, Eigen::VectorXd& err);
   std::string flag(const char* what) const { return std::string("AETDRK4_") + what; }
 
   std::shared_ptr<OdeSystem> system_;
@@ -185,6 +223,11 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   bool last_doubled_ = false;           // the last accepted step was doubled
   bool doubling_ = false;               // every step is doubled (the embedded estimate failed, and the last
                                         // doubled step's one-step result was beyond kDoublingExit, .cpp)
+  bool last_checked_ = false;           // the last accepted step was doubled and checked by the one step
+  int check_interval_ = 1;              // doubled steps from one check to the next (1 .. kMaxCheckInterval)
+  int since_check_ = 0;                 // doubled steps accepted since the last check
+  double calibration_ = 1.0;            // Richardson's estimate over the halves' embedded ones at the last check
+  int calibration_rung_ = 0;            // the rung of those halves (a longer step is checked: .cpp)
 
   // The first remainder, the kernel's stages and remainders, the result and the error estimate.
   Eigen::VectorXd n1_, f_, tmp_, x_next_, err_;
@@ -192,7 +235,8 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   Eigen::VectorXd x_one_, x_half_, n1_half_;
   // After a doubled step failed: its first half (x_half_, its estimate err_half_) is the step of
   // rung half_rung_ from the same point, which the retry takes without computing it again.
-  Eigen::VectorXd err_half_;
+  // err2_: the second half's embedded estimate.
+  Eigen::VectorXd err_half_, err2_;
   bool half_valid_ = false;
   int half_rung_ = 0;
   Etdrk4Work work_;
