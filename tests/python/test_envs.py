@@ -243,9 +243,10 @@ def test_make_vec_and_track_vector():
 
 def test_solver_failure_terminates_with_info():
     # An error-controlled preset (the fast one is the fixed-step ETDRK4, one step a sample): the
-    # error-controlled ETDRK4, which after a jump of the inputs needs more than 3 steps in a sample
-    # (4 at most under these random actions since its step doubling; more than 10 before).
-    env = HoverEnv(integrator="cvode", accuracy="balanced", max_solver_steps=3, gusts=None)
+    # error-controlled ETDRK4, which after a jump of the inputs needs more than 2 steps in a sample
+    # (3 at most under these random actions since its doubled steps are checked ever further
+    # apart, 4 before, more than 10 before its step doubling).
+    env = HoverEnv(integrator="cvode", accuracy="balanced", max_solver_steps=2, gusts=None)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     for _ in range(200):
