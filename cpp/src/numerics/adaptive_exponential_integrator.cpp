@@ -338,11 +338,13 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
   // The next try: rung k's one step; that step doubled (its one-step result in x_next_); between
   // two checks while the steps are doubled, the halves alone; or those halves checked.
   enum class Try { One, Doubled, Calibrated, Check };
-  // (The scale is the check's rung's: the embedded estimate goes as h^3, the halves' error as
-  // h^5, so at a longer step the scaled estimate would be low.)
-  Try next = doubling_ && since_check_ + 1 < check_interval_ && k < kMaxRung && k + 1 >= calibration_rung_
-                 ? Try::Calibrated
-                 : Try::One;
+  // Only at the base step, and with the scale of its halves: the embedded estimate goes as h^3,
+  // the halves' error as h^5, so at a longer step the scaled estimate would be low, at a shorter
+  // one high; and below the base step the controller, which may lengthen the next step, needs
+  // Richardson's estimate (with the scaled one, measured, it kept a Monte Carlo flight's steps
+  // short: 10 a sample over its last second).
+  Try next =
+      doubling_ && since_check_ + 1 < check_interval_ && k == 0 && calibration_rung_ == 1 ? Try::Calibrated : Try::One;
   for (;;) {
     bool ok = false;
     try {

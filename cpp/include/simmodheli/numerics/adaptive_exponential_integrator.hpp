@@ -29,9 +29,11 @@
 // two checks are the two halves alone (8 evaluations, not 11), accepted when their embedded
 // estimates, scaled by the last check's ratio of Richardson's estimate to them, pass; where
 // that fails the check is made on them at once (the one step computed, Richardson decides).
-// A step longer than the check's is checked too, and so is the step after halves whose
-// estimates say that the one step would now pass (its error within kDoublingExit, or its
-// embedded estimate within the tolerance): the episode's end is found without waiting. The scale
+// Only base steps go alone (the scale is their halves', and below the base step the
+// controller, which may lengthen the next step, needs Richardson's estimate); the step after
+// halves whose estimates say that the one step would now pass (its error within
+// kDoublingExit, or its embedded estimate within the tolerance) is a check, so the episode's
+// end is found without waiting. The scale
 // is an a-posteriori calibration of an asymptotically correct estimate's constant (the
 // embedded estimate goes as h^3, the halves' error as h^5: at one rung their ratio is set by
 // the solution's derivatives, which vary from sample to sample far less than the inputs;
@@ -39,7 +41,7 @@
 // Under the Monte Carlo's sensor noise the halves are needed for accuracy at most samples
 // (the one step's true error is beyond the tolerance at two thirds of them, and with one step
 // a sample the bar rates are 12 % off, measured: docs/integrators.md), so they are what a
-// sample costs; the sparse checks bring it from 11.8 to 8.9 evaluations on that flight.
+// sample costs; the sparse checks bring it from 11.6-11.8 to 8.6-9.0 evaluations on that flight.
 //
 // Steps on a ladder: each interval between output times is divided, as the fixed-step
 // methods do, into the fewest equal steps H no longer than max_step (0: one), and every step
@@ -227,7 +229,7 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   int check_interval_ = 1;              // doubled steps from one check to the next (1 .. kMaxCheckInterval)
   int since_check_ = 0;                 // doubled steps accepted since the last check
   double calibration_ = 1.0;            // Richardson's estimate over the halves' embedded ones at the last check
-  int calibration_rung_ = 0;            // the rung of those halves (a longer step is checked: .cpp)
+  int calibration_rung_ = 0;            // the rung of those halves (only base steps' halves go alone: .cpp)
 
   // The first remainder, the kernel's stages and remainders, the result and the error estimate.
   Eigen::VectorXd n1_, f_, tmp_, x_next_, err_;
