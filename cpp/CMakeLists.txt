@@ -40,6 +40,7 @@ add_library(simmodheli_objects OBJECT
   src/numerics/arkode_integrator.cpp
   src/numerics/fixed_step_integrator.cpp
   src/numerics/rk4_integrator.cpp
+  src/numerics/matvec.cpp
   src/numerics/etdrk4_step.cpp
   src/numerics/exponential_integrator.cpp
   src/numerics/adaptive_exponential_integrator.cpp

@@ -306,8 +306,7 @@ void SimulatorBatch::exp_step(int i, double dt) {
           m.lin = std::move(lin);
           ++m.jac_evals;
         } else {
-          m.work.tmp = m.x - m.lin->x;
-          m.n1.noalias() -= m.lin->L * m.work.tmp;
+          etdrk4_subtract_linear(*m.lin, m.x, m.n1, m.work.tmp);
         }
       } else {
         etdrk4_remainder(f, t, m.x, *m.lin, m.n1, m.work.tmp);

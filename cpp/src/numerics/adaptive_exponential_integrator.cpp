@@ -142,8 +142,7 @@ void AdaptiveExponentialIntegrator::first_remainder() {
     n1_valid_ = true;
     return;
   }
-  tmp_ = x_ - lin_.x;
-  n1_.noalias() -= lin_.L * tmp_;
+  etdrk4_subtract_linear(lin_, x_, n1_, tmp_);
   n1_valid_ = true;
 }
 
@@ -194,7 +193,7 @@ void AdaptiveExponentialIntegrator::embedded_estimate(const Etdrk4Matrices& m, E
   // e = h (4 phi_3 - phi_2) (N1 + N4 - N2 - N3) of the step just taken (work_): the
   // fourth-order result minus the second-order one (weights phi_1 - 2 phi_2, phi_2, phi_2, 0).
   tmp_ = n1_ + work_.n4 - work_.n2 - work_.n3;
-  err.noalias() = m.B4 * tmp_;
+  product_sum(err, nullptr, 1.0, {product(m.B4, tmp_)});
 }
 
 bool AdaptiveExponentialIntegrator::attempt(int k) {

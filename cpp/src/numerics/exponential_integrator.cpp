@@ -64,8 +64,7 @@ void ExponentialRk4Integrator::first_remainder(double t, double h, const Eigen::
     m_ = &lin_.matrices_for(h);
     return;
   }
-  tmp_ = x - lin_.x;
-  out.noalias() -= lin_.L * tmp_;
+  etdrk4_subtract_linear(lin_, x, out, tmp_);
 }
 
 void ExponentialRk4Integrator::step(double t, double h, const Eigen::VectorXd& x, Eigen::VectorXd& x_next) {

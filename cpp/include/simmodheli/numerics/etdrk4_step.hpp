@@ -6,8 +6,12 @@
 // rk4_step.hpp is for the classical RK4. Each caller keeps its own evaluation of f (the
 // integrator counts and checks it, the batch calls the model) and its own failure
 // convention; the arithmetic is this one, so the two give the same numbers bit for bit.
+// The matrix-vector products are matvec.hpp's (one pass for a sum of products).
 #include <Eigen/Core>
+#include <initializer_list>
 #include <vector>
+
+#include "simmodheli/numerics/matvec.hpp"
 
 namespace simmodheli {
 
@@ -51,13 +55,32 @@ struct Etdrk4Work {
   }
 };
 
+/// The term A x of a product sum (matvec.hpp): A n x n, x of length n.
+inline MatvecTerm product(const Eigen::MatrixXd& a, const Eigen::VectorXd& x) {
+  eigen_assert(a.rows() == x.size() && a.cols() == x.size());
+  return {a.data(), x.data()};
+}
+
+/// y = c + sign * sum of the terms (c null: 0; c may be y, no term's vector may be y).
+inline void product_sum(Eigen::VectorXd& y, const Eigen::VectorXd* c, double sign,
+                        std::initializer_list<MatvecTerm> terms) {
+  eigen_assert(!c || c->size() == y.size());
+  matvec_sum(static_cast<std::size_t>(y.size()), terms.begin(), terms.size(), c ? c->data() : nullptr, sign, y.data());
+}
+
+/// out -= L (x - x_L): f(t, x) in out becomes N(t, x); tmp is work.
+inline void etdrk4_subtract_linear(const Etdrk4Linear& lin, const Eigen::VectorXd& x, Eigen::VectorXd& out,
+                                   Eigen::VectorXd& tmp) {
+  tmp = x - lin.x;
+  product_sum(out, &out, -1.0, {product(lin.L, tmp)});
+}
+
 /// out = N(t, x) = f(t, x) - L (x - x_L), with f(t, x, out) evaluating f into out; tmp is work.
 template <class F>
 void etdrk4_remainder(F&& f, double t, const Eigen::VectorXd& x, const Etdrk4Linear& lin, Eigen::VectorXd& out,
                       Eigen::VectorXd& tmp) {
   f(t, x, out);
-  tmp = x - lin.x;
-  out.noalias() -= lin.L * tmp;
+  etdrk4_subtract_linear(lin, x, out, tmp);
 }
 
 /// Cox & Matthews (2002), eq. (26)-(29), in the deviation d = x - x_L, given the first
@@ -65,31 +88,29 @@ void etdrk4_remainder(F&& f, double t, const Eigen::VectorXd& x, const Etdrk4Lin
 ///   a = e^{hL/2} d + h/2 phi1(hL/2) N(x)          b = e^{hL/2} d + h/2 phi1(hL/2) N(a)
 ///   c = e^{hL/2} a + h/2 phi1(hL/2) (2 N(b) - N(x))
 ///   d' = e^{hL} d + h [b1 N(x) + b2 (N(a) + N(b)) + b4 N(c)].
+/// The stages' deviations are a, b, c themselves (N(a) = f(x_L + a) - L a); e^{hL/2} d
+/// serves a and b, and c and d' are each one pass over their matrices.
 /// f as for etdrk4_remainder; if it throws, x_next is unspecified. x_next must not be x.
 template <class F>
 void etdrk4_step(F&& f, double t, double h, const Eigen::VectorXd& x, const Eigen::VectorXd& n1,
                  const Etdrk4Linear& lin, const Etdrk4Matrices& m, Eigen::VectorXd& x_next, Etdrk4Work& w) {
   w.d = x - lin.x;
-  w.f.noalias() = m.E2 * w.d;
-  w.a = w.f;
-  w.a.noalias() += m.Q * n1;
+  product_sum(w.f, nullptr, 1.0, {product(m.E2, w.d)});
+  product_sum(w.a, &w.f, 1.0, {product(m.Q, n1)});
   w.stage = lin.x + w.a;
-  etdrk4_remainder(f, t + 0.5 * h, w.stage, lin, w.n2, w.tmp);
-  w.b = w.f;
-  w.b.noalias() += m.Q * w.n2;
+  f(t + 0.5 * h, w.stage, w.n2);
+  product_sum(w.n2, &w.n2, -1.0, {product(lin.L, w.a)});
+  product_sum(w.b, &w.f, 1.0, {product(m.Q, w.n2)});
   w.stage = lin.x + w.b;
-  etdrk4_remainder(f, t + 0.5 * h, w.stage, lin, w.n3, w.tmp);
-  w.c.noalias() = m.E2 * w.a;
+  f(t + 0.5 * h, w.stage, w.n3);
+  product_sum(w.n3, &w.n3, -1.0, {product(lin.L, w.b)});
   w.tmp = 2.0 * w.n3 - n1;
-  w.c.noalias() += m.Q * w.tmp;
+  product_sum(w.c, nullptr, 1.0, {product(m.E2, w.a), product(m.Q, w.tmp)});
   w.stage = lin.x + w.c;
-  etdrk4_remainder(f, t + h, w.stage, lin, w.n4, w.tmp);
-  x_next = lin.x;
-  x_next.noalias() += m.E * w.d;
-  x_next.noalias() += m.B1 * n1;
+  f(t + h, w.stage, w.n4);
+  product_sum(w.n4, &w.n4, -1.0, {product(lin.L, w.c)});
   w.tmp = w.n2 + w.n3;
-  x_next.noalias() += m.B2 * w.tmp;
-  x_next.noalias() += m.B4 * w.n4;
+  product_sum(x_next, &lin.x, 1.0, {product(m.E, w.d), product(m.B1, n1), product(m.B2, w.tmp), product(m.B4, w.n4)});
 }
 
 }  // namespace simmodheli
