@@ -134,16 +134,25 @@ void portable(std::size_t n, const MatvecTerm* terms, std::size_t count, const d
 // rows it has; fused multiply-adds, one broadcast of x_j per column.
 constexpr std::size_t kVectors = 6;
 
-// One vector of the block: rows 4 v.. of the column a (the block's last vector masked), its
-// product with xj added to the accumulator r. The accumulators are separate variables, not an
+// One vector of the block: rows 4 v.. of the column a, its product with xj added to the
+// accumulator r. The block's last vector is masked to the rows it has only in the last column
+// (Masked): in the others the rows beyond it are the next column's, inside the matrix, and
+// only their lanes, never stored, see them. The accumulators are separate variables, not an
 // array: GCC stores an array of vectors to the stack at every column.
-#define SIMMODHELI_MATVEC_FMA(v, r)                                    \
-  if constexpr (V > v) {                                               \
-    if constexpr (V == v + 1)                                          \
-      r = _mm256_fmadd_pd(_mm256_maskload_pd(a + 4 * v, mask), xj, r); \
-    else                                                               \
-      r = _mm256_fmadd_pd(_mm256_loadu_pd(a + 4 * v), xj, r);          \
+#define SIMMODHELI_MATVEC_FMA(v, r, a, xj, Masked)                       \
+  if constexpr (V > v) {                                                 \
+    if constexpr (Masked && V == v + 1)                                  \
+      r = _mm256_fmadd_pd(_mm256_maskload_pd((a) + 4 * v, mask), xj, r); \
+    else                                                                 \
+      r = _mm256_fmadd_pd(_mm256_loadu_pd((a) + 4 * v), xj, r);          \
   }
+#define SIMMODHELI_MATVEC_COLUMN(a, xj, Masked) \
+  SIMMODHELI_MATVEC_FMA(0, r0, a, xj, Masked)   \
+  SIMMODHELI_MATVEC_FMA(1, r1, a, xj, Masked)   \
+  SIMMODHELI_MATVEC_FMA(2, r2, a, xj, Masked)   \
+  SIMMODHELI_MATVEC_FMA(3, r3, a, xj, Masked)   \
+  SIMMODHELI_MATVEC_FMA(4, r4, a, xj, Masked)   \
+  SIMMODHELI_MATVEC_FMA(5, r5, a, xj, Masked)
 // y = c + sign r for the block's vector v (c null: sign r); sign is +-1, so the product is
 // exact and a fused multiply-add of it rounds as the sum.
 #define SIMMODHELI_MATVEC_STORE(v, r)                                        \
@@ -170,15 +179,19 @@ __attribute__((target("avx2,fma"))) void avx2_block(std::size_t n, std::size_t i
   for (std::size_t k = 0; k < count; ++k) {
     const double* a = terms[k].a + i0;
     const double* x = terms[k].x;
-    for (std::size_t j = 0; j < n; ++j, a += n) {
-      const __m256d xj = _mm256_broadcast_sd(x + j);
-      SIMMODHELI_MATVEC_FMA(0, r0)
-      SIMMODHELI_MATVEC_FMA(1, r1)
-      SIMMODHELI_MATVEC_FMA(2, r2)
-      SIMMODHELI_MATVEC_FMA(3, r3)
-      SIMMODHELI_MATVEC_FMA(4, r4)
-      SIMMODHELI_MATVEC_FMA(5, r5)
+    // Two columns a pass (the same order of the sums), then the last one masked.
+    std::size_t j = 0;
+    for (; j + 2 < n; j += 2, a += 2 * n) {
+      const __m256d x0 = _mm256_broadcast_sd(x + j), x1 = _mm256_broadcast_sd(x + j + 1);
+      SIMMODHELI_MATVEC_COLUMN(a, x0, false)
+      SIMMODHELI_MATVEC_COLUMN(a + n, x1, false)
     }
+    for (; j + 1 < n; ++j, a += n) {
+      const __m256d x0 = _mm256_broadcast_sd(x + j);
+      SIMMODHELI_MATVEC_COLUMN(a, x0, false)
+    }
+    const __m256d x0 = _mm256_broadcast_sd(x + j);
+    SIMMODHELI_MATVEC_COLUMN(a, x0, true)
   }
   const __m256d s = _mm256_set1_pd(sign);
   SIMMODHELI_MATVEC_STORE(0, r0)
@@ -189,6 +202,7 @@ __attribute__((target("avx2,fma"))) void avx2_block(std::size_t n, std::size_t i
   SIMMODHELI_MATVEC_STORE(5, r5)
 }
 #undef SIMMODHELI_MATVEC_FMA
+#undef SIMMODHELI_MATVEC_COLUMN
 #undef SIMMODHELI_MATVEC_STORE
 
 __attribute__((target("avx2,fma"))) void avx2(std::size_t n, const MatvecTerm* terms, std::size_t count,
