@@ -153,19 +153,42 @@ constexpr std::size_t kVectors = 6;
   SIMMODHELI_MATVEC_FMA(3, r3, a, xj, Masked)   \
   SIMMODHELI_MATVEC_FMA(4, r4, a, xj, Masked)   \
   SIMMODHELI_MATVEC_FMA(5, r5, a, xj, Masked)
+// The block's last vector of y and c, 1..4 rows, by plain loads and stores: a masked store
+// does not forward to the loads that read y next (measured: 10-15 ns a product).
+__attribute__((target("avx2,fma"))) inline __m256d load_tail(const double* p, long long tail) {
+  switch (tail) {
+    case 1: return _mm256_castpd128_pd256(_mm_load_sd(p));
+    case 2: return _mm256_castpd128_pd256(_mm_loadu_pd(p));
+    case 3: return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p)), _mm_load_sd(p + 2), 1);
+    default: return _mm256_loadu_pd(p);
+  }
+}
+__attribute__((target("avx2,fma"))) inline void store_tail(double* p, __m256d v, long long tail) {
+  const __m128d lo = _mm256_castpd256_pd128(v);
+  switch (tail) {
+    case 1: _mm_store_sd(p, lo); break;
+    case 2: _mm_storeu_pd(p, lo); break;
+    case 3:
+      _mm_storeu_pd(p, lo);
+      _mm_store_sd(p + 2, _mm256_extractf128_pd(v, 1));
+      break;
+    default: _mm256_storeu_pd(p, v);
+  }
+}
+
 // y = c + sign r for the block's vector v (c null: sign r); sign is +-1, so the product is
 // exact and a fused multiply-add of it rounds as the sum.
-#define SIMMODHELI_MATVEC_STORE(v, r)                                        \
-  if constexpr (V > v) {                                                     \
-    double* out = y + i0 + 4 * v;                                            \
-    __m256d t = _mm256_mul_pd(s, r);                                         \
-    if constexpr (V == v + 1) {                                              \
-      if (c) t = _mm256_add_pd(_mm256_maskload_pd(c + i0 + 4 * v, mask), t); \
-      _mm256_maskstore_pd(out, mask, t);                                     \
-    } else {                                                                 \
-      if (c) t = _mm256_add_pd(_mm256_loadu_pd(c + i0 + 4 * v), t);          \
-      _mm256_storeu_pd(out, t);                                              \
-    }                                                                        \
+#define SIMMODHELI_MATVEC_STORE(v, r)                               \
+  if constexpr (V > v) {                                            \
+    double* out = y + i0 + 4 * v;                                   \
+    __m256d t = _mm256_mul_pd(s, r);                                \
+    if constexpr (V == v + 1) {                                     \
+      if (c) t = _mm256_add_pd(load_tail(c + i0 + 4 * v, tail), t); \
+      store_tail(out, t, tail);                                     \
+    } else {                                                        \
+      if (c) t = _mm256_add_pd(_mm256_loadu_pd(c + i0 + 4 * v), t); \
+      _mm256_storeu_pd(out, t);                                     \
+    }                                                               \
   }
 
 template <int V>
@@ -207,15 +230,20 @@ __attribute__((target("avx2,fma"))) void avx2_block(std::size_t n, std::size_t i
 
 __attribute__((target("avx2,fma"))) void avx2(std::size_t n, const MatvecTerm* terms, std::size_t count,
                                               const double* c, double sign, double* y) {
-  using Block =
-      void (*)(std::size_t, std::size_t, std::size_t, const MatvecTerm*, std::size_t, const double*, double, double*);
-  static constexpr Block blocks[kVectors + 1] = {nullptr,       avx2_block<1>, avx2_block<2>, avx2_block<3>,
-                                                 avx2_block<4>, avx2_block<5>, avx2_block<6>};
   constexpr std::size_t full = 4 * kVectors;
   std::size_t i0 = 0;
   for (; i0 + full < n; i0 += full) avx2_block<kVectors>(n, i0, full, terms, count, c, sign, y);
   const std::size_t rows = n - i0;  // 1..24
-  blocks[(rows + 3) / 4](n, i0, rows, terms, count, c, sign, y);
+  // A switch, not a table of pointers: direct calls the compiler can inline (measured: a
+  // table cost about 10 ns a product).
+  switch ((rows + 3) / 4) {
+    case 1: avx2_block<1>(n, i0, rows, terms, count, c, sign, y); break;
+    case 2: avx2_block<2>(n, i0, rows, terms, count, c, sign, y); break;
+    case 3: avx2_block<3>(n, i0, rows, terms, count, c, sign, y); break;
+    case 4: avx2_block<4>(n, i0, rows, terms, count, c, sign, y); break;
+    case 5: avx2_block<5>(n, i0, rows, terms, count, c, sign, y); break;
+    default: avx2_block<6>(n, i0, rows, terms, count, c, sign, y); break;
+  }
 }
 #endif
 
