@@ -50,8 +50,11 @@ struct Etdrk4Linear {
 /// The stages and remainders of etdrk4_step, sized once (no allocation per step).
 struct Etdrk4Work {
   Eigen::VectorXd d, a, b, c, n2, n3, n4, stage, f, tmp;
+  /// Also chooses the process's matrix-vector kernel (matvec.hpp) if not yet chosen, so that a
+  /// bad SIMMODHELI_MATVEC is refused where an integrator is built, not inside a step.
   void resize(Eigen::Index n) {
     for (Eigen::VectorXd* v : {&d, &a, &b, &c, &n2, &n3, &n4, &stage, &f, &tmp}) v->resize(n);
+    matvec_kernel();
   }
 };
 
