@@ -310,6 +310,8 @@ void run(MatvecKernel kernel, std::size_t n, const MatvecTerm* terms, std::size_
     avx2(n, terms, count, c, sign, y);
     return;
   }
+#else
+  (void)kernel;  // only the portable kernel in this build
 #endif
   portable(n, terms, count, c, sign, y);
 }
