@@ -265,6 +265,22 @@ TEST(AdaptiveExponentialIntegrator, BetweenChecksTheHalvesAloneCalibrated) {
       n = std::max(n, std::abs(e[i]) / (o.atol_vector[i] + o.rtol * std::max(std::abs(a[i]), std::abs(b[i]))));
     return n;
   };
+  // The tight run over [t0, t1], across a jump of the input in two pieces, each with its input
+  // held: an explicit method's error test cannot step over the jump (its step falls to hmin there).
+  auto reference = [&](double t0, const Eigen::VectorXd& x0, double t1) {
+    auto held = [&](const Eigen::VectorXd& input) {
+      return std::make_shared<FunctionOdeSystem>(
+          heli->n_states(),
+          [this_ode = ode, input](double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {
+            this_ode->set_input(input);
+            this_ode->rhs(t, x, d);
+          });
+    };
+    if (!(jump_at > t0 && jump_at < t1))
+      return Eigen::VectorXd(make_integrator(held(u), t0, x0, ref_options)->advance_to(t1));
+    const Eigen::VectorXd x_jump = make_integrator(held(u), t0, x0, ref_options)->advance_to(jump_at, true);
+    return Eigen::VectorXd(make_integrator(held(u_jump), jump_at, x_jump, ref_options)->advance_to(t1));
+  };
   // One sample at the collective theta0 (rad from the hover's): the estimate over the true error
   // (that error, in the error test's norm, in truth_norm).
   double truth_norm = 0.0;
@@ -273,9 +289,8 @@ TEST(AdaptiveExponentialIntegrator, BetweenChecksTheHalvesAloneCalibrated) {
     integ.rhs_changed();
     const Eigen::VectorXd x0 = integ.state();
     const Eigen::VectorXd x1 = integ.advance_to(0.02 * (k + 1));
-    auto exact_ode = std::make_shared<FunctionOdeSystem>(heli->n_states(), f);
-    const Eigen::VectorXd truth = make_integrator(exact_ode, 0.02 * k, x0, ref_options)->advance_to(0.02 * (k + 1));
-    exact = make_integrator(exact_ode, 0.02 * k, exact, ref_options)->advance_to(0.02 * (k + 1));
+    const Eigen::VectorXd truth = reference(0.02 * k, x0, 0.02 * (k + 1));
+    exact = reference(0.02 * k, exact, 0.02 * (k + 1));
     truth_norm = norm(x1 - truth, x0, x1);
     return norm(integ.error_estimate(), x0, x1) / truth_norm;
   };
