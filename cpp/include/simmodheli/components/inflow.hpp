@@ -85,25 +85,63 @@ S axial_inflow_ratio(const S& Xc) {
 }
 
 /// Glauert's equation 2 lambda sqrt(mu^2 + (lambda - mu_z)^2) = CT, CT > 0: its largest
-/// root (the normal-working branch), by Newton's method safeguarded by bisection on
+/// root (the normal-working branch), by Halley's method safeguarded by bisection on
 /// [0, max(mu_z, 0) + sqrt(CT/2)]. Returns the root and d(lhs)/d(lambda) there. The root
 /// is unique unless mu < 0.62 lambda_h and mu_z > 1.75 lambda_h (lambda_h = sqrt(CT/2);
-/// steep descent at low edgewise speed), where the axial model takes over.
-std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z);
+/// steep descent at low edgewise speed), where the axial model takes over. start: a warm
+/// start (the root of a nearby problem) if inside the bracket, else the cold start
+/// inflow_detail::glauert_start. evaluations: if given, the number of residual evaluations.
+std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z, double start = 0.0,
+                                         int* evaluations = nullptr);
+
+namespace inflow_detail {
+/// glauert_inflow's cold start at lambda_h^2 = CT/2: exact in hover, in axial flight and at
+/// mu_z = 0, with the root's slope in mu_z there; in descent the better (in momentum thrust)
+/// of that and an estimate of the windmill-brake side's root.
+double glauert_start(double lh2, double mu2, double mu_z);
+
+/// A warm start for one Glauert root inside momentum_inflow, carried across the nested
+/// iteration's iterates (whose arguments converge): the last root f(Y2, X) in units of
+/// lambda_h with its slopes, so the next start is the root's first-order Taylor estimate
+/// (an error of the square of the change: one or two Halley steps).
+struct GlauertWarmStart {
+  double Y2 = 0.0, X = 0.0, f = 0.0, fY = 0.0, fX = 0.0;  // f = 0: none yet
+  double start(double y2, double x) const { return f > 0.0 ? f + fY * (y2 - Y2) + fX * (x - X) : 0.0; }
+  /// Stores the root f of f^2 (Y2 + (X + f)^2) = 1, with its slopes from the implicit form.
+  void store(double y2, double x, double root) {
+    const double g = x + root, den = 2.0 * root * (y2 + g * g) + 2.0 * root * root * g;
+    if (!(root > 0.0) || !(den > 0.0)) {
+      f = 0.0;
+      return;
+    }
+    Y2 = y2;
+    X = x;
+    f = root;
+    fY = -root * root / den;
+    fX = -2.0 * root * root * g / den;
+  }
+};
+/// The warm starts of momentum_inflow's Glauert roots: at the point itself and at the
+/// vortex-ring model's nodes D, N, X and E (vortex_ring.hpp).
+struct InflowWarmStarts {
+  GlauertWarmStart point, D, N, X, E;
+};
+}  // namespace inflow_detail
 
 // The vortex-ring model (vortex_ring.hpp, included at the end of this file).
 inline bool vortex_ring_applies(double mu2, double mu_z, double lh2);
 template <class S>
-S vortex_ring_ratio(const S& Y2, const S& X, const S& fG);
+S vortex_ring_ratio(const S& Y2, const S& X, inflow_detail::InflowWarmStarts* warm = nullptr);
 
 /// The inflow model lambda0(CT, mu^2, mu_z): Glauert's normal-working branch in climb,
 /// hover and forward flight; in descent below -0.2 v_h at edgewise speeds below 1.25 v_h
 /// Johnson's vortex-ring model lambda_h * vortex_ring_ratio(mu^2/lambda_h^2,
 /// -mu_z/lambda_h), lambda_h = sqrt(CT/2) (vortex_ring.hpp). Odd in
 /// (CT, mu_z, lambda0). For AD scalars the Glauert root is refined by one Newton step in
-/// the AD type (exact first derivatives by the implicit function theorem).
+/// the AD type (exact first derivatives by the implicit function theorem). warm: the warm
+/// starts of its Glauert roots (a sequence of nearby calls, as in solve_inflow), or null.
 template <class S>
-S momentum_inflow(const S& CT, const S& mu2, const S& mu_z) {
+S momentum_inflow(const S& CT, const S& mu2, const S& mu_z, inflow_detail::InflowWarmStarts* warm = nullptr) {
   using std::sqrt;
   const double ct = value_of(CT);
   if (ct == 0.0) {
@@ -116,24 +154,27 @@ S momentum_inflow(const S& CT, const S& mu2, const S& mu_z) {
   }
   const double sg = ct > 0.0 ? 1.0 : -1.0;
   const S ctp = S(sg) * CT, mzp = S(sg) * mu_z;
-  const auto [lg, dG] = glauert_inflow(sg * ct, value_of(mu2), sg * value_of(mu_z));
-  S lgs;
+  if (value_of(mzp) > 0.0 && vortex_ring_applies(value_of(mu2), value_of(mzp), 0.5 * sg * ct)) {
+    // Johnson's model, which solves for Glauert's root itself where it uses it.
+    const S lh2 = ctp / S(2.0), lh = sqrt(lh2);
+    return S(sg) * lh * vortex_ring_ratio<S>(S(mu2 / lh2), S(-mzp / lh), warm);
+  }
+  // Glauert's root, warm-started in units of lambda_h (Y2 = mu^2 / lambda_h^2, X = -mu_z / lambda_h).
+  const double lhv = std::sqrt(0.5 * sg * ct), y2v = value_of(mu2) / (lhv * lhv), xv = -sg * value_of(mu_z) / lhv;
+  const double l_warm = warm ? lhv * warm->point.start(y2v, xv) : 0.0;
+  const auto [lg, dG] = glauert_inflow(sg * ct, value_of(mu2), sg * value_of(mu_z), l_warm);
+  if (warm) warm->point.store(y2v, xv, lg / lhv);
   if constexpr (std::is_same_v<S, double>) {
     (void)dG;
-    lgs = lg;
+    return sg * lg;
   } else {
     // dG vanishes only at zero thrust in exact hover, where momentum theory's inflow
     // sqrt(CT/2) has an infinite slope; the floor keeps the derivative finite there.
     const double dGs = std::max(dG, 1e-9);
     const S l0(lg);
     const S d = l0 - mzp;
-    lgs = l0 - (S(2.0) * l0 * sqrt(mu2 + d * d) - ctp) / S(dGs);
+    return S(sg) * (l0 - (S(2.0) * l0 * sqrt(mu2 + d * d) - ctp) / S(dGs));
   }
-  if (!(value_of(mzp) > 0.0)) return S(sg) * lgs;
-  const S lh2 = ctp / S(2.0);
-  if (!vortex_ring_applies(value_of(mu2), value_of(mzp), value_of(lh2))) return S(sg) * lgs;
-  const S lh = sqrt(lh2);
-  return S(sg) * lh * vortex_ring_ratio<S>(S(mu2 / lh2), S(-mzp / lh), S(lgs / lh));
 }
 
 namespace inflow_detail {
@@ -256,13 +297,17 @@ double direct_start(const ThrustValues& thrust_values, double m2, double mz, dou
 /// root is accepted only if it lies on the branch that momentum_inflow selects: the
 /// blend is off at its C_T and l has the sign of C_T. Returns false otherwise (the
 /// caller then solves the nested problem). On success lam is the root and dF = F'(lam).
+/// ct_glauert: set to the root's C_T when it is refused only because the vortex-ring model
+/// applies there (a start for the nested iteration, whose root is close). evaluations: if
+/// given, incremented per evaluation of F.
 template <class ThrustValues>
 bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz, double l_start, double& lam,
-                         double& dF) {
+                         double& dF, double* ct_glauert = nullptr, int* evaluations = nullptr) {
   using A = AutoDiff<1>;
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   double cm = 0.0;  // momentum_thrust at the last l given to F
   auto F = [&](double l, double& d) {
+    if (evaluations) ++*evaluations;
     double dm = 0.0;
     cm = momentum_thrust(l, m2, mz, dm);
     const A tb = thrust_values(A(l, Eigen::Matrix<double, 1, 1>::Ones()));
@@ -293,21 +338,31 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
   // On momentum_inflow's branch: l has the sign of C_T, and Glauert's root alone applies.
   if (!(l * ct > 0.0)) return false;
   const double mzp = ct > 0.0 ? mz : -mz;
-  if (vortex_ring_applies(m2, mzp, std::abs(ct) / 2.0)) return false;
+  if (vortex_ring_applies(m2, mzp, std::abs(ct) / 2.0)) {
+    if (ct_glauert) *ct_glauert = ct;
+    return false;
+  }
   lam = l;
   dF = d;
   return true;
 }
 }  // namespace inflow_detail
 
+/// What solve_inflow did: the evaluations of the direct iteration's residual and of the
+/// nested iteration's (each one momentum_inflow in AutoDiff<1>; 0 if not needed).
+struct SolveInflowStats {
+  int direct = 0, nested = 0;
+};
+
 /// The coupled momentum / blade-element problem: find CT with CT = CT_bem(lambda0(CT)).
 /// thrust(lambda0) gives the blade-element thrust coefficient; it must be a generic
 /// callable accepting AutoDiff<1> (on the plain values of its other inputs) and S (on
 /// the S inputs): pass two callables, thrust_values and thrust_s. Returns (CT, lambda0).
 /// Solved to convergence by Newton's method with bracketing; SolverError on failure.
+/// stats: if given, the numbers of evaluations of each iteration (SolveInflowStats).
 template <class S, class ThrustValues, class ThrustS>
 std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& thrust_s, const S& mu2, const S& mu_z,
-                             double CT_guess, const char* who) {
+                             double CT_guess, const char* who, SolveInflowStats* stats = nullptr) {
   using A = AutoDiff<1>;
   // Returning Eigen expression types from the callables would dangle: demand plain scalars.
   static_assert(std::is_same_v<std::decay_t<decltype(thrust_values(std::declval<A>()))>, A>,
@@ -315,6 +370,7 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   static_assert(std::is_same_v<std::decay_t<decltype(thrust_s(std::declval<S>()))>, S>,
                 "thrust_s must return S (declare the return type)");
   const double m2 = value_of(mu2), mz = value_of(mu_z);
+  double ct_start = CT_guess;  // the nested iteration's start (the direct root's C_T if refused)
   // Wherever the inflow is Glauert's branch alone, solve for lambda0 directly: momentum
   // theory's thrust is explicit in lambda0, so there is no inner Glauert iteration.
   {
@@ -322,7 +378,8 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
     // iterations (5.3 -> 3.4 on average over hover, climb and forward flight).
     const double l_start = inflow_detail::direct_start(thrust_values, m2, mz, CT_guess);
     double lam = 0.0, dF = 0.0;
-    if (inflow_detail::solve_inflow_direct(thrust_values, m2, mz, l_start, lam, dF)) {
+    if (inflow_detail::solve_inflow_direct(thrust_values, m2, mz, l_start, lam, dF, &ct_start,
+                                           stats ? &stats->direct : nullptr)) {
       if constexpr (std::is_same_v<S, double>) {
         (void)thrust_s;
         double slope = 0.0;
@@ -343,17 +400,25 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   // (where lambda0 = sqrt(CT/2) has an infinite slope in CT) and in moving air (where CT = s|s|
   // would make a zero-thrust root double and Newton's method linear), and it is increasing:
   // momentum_inflow increases with CT and the blade-element thrust decreases with the inflow,
-  // so the root is unique and a bracket exists (h -> +-inf as s -> +-inf).
+  // so the root is unique and a bracket exists (h -> +-inf as s -> +-inf). Started from the
+  // C_T of Glauert's root where the direct iteration found one (the vortex-ring model moves
+  // it by a few per cent); the Glauert roots inside momentum_inflow start warm from their
+  // values at the previous iterate.
   const double v2 = m2 + mz * mz;
+  inflow_detail::InflowWarmStarts warm;
+  double lam_last = 0.0;  // momentum_inflow at the last iterate (the converged one at the end)
   auto h = [&](double sv, double& dh) {
+    if (stats) ++stats->nested;
     double dc = 0.0;
     const double cv = inflow_detail::thrust_of_s(sv, v2, dc);
     const A c(cv, Eigen::Matrix<double, 1, 1>::Constant(dc));
-    const A r = c - thrust_values(momentum_inflow<A>(c, A(m2), A(mz)));
+    const A lam = momentum_inflow<A>(c, A(m2), A(mz), &warm);
+    lam_last = lam.value();
+    const A r = c - thrust_values(lam);
     dh = r.derivatives()(0);
     return r.value();
   };
-  double sv = inflow_detail::s_of_thrust(CT_guess, v2), dh = 0.0, r = 0.0, dc = 0.0;
+  double sv = inflow_detail::s_of_thrust(ct_start, v2), dh = 0.0, r = 0.0, dc = 0.0;
   inflow_detail::SafeguardedNewton newton(1e-2);
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   bool converged = false;
@@ -378,17 +443,17 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   const double ct = inflow_detail::thrust_of_s(sv, v2, dc);
   if constexpr (std::is_same_v<S, double>) {
     (void)thrust_s;
-    return {ct, momentum_inflow<double>(ct, m2, mz)};
+    return {ct, lam_last};
   } else {
     // One Newton step in the AD type from the converged s: exact first derivatives. The
     // residual is that of C_T (the AD inputs enter through thrust_s and momentum_inflow),
     // dh = dR/dCT * dCT/ds, so C_T(s) is taken with constant coefficients.
     const S c0(ct);
-    const S res = c0 - thrust_s(momentum_inflow<S>(c0, mu2, mu_z));
+    const S res = c0 - thrust_s(momentum_inflow<S>(c0, mu2, mu_z, &warm));
     const S ss = S(sv) - res / S(dh);
     using std::sqrt;
     const S cts = S(2.0) * ss * sqrt(ss * ss + S(v2));
-    return {cts, momentum_inflow<S>(cts, mu2, mu_z)};
+    return {cts, momentum_inflow<S>(cts, mu2, mu_z, &warm)};
   }
 }
 

@@ -64,12 +64,26 @@ S quintic_step(const S& t) {
   return t * t * t * (S(10.0) + t * (S(6.0) * t - S(15.0)));
 }
 
+/// s^p for a fixed exponent p with one call of std::pow also for AD scalars (whose pow calls
+/// it twice, for the value and the slope).
+inline double pow_fixed(double s, double p) { return std::pow(s, p); }
+template <class D>
+Eigen::AutoDiffScalar<D> pow_fixed(const Eigen::AutoDiffScalar<D>& s, double p) {
+  const double v = value_of(s), t = std::pow(v, p);
+  Eigen::AutoDiffScalar<D> out(t);
+  out.derivatives() = s.derivatives() * (p * t / v);
+  return out;
+}
+
 /// Glauert's root in units of v_h: the largest f with f^2 (Y^2 + (X + f)^2) = 1, with its
-/// slope df/dX; for AD scalars refined by one Newton step (exact first derivatives).
+/// slope df/dX; for AD scalars refined by one Newton step (exact first derivatives). warm:
+/// a warm start, updated with the root (inflow_detail::GlauertWarmStart), or null.
 template <class S>
-S glauert_ratio(const S& Y2, const S& X, S* dfdX = nullptr) {
+S glauert_ratio(const S& Y2, const S& X, S* dfdX = nullptr, inflow_detail::GlauertWarmStart* warm = nullptr) {
   using std::sqrt;
-  const auto [f0, dG] = glauert_inflow(2.0, value_of(Y2), -value_of(X));
+  const double y2v = value_of(Y2), xv = value_of(X);
+  const auto [f0, dG] = glauert_inflow(2.0, y2v, -xv, warm ? warm->start(y2v, xv) : 0.0);
+  if (warm) warm->store(y2v, xv, f0);
   S f(f0);
   if constexpr (!std::is_same_v<S, double>) {
     const S g0 = S(f0) + X;
@@ -91,21 +105,15 @@ S hermite(const S& x, const S& x0, const S& g0, const S& s0, const S& x1, const 
 }
 
 /// The deep-descent baseline f and its slope df/dX at X (X <= -1.475 where it is used): the
-/// axial curve, blended into Glauert's root in Y (fG, dfG: that root and its slope at X, or
-/// null to compute them).
+/// axial curve, blended into Glauert's root in Y (warm: that root's warm start, or null).
 template <class S>
-S deep(const S& Y2, const S& X, S& dfdX, const S* fG = nullptr, const S* dfG = nullptr) {
+S deep(const S& Y2, const S& X, S& dfdX, inflow_detail::GlauertWarmStart* warm = nullptr) {
   using std::sqrt;
   using namespace inflow_detail;
   const double y = std::sqrt(value_of(Y2));
   S fg(0.0), dg(0.0);  // (set below whenever used; -Wmaybe-uninitialized cannot see it at -O1)
   if (y > kDeepGlauertFrom) {
-    if (fG) {
-      fg = *fG;
-      dg = *dfG;
-    } else {
-      fg = glauert_ratio<S>(Y2, X, &dg);
-    }
+    fg = glauert_ratio<S>(Y2, X, &dg, warm);
     if (y >= kXM) {
       dfdX = dg;
       return fg;
@@ -135,61 +143,61 @@ inline bool vortex_ring_applies(double mu2, double mu_z, double lh2) {
 }
 
 /// Johnson's induced velocity ratio f = v / v_h at Y2 = (V_x / v_h)^2 and X = V_z / v_h
-/// (vortex_ring_applies), given Glauert's root fG there (for the deep-descent baseline and
-/// the blend). Template on the scalar.
+/// (vortex_ring_applies). Template on the scalar. Only the nodes that the point's segment
+/// needs are evaluated, and Glauert's root at the point only where it is used (the
+/// deep-descent baseline's blend, Y > kDeepGlauertFrom, and beyond the nose, Y > V_xM).
+/// warm: warm starts of these Glauert roots (a sequence of nearby calls), or null.
 template <class S>
-S vortex_ring_ratio(const S& Y2, const S& X, const S& fG) {
-  using std::pow;
+S vortex_ring_ratio(const S& Y2, const S& X, inflow_detail::InflowWarmStarts* warm) {
   using std::sqrt;
   using namespace vortex_ring_detail;
-  const double y2 = value_of(Y2) / (kXM * kXM);
-  S dG;  // Glauert's slope at the point itself, from its implicit form
-  {
-    const S g = X + fG;
-    dG = -fG * fG * g / (fG * (Y2 + g * g) + fG * fG * g);
-  }
-  // Node D: momentum theory's value and slope.
-  S dfD;
-  const S fD = glauert_ratio<S>(Y2, S(kZD), &dfD);
-  const S gD = S(kZD) + fD, sD = S(1.0) + dfD;
-  // Nodes N and X, and E. Johnson's boundary on s = 1 - (Y/V_xM)^2, floored smoothly at
-  // kNoseFloor (so the nodes move at a bounded rate in Y near the boundary's nose, where
-  // s^0.2 has an infinite slope); his increments scaled by (1 - (Y/V_xM)^6)^(1/2) and faded
-  // out over (Y/V_xM)^2 = kFadeFrom .. 1.
-  // (Normalized to s = 1 in axial flow, where the nodes are Johnson's exactly.)
+  const double y2 = value_of(Y2) / (kXM * kXM), xv = value_of(X);
+  // Johnson's boundary on s = 1 - (Y/V_xM)^2, floored smoothly at kNoseFloor (so the nodes
+  // move at a bounded rate in Y near the boundary's nose, where s^0.2 has an infinite
+  // slope); his increments scaled by (1 - (Y/V_xM)^6)^(1/2) and faded out over (Y/V_xM)^2 =
+  // kFadeFrom .. 1. (Normalized to s = 1 in axial flow, where the nodes are Johnson's exactly.)
   const S s0 = S(1.0) - Y2 / S(kXM * kXM), sm = s0 - S(kNoseFloor);
   const double one = kNoseFloor + 0.5 * ((1.0 - kNoseFloor) + std::hypot(1.0 - kNoseFloor, kNoseFloor));
   const S s = (S(kNoseFloor) + S(0.5) * (sm + sqrt(sm * sm + S(kNoseFloor * kNoseFloor)))) / S(one);
-  const S xN = S(kZM) + S(kHalfWidth) * pow(s, 0.2), xX = S(kZM) - S(kHalfWidth) * pow(s, 1.5);
-  // Johnson's scaling of the increments with edgewise speed, (1 - (V_x/V_xM)^6)^(1/2), times
-  // this library's fade near the nose (C1 where his factor has an infinite slope, Y = V_xM).
-  S a(1.0);
-  if (y2 >= 1.0) {
-    a = S(0.0);
-  } else {
-    a = sqrt(S(1.0) - Y2 * Y2 * Y2 / S(std::pow(kXM, 6)));
-    if (y2 > kFadeFrom) a *= S(1.0) - quintic_step<S>((Y2 / S(kXM * kXM) - S(kFadeFrom)) / S(1.0 - kFadeFrom));
-  }
-  const S gN = xN + glauert_ratio<S>(Y2, xN) + a * S(kDN), gX = xX + glauert_ratio<S>(Y2, xX) + a * S(kDX);
+  const S xN = S(kZM) + S(kHalfWidth) * pow_fixed(s, 0.2), xX = S(kZM) - S(kHalfWidth) * s * sqrt(s);
   const S xE = S(kZE) + (xX - S(kZX));
   S f;
-  if (value_of(X) <= value_of(xE)) {
+  if (xv <= value_of(xE)) {
+    // Deep descent: the baseline, which beyond the nose is Glauert's root itself (so the
+    // blend below would return it unchanged).
     S unused;
-    f = deep<S>(Y2, X, unused, &fG, &dG);
+    f = deep<S>(Y2, X, unused, warm ? &warm->point : nullptr);
+    if (y2 > 1.0) return f;
   } else {
-    S dfE;
-    const S fE = deep<S>(Y2, xE, dfE);
-    const S gE = xE + fE, sE = S(1.0) + dfE;
+    // Johnson's scaling of the increments with edgewise speed, (1 - (V_x/V_xM)^6)^(1/2), times
+    // this library's fade near the nose (C1 where his factor has an infinite slope, Y = V_xM).
+    S a(1.0);
+    if (y2 >= 1.0) {
+      a = S(0.0);
+    } else {
+      a = sqrt(S(1.0) - Y2 * Y2 * Y2 / S(std::pow(kXM, 6)));
+      if (y2 > kFadeFrom) a *= S(1.0) - quintic_step<S>((Y2 / S(kXM * kXM) - S(kFadeFrom)) / S(1.0 - kFadeFrom));
+    }
+    // The nodes: N and X momentum theory's g plus Johnson's increments.
+    auto node_N = [&]() -> S { return xN + glauert_ratio<S>(Y2, xN, nullptr, warm ? &warm->N : nullptr) + a * S(kDN); };
+    auto node_X = [&]() -> S { return xX + glauert_ratio<S>(Y2, xX, nullptr, warm ? &warm->X : nullptr) + a * S(kDX); };
     S g;
-    if (value_of(X) >= value_of(xN))
-      g = hermite<S>(X, xN, gN, S(0.0), S(kZD), gD, sD);
-    else if (value_of(X) >= value_of(xX))
-      g = hermite<S>(X, xX, gX, S(0.0), xN, gN, S(0.0));
-    else
-      g = hermite<S>(X, xE, gE, sE, xX, gX, S(0.0));
+    if (xv >= value_of(xN)) {
+      // Node D: momentum theory's value and slope.
+      S dfD;
+      const S fD = glauert_ratio<S>(Y2, S(kZD), &dfD, warm ? &warm->D : nullptr);
+      g = hermite<S>(X, xN, node_N(), S(0.0), S(kZD), S(kZD) + fD, S(1.0) + dfD);
+    } else if (xv >= value_of(xX)) {
+      g = hermite<S>(X, xX, node_X(), S(0.0), xN, node_N(), S(0.0));
+    } else {
+      S dfE;
+      const S fE = deep<S>(Y2, xE, dfE, warm ? &warm->E : nullptr);
+      g = hermite<S>(X, xE, xE + fE, S(1.0) + dfE, xX, node_X(), S(0.0));
+    }
     f = g - X;
   }
   if (!(y2 > 1.0)) return f;
+  const S fG = glauert_ratio<S>(Y2, X, nullptr, warm ? &warm->point : nullptr);
   const S b = quintic_step<S>((sqrt(Y2) - S(kXM)) / S(kGlauertFrom - kXM));
   return (S(1.0) - b) * f + b * fG;
 }
