@@ -22,7 +22,9 @@
 // malloc family (Eigen allocates through malloc, not new). Target: the all-off model
 // <= 0.5 us and each option alone on at most 20 % over that (<= 0.6 us), no allocation.
 // Then, for the default model, the checked entry point derivatives(Ref, Ref, Ref) of the
-// Python binding and Helicopter::jacobian.
+// Python binding and Helicopter::jacobian. Last, the all-off and the default model with a
+// rotor in the vortex-ring region through a wind (hover in an updraft of 2 m/s: the main
+// rotor; 2 m/s in a side wind of 2 m/s: the tail rotor), over the same call in still air.
 #include <simmodheli/model/helicopter.hpp>
 #include <simmodheli/components/rigid_body.hpp>
 #include <simmodheli/analysis/trim.hpp>
@@ -315,6 +317,55 @@ int main(int argc, char** argv) {
                 "", ns_chk / ns_off, ns_chk / ns_rb, a_chk.total());
     std::printf("  %-40s %6d %9.1f %9s %9.2f %9.2f %7.2f\n", "default: jacobian (A and B)", heli.n_states(), ns_jac, "",
                 ns_jac / ns_off, ns_jac / ns_rb, a_jac.total());
+  }
+  // The vortex-ring region (Johnson's model, components/vortex_ring.hpp, where the inflow is the
+  // nested iteration): a rotor in it through a uniform wind in earth axes at a trim in still
+  // air: the main rotor in hover with an updraft of 2 m/s, the tail rotor at 2 m/s with a side
+  // wind of 2 m/s (from the left). Per call, and over the same model at the same state in
+  // still air.
+  {
+    struct WindCase {
+      const char* name;
+      double speed;
+      Eigen::Vector3d wind;
+    };
+    const WindCase wind_cases[] = {{"hover, updraft 2 m/s (main rotor)", 0.0, Eigen::Vector3d(0.0, 0.0, -2.0)},
+                                   {"2 m/s, side wind 2 m/s (tail rotor)", 2.0, Eigen::Vector3d(0.0, 2.0, 0.0)}};
+    std::printf("\n[vortex-ring region: a rotor in it through a wind]\n");
+    std::printf("  %-62s %6s %9s %9s %7s\n", "", "states", "ns/call", "/still", "allocs");
+    for (std::size_t k : {std::size_t(0), ms.size() - 1}) {
+      const Helicopter& heli = helis[k];
+      for (const WindCase& w : wind_cases) {
+        TrimCondition cond;
+        cond.speed = w.speed;
+        cond.altitude = 10.0;
+        const TrimResult t = trim(heli, cond);
+        if (!t.success) {
+          std::printf("  %s, %s: no trim (%s)\n", ms[k].name.c_str(), w.name, t.message.c_str());
+          continue;
+        }
+        const Eigen::VectorXd x = t.x, u = t.u;
+        Eigen::VectorXd xdot = Eigen::VectorXd::Zero(heli.n_states());
+        const Eigen::Vector3d* calm = nullptr;
+        auto rhs_at = [&](const Eigen::Vector3d* wind) {
+          return [&heli, &x, &u, &xdot, wind] {
+            heli.derivatives<double>(x, u, xdot, nullptr, wind);
+            do_not_optimize(xdot.data()[0]);
+          };
+        };
+        const auto in_wind = rhs_at(&w.wind), still = rhs_at(calm);
+        in_wind();
+        if (!xdot.allFinite()) {
+          std::printf("%s, %s: non-finite derivatives\n", ms[k].name.c_str(), w.name);
+          return 1;
+        }
+        const double ns = median_ns(in_wind), ns_still = median_ns(still);
+        const AllocCounts a = allocations_per_call(in_wind);
+        g_sink = g_sink + xdot[0];
+        const std::string row = ms[k].name + ", " + w.name;
+        std::printf("  %-62s %6d %9.1f %9.2f %7.2f\n", row.c_str(), heli.n_states(), ns, ns / ns_still, a.total());
+      }
+    }
   }
   std::printf("\ntarget (every option off <= %.1f us, each option alone on <= %.1f x that, no allocation): %s\n",
               kTargetNs / 1000.0, kOptionFactor, ok ? "met" : "NOT met");

@@ -676,3 +676,121 @@ TEST(Inflow, WakeSkewRatioSlopeMatchesAutoDiff) {
   EXPECT_EQ(MainRotor::wake_skew_ratio<double>(0.0, 0.0, 0.0, &slope), 0.0);
   EXPECT_EQ(slope, 0.0);
 }
+
+namespace {
+// Glauert's root in units of lambda_h (f^2 (Y^2 + (X + f)^2) = 1, C_T = 2) by plain bisection
+// on [0, max(-X, 0) + 1], the reference of the starts below; only where the root is unique.
+double glauert_by_bisection(double Y2, double X) {
+  double lo = 0.0, hi = std::max(-X, 0.0) + 1.0;
+  for (int it = 0; it < 200 && hi - lo > 0.0; ++it) {
+    const double m = 0.5 * (lo + hi);
+    if (m == lo || m == hi) break;
+    (m * m * (Y2 + (X + m) * (X + m)) < 1.0 ? lo : hi) = m;
+  }
+  return 0.5 * (lo + hi);
+}
+// The grid of the starts' tests, in units of lambda_h: the vortex ring and the turbulent wake
+// (Y < 1.25, -3 < X < -0.2), the windmill brake (X < -2), forward flight (Y up to 8), climb;
+// without Glauert's three-root fold (Y < 0.62 and X < -1.75), where the model does not use it.
+template <class F>
+void for_each_glauert_point(F&& f) {
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 60; ++j) {
+      const double Y = i <= 25 ? 1.25 * i / 25.0 : 1.25 + (8.0 - 1.25) * (i - 25) / 15.0, X = -4.0 + 6.0 * j / 60.0;
+      if (Y < 0.62 && X < -1.75) continue;
+      f(Y, X);
+    }
+}
+}  // namespace
+
+TEST(Inflow, GlauertStartsConvergeToTheRootInFewEvaluations) {
+  // glauert_inflow's cold start (glauert_inflow's own) and warm starts (a nearby root, or its
+  // first-order Taylor estimate, as momentum_inflow's warm starts give) all find the same
+  // root as bisection, to rounding level, with Halley's iteration in a few evaluations.
+  int worst_cold = 0, worst_warm = 0;
+  for_each_glauert_point([&](double Y, double X) {
+    const double ref = glauert_by_bisection(Y * Y, X);
+    int n = 0;
+    const double cold = glauert_inflow(2.0, Y * Y, -X, 0.0, &n).first;
+    ASSERT_NEAR(cold, ref, 1e-13 * ref) << "Y = " << Y << ", X = " << X;
+    worst_cold = std::max(worst_cold, n);
+    for (double rel : {1e-2, -1e-3, 1e-6}) {
+      const double warm = glauert_inflow(2.0, Y * Y, -X, ref * (1.0 + rel), &n).first;
+      ASSERT_NEAR(warm, ref, 1e-13 * ref) << "Y = " << Y << ", X = " << X << ", start error " << rel;
+      worst_warm = std::max(worst_warm, n);
+    }
+    // The Taylor estimate from the root at a point 1e-3 away in Y^2 and X.
+    inflow_detail::GlauertWarmStart w;
+    w.store(Y * Y + 1e-3, X - 1e-3, glauert_by_bisection(Y * Y + 1e-3, X - 1e-3));
+    const double taylor = glauert_inflow(2.0, Y * Y, -X, w.start(Y * Y, X), &n).first;
+    ASSERT_NEAR(taylor, ref, 1e-13 * ref) << "Y = " << Y << ", X = " << X;
+    EXPECT_LE(n, 3) << "Y = " << Y << ", X = " << X;
+  });
+  EXPECT_LE(worst_cold, 8);
+  EXPECT_LE(worst_warm, 5);
+  // A start outside the bracket (0, max(mu_z, 0) + lambda_h) is not used.
+  int n = 0;
+  EXPECT_NEAR(glauert_inflow(2.0, 0.0, 0.0, 5.0, &n).first, 1.0, 1e-15);
+  EXPECT_NEAR(glauert_inflow(2.0, 0.0, 0.0, -1.0, &n).first, 1.0, 1e-15);
+}
+
+TEST(Inflow, WarmStartsLeaveTheInflowUnchanged) {
+  // momentum_inflow with warm starts left by a call at a nearby thrust (as in the nested
+  // iteration) against the cold call: values and AD slopes to rounding level, over the
+  // vortex ring, the windmill brake, forward flight and climb.
+  using A = AutoDiff<1>;
+  const double CT = 0.006, lh = std::sqrt(CT / 2.0);
+  for_each_glauert_point([&](double Y, double X) {
+    const double mu2 = Y * Y * lh * lh, mu_z = -X * lh;
+    const double cold = momentum_inflow<double>(CT, mu2, mu_z);
+    const A cold_ad = momentum_inflow<A>(A(CT, Eigen::Matrix<double, 1, 1>::Ones()), A(mu2), A(mu_z));
+    for (double rel : {3e-2, 1e-5}) {
+      inflow_detail::InflowWarmStarts warm;
+      momentum_inflow<double>(CT * (1.0 + rel), mu2, mu_z, &warm);
+      const double l = momentum_inflow<double>(CT, mu2, mu_z, &warm);
+      ASSERT_NEAR(l, cold, 1e-13 * std::abs(cold)) << "Y = " << Y << ", X = " << X << ", rel " << rel;
+      const A la = momentum_inflow<A>(A(CT, Eigen::Matrix<double, 1, 1>::Ones()), A(mu2), A(mu_z), &warm);
+      ASSERT_NEAR(la.value(), cold, 1e-13 * std::abs(cold)) << "Y = " << Y << ", X = " << X;
+      ASSERT_NEAR(la.derivatives()(0), cold_ad.derivatives()(0), 1e-10 * std::abs(cold_ad.derivatives()(0)))
+          << "Y = " << Y << ", X = " << X;
+    }
+  });
+}
+
+TEST(Inflow, CoupledSolveInTheVortexRingMatchesBisectionInFewIterations) {
+  // solve_inflow (the direct iteration, then the nested one from the direct root's C_T with
+  // warm starts, ending on a converged Newton step) against bisection on the fixed point
+  // C_T = C_T,bem(momentum_inflow(C_T)) with cold calls, whose residual increases with C_T;
+  // affine blade-element thrusts of a main and a tail rotor, over the vortex ring, the
+  // turbulent wake and forward flight. The evaluations are bounded.
+  using A = AutoDiff<1>;
+  int worst_direct = 0, worst_nested = 0, nested_cases = 0;
+  for (double b : {0.085, 0.2})
+    for (double mu : {0.0, 0.003, 0.01, 0.02, 0.04, 0.06, 0.1})
+      for (int k = 0; k <= 40; ++k) {
+        const double a = 0.0107, mz = -0.02 + 0.004 * k;
+        auto tv = [&](const A& l) -> A {
+          A t(a - b * l.value());
+          t.derivatives() = -b * l.derivatives();
+          return t;
+        };
+        auto ts = [&](const double& l) -> double { return a - b * l; };
+        SolveInflowStats st;
+        const auto [CT, l] = solve_inflow<double>(tv, ts, mu * mu, mz, 0.006, "test", &st);
+        double lo = 1e-6, hi = 2.0 * a;  // the residual CT - thrust(lambda0(CT)) changes sign in between
+        for (int it = 0; it < 200; ++it) {
+          const double m = 0.5 * (lo + hi);
+          if (m == lo || m == hi) break;
+          (m - ts(momentum_inflow<double>(m, mu * mu, mz)) < 0.0 ? lo : hi) = m;
+        }
+        const double CTref = 0.5 * (lo + hi), lref = momentum_inflow<double>(CTref, mu * mu, mz);
+        ASSERT_NEAR(CT, CTref, 1e-12 * CTref) << "b " << b << " mu " << mu << " mu_z " << mz;
+        ASSERT_NEAR(l, lref, 1e-12 * std::abs(lref)) << "b " << b << " mu " << mu << " mu_z " << mz;
+        worst_direct = std::max(worst_direct, st.direct);
+        worst_nested = std::max(worst_nested, st.nested);
+        nested_cases += st.nested > 0;
+      }
+  EXPECT_GT(nested_cases, 50);  // the grid reaches into the vortex ring
+  EXPECT_LE(worst_direct, 12);
+  EXPECT_LE(worst_nested, 10);
+}

@@ -37,9 +37,12 @@ double glauert_start(double lh2, double mu2, double mu_z) {
 }  // namespace inflow_detail
 
 std::pair<double, double> glauert_inflow(double CT, double mu2, double mu_z, double start, int* evaluations) {
-  // f(0) = -CT < 0 <= f(hi): 2 hi sqrt(mu^2 + (hi - mu_z)^2) >= 2 lambda_h lambda_h = CT.
+  // f(0) = -CT < 0 <= f(h): 2 h sqrt(mu^2 + (h - mu_z)^2) >= 2 lambda_h lambda_h = CT at
+  // h = max(mu_z, 0) + lambda_h, and f > 0 above the largest root. The bracket's end is 1 %
+  // above h, which is the root itself in hover (a Halley step from below that rounds onto
+  // the bracket's end would be refused for a bisection: slow).
   const double lh2 = CT / 2.0;
-  const double lo = 0.0, hi = std::max(mu_z, 0.0) + std::sqrt(lh2);
+  const double lo = 0.0, hi = 1.01 * (std::max(mu_z, 0.0) + std::sqrt(lh2));
   double l = start;
   if (!(l > lo && l < hi)) l = inflow_detail::glauert_start(lh2, mu2, mu_z);
   if (!(l > lo && l < hi)) l = hi;

@@ -222,8 +222,11 @@ class SafeguardedNewton {
     }
     step_before_ = step_;
     step_ = std::abs(n - x);
+    newton_step_ = n == newton;
     return n;
   }
+  /// Whether the last next() was Newton's step (not a bisection or a capped step).
+  bool newton_step() const { return newton_step_; }
   bool bracketed() const { return std::isfinite(lo_) && std::isfinite(hi_); }
   /// Whether the step from x to next, or the bracket, has shrunk to eps max(|x|, floor).
   bool done(double next, double x, double eps, double floor) const {
@@ -234,7 +237,22 @@ class SafeguardedNewton {
  private:
   double lo_, hi_, scale_;
   double step_ = HUGE_VAL, step_before_ = HUGE_VAL;  // the last step and the one before
+  bool newton_step_ = false;
 };
+
+/// Whether Newton's step from x to next (the residual's slope d at x and d_before at the
+/// iterate x_before) has converged without evaluating the residual at next: a step of at
+/// most 1e-8 max(|next|, floor) whose error, about |r'' / (2 r')| (next - x)^2 with r'' from
+/// the two slopes, is ten times below the tolerance eps max(|next|, floor) of
+/// SafeguardedNewton::done. (Quadratic convergence makes the last evaluation of an iteration
+/// only a confirmation; this saves it. The step's bound keeps quantities taken to first
+/// order along it, whose curvature differs from r's, at rounding level too.)
+inline bool newton_step_converged(const SafeguardedNewton& newton, double x, double next, double d, double x_before,
+                                  double d_before, double eps, double floor) {
+  if (!newton.newton_step() || !(x != x_before) || !std::isfinite(d_before)) return false;
+  const double step = next - x, curvature = (d - d_before) / (x - x_before), scale = std::max(std::abs(next), floor);
+  return std::abs(step) <= 1e-8 * scale && 10.0 * std::abs(curvature) * step * step <= 2.0 * std::abs(d) * eps * scale;
+}
 
 /// Momentum theory's thrust at the inflow l, C_T = 2 l sqrt(mu^2 + (l - mu_z)^2) (odd in
 /// (C_T, l, mu_z)), with its slope dC_T/dl; at sqrt(...) = 0 (exact hover at l = mu_z) the
@@ -268,11 +286,12 @@ inline double s_of_thrust(double CT, double v2) {
 /// The start of the direct iteration (solve_inflow_direct). From the blade-element thrust
 /// at lambda0 = 0, taken as the affine a - b lambda0 (exact for the tail rotor, and for the
 /// main rotor but for its wake skew): the root l_h of momentum theory's axial form
-/// 2 l (l - mu_z) = a - b l (exact in axial flight), then l = a / (2 S + b) with
-/// S = sqrt(mu^2 + (l_h - mu_z)^2) held at l_h (exact in forward flight as l_h -> l); by
-/// symmetry (odd in a, mu_z and l) the same for negative thrust. Where that is undefined
-/// (a thrust not decreasing with the inflow, not finite), glauert_inflow's own start at
-/// CT_guess (exact for mu_z = 0, shifted by the axial-flight slope -mu_z/2).
+/// 2 l (l - mu_z) = a - b l (exact in axial flight), then three passes of the fixed point
+/// l = a / (2 S(l) + b), S(l) = sqrt(mu^2 + (l - mu_z)^2), from l_h (the affine problem's
+/// root: in forward flight, where S varies slowly with l, the passes leave an error of a
+/// few 1e-4 and save one evaluation of the thrust); by symmetry (odd in a, mu_z and l) the
+/// same for negative thrust. Where that is undefined (a thrust not decreasing with the
+/// inflow, not finite), glauert_inflow's own start at CT_guess.
 template <class ThrustValues>
 double direct_start(const ThrustValues& thrust_values, double m2, double mz, double CT_guess) {
   using A = AutoDiff<1>;
@@ -282,12 +301,12 @@ double direct_start(const ThrustValues& thrust_values, double m2, double mz, dou
     const double sg = a < 0.0 ? -1.0 : 1.0, ap = sg * a, mzp = sg * mz;
     const double B = b - 2.0 * mzp;
     const double lh = 0.25 * (std::sqrt(B * B + 8.0 * ap) - B);
-    const double S = std::sqrt(m2 + (lh - mzp) * (lh - mzp));
-    const double l = ap / (2.0 * S + b);
+    double l = lh;
+    for (int k = 0; k < 3; ++k) l = ap / (2.0 * std::sqrt(m2 + (l - mzp) * (l - mzp)) + b);
     if (std::isfinite(l)) return sg * l;
   }
   const double cg = std::abs(CT_guess), sg = CT_guess < 0.0 ? -1.0 : 1.0;
-  return sg * (std::sqrt(0.5 * (std::sqrt(m2 * m2 + cg * cg) - m2)) - 0.5 * sg * mz);
+  return sg * glauert_start(0.5 * cg, m2, sg * mz);
 }
 
 /// The coupled problem without the nested Glauert iteration, where momentum_inflow is
@@ -299,10 +318,12 @@ double direct_start(const ThrustValues& thrust_values, double m2, double mz, dou
 /// caller then solves the nested problem). On success lam is the root and dF = F'(lam).
 /// ct_glauert: set to the root's C_T when it is refused only because the vortex-ring model
 /// applies there (a start for the nested iteration, whose root is close). evaluations: if
-/// given, incremented per evaluation of F.
+/// given, incremented per evaluation of F. need_slope: false if dF is not wanted, which lets
+/// the iteration end on a converged Newton step without evaluating F there
+/// (newton_step_converged).
 template <class ThrustValues>
 bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz, double l_start, double& lam,
-                         double& dF, double* ct_glauert = nullptr, int* evaluations = nullptr) {
+                         double& dF, double* ct_glauert = nullptr, int* evaluations = nullptr, bool need_slope = true) {
   using A = AutoDiff<1>;
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   double cm = 0.0;  // momentum_thrust at the last l given to F
@@ -314,7 +335,7 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
     d = dm - tb.derivatives()(0);
     return cm - tb.value();
   };
-  double l = l_start, d = 0.0, r = 0.0;
+  double l = l_start, d = 0.0, r = 0.0, l_before = 0.0, d_before = HUGE_VAL;
   SafeguardedNewton newton(1e-2);
   bool converged = false;
   for (int it = 0; it < kMaxIterations; ++it) {
@@ -325,6 +346,15 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
       break;
     }
     const double next = newton.next(l, r, d);
+    if (!need_slope && d > 0.0 && newton_step_converged(newton, l, next, d, l_before, d_before, eps, kInflowFloor)) {
+      double unused = 0.0;
+      l = next;
+      cm = momentum_thrust(l, m2, mz, unused);
+      converged = true;
+      break;
+    }
+    l_before = l;
+    d_before = d;
     if (newton.done(next, l, eps, kInflowFloor)) {
       l = next;
       r = F(l, d);
@@ -379,7 +409,7 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
     const double l_start = inflow_detail::direct_start(thrust_values, m2, mz, CT_guess);
     double lam = 0.0, dF = 0.0;
     if (inflow_detail::solve_inflow_direct(thrust_values, m2, mz, l_start, lam, dF, &ct_start,
-                                           stats ? &stats->direct : nullptr)) {
+                                           stats ? &stats->direct : nullptr, !std::is_same_v<S, double>)) {
       if constexpr (std::is_same_v<S, double>) {
         (void)thrust_s;
         double slope = 0.0;
@@ -406,7 +436,7 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   // values at the previous iterate.
   const double v2 = m2 + mz * mz;
   inflow_detail::InflowWarmStarts warm;
-  double lam_last = 0.0;  // momentum_inflow at the last iterate (the converged one at the end)
+  double lam_last = 0.0, lam_slope = 0.0;  // momentum_inflow at the last iterate, d/ds of it
   auto h = [&](double sv, double& dh) {
     if (stats) ++stats->nested;
     double dc = 0.0;
@@ -414,6 +444,7 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
     const A c(cv, Eigen::Matrix<double, 1, 1>::Constant(dc));
     const A lam = momentum_inflow<A>(c, A(m2), A(mz), &warm);
     lam_last = lam.value();
+    lam_slope = lam.derivatives()(0);
     const A r = c - thrust_values(lam);
     dh = r.derivatives()(0);
     return r.value();
@@ -423,6 +454,7 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   bool converged = false;
   int it = 0;
+  double s_before = 0.0, dh_before = HUGE_VAL;  // the iterate before and the slope there
   for (; it < inflow_detail::kMaxIterations; ++it) {
     r = h(sv, dh);
     if (!std::isfinite(r)) inflow_detail::fail(who, inflow_detail::thrust_of_s(sv, v2, dc), r, it);
@@ -431,6 +463,16 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
       break;
     }
     const double next = newton.next(sv, r, dh);
+    if constexpr (std::is_same_v<S, double>) {
+      // A converged Newton step is taken without evaluating h there: s and C_T at the step,
+      // lambda0 to first order along it (an error of the same order). (Not for AD scalars,
+      // whose final step needs the slope at the root.)
+      if (inflow_detail::newton_step_converged(newton, sv, next, dh, s_before, dh_before, eps,
+                                               inflow_detail::kInflowFloor))
+        return {inflow_detail::thrust_of_s(next, v2, dc), lam_last + lam_slope * (next - sv)};
+    }
+    s_before = sv;
+    dh_before = dh;
     if (newton.done(next, sv, eps, inflow_detail::kInflowFloor)) {
       sv = next;
       r = h(sv, dh);
