@@ -332,7 +332,7 @@ int main(int argc, char** argv) {
     const WindCase wind_cases[] = {{"hover, updraft 2 m/s (main rotor)", 0.0, Eigen::Vector3d(0.0, 0.0, -2.0)},
                                    {"2 m/s, side wind 2 m/s (tail rotor)", 2.0, Eigen::Vector3d(0.0, 2.0, 0.0)}};
     std::printf("\n[vortex-ring region: a rotor in it through a wind]\n");
-    std::printf("  %-62s %6s %9s %9s %7s\n", "", "states", "ns/call", "/still", "allocs");
+    std::printf("  %-68s %6s %9s %9s %7s\n", "", "states", "ns/call", "/still", "allocs");
     for (std::size_t k : {std::size_t(0), ms.size() - 1}) {
       const Helicopter& heli = helis[k];
       for (const WindCase& w : wind_cases) {
@@ -363,7 +363,7 @@ int main(int argc, char** argv) {
         const AllocCounts a = allocations_per_call(in_wind);
         g_sink = g_sink + xdot[0];
         const std::string row = ms[k].name + ", " + w.name;
-        std::printf("  %-62s %6d %9.1f %9.2f %7.2f\n", row.c_str(), heli.n_states(), ns, ns / ns_still, a.total());
+        std::printf("  %-68s %6d %9.1f %9.2f %7.2f\n", row.c_str(), heli.n_states(), ns, ns / ns_still, a.total());
       }
     }
   }

@@ -286,10 +286,11 @@ inline double s_of_thrust(double CT, double v2) {
 /// The start of the direct iteration (solve_inflow_direct). From the blade-element thrust
 /// at lambda0 = 0, taken as the affine a - b lambda0 (exact for the tail rotor, and for the
 /// main rotor but for its wake skew): the root l_h of momentum theory's axial form
-/// 2 l (l - mu_z) = a - b l (exact in axial flight), then three passes of the fixed point
+/// 2 l (l - mu_z) = a - b l (exact in axial flight), then passes of the fixed point
 /// l = a / (2 S(l) + b), S(l) = sqrt(mu^2 + (l - mu_z)^2), from l_h (the affine problem's
-/// root: in forward flight, where S varies slowly with l, the passes leave an error of a
-/// few 1e-4 and save one evaluation of the thrust); by symmetry (odd in a, mu_z and l) the
+/// root): one (exact in axial flight, and in forward flight as l_h -> l), three where
+/// mu > l_h (in forward flight S varies slowly with l: they leave an error of a few 1e-4
+/// and save one evaluation of the thrust); by symmetry (odd in a, mu_z and l) the
 /// same for negative thrust. Where that is undefined (a thrust not decreasing with the
 /// inflow, not finite), glauert_inflow's own start at CT_guess.
 template <class ThrustValues>
@@ -301,8 +302,11 @@ double direct_start(const ThrustValues& thrust_values, double m2, double mz, dou
     const double sg = a < 0.0 ? -1.0 : 1.0, ap = sg * a, mzp = sg * mz;
     const double B = b - 2.0 * mzp;
     const double lh = 0.25 * (std::sqrt(B * B + 8.0 * ap) - B);
+    // One pass is exact in axial flight; more pay only where S varies slowly with l, in
+    // forward flight (each is a square root and a division in series: slow in time).
+    const int passes = m2 > lh * lh ? 3 : 1;
     double l = lh;
-    for (int k = 0; k < 3; ++k) l = ap / (2.0 * std::sqrt(m2 + (l - mzp) * (l - mzp)) + b);
+    for (int k = 0; k < passes; ++k) l = ap / (2.0 * std::sqrt(m2 + (l - mzp) * (l - mzp)) + b);
     if (std::isfinite(l)) return sg * l;
   }
   const double cg = std::abs(CT_guess), sg = CT_guess < 0.0 ? -1.0 : 1.0;
