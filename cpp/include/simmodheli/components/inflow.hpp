@@ -207,6 +207,10 @@ class SafeguardedNewton {
       : lo_(lo), hi_(hi), scale_(scale) {}
   /// The next iterate from x, where the residual is r (not 0) with slope d.
   double next(double x, double r, double d) {
+    x_before_ = x_last_;
+    d_before_ = d_last_;
+    x_last_ = x;
+    d_last_ = d;
     if (r < 0.0)
       lo_ = std::max(lo_, x);
     else
@@ -225,8 +229,20 @@ class SafeguardedNewton {
     newton_step_ = n == newton;
     return n;
   }
-  /// Whether the last next() was Newton's step (not a bisection or a capped step).
-  bool newton_step() const { return newton_step_; }
+  /// Whether the last next() step, Newton's, from x to next (the residual's slope d at x
+  /// and at the iterate before, both given to next()) has converged without evaluating the
+  /// residual at next: a step of at most 1e-8 max(|next|, floor) whose error, about
+  /// |r'' / (2 r')| (next - x)^2 with r'' from the two slopes, is ten times below done()'s
+  /// tolerance eps max(|next|, floor). (Quadratic convergence makes the last evaluation of
+  /// an iteration only a confirmation; this saves it. The step's bound keeps quantities
+  /// taken to first order along it, whose curvature differs from r's, at rounding level too.)
+  bool converged_step(double next, double eps, double floor) const {
+    if (!newton_step_ || !(x_last_ != x_before_) || !std::isfinite(d_before_)) return false;
+    const double step = next - x_last_, curvature = (d_last_ - d_before_) / (x_last_ - x_before_),
+                 scale = std::max(std::abs(next), floor);
+    return std::abs(step) <= 1e-8 * scale &&
+           10.0 * std::abs(curvature) * step * step <= 2.0 * std::abs(d_last_) * eps * scale;
+  }
   bool bracketed() const { return std::isfinite(lo_) && std::isfinite(hi_); }
   /// Whether the step from x to next, or the bracket, has shrunk to eps max(|x|, floor).
   bool done(double next, double x, double eps, double floor) const {
@@ -238,21 +254,9 @@ class SafeguardedNewton {
   double lo_, hi_, scale_;
   double step_ = HUGE_VAL, step_before_ = HUGE_VAL;  // the last step and the one before
   bool newton_step_ = false;
+  // The iterates and slopes of the last two next() calls (converged_step's curvature).
+  double x_last_ = 0.0, d_last_ = HUGE_VAL, x_before_ = 0.0, d_before_ = HUGE_VAL;
 };
-
-/// Whether Newton's step from x to next (the residual's slope d at x and d_before at the
-/// iterate x_before) has converged without evaluating the residual at next: a step of at
-/// most 1e-8 max(|next|, floor) whose error, about |r'' / (2 r')| (next - x)^2 with r'' from
-/// the two slopes, is ten times below the tolerance eps max(|next|, floor) of
-/// SafeguardedNewton::done. (Quadratic convergence makes the last evaluation of an iteration
-/// only a confirmation; this saves it. The step's bound keeps quantities taken to first
-/// order along it, whose curvature differs from r's, at rounding level too.)
-inline bool newton_step_converged(const SafeguardedNewton& newton, double x, double next, double d, double x_before,
-                                  double d_before, double eps, double floor) {
-  if (!newton.newton_step() || !(x != x_before) || !std::isfinite(d_before)) return false;
-  const double step = next - x, curvature = (d - d_before) / (x - x_before), scale = std::max(std::abs(next), floor);
-  return std::abs(step) <= 1e-8 * scale && 10.0 * std::abs(curvature) * step * step <= 2.0 * std::abs(d) * eps * scale;
-}
 
 /// Momentum theory's thrust at the inflow l, C_T = 2 l sqrt(mu^2 + (l - mu_z)^2) (odd in
 /// (C_T, l, mu_z)), with its slope dC_T/dl; at sqrt(...) = 0 (exact hover at l = mu_z) the
@@ -324,7 +328,7 @@ double direct_start(const ThrustValues& thrust_values, double m2, double mz, dou
 /// applies there (a start for the nested iteration, whose root is close). evaluations: if
 /// given, incremented per evaluation of F. need_slope: false if dF is not wanted, which lets
 /// the iteration end on a converged Newton step without evaluating F there
-/// (newton_step_converged).
+/// (SafeguardedNewton::converged_step).
 template <class ThrustValues>
 bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz, double l_start, double& lam,
                          double& dF, double* ct_glauert = nullptr, int* evaluations = nullptr, bool need_slope = true) {
@@ -339,7 +343,7 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
     d = dm - tb.derivatives()(0);
     return cm - tb.value();
   };
-  double l = l_start, d = 0.0, r = 0.0, l_before = 0.0, d_before = HUGE_VAL;
+  double l = l_start, d = 0.0, r = 0.0;
   SafeguardedNewton newton(1e-2);
   bool converged = false;
   for (int it = 0; it < kMaxIterations; ++it) {
@@ -350,15 +354,13 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
       break;
     }
     const double next = newton.next(l, r, d);
-    if (!need_slope && d > 0.0 && newton_step_converged(newton, l, next, d, l_before, d_before, eps, kInflowFloor)) {
+    if (!need_slope && d > 0.0 && newton.converged_step(next, eps, kInflowFloor)) {
       double unused = 0.0;
       l = next;
       cm = momentum_thrust(l, m2, mz, unused);
       converged = true;
       break;
     }
-    l_before = l;
-    d_before = d;
     if (newton.done(next, l, eps, kInflowFloor)) {
       l = next;
       r = F(l, d);
@@ -458,7 +460,6 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   bool converged = false;
   int it = 0;
-  double s_before = 0.0, dh_before = HUGE_VAL;  // the iterate before and the slope there
   for (; it < inflow_detail::kMaxIterations; ++it) {
     r = h(sv, dh);
     if (!std::isfinite(r)) inflow_detail::fail(who, inflow_detail::thrust_of_s(sv, v2, dc), r, it);
@@ -471,12 +472,9 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
       // A converged Newton step is taken without evaluating h there: s and C_T at the step,
       // lambda0 to first order along it (an error of the same order). (Not for AD scalars,
       // whose final step needs the slope at the root.)
-      if (inflow_detail::newton_step_converged(newton, sv, next, dh, s_before, dh_before, eps,
-                                               inflow_detail::kInflowFloor))
+      if (newton.converged_step(next, eps, inflow_detail::kInflowFloor))
         return {inflow_detail::thrust_of_s(next, v2, dc), lam_last + lam_slope * (next - sv)};
     }
-    s_before = sv;
-    dh_before = dh;
     if (newton.done(next, sv, eps, inflow_detail::kInflowFloor)) {
       sv = next;
       r = h(sv, dh);

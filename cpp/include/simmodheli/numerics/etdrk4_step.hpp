@@ -86,6 +86,16 @@ void etdrk4_remainder(F&& f, double t, const Eigen::VectorXd& x, const Etdrk4Lin
   etdrk4_subtract_linear(lin, x, out, tmp);
 }
 
+/// out = N(t, x_L + dev) = f(t, x_L + dev) - L dev, the remainder at a stage given by its
+/// deviation dev from x_L (the stage's state left in stage).
+template <class F>
+void etdrk4_stage_remainder(F&& f, double t, const Etdrk4Linear& lin, const Eigen::VectorXd& dev,
+                            Eigen::VectorXd& stage, Eigen::VectorXd& out) {
+  stage = lin.x + dev;
+  f(t, stage, out);
+  product_sum(out, &out, -1.0, {product(lin.L, dev)});
+}
+
 /// Cox & Matthews (2002), eq. (26)-(29), in the deviation d = x - x_L, given the first
 /// remainder n1 = N(t, x) (the caller's: it may take L there first):
 ///   a = e^{hL/2} d + h/2 phi1(hL/2) N(x)          b = e^{hL/2} d + h/2 phi1(hL/2) N(a)
@@ -100,18 +110,12 @@ void etdrk4_step(F&& f, double t, double h, const Eigen::VectorXd& x, const Eige
   w.d = x - lin.x;
   product_sum(w.f, nullptr, 1.0, {product(m.E2, w.d)});
   product_sum(w.a, &w.f, 1.0, {product(m.Q, n1)});
-  w.stage = lin.x + w.a;
-  f(t + 0.5 * h, w.stage, w.n2);
-  product_sum(w.n2, &w.n2, -1.0, {product(lin.L, w.a)});
+  etdrk4_stage_remainder(f, t + 0.5 * h, lin, w.a, w.stage, w.n2);
   product_sum(w.b, &w.f, 1.0, {product(m.Q, w.n2)});
-  w.stage = lin.x + w.b;
-  f(t + 0.5 * h, w.stage, w.n3);
-  product_sum(w.n3, &w.n3, -1.0, {product(lin.L, w.b)});
+  etdrk4_stage_remainder(f, t + 0.5 * h, lin, w.b, w.stage, w.n3);
   w.tmp = 2.0 * w.n3 - n1;
   product_sum(w.c, nullptr, 1.0, {product(m.E2, w.a), product(m.Q, w.tmp)});
-  w.stage = lin.x + w.c;
-  f(t + h, w.stage, w.n4);
-  product_sum(w.n4, &w.n4, -1.0, {product(lin.L, w.c)});
+  etdrk4_stage_remainder(f, t + h, lin, w.c, w.stage, w.n4);
   w.tmp = w.n2 + w.n3;
   product_sum(x_next, &lin.x, 1.0, {product(m.E, w.d), product(m.B1, n1), product(m.B2, w.tmp), product(m.B4, w.n4)});
 }
