@@ -36,7 +36,7 @@ import numpy as np
 from . import _dataset as _dataset_names
 from . import control
 from .batch import executors, runner
-from .control.closed_loop import (_disturbances, _noise_matrix, _reference_array, _sample_times,
+from .control.closed_loop import (_Disturbances, _disturbances, _noise_matrix, _reference_array, _sample_times,
                                    check_trim_start, run_attrs, tracking_error, tracking_metrics)
 from .control.design import ERROR_NAMES, REFERENCE_NAMES, TRACKED
 from .uncertainty import Uncertainty
@@ -143,13 +143,13 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
     noise = np.empty((m, spec.heli.n_states, times.size - 1)) if spec.noise is not None else None
     wind = None
     root = np.random.SeedSequence(spec.entropy, spawn_key=spec.spawn_key, pool_size=spec.pool_size)
+    disturbances = _Disturbances(spec.heli, spec.noise, spec.wind, times, spec.wind_interpolation)
     for j, i in enumerate(range(start, stop)):
         param_seed, run_seed = case_seeds(root, i)
         if unc is not None:
             drawn, refused[j] = _draw(spec, unc, param_seed)
             values[j] = [drawn[k] for k in keys]
-        _, wm = _disturbances(spec.heli, spec.noise, spec.wind, times, np.random.default_rng(run_seed),
-                              spec.wind_interpolation, noise_out=noise[j] if noise is not None else None)
+        _, wm = disturbances.draw(np.random.default_rng(run_seed), noise_out=noise[j] if noise is not None else None)
         if spec.wind is not None:
             if wind is None:
                 wind = np.empty((m,) + wm.shape)

@@ -142,12 +142,17 @@ class Parameters(Mapping[str, Any]):
             raise ValueError(
                 f"incomplete parameter set: missing {', '.join(missing)} (build a partial set "
                 "with load_preset(...).replace(...))")
-        vals = {k: _coerce(k, values[k]) for k in KEYS}
+        self._set({k: _coerce(k, values[k]) for k in KEYS},
+                  {k: str(v) for k, v in (_notes or {}).items() if k in values},
+                  {k: str(v) for k, v in (_sources or {}).items() if k in values})
+
+    def _set(self, vals: Dict[str, Any], notes: Dict[str, str], sources: Dict[str, str]) -> None:
+        """Validate a complete set of coerced values (every key of KEYS, in order) and keep it."""
         core = _core.HelicopterParameters.from_dict(vals, validate=False)
         core.validate()  # ValueError "HelicopterParameters: <key> = <value> is invalid: <rule>"
         object.__setattr__(self, "_values", vals)
-        object.__setattr__(self, "_notes", {k: str(v) for k, v in (_notes or {}).items() if k in vals})
-        object.__setattr__(self, "_sources", {k: str(v) for k, v in (_sources or {}).items() if k in vals})
+        object.__setattr__(self, "_notes", notes)
+        object.__setattr__(self, "_sources", sources)
 
     # --- construction -------------------------------------------------------------------
     @classmethod
@@ -199,11 +204,12 @@ class Parameters(Mapping[str, Any]):
     def replace(self, **changes: Any) -> "Parameters":
         """A new validated set with some values changed; the changed keys lose their notes."""
         _check_keys(changes, " in replace()")
-        values = dict(self._values)
-        values.update(changes)
-        notes = {k: v for k, v in self._notes.items() if k not in changes}
-        sources = {k: v for k, v in self._sources.items() if k not in changes}
-        return Parameters(_notes=notes, _sources=sources, **values)
+        values = dict(self._values)  # already coerced: only the changes need it (a Monte Carlo checks every draw)
+        values.update({k: _coerce(k, v) for k, v in changes.items()})
+        out = Parameters.__new__(Parameters)
+        out._set(values, {k: v for k, v in self._notes.items() if k not in changes},
+                 {k: v for k, v in self._sources.items() if k not in changes})
+        return out
 
     # --- output -------------------------------------------------------------------------
     def to_toml(self, path) -> None:

@@ -22,7 +22,7 @@ NED with the flight along the given track.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -80,17 +80,27 @@ class DrydenTurbulence:
     def sample(self, times: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Wind (NED) [m/s] at the uniformly spaced ``times``, shape (3, n): the mean plus the
         turbulence, starting from the stationary distribution."""
+        return self.sampler(times)(rng)
+
+    def sampler(self, times: np.ndarray) -> Callable[[np.random.Generator], np.ndarray]:
+        """``sample(times, rng)`` as a function of ``rng`` alone, the times checked and the
+        filters discretised once: for many realisations at the same times (a Monte Carlo
+        run's cases); each call draws from its ``rng`` exactly what ``sample`` draws."""
         times = np.asarray(times, dtype=float)
         n = times.size
         if n == 0:
-            return np.zeros((3, 0))
+            return lambda rng: np.zeros((3, 0))
         T = float(times[1] - times[0]) if n > 1 else 1.0
         if n > 1 and not np.allclose(np.diff(times), T, rtol=1e-9, atol=1e-12):
             raise ValueError("DrydenTurbulence.sample: the times must be uniformly spaced")
         gen = self.to_core(T)
         k = gen.n_normals
-        initial = rng.standard_normal(k)
-        return np.asarray(gen.filter(initial, rng.standard_normal((k, n - 1)).reshape(k, n - 1)))
+
+        def draw(rng: np.random.Generator) -> np.ndarray:
+            initial = rng.standard_normal(k)
+            return np.asarray(gen.filter(initial, rng.standard_normal((k, n - 1)).reshape(k, n - 1)))
+
+        return draw
 
 
 @dataclass

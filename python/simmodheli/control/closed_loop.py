@@ -27,6 +27,20 @@ def _noise_matrix(heli, noise, n_samples, rng, out=None):
     """The sensor noise (n_states, n_samples): standard deviations by state name (or all of
     them) times standard normal draws from ``rng``; drawn into ``out`` when given (the same
     draws, without a temporary)."""
+    return _draw_noise(_noise_sd(heli, noise), n_samples, rng, out)
+
+
+def _draw_noise(sd: np.ndarray, n_samples, rng, out=None):
+    """The noise matrix of the checked standard deviations ``sd`` (_noise_sd)."""
+    if out is None:
+        return sd[:, None] * rng.standard_normal((sd.size, n_samples))
+    rng.standard_normal(out=out)
+    out *= sd[:, None]
+    return out
+
+
+def _noise_sd(heli, noise) -> np.ndarray:
+    """The checked standard deviations of the sensor noise, one per state."""
     names = list(heli.state_names)
     sd = np.zeros(len(names))
     if isinstance(noise, dict):
@@ -43,11 +57,7 @@ def _noise_matrix(heli, noise, n_samples, rng, out=None):
                              f"got shape {sd.shape}")
         if not np.all(np.isfinite(sd)) or np.any(sd < 0):
             raise ValueError("noise: the standard deviations must be finite and >= 0")
-    if out is None:
-        return sd[:, None] * rng.standard_normal((len(names), n_samples))
-    rng.standard_normal(out=out)
-    out *= sd[:, None]
-    return out
+    return sd
 
 
 #: The accuracy presets of the sampled-data runs (simulate_closed_loop, Simulator,
@@ -323,22 +333,40 @@ def _disturbances(heli, noise, wind, times, rng, wind_interpolation: str = "line
     them), drawn from ``rng`` in that order (empty arrays for none): (3, N + 1) at every
     sample time when interpolated (``wind_interpolation`` "linear", "hermite", "spline"),
     (3, N) held over each sample with "hold". The noise is drawn into ``noise_out`` when given."""
-    if wind_interpolation not in WIND_INTERPOLATION:
-        raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
-    n_samples = times.size - 1
-    n_wind = n_samples if wind_interpolation == "hold" else times.size
-    nz = np.zeros((0, 0))
-    noise_m = _noise_matrix(heli, noise, n_samples, rng, noise_out) if noise is not None else nz
-    if wind is None:
-        wind_m = nz
-    elif hasattr(wind, "sample"):
-        wind_m = np.asarray(wind.sample(times[:n_wind], rng), dtype=float)
-    else:
-        w = np.asarray(wind, dtype=float)
-        if w.shape != (3,):
-            raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), got shape {w.shape}")
-        wind_m = np.repeat(w[:, None], n_wind, axis=1)
-    return noise_m, wind_m
+    return _Disturbances(heli, noise, wind, times, wind_interpolation).draw(rng, noise_out)
+
+
+class _Disturbances:
+    """The disturbances of runs over the same sample times, checked and prepared once
+    (the noise's standard deviations, the turbulence's discretised filters); ``draw(rng)``
+    is ``_disturbances(..., rng)`` for each run (a Monte Carlo run's cases)."""
+
+    def __init__(self, heli, noise, wind, times, wind_interpolation: str = "linear"):
+        if wind_interpolation not in WIND_INTERPOLATION:
+            raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of "
+                             f"{list(WIND_INTERPOLATION)}")
+        self.n_samples = times.size - 1
+        n_wind = self.n_samples if wind_interpolation == "hold" else times.size
+        self.sd = _noise_sd(heli, noise) if noise is not None else None
+        self.wind = None
+        if wind is None:
+            return
+        if hasattr(wind, "sampler"):
+            self.wind = wind.sampler(times[:n_wind])
+        elif hasattr(wind, "sample"):
+            self.wind = lambda rng: wind.sample(times[:n_wind], rng)
+        else:
+            w = np.asarray(wind, dtype=float)
+            if w.shape != (3,):
+                raise ValueError(f"wind: expected 3 values (NED) or an object with sample(times, rng), "
+                                 f"got shape {w.shape}")
+            self.wind = lambda rng: np.repeat(w[:, None], n_wind, axis=1)
+
+    def draw(self, rng, noise_out=None):
+        """(noise, wind) of one run from ``rng``, the noise first (into noise_out when given)."""
+        nz = np.zeros((0, 0))
+        noise_m = _draw_noise(self.sd, self.n_samples, rng, noise_out) if self.sd is not None else nz
+        return noise_m, (nz if self.wind is None else np.asarray(self.wind(rng), dtype=float))
 
 
 def _solver_settings(heli, accuracy: str, rtol=None, atol=None, on_input_change=None,
