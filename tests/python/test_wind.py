@@ -63,6 +63,21 @@ def test_sample_filters_the_callers_normals():
         wind.DrydenTurbulence.low_altitude(airspeed=2.0, altitude=1.0)
 
 
+def test_sampler_draws_what_sample_draws():
+    """A sampler prepared once for many runs (a Monte Carlo chunk) draws from each run's
+    generator exactly what sample() draws, and checks the times when it is made."""
+    gust = wind.DrydenTurbulence.low_altitude(airspeed=2.0, altitude=10.0, wind_20ft=5.0)
+    t = np.arange(40) * 0.02
+    draw = gust.sampler(t)
+    for seed in (1, 2, 1):
+        rng_a, rng_b = np.random.default_rng(seed), np.random.default_rng(seed)
+        np.testing.assert_array_equal(draw(rng_a), gust.sample(t, rng_b))
+        assert rng_a.standard_normal() == rng_b.standard_normal()  # the same number of draws
+    assert gust.sampler(t[:0])(np.random.default_rng(0)).shape == (3, 0)
+    with pytest.raises(ValueError, match="uniformly spaced"):
+        gust.sampler(np.array([0.0, 0.02, 0.05]))
+
+
 @pytest.fixture(scope="module")
 def loop():
     import simmodheli as smh
