@@ -9,6 +9,7 @@
 
 #include "bindings.hpp"
 #include "busy_guard.hpp"
+#include "field_table.hpp"
 #include "interrupts.hpp"
 
 namespace py = pybind11;
@@ -115,34 +116,16 @@ IntegratorOptions options_from(const py::args& args, const py::kwargs& kwargs) {
       ++by_name;
     }
   });
-  if (by_name < kwargs.size())
-    for (const auto& kv : kwargs) {
-      const std::string key = kv.first.cast<std::string>();
-      bool known = false;
-      std::string names;
-      IntegratorOptions::fields([&](const char* name, auto, const char*) {
-        known |= key == name;
-        names += (names.empty() ? "" : ", ") + std::string(name);
-      });
-      if (!known)
-        throw std::invalid_argument("IntegratorOptions: unknown option '" + key + "'; the options are " + names);
-    }
+  if (by_name < kwargs.size()) refuse_unknown_keywords<IntegratorOptions>("IntegratorOptions", "option", kwargs);
   return o;
 }
 
 // The constructor's doc: every field with its default, from the table.
 const std::string& options_doc() {
-  static const std::string doc = [] {
-    const IntegratorOptions defaults;
-    std::string d =
-        "IntegratorOptions(*values, **options): the options by position (in this order) or by name, each "
-        "defaulting to the value given:";
-    IntegratorOptions::fields([&](const char* name, auto member, const char* text) {
-      d += std::string("\n  ") + name + " = " +
-           py::repr(field_to_python(defaults.*member)).template cast<std::string>() + ": " + text;
-    });
-    return d;
-  }();
+  static const std::string doc = fields_doc<IntegratorOptions>(
+      "IntegratorOptions(*values, **options): the options by position (in this order) or by name, each defaulting "
+      "to the value given:",
+      [](const auto& v) { return field_to_python(v); });
   return doc;
 }
 
@@ -159,25 +142,10 @@ void bind_integrator(py::module_& m) {
         [member, name](IntegratorOptions& o, const py::handle& v) { field_from_python<T>(o.*member, name, v); }, doc);
   });
   options.def_static(
-      "fields",
-      [] {
-        const IntegratorOptions defaults;
-        py::list rows;
-        IntegratorOptions::fields([&](const char* name, auto member, const char* doc) {
-          rows.append(py::dict("name"_a = name, "doc"_a = doc, "default"_a = field_to_python(defaults.*member)));
-        });
-        return rows;
-      },
+      "fields", [] { return fields_rows<IntegratorOptions>([](const auto& v) { return field_to_python(v); }); },
       "The options (C++ IntegratorOptions::fields()), in their positional order: dicts of name, doc and default.");
   options.def("__repr__", [](const IntegratorOptions& o) {
-    std::string out = "IntegratorOptions(";
-    bool first = true;
-    IntegratorOptions::fields([&](const char* name, auto member, const char*) {
-      out += (first ? "" : ", ") + std::string(name) + "=" +
-             py::repr(field_to_python(o.*member)).template cast<std::string>();
-      first = false;
-    });
-    return out + ")";
+    return fields_repr("IntegratorOptions", o, [](const auto& v) { return field_to_python(v); });
   });
 
   m.def(

@@ -9,6 +9,7 @@
 
 #include "bindings.hpp"
 #include "busy_guard.hpp"
+#include "field_table.hpp"
 #include "interrupts.hpp"
 
 namespace py = pybind11;
@@ -22,6 +23,60 @@ struct BoundSimulator : Simulator {
   using Simulator::Simulator;
   BusyFlag busy;
 };
+}  // namespace
+
+namespace {
+
+// One SolverSettings field to and from Python by its type: the preset by name, an unset
+// optional as None, the per-state tolerances as an array (None: none); a value of the wrong
+// type is refused by the field's name.
+py::object setting_to_python(const std::optional<Accuracy>& v) { return v ? py::cast(to_string(*v)) : py::none(); }
+template <class T>
+py::object setting_to_python(const T& v) {
+  return py::cast(v);
+}
+
+template <class T>
+void setting_from_python(T& out, const char* name, const py::handle& v) {
+  try {
+    if constexpr (std::is_same_v<T, std::optional<Accuracy>>) {
+      out = v.is_none() ? std::optional<Accuracy>() : accuracy_from_string(v.cast<std::string>());
+    } else if constexpr (std::is_same_v<T, Eigen::VectorXd>) {
+      out = v.is_none() ? Eigen::VectorXd() : v.cast<Eigen::VectorXd>();
+    } else {
+      out = v.cast<T>();
+    }
+  } catch (const py::cast_error&) {
+    throw std::invalid_argument(std::string("SolverSettings.") + name + ": " + py::repr(v).cast<std::string>() +
+                                " is of the wrong type");
+  }
+}
+
+// SolverSettings from keywords; an unknown name is refused, listing the settings; a method
+// by a name method_table() does not know is refused, listing the methods.
+SolverSettings solver_settings_from(const py::kwargs& kwargs) {
+  SolverSettings s;
+  std::size_t used = 0;
+  SolverSettings::fields([&](const char* name, auto member, const char*) {
+    using T = std::remove_reference_t<decltype(s.*member)>;
+    if (!kwargs.contains(name)) return;
+    setting_from_python<T>(s.*member, name, kwargs[py::str(name)]);
+    ++used;
+  });
+  if (used < kwargs.size()) refuse_unknown_keywords<SolverSettings>("SolverSettings", "setting", kwargs);
+  if (s.method) method_info(*s.method);  // a bad name is refused here, listing the names
+  return s;
+}
+
+// The class's doc: every setting with its default, from the table.
+const std::string& solver_settings_doc() {
+  static const std::string doc = fields_doc<SolverSettings>(
+      "One run's solver settings: an accuracy preset (or None: BDF at rtol 1e-6, atol 1e-8, 'restart') and the "
+      "overrides; apply_solver_settings resolves them. The settings, each defaulting to the value given:",
+      [](const auto& v) { return setting_to_python(v); });
+  return doc;
+}
+
 }  // namespace
 
 void bind_simulation(py::module_& m) {
@@ -82,43 +137,19 @@ void bind_simulation(py::module_& m) {
         return rows;
       },
       "The accuracy presets (name, description), in the order fast, balanced, accurate.");
-  py::class_<SolverSettings>(m, "SolverSettings",
-                             "One run's solver settings: an accuracy preset (or None: BDF at rtol 1e-6, atol "
-                             "1e-8, 'restart') and the overrides; apply_solver_settings resolves them.")
-      .def(py::init([](std::optional<std::string> accuracy, std::optional<std::string> method,
-                       std::optional<double> rtol, std::optional<double> atol,
-                       std::optional<Eigen::VectorXd> atol_vector, long max_steps, std::optional<double> max_step,
-                       std::optional<int> max_order, std::optional<bool> stability_limit_detection,
-                       std::optional<InputChange> on_input_change) {
-             SolverSettings s;
-             if (accuracy) s.accuracy = accuracy_from_string(*accuracy);
-             if (method) method_info(*method);  // a bad name is refused here, listing the names
-             s.method = method;
-             s.rtol = rtol;
-             s.atol = atol;
-             if (atol_vector) s.atol_vector = *atol_vector;
-             s.max_steps = max_steps;
-             s.max_step = max_step;
-             s.max_order = max_order;
-             s.stability_limit_detection = stability_limit_detection;
-             s.on_input_change = on_input_change;
-             return s;
-           }),
-           "accuracy"_a = py::none(), "method"_a = py::none(), "rtol"_a = py::none(), "atol"_a = py::none(),
-           "atol_vector"_a = py::none(), "max_steps"_a = 100000, "max_step"_a = py::none(), "max_order"_a = py::none(),
-           "stability_limit_detection"_a = py::none(), "on_input_change"_a = py::none())
-      .def_property_readonly(
-          "accuracy",
-          [](const SolverSettings& s) { return s.accuracy ? py::cast(to_string(*s.accuracy)) : py::none(); })
-      .def_readonly("method", &SolverSettings::method)
-      .def_readonly("rtol", &SolverSettings::rtol)
-      .def_readonly("atol", &SolverSettings::atol)
-      .def_readonly("atol_vector", &SolverSettings::atol_vector)
-      .def_readonly("max_steps", &SolverSettings::max_steps)
-      .def_readonly("max_step", &SolverSettings::max_step)
-      .def_readonly("max_order", &SolverSettings::max_order)
-      .def_readonly("stability_limit_detection", &SolverSettings::stability_limit_detection)
-      .def_readonly("on_input_change", &SolverSettings::on_input_change);
+  py::class_<SolverSettings> settings(m, "SolverSettings", solver_settings_doc().c_str());
+  settings.def(py::init([](const py::kwargs& kwargs) { return solver_settings_from(kwargs); }),
+               "SolverSettings(**settings): each setting by name (SolverSettings.fields()), None where not given.");
+  SolverSettings::fields([&](const char* name, auto member, const char* doc) {
+    settings.def_property_readonly(
+        name, [member](const SolverSettings& s) { return setting_to_python(s.*member); }, doc);
+  });
+  settings.def_static(
+      "fields", [] { return fields_rows<SolverSettings>([](const auto& v) { return setting_to_python(v); }); },
+      "The settings (C++ SolverSettings::fields()): dicts of name, doc and default.");
+  settings.def("__repr__", [](const SolverSettings& s) {
+    return fields_repr("SolverSettings", s, [](const auto& v) { return setting_to_python(v); });
+  });
   m.def(
       "apply_solver_settings",
       [](const Helicopter& model, const SolverSettings& settings) {

@@ -3,7 +3,7 @@ runs, simulators, the batch runner): the sample times, the method by name and it
 options, the tolerances. Each refusal names the argument."""
 from __future__ import annotations
 
-from typing import Optional
+from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
@@ -97,35 +97,61 @@ def input_change_policy(name: str) -> "_core.InputChange":
     return getattr(_core.InputChange, _INPUT_CHANGE[name])
 
 
-def settings(accuracy: Optional[str] = None, rtol=None, atol=None, max_steps: int = 100000,
-             on_input_change: Optional[str] = None, method: Optional[str] = None, max_order: Optional[int] = None,
-             stability_limit_detection: Optional[bool] = None,
-             max_step: Optional[float] = None) -> "_core.SolverSettings":
+#: The solver settings of a run by name, with their docs and C++ defaults: the C++ table
+#: (simmodheli::SolverSettings::fields()), which the bindings also read.
+SETTINGS = {row["name"]: row for row in _core.SolverSettings.fields()}
+#: The names every runner takes (simulate_closed_loop, Simulator, batch.closed_loop,
+#: montecarlo.closed_loop, in the table's order): the table's, with atol a scalar or one per
+#: state (the table's atol and atol_vector).
+NAMES = tuple(name for name in SETTINGS if name != "atol_vector")
+
+
+def _accuracy(v):
+    if v not in ACCURACY_PRESETS:
+        raise ValueError(f"accuracy = {v!r}: expected one of {list(ACCURACIES)}")
+    return {"accuracy": v}
+
+
+def _atol(v):
+    scalar, vector = _checked_atol(v)
+    return {"atol": scalar} if vector is None else {"atol_vector": vector}
+
+
+#: Each setting's check, by name: the value as the C++ settings take it (each refusal names it).
+_CHECKS = {
+    "accuracy": _accuracy,
+    "method": lambda v: {"method": method_name(v)},
+    "rtol": lambda v: {"rtol": _check.real("rtol", v, positive=True)},
+    "atol": _atol,
+    "max_steps": lambda v: {"max_steps": _check.integer("max_steps", v, minimum=1)},
+    "max_step": lambda v: {"max_step": _check.real("max_step", v, non_negative=True)},
+    "max_order": lambda v: {"max_order": _check.integer("max_order", v, minimum=0)},
+    "stability_limit_detection": lambda v: {"stability_limit_detection": bool(v)},
+    "on_input_change": lambda v: {"on_input_change": input_change_policy(v)},
+}
+
+
+def pick(arguments: Mapping[str, Any]) -> Dict[str, Any]:
+    """The solver settings among a runner's ``arguments`` (its ``locals()``), by NAMES."""
+    return {name: arguments[name] for name in NAMES if name in arguments}
+
+
+def settings(accuracy: Optional[str] = None, **given) -> "_core.SolverSettings":
     """One run's SolverSettings from checked arguments (each refusal names the argument): the
-    accuracy preset (None: BDF at rtol 1e-6, atol 1e-8, "restart") and the overrides (None:
-    the preset's)."""
-    if accuracy is not None and accuracy not in ACCURACY_PRESETS:
-        raise ValueError(f"accuracy = {accuracy!r}: expected one of {list(ACCURACIES)}")
-    atol_scalar, atol_vector = (None, None) if atol is None else _checked_atol(atol)
-    return _core.SolverSettings(
-        accuracy=accuracy,
-        rtol=None if rtol is None else _check.real("rtol", rtol, positive=True),
-        atol=atol_scalar, atol_vector=atol_vector,
-        max_steps=_check.integer("max_steps", max_steps, minimum=1),
-        on_input_change=None if on_input_change is None else input_change_policy(on_input_change),
-        method=None if method is None else method_name(method),
-        max_order=None if max_order is None else _check.integer("max_order", max_order, minimum=0),
-        stability_limit_detection=None if stability_limit_detection is None else bool(stability_limit_detection),
-        max_step=None if max_step is None else _check.real("max_step", max_step, non_negative=True))
+    accuracy preset (None: BDF at rtol 1e-6, atol 1e-8, "restart") and the overrides of
+    NAMES by name (None: the preset's)."""
+    given["accuracy"] = accuracy
+    values: Dict[str, Any] = {}
+    for name, value in given.items():
+        if name not in _CHECKS:
+            raise ValueError(f"unknown solver setting {name!r}; the settings are {list(NAMES)}")
+        if value is not None:
+            values.update(_CHECKS[name](value))
+    return _core.SolverSettings(**values)
 
 
-def run_options(heli, accuracy: Optional[str] = None, rtol=None, atol=None, max_steps: int = 100000,
-                on_input_change: Optional[str] = None, method: Optional[str] = None,
-                max_order: Optional[int] = None, stability_limit_detection: Optional[bool] = None,
-                max_step: Optional[float] = None):
+def run_options(heli, accuracy: Optional[str] = None, **given):
     """(IntegratorOptions, InputChange) of a sampled-data run of ``heli`` (a Helicopter: its
     states set a preset's tolerances, its rotor speed the fixed step of "fast"): the
     settings() applied in C++ (simmodheli::apply_solver_settings), as every runner does."""
-    s = settings(accuracy, rtol, atol, max_steps, on_input_change, method, max_order, stability_limit_detection,
-                 max_step)
-    return _core.apply_solver_settings(heli.core, s)
+    return _core.apply_solver_settings(heli.core, settings(accuracy, **given))

@@ -22,7 +22,7 @@ from . import _check, _core
 from . import servos as _servos
 from ._tables import MODEL_OPTIONS
 from ._solver_settings import ACCURACIES, input_change_policy  # noqa: F401  (public names of this module)
-from ._solver_settings import options as _options, run_options as _run_options, times as _times
+from ._solver_settings import options as _options, pick as _pick_settings, run_options as _run_options, times as _times
 from .parameters import DEFAULT_AIRFRAME, Parameters, load_preset
 from .results import SimulationResult
 
@@ -496,8 +496,7 @@ class Simulator:
         if not isinstance(heli, Helicopter):
             raise ValueError(f"heli must be a simmodheli.Helicopter, got {type(heli).__name__}")
         self.heli = heli
-        opts, policy = _run_options(heli, accuracy, rtol, atol, max_steps, on_input_change, method,
-                                    max_order, stability_limit_detection, max_step)
+        opts, policy = _run_options(heli, **_pick_settings(locals()))
         self._sim = _core.Simulator(heli.core, heli._x(x0), _check.real("t0", t0), opts, policy)
 
     def set_wind(self, wind_ned, rate=None, acceleration=None, jerk=None) -> None:

@@ -28,12 +28,13 @@ complete.
 from __future__ import annotations
 
 import inspect
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _dataset as _dataset_names
+from . import _solver_settings as _settings
 from . import control
 from .batch import executors, runner
 from .control.closed_loop import (_Disturbances, _disturbances, _noise_matrix, _reference_array, _sample_times,
@@ -98,18 +99,13 @@ class _Spec:
     entropy: Any
     spawn_key: Tuple[int, ...]
     pool_size: int
-    accuracy: str
-    rtol: Any
-    atol: Any
-    on_input_change: Optional[str]
+    solver: Dict[str, Any]  # the solver settings by name (_solver_settings.NAMES), accuracy included
     schedule_on: str
-    max_steps: int
     x0: Any
     u0: Any
     states: List[str]
     redraw_invalid: bool = False
     wind_interpolation: str = "linear"
-    method_overrides: Dict[str, Any] = field(default_factory=dict)  # method, max_order, ...
 
 
 #: Draws per case at most with redraw_invalid (then the case keeps its last, invalid draw).
@@ -187,10 +183,9 @@ def _complete(spec: _Spec, prepared: Dict[str, Any], threads=1, progress=None) -
     states = list(spec.states) + tracked_names
     b = runner.closed_loop(spec.heli, spec.controller, spec.maneuver, spec.t_final, n=prepared["n"],
                            parameters=dict(zip(prepared["keys"], prepared["values"].T)), x0=spec.x0, u0=spec.u0,
-                           noise=prepared["noise"], wind=prepared["wind"], accuracy=spec.accuracy, rtol=spec.rtol,
-                           atol=spec.atol, on_input_change=spec.on_input_change, schedule_on=spec.schedule_on,
-                           max_steps=spec.max_steps, states=states, threads=threads, progress=progress,
-                           wind_interpolation=spec.wind_interpolation, **spec.method_overrides)
+                           noise=prepared["noise"], wind=prepared["wind"], schedule_on=spec.schedule_on,
+                           states=states, threads=threads, progress=progress,
+                           wind_interpolation=spec.wind_interpolation, **spec.solver)
     met = _metrics(b, [states.index(c) for c in CHANNELS])
     return {"values": prepared["values"], "refused_draws": prepared["refused"], "x": b.x[:, :len(spec.states)],
             "u": b.u, "references": b.references, "error": met.pop("error"), "saturated": b.saturated, "u0": b.u0,
@@ -289,19 +284,15 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
     if noise is not None:
         _noise_matrix(heli, noise, 1, probe)
     _disturbances(heli, None, wind, times[:2], probe, wind_interpolation)
-    method_overrides = {k: v for k, v in (("method", method), ("max_order", max_order),
-                                          ("stability_limit_detection", stability_limit_detection),
-                                          ("max_step", max_step)) if v is not None}
-    control.closed_loop._solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps, **method_overrides)
+    solver = _settings.pick(locals())
+    control.closed_loop._solver_settings(heli, **solver)  # checked once here rather than in every task
     kept_states, kept_series = _select_outputs(heli, outputs)
     root = _root_seed(seed)
     spec = _Spec(heli=heli, controller=controller, maneuver=maneuver, t_final=float(t_final),
                  uncertain=unc, noise=noise, wind=wind,
                  entropy=root.entropy, spawn_key=tuple(root.spawn_key), pool_size=root.pool_size,
-                 accuracy=accuracy, rtol=rtol, atol=atol, on_input_change=on_input_change,
-                 schedule_on=schedule_on, max_steps=int(max_steps), x0=x0, u0=u0, states=kept_states,
-                 redraw_invalid=bool(redraw_invalid), wind_interpolation=wind_interpolation,
-                 method_overrides=method_overrides)
+                 solver=solver, schedule_on=schedule_on, x0=x0, u0=u0, states=kept_states,
+                 redraw_invalid=bool(redraw_invalid), wind_interpolation=wind_interpolation)
     parts = executors.run_chunks(_run_chunk, spec, int(n), executor, chunk_size=chunk_size, threads=threads,
                                  workers=workers, progress=progress, desc="Monte Carlo")
     r = executors.concatenate(parts)
@@ -343,7 +334,7 @@ def _dataset(xr, heli, spec: _Spec, unc, r: Dict[str, Any], times, kept_series, 
                                                    "long_name": f"drawn {key}"})
     attrs = _dataset_names.dataset_attrs(
         "SimModHeli Monte Carlo closed loop", n=int(n),
-        **run_attrs(heli, spec.controller, spec.maneuver, spec.t_final, spec.accuracy, spec.noise, spec.wind),
+        **run_attrs(heli, spec.controller, spec.maneuver, spec.t_final, spec.solver["accuracy"], spec.noise, spec.wind),
         uncertain=repr(unc) if unc is not None else "none", redraw_invalid=int(spec.redraw_invalid),
         seed_entropy=_text(spec.entropy), seed_spawn_key=_text(spec.spawn_key),
         seeds="case i: SeedSequence(seed_entropy, spawn_key).spawn(n)[i].spawn(2) = (parameters, run); "

@@ -98,3 +98,44 @@ def test_every_runner_takes_the_same_settings(heli):
         res = control.simulate_closed_loop(heli, lq, man, 0.04, **kw)
         batch = smh.batch.closed_loop(heli, lq, man, 0.04, n=1, **kw)
         np.testing.assert_array_equal(np.asarray(batch.x)[0], res.x)
+
+
+def test_the_settings_are_one_table():
+    # The C++ table (SolverSettings::fields()) is the one list: the bindings' attributes,
+    # the Python checks and every runner's keywords read it.
+    import inspect
+
+    rows = _core.SolverSettings.fields()
+    names = [r["name"] for r in rows]
+    assert names[:3] == ["accuracy", "method", "rtol"] and "atol_vector" in names and all(r["doc"] for r in rows)
+    defaults = {r["name"]: r["default"] for r in rows}
+    assert defaults["max_steps"] == 100000 and defaults["accuracy"] is None
+    s = _core.SolverSettings()
+    for r in rows:
+        value = getattr(s, r["name"])
+        assert (value.size == 0) if r["name"] == "atol_vector" else value == r["default"], r["name"]
+        assert r["name"] + "=" in repr(s)
+    assert _solver_settings.NAMES == tuple(n for n in names if n != "atol_vector")
+    assert set(_solver_settings._CHECKS) == set(_solver_settings.NAMES)
+    runners = (control.simulate_closed_loop, smh.Simulator.__init__, smh.batch.closed_loop,
+               smh.montecarlo.closed_loop)
+    for f in runners:
+        missing = set(_solver_settings.NAMES) - set(inspect.signature(f).parameters)
+        assert not missing, (f.__qualname__, missing)
+    s = _core.SolverSettings(accuracy="fast", rtol=1e-5, atol_vector=np.ones(3), on_input_change=_core.InputChange.restart)
+    assert (s.accuracy, s.rtol, s.atol, s.on_input_change) == ("fast", 1e-5, None, _core.InputChange.restart)
+    np.testing.assert_array_equal(s.atol_vector, np.ones(3))
+    assert "SolverSettings(accuracy='fast', method=None, rtol=1e-05" in repr(s)
+
+
+def test_unknown_or_mistyped_settings_are_refused_by_name():
+    with pytest.raises(ValueError, match="unknown setting 'rtoll'; the settings are accuracy, method, rtol"):
+        _core.SolverSettings(rtoll=1e-6)
+    with pytest.raises(ValueError, match=r"SolverSettings.max_order: 'three' is of the wrong type"):
+        _core.SolverSettings(max_order="three")
+    with pytest.raises(ValueError, match="accuracy = 'quick' is not one of fast, balanced, accurate"):
+        _core.SolverSettings(accuracy="quick")
+    with pytest.raises(ValueError, match=r"unknown solver setting 'rtoll'; the settings are \['accuracy'"):
+        _solver_settings.settings("fast", rtoll=1e-6)
+    with pytest.raises(ValueError, match="max_steps"):
+        _solver_settings.settings("fast", max_steps=0)

@@ -140,6 +140,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
     method, max_order, stability_limit_detection, max_step : override the preset's, as for
         simulate_closed_loop (the same solver settings).
     """
+    from .. import _solver_settings as _settings
     from ..control.closed_loop import (WIND_INTERPOLATION, _reference_array, _run_bytes, _sample_times,
                                        _solver_settings, check_budget, check_trim_start)
     from ..maneuvers import Maneuver
@@ -167,8 +168,7 @@ def closed_loop(heli, controller, references, t_final: float, n: Optional[int] =
             raise ValueError("u0 is needed with x0 (e.g. the trim point's u)")
         x0s = _stack("x0", x0, n, (len(names),))
         u0s = _stack("u0", u0, n, (4,))
-    opts, policy = _solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps, method, max_order,
-                                    stability_limit_detection, max_step)
+    opts, policy = _solver_settings(heli, **_settings.pick(locals()))
     if wind_interpolation not in WIND_INTERPOLATION:
         raise ValueError(f"wind_interpolation = {wind_interpolation!r}: expected one of {list(WIND_INTERPOLATION)}")
     interpolated = wind_interpolation != "hold"

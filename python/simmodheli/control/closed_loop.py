@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import _check, _core
 from .._check import MAX_RUN_BYTES, check_budget  # noqa: F401 (the budget, also named here)
+from .. import _solver_settings as _settings
 from .._solver_settings import ACCURACY_PRESETS as _ACCURACY_PRESETS, run_options as _run_options
 from .._tables import STATE_UNITS
 from ..ground import check_airborne
@@ -181,8 +182,7 @@ def simulate_closed_loop(heli, controller: Controller, references, t_final: floa
     noise_m, wind_m = _disturbances(heli, noise, wind, times, rng, wind_interpolation)
     signal_m = _actuator_signal(heli, actuator_signal, times.size - 1)
     core = controller.to_core(schedule_on)
-    opts, policy = _solver_settings(heli, accuracy, rtol, atol, on_input_change, max_steps, method, max_order,
-                                    stability_limit_detection, max_step)
+    opts, policy = _solver_settings(heli, **_settings.pick(locals()))
     sol = _core.simulate_closed_loop(heli.core, core, x0, u0, refs[:, :-1], noise_m, wind_m, opts,
                                      policy, raise_on_failure, WIND_INTERPOLATION[wind_interpolation], signal_m)
     m = np.asarray(sol.t).size
@@ -369,16 +369,13 @@ class _Disturbances:
         return noise_m, (nz if self.wind is None else np.asarray(self.wind(rng), dtype=float))
 
 
-def _solver_settings(heli, accuracy: str, rtol=None, atol=None, on_input_change=None,
-                     max_steps: int = 100000, method=None, max_order=None, stability_limit_detection=None,
-                     max_step=None):
+def _solver_settings(heli, accuracy: str, **given):
     """(IntegratorOptions, InputChange) of an accuracy preset for ``heli`` (a Helicopter: its
-    states set the tolerances, its rotor speed the fixed step of "fast") with the overrides:
-    one SolverSettings applied in C++ (_solver_settings.run_options)."""
+    states set the tolerances, its rotor speed the fixed step of "fast") with the overrides
+    of _solver_settings.NAMES: one SolverSettings applied in C++ (_solver_settings.run_options)."""
     if accuracy not in ACCURACY_PRESETS:
         raise ValueError(f"accuracy = {accuracy!r}: expected one of {sorted(ACCURACY_PRESETS)}")
-    return _run_options(heli, accuracy, rtol, atol, max_steps, on_input_change, method, max_order,
-                        stability_limit_detection, max_step)
+    return _run_options(heli, accuracy, **given)
 
 
 class ClosedLoopResult(SimulationResult):
