@@ -5,6 +5,8 @@
 // the table. to_python(value) is the struct's own conversion of one member's value.
 #include <pybind11/pybind11.h>
 
+#include <cstddef>
+
 #include <stdexcept>
 #include <string>
 
@@ -16,7 +18,8 @@ std::string fields_repr(const char* type, const S& s, ToPython to_python) {
   std::string out = std::string(type) + "(";
   bool first = true;
   S::fields([&](const char* name, auto member, const char*) {
-    out += (first ? "" : ", ") + std::string(name) + "=" + pybind11::repr(to_python(s.*member)).template cast<std::string>();
+    out += (first ? "" : ", ") + std::string(name) + "=" +
+           pybind11::repr(to_python(s.*member)).template cast<std::string>();
     first = false;
   });
   return out + ")";
@@ -60,6 +63,54 @@ void refuse_unknown_keywords(const char* type, const char* what, const pybind11:
       throw std::invalid_argument(std::string(type) + ": unknown " + what + " '" + key + "'; the " + what + "s are " +
                                   names);
   }
+}
+
+/// S from keywords (each field not given keeps S's default), each value converted by
+/// from_python(member, name, value); an unknown keyword is refused, listing the fields.
+template <class S, class FromPython>
+S fields_from_kwargs(const char* type, const char* what, const pybind11::kwargs& kwargs, FromPython from_python) {
+  S s;
+  std::size_t used = 0;
+  S::fields([&](const char* name, auto member, const char*) {
+    if (!kwargs.contains(name)) return;
+    from_python(s.*member, name, kwargs[pybind11::str(name)]);
+    ++used;
+  });
+  if (used < kwargs.size()) refuse_unknown_keywords<S>(type, what, kwargs);
+  return s;
+}
+
+/// A field's value by pybind11's own conversion; std::invalid_argument naming type.name.
+template <class T>
+void cast_field(T& out, const char* type, const char* name, const pybind11::handle& v) {
+  try {
+    out = v.template cast<T>();
+  } catch (const pybind11::cast_error&) {
+    throw std::invalid_argument(std::string(type) + "." + name + ": " + pybind11::repr(v).template cast<std::string>() +
+                                " is of the wrong type");
+  }
+}
+
+/// A class of S bound from its table: the keyword constructor (from_python per field), the
+/// read-only attributes and repr (to_python per field), S.fields().
+template <class S, class FromPython, class ToPython>
+void bind_field_table(pybind11::class_<S>& cls, const char* type, const char* what, FromPython from_python,
+                      ToPython to_python) {
+  cls.def(pybind11::init([type, what, from_python](const pybind11::kwargs& kwargs) {
+            return fields_from_kwargs<S>(type, what, kwargs, from_python);
+          }),
+          (std::string(type) + "(**fields): each field by name (" + type +
+           ".fields()); those not given keep their "
+           "defaults.")
+              .c_str());
+  S::fields([&](const char* name, auto member, const char* doc) {
+    cls.def_property_readonly(
+        name, [member, to_python](const S& s) { return to_python(s.*member); }, doc);
+  });
+  cls.def_static(
+      "fields", [to_python] { return fields_rows<S>(to_python); },
+      (std::string("The fields (C++ ") + type + "::fields()): dicts of name, doc and default.").c_str());
+  cls.def("__repr__", [type, to_python](const S& s) { return fields_repr(type, s, to_python); });
 }
 
 }  // namespace simmodheli::bindings

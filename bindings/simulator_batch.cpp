@@ -13,6 +13,7 @@
 #include <simmodheli/batch/simulator_batch.hpp>
 
 #include "bindings.hpp"
+#include "field_table.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
@@ -54,20 +55,6 @@ void member_view(py::class_<EnvFleet>& c, const char* name, M EnvFleet::*field, 
         return view(f.*field, self, vector);
       },
       doc);
-}
-
-// The reward and termination terms from their Python arguments (weights = 1 / scale^2).
-EnvRewardTerms reward_terms(const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
-                            double max_distance_sq) {
-  EnvRewardTerms t;
-  t.position = weights[0];
-  t.velocity = weights[1];
-  t.heading = weights[2];
-  t.rate = weights[3];
-  t.cos_tilt = cos_tilt;
-  t.altitude_band = altitude_band;
-  t.max_distance_sq = max_distance_sq;
-  return t;
 }
 
 py::array_t<bool> failed_array(const SimulatorBatch& b) {
@@ -212,6 +199,26 @@ void bind_simulator_batch(py::module_& m) {
           "X"_a, "W"_a,
           "(wind (m, 3) NED [m/s] of the filter states X (m, dim), the states one sample on for the standard "
           "normals W (m, dim)).");
+  // The fleet's settings, from their tables (EnvRewardTerms::fields(), EnvFleetSettings::fields()).
+  const auto to_python = [](const auto& v) { return py::cast(v); };
+  py::class_<EnvRewardTerms> terms(m, "EnvRewardTerms", "The environments' reward weights and termination bounds.");
+  bind_field_table(
+      terms, "EnvRewardTerms", "term",
+      [](auto& out, const char* name, const py::handle& v) { cast_field(out, "EnvRewardTerms", name, v); }, to_python);
+  py::class_<EnvFleetSettings> fleet_settings(
+      m, "EnvFleetSettings", "The configuration of an EnvFleet (envs/config.py's EnvConfig, resolved).");
+  bind_field_table(
+      fleet_settings, "EnvFleetSettings", "setting",
+      [](auto& out, const char* name, const py::handle& v) {
+        if constexpr (std::is_same_v<std::remove_reference_t<decltype(out)>, EnvGusts>) {
+          if (v.is_none()) {
+            out = EnvGusts();  // no axes: calm air
+            return;
+          }
+        }
+        cast_field(out, "EnvFleetSettings", name, v);
+      },
+      to_python);
   using ActiveMask = std::optional<py::array_t<bool, py::array::c_style | py::array::forcecast>>;
   py::class_<EnvFleet> fleet(
       m, "EnvFleet",
@@ -219,37 +226,12 @@ void bind_simulator_batch(py::module_& m) {
       "SimulatorBatch's sample, observation, reward terms, termination, truncation. The members' "
       "arrays are numpy views of the fleet's own (read and written in place).");
   fleet
-      .def(py::init([](SimulatorBatch& batch, const Eigen::Vector4d& u_trim, const Eigen::Vector4d& limit, double dt,
-                       int n_steps, const RowMatrix& reference, const std::array<int, 12>& body,
-                       const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
-                       double max_distance_sq, double action_rate_weight, std::optional<EnvGusts> gusts,
-                       const std::vector<int>& noisy, const std::vector<double>& noise_std, double noise_clip,
-                       int noise_block, const Eigen::VectorXf& high) {
-             EnvFleetSettings s;
-             s.u_trim = u_trim;
-             s.limit = limit;
-             s.dt = dt;
-             s.n_steps = n_steps;
-             s.reference = reference;
-             s.body = body;
-             s.terms = reward_terms(weights, cos_tilt, altitude_band, max_distance_sq);
-             s.action_rate_weight = action_rate_weight;
-             if (gusts) s.gusts = *gusts;
-             s.noisy = noisy;
-             s.noise_std = noise_std;
-             s.noise_clip = noise_clip;
-             s.noise_block = noise_block;
-             return std::make_unique<EnvFleet>(batch, std::move(s), high);
+      .def(py::init([](SimulatorBatch& batch, const EnvFleetSettings& settings, const Eigen::VectorXf& high) {
+             return std::make_unique<EnvFleet>(batch, settings, high);
            }),
-           py::keep_alive<1, 2>(), "batch"_a, "u_trim"_a, "limit"_a, "dt"_a, "n_steps"_a, "reference"_a, "body"_a,
-           "weights"_a, "cos_tilt"_a, "altitude_band"_a, "max_distance_sq"_a, "action_rate_weight"_a, "gusts"_a,
-           "noisy"_a, "noise_std"_a, "noise_clip"_a, "noise_block"_a, "high"_a,
-           "batch: the members' SimulatorBatch; u_trim, limit: the action's centre and scale [rad]; dt [s]; "
-           "n_steps: samples of an episode; reference (n_steps + 1, 7): position, velocity (NED), heading; body: "
-           "the state indices of u v w p q r phi theta psi x y z; weights, cos_tilt, altitude_band, "
-           "max_distance_sq: as env_evaluate; gusts: EnvGusts or None (calm); noisy, noise_std: the observations "
-           "with sensor noise and its standard deviations, clipped at noise_clip of them; noise_block: noise rows "
-           "drawn at once; high (20) float32: the observation Box's upper bounds.")
+           py::keep_alive<1, 2>(), "batch"_a, "settings"_a, "high"_a,
+           "batch: the members' SimulatorBatch; settings: EnvFleetSettings; high (20) float32: the observation "
+           "Box's upper bounds.")
       .def_property_readonly("size", &EnvFleet::size)
       .def_property_readonly("width", &EnvFleet::width, "Standard normals a member draws per step.")
       .def(
@@ -299,22 +281,19 @@ void bind_simulator_batch(py::module_& m) {
       [](const Eigen::Ref<const EnvRows>& body, const Eigen::Ref<const EnvRows>& cos,
          const Eigen::Ref<const EnvRows>& sin, const Eigen::Ref<const EnvRows>& reference,
          const Eigen::Ref<const EnvRows>& prev_action, const std::optional<EnvRows>& rate,
-         const std::array<double, 4>& weights, double cos_tilt, double altitude_band,
-         double max_distance_sq) -> py::object {
-        const EnvRewardTerms terms = reward_terms(weights, cos_tilt, altitude_band, max_distance_sq);
+         const EnvRewardTerms& terms) -> py::object {
         EnvEvaluation e = env_evaluate(body, cos, sin, reference, prev_action, rate ? &*rate : nullptr, terms);
         if (!rate) return py::cast(std::move(e.obs));
         return py::make_tuple(std::move(e.obs), std::move(e.cost), std::move(e.rate_cost), std::move(e.terminated));
       },
-      "body"_a, "cos"_a, "sin"_a, "reference"_a, "prev_action"_a, "rate"_a, "weights"_a, "cos_tilt"_a,
-      "altitude_band"_a, "max_distance_sq"_a,
+      "body"_a, "cos"_a, "sin"_a, "reference"_a, "prev_action"_a, "rate"_a, "terms"_a,
       "The environments' observations (20, m) of m members (simmodheli.envs): body (12, m) rows u v w p q r phi "
       "theta psi x y z; cos, sin (3, m) of phi theta psi (numpy's); reference (m, 7) position, velocity (NED) and "
       "heading; prev_action (m, 4). With rate (m, 4), the action rates (or None: obs alone): (obs, cost, rate_cost, "
       "terminated) with "
-      "weights (position, velocity, heading, rate) = 1 / scale^2, terminated where cos(phi) cos(theta) < cos_tilt, "
-      "|z error| > altitude_band, x/y error^2 > max_distance_sq (NaN: no bound) or the cost is not finite. The "
-      "numbers of the numpy formulas bit for bit.");
+      "the EnvRewardTerms terms: the weights (position, velocity, heading, rate) = 1 / scale^2, terminated where "
+      "cos(phi) cos(theta) < cos_tilt, |z error| > altitude_band, x/y error^2 > max_distance_sq (NaN: no bound) "
+      "or the cost is not finite. The numbers of the numpy formulas bit for bit.");
 }
 
 }  // namespace simmodheli::bindings

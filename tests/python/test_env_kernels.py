@@ -62,19 +62,42 @@ def test_env_evaluate_equals_the_numpy_formulas():
     w = (1 / 1.5 ** 2, 1 / 2.0 ** 2, 1 / 0.7 ** 2, 1 / 0.9 ** 2)
     cos_tilt, band, dist = math.cos(1.0), 40.0, 90.0
     ang = np.ascontiguousarray(xt[6:9])
-    obs, cost, rate_cost, term = _core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev, rate, w, cos_tilt,
-                                                    band, dist ** 2)
+
+    def terms(cos_tilt, band, dist_sq):
+        return _core.EnvRewardTerms(position=w[0], velocity=w[1], heading=w[2], rate=w[3], cos_tilt=cos_tilt,
+                                    altitude_band=band, max_distance_sq=dist_sq)
+
+    obs, cost, rate_cost, term = _core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev, rate,
+                                                    terms(cos_tilt, band, dist ** 2))
     o2, c2, r2, t2 = numpy_evaluate(xt, ref, prev, rate, w, cos_tilt, band, dist)
     assert np.array_equal(obs, o2, equal_nan=True)
     assert np.array_equal(cost, c2, equal_nan=True) and np.array_equal(rate_cost, r2)
     assert np.array_equal(term, t2) and term[7] and 0 < term.sum() < m
     # Without the rate: the observations alone; NaN bounds: no such termination.
-    assert np.array_equal(_core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev, None, w, cos_tilt, band, 1.0),
+    assert np.array_equal(_core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev, None, terms(cos_tilt, band, 1.0)),
                           obs, equal_nan=True)
-    _, _, _, loose = _core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev, rate, w, -2.0, math.nan, math.nan)
+    _, _, _, loose = _core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev, rate, terms(-2.0, math.nan, math.nan))
     assert list(np.flatnonzero(loose)) == [7]
     with pytest.raises(ValueError, match="expected 4, got 3"):
-        _core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev[:, :3], rate, w, cos_tilt, band, 1.0)
+        _core.env_evaluate(xt, np.cos(ang), np.sin(ang), ref, prev[:, :3], rate, terms(cos_tilt, band, 1.0))
+
+
+def test_the_fleet_settings_are_tables():
+    # EnvRewardTerms and EnvFleetSettings are bound from their C++ tables: every field by
+    # name with its default, an unknown or mistyped one refused by name.
+    rows = _core.EnvFleetSettings.fields()
+    names = [r["name"] for r in rows]
+    assert names[:4] == ["u_trim", "limit", "dt", "n_steps"] and "terms" in names and all(r["doc"] for r in rows)
+    s = _core.EnvFleetSettings(dt=0.01, noisy=[0, 3], noise_std=[0.1, 0.2], gusts=None)
+    assert (s.dt, s.noisy, s.noise_std, s.n_steps, s.gusts.dim) == (0.01, [0, 3], [0.1, 0.2], 1, 0)
+    assert "EnvFleetSettings(u_trim=" in repr(s) and "noise_block=64" in repr(s)
+    t = _core.EnvRewardTerms(position=0.5)
+    assert [r["name"] for r in _core.EnvRewardTerms.fields()][:4] == ["position", "velocity", "heading", "rate"]
+    assert (t.position, t.velocity, t.cos_tilt) == (0.5, 1.0, -1.0) and math.isnan(t.altitude_band)
+    with pytest.raises(ValueError, match="unknown setting 'dtt'; the settings are u_trim, limit, dt"):
+        _core.EnvFleetSettings(dtt=0.01)
+    with pytest.raises(ValueError, match=r"EnvRewardTerms.position: 'far' is of the wrong type"):
+        _core.EnvRewardTerms(position="far")
 
 
 @pytest.mark.parametrize("track", [0.0, 0.7])
@@ -144,9 +167,10 @@ class FormerFleet:
         ref = cfg.reference
         self.ref = np.column_stack([ref.position, ref.velocity, ref.heading])
         s = cfg.reward_scales
-        self.terms = dict(weights=(1 / s["position"] ** 2, 1 / s["velocity"] ** 2, 1 / s["heading"] ** 2,
-                                   1 / s["rate"] ** 2), cos_tilt=math.cos(cfg.max_tilt),
-                          altitude_band=float(cfg.altitude_band), max_distance_sq=float(cfg.max_distance) ** 2)
+        self.terms = _core.EnvRewardTerms(position=1 / s["position"] ** 2, velocity=1 / s["velocity"] ** 2,
+                                          heading=1 / s["heading"] ** 2, rate=1 / s["rate"] ** 2,
+                                          cos_tilt=math.cos(cfg.max_tilt), altitude_band=float(cfg.altitude_band),
+                                          max_distance_sq=float(cfg.max_distance) ** 2)
         self.high = observation_bounds(cfg)[1]
 
     def reset(self, i, x, rng, model):
@@ -163,7 +187,7 @@ class FormerFleet:
         ang = xt[6:9]
         out = _core.env_evaluate(xt, _libm(math.cos, ang), _libm(math.sin, ang),
                                  self.ref[np.minimum(self.k[idx], self.cfg.n_steps)], self.prev[idx], rate,
-                                 **self.terms)
+                                 self.terms)
         obs_t = out if rate is None else out[0]
         rp = obs_t[6:8]
         if not (rp.max() < math.pi and rp.min() >= -math.pi):

@@ -47,14 +47,18 @@ class Fleet:
         ref = cfg.reference
         s = cfg.reward_scales
         body = [self.index[s] for s in ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "z")]
-        self.core = _core.EnvFleet(
-            self.batch, cfg.u_trim, cfg.limit, cfg.dt, cfg.n_steps,
-            np.column_stack([ref.position, ref.velocity, ref.heading]), body,
-            (1.0 / s["position"] ** 2, 1.0 / s["velocity"] ** 2, 1.0 / s["heading"] ** 2, 1.0 / s["rate"] ** 2),
-            math.cos(cfg.max_tilt), math.nan if cfg.altitude_band is None else float(cfg.altitude_band),
-            math.nan if cfg.max_distance is None else float(cfg.max_distance) ** 2, cfg.action_rate_weight,
-            self.gust._core if self.gust else None, self.noisy.tolist(), cfg.noise_std[self.noisy].tolist(),
-            NOISE_CLIP, NOISE_BLOCK, observation_bounds(cfg)[1])
+        terms = _core.EnvRewardTerms(
+            position=1.0 / s["position"] ** 2, velocity=1.0 / s["velocity"] ** 2, heading=1.0 / s["heading"] ** 2,
+            rate=1.0 / s["rate"] ** 2, cos_tilt=math.cos(cfg.max_tilt),
+            altitude_band=math.nan if cfg.altitude_band is None else float(cfg.altitude_band),
+            max_distance_sq=math.nan if cfg.max_distance is None else float(cfg.max_distance) ** 2)
+        settings = _core.EnvFleetSettings(
+            u_trim=cfg.u_trim, limit=cfg.limit, dt=cfg.dt, n_steps=cfg.n_steps,
+            reference=np.column_stack([ref.position, ref.velocity, ref.heading]), body=body, terms=terms,
+            action_rate_weight=cfg.action_rate_weight, gusts=self.gust._core if self.gust else None,
+            noisy=self.noisy.tolist(), noise_std=cfg.noise_std[self.noisy].tolist(), noise_clip=NOISE_CLIP,
+            noise_block=NOISE_BLOCK)
+        self.core = _core.EnvFleet(self.batch, settings, observation_bounds(cfg)[1])
         c = self.core
         # The members' arrays: views of the C++ fleet's, read and written in place (never rebound).
         self.states, self.u_applied, self.saturated, self.wind = c.states, c.u_applied, c.saturated, c.wind

@@ -40,6 +40,25 @@ struct EnvFleetSettings {
   std::vector<double> noise_std;  ///< their standard deviations
   double noise_clip = 5.0;        ///< the noise is clipped at this many standard deviations
   int noise_block = 64;           ///< noise rows a member draws at once
+
+  /// Every setting once, with its doc: v(name, member pointer, doc). The bindings (the
+  /// keyword constructor, the attributes, repr) read it; envs/fleet.py passes each by name.
+  template <class Visitor>
+  static void fields(Visitor&& v) {
+    v("u_trim", &EnvFleetSettings::u_trim, "the action's centre [rad] (4)");
+    v("limit", &EnvFleetSettings::limit, "the actuator limits [rad] (4), > 0: the action's scale");
+    v("dt", &EnvFleetSettings::dt, "the control sample [s]");
+    v("n_steps", &EnvFleetSettings::n_steps, "samples of an episode");
+    v("reference", &EnvFleetSettings::reference, "(n_steps + 1, 7): position, velocity (NED), heading");
+    v("body", &EnvFleetSettings::body, "the state indices of u v w p q r phi theta psi x y z (12)");
+    v("terms", &EnvFleetSettings::terms, "the reward's weights and the termination bounds (EnvRewardTerms)");
+    v("action_rate_weight", &EnvFleetSettings::action_rate_weight, "the weight of the action-rate cost");
+    v("gusts", &EnvFleetSettings::gusts, "the Dryden gust filters (EnvGusts; None: calm air)");
+    v("noisy", &EnvFleetSettings::noisy, "the observations with sensor noise, ascending");
+    v("noise_std", &EnvFleetSettings::noise_std, "their standard deviations");
+    v("noise_clip", &EnvFleetSettings::noise_clip, "the noise is clipped at this many standard deviations");
+    v("noise_block", &EnvFleetSettings::noise_block, "noise rows a member draws at once");
+  }
 };
 
 /// Why a member's sample was refused (EnvFleet::refusal).

@@ -28,6 +28,19 @@ struct EnvRewardTerms {
   double cos_tilt = -1.0;
   double altitude_band = std::numeric_limits<double>::quiet_NaN();
   double max_distance_sq = std::numeric_limits<double>::quiet_NaN();
+
+  /// Every term once, with its doc: v(name, member pointer, doc) (the bindings read it).
+  template <class Visitor>
+  static void fields(Visitor&& v) {
+    v("position", &EnvRewardTerms::position, "1 / scale^2 of the position error in the cost [1/m^2]");
+    v("velocity", &EnvRewardTerms::velocity, "1 / scale^2 of the velocity error [s^2/m^2]");
+    v("heading", &EnvRewardTerms::heading, "1 / scale^2 of the heading error [1/rad^2]");
+    v("rate", &EnvRewardTerms::rate, "1 / scale^2 of the body rates [s^2/rad^2]");
+    v("cos_tilt", &EnvRewardTerms::cos_tilt, "terminate where cos(phi) cos(theta) < cos_tilt");
+    v("altitude_band", &EnvRewardTerms::altitude_band, "terminate where |z error| > altitude_band [m] (NaN: never)");
+    v("max_distance_sq", &EnvRewardTerms::max_distance_sq,
+      "terminate where x error^2 + y error^2 > max_distance_sq [m^2] (NaN: never)");
+  }
 };
 
 /// An angle wrapped to [-pi, pi): numpy's remainder(a + pi, 2 pi) - pi, bit for bit.
