@@ -18,6 +18,7 @@ add_executable(simmodheli_cpp_tests
   test_integrator.cpp
   test_integrator_contract.cpp
   test_matvec.cpp
+  test_step_doubling.cpp
   test_interrupts.cpp
   test_rk4_integrator.cpp
   test_exponential_integrator.cpp

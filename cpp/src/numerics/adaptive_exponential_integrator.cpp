@@ -30,29 +30,8 @@ constexpr long kStepsPerRejectionRelinearization = 50;
 // The amortized rule's interval doubles (up to this) after each new L that fails the step
 // the old one failed, and halves back after each that passes it.
 constexpr long kMaxStepsPerRejectionRelinearization = 50L << 6;
-// Step doubling (Hairer, Norsett & Wanner, sec. II.4): the error of two half steps of a
-// method of order p is (two halves - one step) / (2^p - 1).
-constexpr double kRichardsonDivisor = 15.0;
-// The embedded estimate decides alone again once a doubled step's one-step result was within
-// this fraction of the tolerance (its error is then about that: the difference measures it
-// to within 25 % on the reference cases, docs/integrators.md).
-constexpr double kDoublingExit = 0.2;
-// The halves' embedded estimates between two checks are scaled by the last check's ratio of
-// Richardson's estimate to them, but never by less than this (a check where the halves'
-// error vanished does not switch their test off), nor more than 1; and the next check's
-// ratio lowers the scale at most by half (one sample's low ratio does not carry alone).
-constexpr double kMinCalibration = 1.0 / 256.0;
-// The checks stay at every doubled step until this many more than one have stayed in doubling
-// mode (then every 2nd, 4th, ...): a short episode (a transient that ends within a few steps)
-// is checked at every step, so its end is found at once (measured: the skids' take-off and
-// landing took 20 % more evaluations when the checks thinned out from the first,
-// bench_accuracy.py).
-constexpr int kChecksBeforeCalibrated = 2;
-// Between two checks the next step is a check where the halves' embedded estimates say that
-// the one step's would pass: it is this many times theirs or less (2^3 where the steps are in
-// the asymptotic range, where the estimate goes as h^3; 2.3 under sensor noise, measured;
-// bench_error_estimates.py).
-constexpr double kEmbeddedPerHalving = 4.0;
+// The step-doubling mode's constants (numerics/step_doubling.hpp).
+constexpr double kRichardsonDivisor = StepDoubling::kRichardsonDivisor;
 constexpr long kUnits = 1L << AdaptiveExponentialIntegrator::kMaxRung;  // grid points a base step
 long rung_units(int k) { return 1L << (AdaptiveExponentialIntegrator::kMaxRung - k); }
 }  // namespace
@@ -91,7 +70,7 @@ void AdaptiveExponentialIntegrator::reinit(double t0, const Eigen::Ref<const Eig
   // A new point takes L again; a restart in place (an input change) keeps it and the rung.
   stale_ = stale_ || moved;
   lin_here_ = lin_here_ && !moved;
-  doubling_ = doubling_ && !moved;
+  if (moved) doubling_.end();
   n1_valid_ = false;
   half_valid_ = false;
   in_segment_ = false;
@@ -236,7 +215,7 @@ bool AdaptiveExponentialIntegrator::attempt(int k) {
     rung_ = std::min(std::max(next, k + 1), kMaxRung);
     return false;
   }
-  if (doubling_) return false;  // not trusted alone: the caller doubles this step (accepted_step)
+  if (doubling_.active()) return false;  // not trusted alone: the caller doubles this step (accepted_step)
   // Accepted: the fourth-order result; an accepted step never shortens the next one.
   accept(k, 1, h);
   rung_ = std::clamp(next, 0, k);
@@ -265,17 +244,11 @@ bool AdaptiveExponentialIntegrator::calibrated(int k) {
   double e_first = 0.0, e_second = 0.0;
   halves(k, e_first, e_second);
   half_valid_ = false;
-  const double e = calibration_ * std::max(e_first, e_second);
-  err_ = (e_first >= e_second ? err_half_ : err2_) * calibration_;
+  const double e = doubling_.scaled(e_first, e_second);
+  err_ = (e_first >= e_second ? err_half_ : err2_) * doubling_.calibration();
   passed_ = e <= 1.0;
   if (!passed_) return false;  // the caller checks these halves (doubled(k, true))
-  ++since_check_;
-  // The next step is a check (which may leave doubling mode) where the one step would now pass
-  // kDoublingExit (the halves' error is about the one step's over 2^4) or its embedded estimate
-  // would pass (kEmbeddedPerHalving): the end of the episode is found without waiting for the
-  // next check.
-  if (kRichardsonDivisor * e <= kDoublingExit || kEmbeddedPerHalving * std::max(e_first, e_second) <= 1.0)
-    since_check_ = check_interval_;
+  doubling_.halves_accepted(e, e_first, e_second);
   accept(k, 2, std::ldexp(base_h_, -(k + 1)));
   last_doubled_ = true;
   rung_ = std::clamp(rung_after(k + 1, e, 5.0) - 1, 0, k);
@@ -301,10 +274,7 @@ bool AdaptiveExponentialIntegrator::doubled(int k, bool halves_ready) {
   err_ = (x_next_ - x_one_) / kRichardsonDivisor;
   const double e = error_norm(err_, x_next_);
   // The scale of the halves' embedded estimates until the next check (calibrated()).
-  const double ratio = e / std::max(e_first, e_second);
-  const double lowest = std::max(kMinCalibration, 0.5 * calibration_);
-  calibration_ = std::isfinite(ratio) ? std::clamp(ratio, lowest, 1.0) : 1.0;
-  calibration_rung_ = k + 1;
+  doubling_.calibrate(e, e_first, e_second, k + 1);
   const int next = rung_after(k + 1, e, 5.0) - 1;  // the halves' local error ~ h^5; the rung of the one step
   if (!(e <= 1.0)) {
     rung_ = std::min(std::max(next, k + 1), kMaxRung);
@@ -314,15 +284,7 @@ bool AdaptiveExponentialIntegrator::doubled(int k, bool halves_ready) {
   }
   // Checks at every doubled step on entering doubling mode, then twice as far apart at each
   // check that stays in it.
-  const bool stays = doubling_;
-  doubling_ = kRichardsonDivisor * e > kDoublingExit;
-  // (check_interval_ counts the first checks up from 1 - kChecksBeforeCalibrated to 1.)
-  if (!(doubling_ && stays))
-    check_interval_ = 1 - kChecksBeforeCalibrated;
-  else
-    check_interval_ = check_interval_ < 1 ? check_interval_ + 1 : std::min(2 * check_interval_, kMaxCheckInterval);
-  since_check_ = 0;
-  if (!stays) calibration_ = std::isfinite(ratio) ? std::clamp(ratio, kMinCalibration, 1.0) : 1.0;
+  doubling_.check_accepted(e);
   accept(k, 2, h);
   last_doubled_ = true;
   last_checked_ = true;
@@ -342,8 +304,7 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
   // one high; and below the base step the controller, which may lengthen the next step, needs
   // Richardson's estimate (with the scaled one, measured, it kept a Monte Carlo flight's steps
   // short: 10 a sample over its last second).
-  Try next =
-      doubling_ && since_check_ + 1 < check_interval_ && k == 0 && calibration_rung_ == 1 ? Try::Calibrated : Try::One;
+  Try next = doubling_.halves_alone(k) ? Try::Calibrated : Try::One;
   for (;;) {
     bool ok = false;
     try {
@@ -372,7 +333,7 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
     }
     if (next == Try::One) {
       // The one step was not accepted: its embedded estimate failed (passed_ false), or passed
-      // where it is not trusted alone (doubling_).
+      // where it is not trusted alone (doubling_.active()).
       if (probing_) {
         // Whether the new L passed the step its predecessor failed: if not, the rejections
         // were not L's (an input jump's transient), and the amortized rule waits twice as long.
@@ -385,7 +346,7 @@ void AdaptiveExponentialIntegrator::accepted_step(const char* function) {
         ++stats_.error_test_failures;
         // Not while the steps are doubled: there the embedded estimate fails by its own excess
         // (an input jump's coning transient, whose quadratic terms no L holds).
-        if (!doubling_ && relinearize_at_rejection(rejections_here)) {
+        if (!doubling_.active() && relinearize_at_rejection(rejections_here)) {
           k = k0;
           continue;
         }

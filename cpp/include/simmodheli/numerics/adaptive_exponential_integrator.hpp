@@ -20,7 +20,7 @@
 // h^5: below the base step it overestimates 20 to 100 times (after the collective jumps of
 // sensor noise, measured: docs/integrators.md), where Richardson's is within 0.2..11 of the
 // true error. Every step is doubled from then on until the difference shows that the one
-// step alone was within kDoublingExit of the tolerance (.cpp), where the embedded estimate
+// step alone was within kDoublingExit of the tolerance (step_doubling.hpp), where the embedded estimate
 // (up to 6 times low at the base step, measured) decides alone again.
 //
 // While the steps are doubled, the one step is computed only to check them: at the first few
@@ -84,6 +84,7 @@
 #include <memory>
 
 #include "simmodheli/numerics/etdrk4_step.hpp"
+#include "simmodheli/numerics/step_doubling.hpp"
 #include "simmodheli/numerics/integrator.hpp"
 
 namespace simmodheli {
@@ -101,7 +102,7 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   static constexpr int kRejectionsBeforeRelinearization = 2;
   /// While the steps are doubled, the one step (Richardson's check) is computed at least
   /// every this many doubled steps (.cpp: from every one, doubling at each check).
-  static constexpr int kMaxCheckInterval = 16;
+  static constexpr int kMaxCheckInterval = StepDoubling::kMaxCheckInterval;
 
   /// options.method must be AdaptiveEtdrk4 (std::invalid_argument otherwise, or naming a bad
   /// option); rtol and atol (or atol_vector) are the error test's.
@@ -133,7 +134,7 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   bool last_step_checked() const { return last_checked_; }
   /// The scale of the halves' embedded estimates between two checks (the last check's ratio
   /// of Richardson's estimate to them; 1 before the first).
-  double calibration() const { return calibration_; }
+  double calibration() const { return doubling_.calibration(); }
 
  private:
   /// The phi functions kept: one step size per slot (the rungs in use).
@@ -148,12 +149,12 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   /// One accepted step on the current segment (rejected attempts retried inside).
   void accepted_step(const char* function);
   /// One step at rung k into x_next_: true if accepted (t_, x_ moved) by its embedded
-  /// estimate; false if that failed (passed_ false) or passed while doubling_. Throws
+  /// estimate; false if that failed (passed_ false) or passed while doubling_.active(). Throws
   /// RecoverableError from the right-hand side.
   bool attempt(int k);
   /// After attempt(k) left its result in x_next_ (or, with halves_ready, after calibrated(k)
   /// left the two halves): the same interval in two steps of rung k + 1, accepted if the
-  /// Richardson estimate of their error passes; sets calibration_.
+  /// Richardson estimate of their error passes; sets the doubling mode's calibration.
   bool doubled(int k, bool halves_ready);
   /// Between two checks: the two steps of rung k + 1 alone, accepted if their calibrated
   /// embedded estimates pass (false: the halves are left for doubled(k, true)).
@@ -223,13 +224,8 @@ class AdaptiveExponentialIntegrator final : public Integrator {
   bool probing_ = false;                // the next attempt is the first with an L taken at a rejection
   bool passed_ = false;                 // the last attempt's embedded estimate passed
   bool last_doubled_ = false;           // the last accepted step was doubled
-  bool doubling_ = false;               // every step is doubled (the embedded estimate failed, and the last
-                                        // doubled step's one-step result was beyond kDoublingExit, .cpp)
   bool last_checked_ = false;           // the last accepted step was doubled and checked by the one step
-  int check_interval_ = 1;              // doubled steps from one check to the next (1 .. kMaxCheckInterval)
-  int since_check_ = 0;                 // doubled steps accepted since the last check
-  double calibration_ = 1.0;            // Richardson's estimate over the halves' embedded ones at the last check
-  int calibration_rung_ = 0;            // the rung of those halves (only base steps' halves go alone: .cpp)
+  StepDoubling doubling_;               // the step-doubling mode: its checks and calibration
 
   // The first remainder, the kernel's stages and remainders, the result and the error estimate.
   Eigen::VectorXd n1_, f_, tmp_, x_next_, err_;
