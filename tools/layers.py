@@ -19,10 +19,11 @@ class Layer(NamedTuple):
 #: Python, bottom up (the modules of python/simmodheli; a package stands for its modules).
 PYTHON_LAYERS = (
     Layer("foundation", ("_core", "_check", "_equality", "_interrupts", "_io", "_plotting", "_tables", "_version",
-                         "_solver_settings", "_accuracy_groups", "_parameter_keys", "_dataset", "cmake_dir"),
+                         "_solver_settings", "_disturbances", "_accuracy_groups", "_parameter_keys", "_dataset",
+                         "cmake_dir"),
           "the compiled core and the private helpers every module shares: argument checks, capped reads "
           "and atomic writes, the state and option tables, the names and units of Datasets, solver settings, "
-          "matplotlib's backend, where the installed C++ package is"),
+          "a run's noise and wind draws, matplotlib's backend, where the installed C++ package is"),
     Layer("components", ("parameters", "mass_properties", "servos", "ground", "wind", "results", "maneuvers"),
           "airframe parameters and presets, the Python sides of the components, wind, manoeuvres, "
           "the result container"),

@@ -37,7 +37,8 @@ from . import _dataset as _dataset_names
 from . import _solver_settings as _settings
 from . import control
 from .batch import executors, runner
-from .control.closed_loop import (_Disturbances, _disturbances, _noise_matrix, _reference_array, _sample_times,
+from ._disturbances import Disturbances, disturbances, noise_matrix
+from .control.closed_loop import (_reference_array, _sample_times,
                                    check_trim_start, run_attrs, tracking_error, tracking_metrics)
 from .control.design import ERROR_NAMES, REFERENCE_NAMES, TRACKED
 from .uncertainty import Uncertainty
@@ -139,13 +140,13 @@ def _case_inputs(spec: _Spec, start: int, stop: int, unc: Optional[Uncertainty],
     noise = np.empty((m, spec.heli.n_states, times.size - 1)) if spec.noise is not None else None
     wind = None
     root = np.random.SeedSequence(spec.entropy, spawn_key=spec.spawn_key, pool_size=spec.pool_size)
-    disturbances = _Disturbances(spec.heli, spec.noise, spec.wind, times, spec.wind_interpolation)
+    prepared = Disturbances(spec.heli, spec.noise, spec.wind, times, spec.wind_interpolation)
     for j, i in enumerate(range(start, stop)):
         param_seed, run_seed = case_seeds(root, i)
         if unc is not None:
             drawn, refused[j] = _draw(spec, unc, param_seed)
             values[j] = [drawn[k] for k in keys]
-        _, wm = disturbances.draw(np.random.default_rng(run_seed), noise_out=noise[j] if noise is not None else None)
+        _, wm = prepared.draw(np.random.default_rng(run_seed), noise_out=noise[j] if noise is not None else None)
         if spec.wind is not None:
             if wind is None:
                 wind = np.empty((m,) + wm.shape)
@@ -282,8 +283,8 @@ def closed_loop(heli, controller, maneuver, n: int, uncertain=None, noise=None, 
     _reference_array(maneuver, times, 0.0, 0.0)
     probe = np.random.default_rng(0)
     if noise is not None:
-        _noise_matrix(heli, noise, 1, probe)
-    _disturbances(heli, None, wind, times[:2], probe, wind_interpolation)
+        noise_matrix(heli, noise, 1, probe)
+    disturbances(heli, None, wind, times[:2], probe, wind_interpolation)
     solver = _settings.pick(locals())
     control.closed_loop._solver_settings(heli, **solver)  # checked once here rather than in every task
     kept_states, kept_series = _select_outputs(heli, outputs)

@@ -35,12 +35,9 @@ KNOWN_PRIVATE = {
     "batch.runner: control.closed_loop._run_bytes",
     "batch.runner: control.closed_loop._sample_times",
     "batch.runner: control.closed_loop._solver_settings",
-    "montecarlo: control.closed_loop._disturbances",
-    "montecarlo: control.closed_loop._noise_matrix",
     "montecarlo: control.closed_loop._reference_array",
     "montecarlo: control.closed_loop._sample_times",
     "montecarlo: control.closed_loop._solver_settings",
-    "sysid.flight: control.closed_loop._disturbances",
 }
 
 

@@ -11,6 +11,7 @@ from typing import Dict, Optional, Sequence, Union
 import numpy as np
 
 from .. import _check
+from .._disturbances import disturbances
 from ..control import closed_loop as _loop
 from ..control.design import LQController, ScheduledController
 from ..trim import TrimPoint
@@ -222,7 +223,7 @@ def _open_loop(heli, tp, injected, T, state_noise, wind, seed, accuracy):
     n_all = injected.shape[1]
     times = np.arange(n_all + 1) * T
     rng = np.random.default_rng(seed)
-    noise_m, wind_m = _loop._disturbances(heli, state_noise, wind, times, rng, "hold")
+    noise_m, wind_m = disturbances(heli, state_noise, wind, times, rng, "hold")
     u = np.tile(np.asarray(tp.u, dtype=float)[:, None], (1, n_all))
     u[:4] += injected
     lo = -np.array([heli.params[f"limit_{k}"] for k in list(heli.input_names)[:4]])
