@@ -35,7 +35,7 @@ TEST(StepDoubling, ChecksThinOutWhileTheModeStays) {
     EXPECT_EQ(d.check_interval(), want);
     int alone = 0;
     while (d.halves_alone(0)) {
-      EXPECT_FALSE(d.halves_alone(1));  // only at the base step
+      EXPECT_FALSE(d.halves_alone(1));   // only at the base step
       d.halves_accepted(0.5, 0.5, 0.5);  // neither passes: no early check
       ++alone;
       ASSERT_LT(alone, StepDoubling::kMaxCheckInterval);

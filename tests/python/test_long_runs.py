@@ -23,7 +23,7 @@ def loop():
 def _core_run(loop, n_samples, **kw):
     h, tp, lq = loop
     refs = np.tile(np.array([[tp.x[h.state_index("z")]], [0.0], [2.0], [0.0]]), (1, n_samples))
-    opts, policy = cl._solver_settings(h, "fast", None, None, None, 100000, None, None, None, None)
+    opts, policy = cl._solver_settings(h, "fast", max_steps=100000)
     return _core.simulate_closed_loop(h.core, lq.to_core("reference"), tp.x, tp.u, refs, np.zeros((0, 0)),
                                       np.zeros((0, 0)), opts, policy, **kw)
 
