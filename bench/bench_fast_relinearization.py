@@ -43,8 +43,7 @@ def case(name):
 
 
 def run(heli, x0, U, threshold=None, **kw):
-    opts, policy = run_options(heli, kw.pop("accuracy", None), kw.pop("rtol", None), kw.pop("atol", None),
-                               10 ** 7, kw.pop("on_input_change", None), kw.pop("method", None))
+    opts, policy = run_options(heli, max_steps=10 ** 7, **kw)  # kw: solver settings by name
     if threshold is not None:
         opts.relinearization_threshold = threshold
     sim = _core.Simulator(heli.core, x0, 0.0, opts, policy)
