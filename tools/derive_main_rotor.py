@@ -275,6 +275,13 @@ def horner_loads(hub_u):
     return out
 
 
+def flap_forcing(flap_h):
+    """(lhs, expr) of flap_forcing_hub: (gamma/8) (B_theta theta + B_omega omega + B_lambda lambda)."""
+    F = gamma / 8 * (flap_h["B_theta"] * sp.Matrix(THETA) + flap_h["B_omega"] * sp.Matrix(OMEGA)
+                     + flap_h["B_lambda"] * sp.Matrix(LAMBDA))
+    return [(f"out[{i}]", sp.collect(sp.expand(F[i]), gamma)) for i in range(3)]
+
+
 def thrust_inflow_coefficients(hub_h):
     """[C_T at zero inflow, dC_T/dlambda0, dC_T/dlambda1c, dC_T/dlambda1s] of hub_loads_hub."""
     ct = hub_h["CT"]
@@ -564,7 +571,15 @@ def run_checks_hub(flap, hub, flap_h, hub_h, fb, fbk, verbose=True):
 
 # ----------------------------------------------------------------------------- C++ output
 class ScalarPrinter(CXX17CodePrinter):
-    """Prints for a generic scalar S: only + - * /, integer powers as products, double literals."""
+    """Prints for a generic scalar S: only + - * /, integer powers as products, double literals;
+    the symbols named in `fields` as the members of the input struct `in` (in.mu_x)."""
+
+    def __init__(self, fields=()):
+        super().__init__()
+        self.fields = frozenset(fields)
+
+    def _print_Symbol(self, expr):
+        return f"in.{expr.name}" if expr.name in self.fields else super()._print_Symbol(expr)
 
     def _print_Pow(self, expr):
         base, exp = expr.as_base_exp()
@@ -590,18 +605,21 @@ class ScalarPrinter(CXX17CodePrinter):
 _printer = ScalarPrinter()
 
 
-def cxx(expr) -> str:
-    return _printer.doprint(expr)
+def cxx(expr, printer=_printer) -> str:
+    return printer.doprint(expr)
 
 
-def emit_block(assignments, indent="  ", prefix="x"):
-    """assignments: list of (lhs C++ string, sympy expr); returns C++ lines using one CSE pass.
+def emit_block(assignments, indent="  ", prefix="x", fields=()):
+    """assignments: list of (lhs C++ string, sympy expr); returns C++ lines using one CSE pass,
+    the symbols named in `fields` read from the input struct (in.name).
 
     Long sums are accumulated term by term into named temporaries (``S acc = a; acc += b;``):
     for an expression-template scalar such as Eigen's AutoDiffScalar one statement of n terms
     builds a nested derivative expression whose evaluation copies sub-trees, O(n^2); the
     accumulation is linear. For double it makes no difference.
     """
+    printer = ScalarPrinter(fields) if fields else _printer
+    cxx = printer.doprint
     exprs = [e for _, e in assignments]
     syms = sp.numbered_symbols(prefix)
     repl, reduced = sp.cse(exprs, symbols=syms, optimizations="basic")
@@ -722,8 +740,7 @@ HubLoadCoefficients<S> hub_loads(const HubLoadInput<S>& in) {
 }  // namespace simmodheli::closed_form
 """
     body1 = "\n".join(emit_block(fl)) + "\n"
-    body2 = ("\n".join(_unpack(fields, hl)) + "\n  HubLoadCoefficients<S> out;\n"
-             + "\n".join(emit_block(hl)) + "\n")
+    body2 = "  HubLoadCoefficients<S> out;\n" + "\n".join(emit_block(hl, fields=fields)) + "\n"
     return head + body1 + mid + body2 + tail
 
 
@@ -737,25 +754,17 @@ def _matrix_assignments(mats, names):
     return out
 
 
-def _unpack(fields, exprs):
-    used = {x.name for _, e in exprs for x in e.free_symbols}
-    return [(f"  const S& {f} = in.{f};" if f in used
-             else f"  [[maybe_unused]] const S& {f} = in.{f};  // unused") for f in fields]
-
-
 def generate_hub_axes(flap_h, hub_h, fbk) -> str:
     fl = _matrix_assignments(flap_h, ("C", "K", "B_theta", "B_omega", "B_lambda"))
-    hl = [(f"out.{n}", sp.collect(hub_h[n], [sigma, lift_slope, cd0]))
-          for n in ("CX", "CY", "CT", "CQ")]
     fields = ["mu_x", "mu_y", "mu_z", "lambda0", "lambda1c", "lambda1s", "pbar", "qbar",
               "theta0", "theta1c", "theta1s", "theta_tw", "beta0", "beta1c", "beta1s",
               "dbeta0", "dbeta1c", "dbeta1s", "sigma", "lift_slope", "cd0"]
-    ct = [("const S CT", hl[2][1])]
     harm = [(f"const S {k}", v) for k, v in up_harmonics().items()]
     loads = horner_loads(derive_hub_loads_in_harmonics())
     tic = [(f"out[{i}]", sp.collect(e, [sigma, lift_slope]))
            for i, e in enumerate(thrust_inflow_coefficients(hub_h))]
     fb = _matrix_assignments(fbk, ("C", "K", "B_theta", "B_omega", "B_lambda"))
+    forcing = flap_forcing(flap_h)
     return f"""
 // ============================================================================ hub axes
 // The same rotor in HUB (shaft) axes: x forward, y starboard, z down, with the in-plane
@@ -782,6 +791,19 @@ FlapMatrices<S> flap_matrices_hub(const S& mu_x, const S& mu_y, const S& gamma,
   return out;
 }}
 
+/// The flap equation's forcing (gamma/8) [B_theta (theta0, theta1c, theta1s, theta_tw)
+/// + B_omega (pbar, qbar) + B_lambda (mu_z, lambda0, lambda1c, lambda1s)] of flap_matrices_hub,
+/// expanded: the model's every evaluation, without forming the matrices.
+template <class S>
+Eigen::Matrix<S, 3, 1> flap_forcing_hub(const S& mu_x, const S& mu_y, const S& gamma, const S& theta0,
+                                        const S& theta1c, const S& theta1s, const S& theta_tw, const S& pbar,
+                                        const S& qbar, const S& mu_z, const S& lambda0, const S& lambda1c,
+                                        const S& lambda1s) {{
+  Eigen::Matrix<S, 3, 1> out;
+{chr(10).join(emit_block(forcing))}
+  return out;
+}}
+
 template <class S>
 struct HubLoadInputHub {{
   S mu_x, mu_y, mu_z, lambda0, lambda1c, lambda1s, pbar, qbar;
@@ -795,12 +817,11 @@ struct HubLoadInputHub {{
 /// CY along hub x and y; torque as hub_loads.
 template <class S>
 HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {{
-{chr(10).join(_unpack(fields, hl))}
   // U_P = up0 + up0c cos psi + up0s sin psi + up0c2 cos 2psi + up0s2 sin 2psi
   //       + r (up1 + up1c cos psi + up1s sin psi); the loads in Horner's scheme in them
-{chr(10).join(emit_block(harm, prefix="h"))}
+{chr(10).join(emit_block(harm, prefix="h", fields=fields))}
   HubLoadCoefficients<S> out;
-{chr(10).join(emit_block(loads))}
+{chr(10).join(emit_block(loads, fields=fields))}
   return out;
 }}
 
@@ -809,18 +830,17 @@ HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {{
 /// (both checked by the generator), so these four numbers give C_T at every inflow.
 template <class S>
 Eigen::Matrix<S, 4, 1> thrust_inflow_coefficients_hub(const HubLoadInputHub<S>& in) {{
-{chr(10).join(_unpack(fields, tic))}
   Eigen::Matrix<S, 4, 1> out;
-{chr(10).join(emit_block(tic))}
+{chr(10).join(emit_block(tic, fields=fields))}
   return out;
 }}
 
-/// The thrust coefficient CT of hub_loads_hub alone: the inflow iteration needs only it.
+/// The thrust coefficient CT of hub_loads_hub alone (the inflow iteration needs only it), from
+/// its affine form in the inflow.
 template <class S>
 S thrust_coefficient_hub(const HubLoadInputHub<S>& in) {{
-{chr(10).join(_unpack(fields, ct))}
-{chr(10).join(emit_block(ct))}
-  return CT;
+  const Eigen::Matrix<S, 4, 1> c = thrust_inflow_coefficients_hub(in);
+  return c[0] + c[1] * in.lambda0 + c[2] * in.lambda1c + c[3] * in.lambda1s;
 }}
 
 // ============================================================================ flybar

@@ -106,6 +106,24 @@ TEST(Helicopter, TailRotorCantTiltsTheThrustUp) {
   }
 }
 
+// The generated flap forcing (the main rotor's, every evaluation) is the flap matrices'
+// (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], in hover and forward flight.
+TEST(Helicopter, FlapForcingIsTheMatricesProduct) {
+  double worst = 0.0;
+  for (double mux : {0.0, 0.08, -0.3})
+    for (double muy : {0.0, 0.05, -0.2}) {
+      const double gamma = 3.7, lb2 = 1.2;
+      const Eigen::Vector4d th(0.11, -0.02, 0.015, -0.08), la(-0.01, 0.05, 0.012, -0.007);
+      const Eigen::Vector2d om(0.003, -0.004);
+      const closed_form::FlapMatrices<double> fm = closed_form::flap_matrices_hub<double>(mux, muy, gamma, lb2);
+      const Eigen::Vector3d want = gamma / 8.0 * (fm.B_theta * th + fm.B_omega * om + fm.B_lambda * la);
+      const Eigen::Vector3d got = closed_form::flap_forcing_hub<double>(mux, muy, gamma, th[0], th[1], th[2], th[3],
+                                                                        om[0], om[1], la[0], la[1], la[2], la[3]);
+      worst = std::max(worst, (got - want).cwiseAbs().maxCoeff() / want.cwiseAbs().maxCoeff());
+    }
+  EXPECT_LE(worst, 1e-14);
+}
+
 TEST(Helicopter, StateNamesAndSizes) {
   Helicopter full(xcell60_parameters());
   EXPECT_EQ(full.n_states(), 22);

@@ -199,7 +199,7 @@ class MainRotor {
       flap = &own;
     }
     const closed_form::FlapMatrices<T>& fm = flap->fm;
-    const Eigen::Matrix<T, 3, 1> f = forcing<T>(in, fm, lambda0, out.lambda1c, out.lambda1s);
+    const Eigen::Matrix<T, 3, 1> f = forcing<T>(in, lambda0, out.lambda1c, out.lambda1s);
     Eigen::Matrix<T, 3, 1> dbeta;
     if (flapping_ == FlappingModel::QuasiSteady) {
       out.beta = flap->k_inv * f;  // eq. (5)
@@ -235,7 +235,7 @@ class MainRotor {
     Eigen::Matrix<T, 3, 1> beta, dbeta;
     if (flapping_ == FlappingModel::QuasiSteady) {
       const closed_form::FlapMatrices<T> fm = flap_matrices<T>(in);
-      beta = fm.K.inverse() * forcing<T>(in, fm, lambda0, l1c, l1s);
+      beta = fm.K.inverse() * forcing<T>(in, lambda0, l1c, l1s);
       dbeta.setZero();
     } else {
       beta << in.beta0, in.beta1c, in.beta1s;
@@ -253,8 +253,14 @@ class MainRotor {
   /// inflow iteration only the wake skew's few operations.
   template <class S>
   Eigen::Vector4d thrust_inflow_coefficients(const MainRotorInput<S>& in) const {
-    MainRotorInput<double> dv;
-    cast_values(in, dv);
+    MainRotorInput<double> values;
+    if constexpr (!std::is_same_v<S, double>) cast_values(in, values);
+    const MainRotorInput<double>& dv = [&]() -> const MainRotorInput<double>& {
+      if constexpr (std::is_same_v<S, double>)
+        return in;  // no copy for doubles
+      else
+        return values;
+    }();
     Eigen::Vector3d beta = Eigen::Vector3d::Zero(), dbeta = Eigen::Vector3d::Zero();
     if (flapping_ != FlappingModel::QuasiSteady) {
       beta << dv.beta0, dv.beta1c, dv.beta1s;
@@ -308,27 +314,35 @@ class MainRotor {
       const S l_oge = solve_inflow<S>(ge_values, ge_s, mu2, in.mu_z, ct_guess, "main rotor inflow").second;
       lambda0 = ground_effect_inflow<S>(l_oge, mu2, in.ground);
     }
-    if constexpr (plain)
-      return with_loads<S>(in, at_inflow<S>(in, lambda0, nullptr, nullptr, &flap));
-    else
-      return with_loads<S>(in, at_inflow<S>(in, lambda0));
+    MainRotorOutput<S> out = [&] {
+      if constexpr (plain)
+        return at_inflow<S>(in, lambda0, nullptr, nullptr, &flap);
+      else
+        return at_inflow<S>(in, lambda0);
+    }();
+    with_loads<S>(in, out);
+    return out;
   }
 
   /// The same at a given inflow (the dynamic inflow's states, dynamic_inflow.hpp): the
   /// uniform lambda0 with the quasi-steady wake skew, or with the first harmonics given.
   template <class S>
   MainRotorOutput<S> at_state_inflow(const MainRotorInput<S>& in, const S& lambda0) const {
-    return with_loads<S>(in, at_inflow<S>(in, lambda0));
+    MainRotorOutput<S> out = at_inflow<S>(in, lambda0);
+    with_loads<S>(in, out);
+    return out;
   }
   template <class S>
   MainRotorOutput<S> at_state_inflow(const MainRotorInput<S>& in, const S& lambda0, const S& l1c, const S& l1s) const {
-    return with_loads<S>(in, at_inflow<S>(in, lambda0, &l1c, &l1s));
+    MainRotorOutput<S> out = at_inflow<S>(in, lambda0, &l1c, &l1s);
+    with_loads<S>(in, out);
+    return out;
   }
 
  private:
-  /// The hub loads of at_inflow's output, at the centre of mass in body axes.
+  /// The hub loads of at_inflow's output, at the centre of mass in body axes (in place).
   template <class S>
-  MainRotorOutput<S> with_loads(const MainRotorInput<S>& in, MainRotorOutput<S> out) const {
+  void with_loads(const MainRotorInput<S>& in, MainRotorOutput<S>& out) const {
     const S lambda0 = out.lambda0;
     const S q = in.rho * in.area_tip2;
     // Hub loads, mirrored frame: thrust along -z, in-plane forces; spring moments (eq. 12)
@@ -349,7 +363,6 @@ class MainRotor {
     out.loads.force = f;
     out.loads.moment = m + hub_.cast<S>().cross(f);
     out.induced_velocity = lambda0 * in.tip_speed;
-    return out;
   }
 
   /// A body-axes vector in hub axes.
@@ -382,15 +395,12 @@ class MainRotor {
     return out;
   }
 
-  /// (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], eq. (4)'s right side.
+  /// (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], eq. (4)'s right side
+  /// (the generated expansion, without the matrices).
   template <class T>
-  Eigen::Matrix<T, 3, 1> forcing(const MainRotorInput<T>& in, const closed_form::FlapMatrices<T>& fm, const T& lambda0,
-                                 const T& l1c, const T& l1s) const {
-    const Eigen::Matrix<T, 4, 1> th(in.theta0, in.theta1c, in.theta1s, T(p_.mr_twist));
-    const Eigen::Matrix<T, 2, 1> om(in.pbar, in.qbar);
-    const Eigen::Matrix<T, 4, 1> la(in.mu_z, lambda0, l1c, l1s);
-    const T gamma = in.rho * T(lock_per_density_);
-    return (gamma / T(8.0)) * (fm.B_theta * th + fm.B_omega * om + fm.B_lambda * la);
+  Eigen::Matrix<T, 3, 1> forcing(const MainRotorInput<T>& in, const T& lambda0, const T& l1c, const T& l1s) const {
+    return closed_form::flap_forcing_hub<T>(in.mu_x, in.mu_y, in.rho * T(lock_per_density_), in.theta0, in.theta1c,
+                                            in.theta1s, T(p_.mr_twist), in.pbar, in.qbar, in.mu_z, lambda0, l1c, l1s);
   }
 
   template <class T>

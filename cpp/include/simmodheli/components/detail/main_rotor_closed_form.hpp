@@ -121,6 +121,69 @@ FlapMatrices<S> flap_matrices_hub(const S& mu_x, const S& mu_y, const S& gamma,
   return out;
 }
 
+/// The flap equation's forcing (gamma/8) [B_theta (theta0, theta1c, theta1s, theta_tw)
+/// + B_omega (pbar, qbar) + B_lambda (mu_z, lambda0, lambda1c, lambda1s)] of flap_matrices_hub,
+/// expanded: the model's every evaluation, without forming the matrices.
+template <class S>
+Eigen::Matrix<S, 3, 1> flap_forcing_hub(const S& mu_x, const S& mu_y, const S& gamma, const S& theta0,
+                                        const S& theta1c, const S& theta1s, const S& theta_tw, const S& pbar,
+                                        const S& qbar, const S& mu_z, const S& lambda0, const S& lambda1c,
+                                        const S& lambda1s) {
+  Eigen::Matrix<S, 3, 1> out;
+  const S x0 = 15.0*theta0;
+  const S x1 = 12.0*theta_tw;
+  const S x2 = 10.0*mu_y;
+  const S x3 = 10.0*mu_x;
+  const S x4 = (mu_x*mu_x);
+  const S x5 = 10.0*theta_tw;
+  const S x6 = (mu_y*mu_y);
+  const S x7 = 6.0*theta1c;
+  const S x8 = 12.0*mu_y;
+  const S x9 = 16.0*theta0;
+  const S x10 = 6.0*theta1s;
+  const S x11 = mu_x*mu_y;
+  const S x12 = ((1.0/48.0))*gamma;
+  const S x13 = 12.0*mu_x;
+  S acc0 = x0;
+  acc0 += x1;
+  acc0 += -20.0*lambda0;
+  acc0 += 20.0*mu_z;
+  acc0 += x0*x4;
+  acc0 += x0*x6;
+  acc0 += qbar*x2;
+  acc0 += pbar*x3;
+  acc0 += x4*x5;
+  acc0 += x5*x6;
+  acc0 += -lambda1c*x2;
+  acc0 += -lambda1s*x3;
+  acc0 += 20.0*mu_x*theta1s;
+  acc0 += 20.0*mu_y*theta1c;
+  out[0] = ((1.0/120.0))*acc0*gamma;
+  S acc1 = x7;
+  acc1 += -6.0*lambda1c;
+  acc1 += 6.0*qbar;
+  acc1 += mu_y*x1;
+  acc1 += x10*x11;
+  acc1 += mu_z*x8;
+  acc1 += mu_y*x9;
+  acc1 += -lambda0*x8;
+  acc1 += 3.0*theta1c*x4;
+  acc1 += 9.0*theta1c*x6;
+  out[1] = acc1*x12 + 2.0*pbar;
+  S acc2 = x10;
+  acc2 += -6.0*lambda1s;
+  acc2 += 6.0*pbar;
+  acc2 += mu_x*x1;
+  acc2 += x11*x7;
+  acc2 += mu_z*x13;
+  acc2 += mu_x*x9;
+  acc2 += -lambda0*x13;
+  acc2 += 3.0*theta1s*x6;
+  acc2 += 9.0*theta1s*x4;
+  out[2] = acc2*x12 - 2.0*qbar;
+  return out;
+}
+
 template <class S>
 struct HubLoadInputHub {
   S mu_x, mu_y, mu_z, lambda0, lambda1c, lambda1s, pbar, qbar;
@@ -134,53 +197,32 @@ struct HubLoadInputHub {
 /// CY along hub x and y; torque as hub_loads.
 template <class S>
 HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {
-  const S& mu_x = in.mu_x;
-  const S& mu_y = in.mu_y;
-  const S& mu_z = in.mu_z;
-  const S& lambda0 = in.lambda0;
-  const S& lambda1c = in.lambda1c;
-  const S& lambda1s = in.lambda1s;
-  const S& pbar = in.pbar;
-  const S& qbar = in.qbar;
-  const S& theta0 = in.theta0;
-  const S& theta1c = in.theta1c;
-  const S& theta1s = in.theta1s;
-  const S& theta_tw = in.theta_tw;
-  const S& beta0 = in.beta0;
-  const S& beta1c = in.beta1c;
-  const S& beta1s = in.beta1s;
-  const S& dbeta0 = in.dbeta0;
-  const S& dbeta1c = in.dbeta1c;
-  const S& dbeta1s = in.dbeta1s;
-  const S& sigma = in.sigma;
-  const S& lift_slope = in.lift_slope;
-  const S& cd0 = in.cd0;
   // U_P = up0 + up0c cos psi + up0s sin psi + up0c2 cos 2psi + up0s2 sin 2psi
   //       + r (up1 + up1c cos psi + up1s sin psi); the loads in Horner's scheme in them
-  const S h0 = beta1c*mu_x;
-  S hacc0 = mu_z;
-  hacc0 += -lambda0;
+  const S h0 = in.beta1c*in.mu_x;
+  S hacc0 = in.mu_z;
+  hacc0 += -in.lambda0;
   hacc0 += -(1.0/2.0)*h0;
-  hacc0 += ((1.0/2.0))*beta1s*mu_y;
+  hacc0 += ((1.0/2.0))*in.beta1s*in.mu_y;
   const S up0 = hacc0;
-  const S up0c = -beta0*mu_x;
-  const S up0s = beta0*mu_y;
-  const S up0c2 = -(1.0/2.0)*beta1s*mu_y - (1.0/2.0)*h0;
-  const S up0s2 = ((1.0/2.0))*(beta1c*mu_y - beta1s*mu_x);
-  const S up1 = -dbeta0;
-  S hacc1 = qbar;
-  hacc1 += -beta1s;
-  hacc1 += -dbeta1c;
-  hacc1 += -lambda1c;
+  const S up0c = -in.beta0*in.mu_x;
+  const S up0s = in.beta0*in.mu_y;
+  const S up0c2 = -(1.0/2.0)*in.beta1s*in.mu_y - (1.0/2.0)*h0;
+  const S up0s2 = ((1.0/2.0))*(in.beta1c*in.mu_y - in.beta1s*in.mu_x);
+  const S up1 = -in.dbeta0;
+  S hacc1 = in.qbar;
+  hacc1 += -in.beta1s;
+  hacc1 += -in.dbeta1c;
+  hacc1 += -in.lambda1c;
   const S up1c = hacc1;
-  S hacc2 = beta1c;
-  hacc2 += pbar;
-  hacc2 += -dbeta1s;
-  hacc2 += -lambda1s;
+  S hacc2 = in.beta1c;
+  hacc2 += in.pbar;
+  hacc2 += -in.dbeta1s;
+  hacc2 += -in.lambda1s;
   const S up1s = hacc2;
   HubLoadCoefficients<S> out;
-  const S x0 = 24.0*cd0;
-  const S x1 = 6.0*theta1c;
+  const S x0 = 24.0*in.cd0;
+  const S x1 = 6.0*in.theta1c;
   const S x2 = 24.0*up0c;
   const S x3 = 12.0*up0s2;
   const S x4 = 2.0*up0s + up1s;
@@ -188,64 +230,64 @@ HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {
   const S x6 = 12.0*up0c2;
   const S x7 = 3.0*up0s;
   const S x8 = 2.0*up1s + x7;
-  const S x9 = 4.0*theta0;
+  const S x9 = 4.0*in.theta0;
   const S x10 = 4.0*up0s + 3.0*up1s;
-  const S x11 = theta_tw*x10;
+  const S x11 = in.theta_tw*x10;
   const S x12 = 8.0*up1;
   const S x13 = 3.0*up0c2;
   const S x14 = 4.0*up1;
   const S x15 = 6.0*up0 + x14;
   const S x16 = -x13 + x15;
-  const S x17 = 2.0*theta1s;
+  const S x17 = 2.0*in.theta1s;
   const S x18 = 2.0*up0s2;
   const S x19 = 2.0*up0c + up1c;
-  S acc0 = theta_tw*x18;
-  acc0 += theta1s*x19;
-  acc0 += theta1c*x4;
+  S acc0 = in.theta_tw*x18;
+  acc0 += in.theta1s*x19;
+  acc0 += in.theta1c*x4;
   acc0 += up0s2*x9;
   const S x20 = acc0;
-  const S x21 = 3.0*mu_y;
+  const S x21 = 3.0*in.mu_y;
   const S x22 = x17 + x4;
-  const S x23 = 2.0*theta0;
-  const S x24 = theta_tw + x23;
-  const S x25 = mu_y*x24;
-  const S x26 = 2.0*theta1c;
+  const S x23 = 2.0*in.theta0;
+  const S x24 = in.theta_tw + x23;
+  const S x25 = in.mu_y*x24;
+  const S x26 = 2.0*in.theta1c;
   const S x27 = x19 + x26;
-  const S x28 = 3.0*mu_x*(2.0*x25 + x27) + 3.0*mu_y*x22 + 3.0*x18;
-  const S x29 = theta1c*x19;
-  const S x30 = theta1s*x4;
+  const S x28 = 3.0*in.mu_x*(2.0*x25 + x27) + 3.0*in.mu_y*x22 + 3.0*x18;
+  const S x29 = in.theta1c*x19;
+  const S x30 = in.theta1s*x4;
   const S x31 = 2.0*up0 + up1;
-  const S x32 = 12.0*theta0;
-  const S x33 = 2.0*theta_tw;
+  const S x32 = 12.0*in.theta0;
+  const S x33 = 2.0*in.theta_tw;
   const S x34 = 4.0*up1c;
-  const S x35 = 3.0*mu_x;
-  const S x36 = 9.0*mu_y;
+  const S x35 = 3.0*in.mu_x;
+  const S x36 = 9.0*in.mu_y;
   const S x37 = 6.0*up0c2;
   const S x38 = 12.0*up0;
   const S x39 = x37 + x38;
-  const S x40 = 8.0*theta_tw + 6.0*up1 + x32;
-  const S x41 = 2.0*beta0;
-  const S x42 = mu_x*x24 + x22;
+  const S x40 = 8.0*in.theta_tw + 6.0*up1 + x32;
+  const S x41 = 2.0*in.beta0;
+  const S x42 = in.mu_x*x24 + x22;
   const S x43 = x35*x42;
   const S x44 = x25 + x27;
-  const S x45 = 6.0*theta_tw;
-  const S x46 = 8.0*theta0 + x12 + x45;
-  const S x47 = ((1.0/96.0))*sigma;
-  const S x48 = theta1s*up0s2;
+  const S x45 = 6.0*in.theta_tw;
+  const S x46 = 8.0*in.theta0 + x12 + x45;
+  const S x47 = ((1.0/96.0))*in.sigma;
+  const S x48 = in.theta1s*up0s2;
   const S x49 = 3.0*up0c;
   const S x50 = 2.0*up1c + x49;
   const S x51 = 4.0*up0c + 3.0*up1c;
-  const S x52 = theta_tw*x51;
+  const S x52 = in.theta_tw*x51;
   const S x53 = x13 + x15;
   const S x54 = 4.0*up1s;
-  const S x55 = 9.0*mu_x;
+  const S x55 = 9.0*in.mu_x;
   const S x56 = -x37 + x38;
   const S x57 = x21*x44;
   S acc1 = x34;
-  acc1 += 4.0*theta1c;
+  acc1 += 4.0*in.theta1c;
   acc1 += 6.0*up0c;
-  acc1 += x35*(mu_x*theta1c + mu_y*x17 + x18);
-  acc1 += mu_y*(theta1c*x36 + x39 + x40);
+  acc1 += x35*(in.mu_x*in.theta1c + in.mu_y*x17 + x18);
+  acc1 += in.mu_y*(in.theta1c*x36 + x39 + x40);
   S acc2 = x39;
   acc2 += x43;
   acc2 += x46;
@@ -260,28 +302,28 @@ HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {
   acc4 += x16*x17;
   acc4 += up0s2*x2;
   acc4 += x20*x21;
-  acc4 += beta1s*x28;
+  acc4 += in.beta1s*x28;
   acc4 += up1c*x3;
   acc4 += x4*x5;
   acc4 += acc1*x41;
   acc4 += x8*x9;
-  acc4 += acc2*beta1c;
-  acc4 += acc3*mu_x;
+  acc4 += acc2*in.beta1c;
+  acc4 += acc3*in.mu_x;
   acc4 += -x4*x6;
-  out.CX = -x47*(-acc4*lift_slope + mu_x*x0);
+  out.CX = -x47*(-acc4*in.lift_slope + in.mu_x*x0);
   S acc5 = 3.0*x30;
   acc5 += 9.0*x29;
   acc5 += x32*(up0c2 + x31);
   acc5 += x33*x53;
   S acc6 = -x40;
   acc6 += -x56;
-  acc6 += -mu_y*x1;
-  acc6 += -theta1s*x55;
+  acc6 += -in.mu_y*x1;
+  acc6 += -in.theta1s*x55;
   S acc7 = x54;
-  acc7 += 4.0*theta1s;
+  acc7 += 4.0*in.theta1s;
   acc7 += 6.0*up0s;
-  acc7 += x21*(mu_y*theta1s + x18);
-  acc7 += -acc6*mu_x;
+  acc7 += x21*(in.mu_y*in.theta1s + x18);
+  acc7 += -acc6*in.mu_x;
   S acc8 = x46;
   acc8 += x56;
   acc8 += x57;
@@ -296,41 +338,41 @@ HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {
   acc9 += up1s*x3;
   acc9 += x50*x9;
   acc9 += up1c*x6;
-  acc9 += acc5*mu_y;
-  acc9 += -beta1c*x28;
+  acc9 += acc5*in.mu_y;
+  acc9 += -in.beta1c*x28;
   acc9 += -acc7*x41;
-  acc9 += -acc8*beta1s;
+  acc9 += -acc8*in.beta1s;
   acc9 += 24.0*up0s*up0s2;
-  out.CY = -x47*(-acc9*lift_slope + mu_y*x0);
+  out.CY = -x47*(-acc9*in.lift_slope + in.mu_y*x0);
   S acc10 = x15;
   acc10 += x43;
   acc10 += x57;
   acc10 += x9;
-  acc10 += 3.0*theta_tw;
-  out.CT = ((1.0/24.0))*acc10*lift_slope*sigma;
+  acc10 += 3.0*in.theta_tw;
+  out.CT = ((1.0/24.0))*acc10*in.lift_slope*in.sigma;
   S acc11 = x11;
-  acc11 += theta1s*x16;
+  acc11 += in.theta1s*x16;
   acc11 += x23*x8;
-  acc11 += 3.0*theta1c*up0s2;
+  acc11 += 3.0*in.theta1c*up0s2;
   S acc12 = x52;
   acc12 += 3.0*x48;
   acc12 += x23*x50;
-  acc12 += theta1c*x53;
+  acc12 += in.theta1c*x53;
   S acc13 = 15.0*(up1c*up1c);
   acc13 += 15.0*(up1s*up1s);
   acc13 += 30.0*(up0c2*up0c2);
   acc13 += 30.0*(up0s2*up0s2);
   acc13 += 30.0*(up1*up1);
   acc13 += x45*(5.0*up0 + x14);
-  acc13 += 5.0*theta1s*x10;
-  acc13 += 5.0*theta1c*x51;
-  acc13 += 5.0*acc11*mu_x;
-  acc13 += 5.0*acc12*mu_y;
-  acc13 += 10.0*theta0*(4.0*up0 + 3.0*up1);
+  acc13 += 5.0*in.theta1s*x10;
+  acc13 += 5.0*in.theta1c*x51;
+  acc13 += 5.0*acc11*in.mu_x;
+  acc13 += 5.0*acc12*in.mu_y;
+  acc13 += 10.0*in.theta0*(4.0*up0 + 3.0*up1);
   acc13 += 10.0*up0c*(x34 + x49);
   acc13 += 10.0*up0s*(x54 + x7);
   acc13 += 20.0*up0*(3.0*up0 + x14);
-  out.CQ = ((1.0/240.0))*sigma*(-acc13*lift_slope + 30.0*cd0*((mu_x*mu_x) + (mu_y*mu_y) + 1.0));
+  out.CQ = ((1.0/240.0))*in.sigma*(-acc13*in.lift_slope + 30.0*in.cd0*((in.mu_x*in.mu_x) + (in.mu_y*in.mu_y) + 1.0));
   return out;
 }
 
@@ -339,106 +381,42 @@ HubLoadCoefficients<S> hub_loads_hub(const HubLoadInputHub<S>& in) {
 /// (both checked by the generator), so these four numbers give C_T at every inflow.
 template <class S>
 Eigen::Matrix<S, 4, 1> thrust_inflow_coefficients_hub(const HubLoadInputHub<S>& in) {
-  const S& mu_x = in.mu_x;
-  const S& mu_y = in.mu_y;
-  const S& mu_z = in.mu_z;
-  [[maybe_unused]] const S& lambda0 = in.lambda0;  // unused
-  [[maybe_unused]] const S& lambda1c = in.lambda1c;  // unused
-  [[maybe_unused]] const S& lambda1s = in.lambda1s;  // unused
-  const S& pbar = in.pbar;
-  const S& qbar = in.qbar;
-  const S& theta0 = in.theta0;
-  const S& theta1c = in.theta1c;
-  const S& theta1s = in.theta1s;
-  const S& theta_tw = in.theta_tw;
-  [[maybe_unused]] const S& beta0 = in.beta0;  // unused
-  [[maybe_unused]] const S& beta1c = in.beta1c;  // unused
-  [[maybe_unused]] const S& beta1s = in.beta1s;  // unused
-  const S& dbeta0 = in.dbeta0;
-  const S& dbeta1c = in.dbeta1c;
-  const S& dbeta1s = in.dbeta1s;
-  const S& sigma = in.sigma;
-  const S& lift_slope = in.lift_slope;
-  [[maybe_unused]] const S& cd0 = in.cd0;  // unused
   Eigen::Matrix<S, 4, 1> out;
-  const S x0 = 3.0*theta_tw;
-  const S x1 = 3.0*mu_y;
-  const S x2 = 3.0*mu_x;
-  const S x3 = (mu_x*mu_x);
-  const S x4 = 6.0*theta0;
-  const S x5 = (mu_y*mu_y);
-  const S x6 = lift_slope*sigma;
+  const S x0 = 3.0*in.theta_tw;
+  const S x1 = 3.0*in.mu_y;
+  const S x2 = 3.0*in.mu_x;
+  const S x3 = (in.mu_x*in.mu_x);
+  const S x4 = 6.0*in.theta0;
+  const S x5 = (in.mu_y*in.mu_y);
+  const S x6 = in.lift_slope*in.sigma;
   const S x7 = ((1.0/8.0))*x6;
   S acc0 = x0;
-  acc0 += -4.0*dbeta0;
-  acc0 += 4.0*theta0;
-  acc0 += 6.0*mu_z;
+  acc0 += -4.0*in.dbeta0;
+  acc0 += 4.0*in.theta0;
+  acc0 += 6.0*in.mu_z;
   acc0 += x0*x3;
   acc0 += x0*x5;
-  acc0 += qbar*x1;
-  acc0 += pbar*x2;
+  acc0 += in.qbar*x1;
+  acc0 += in.pbar*x2;
   acc0 += x3*x4;
   acc0 += x4*x5;
-  acc0 += -dbeta1c*x1;
-  acc0 += -dbeta1s*x2;
-  acc0 += 6.0*mu_x*theta1s;
-  acc0 += 6.0*mu_y*theta1c;
+  acc0 += -in.dbeta1c*x1;
+  acc0 += -in.dbeta1s*x2;
+  acc0 += 6.0*in.mu_x*in.theta1s;
+  acc0 += 6.0*in.mu_y*in.theta1c;
   out[0] = ((1.0/24.0))*acc0*x6;
   out[1] = -(1.0/4.0)*x6;
-  out[2] = -mu_y*x7;
-  out[3] = -mu_x*x7;
+  out[2] = -in.mu_y*x7;
+  out[3] = -in.mu_x*x7;
   return out;
 }
 
-/// The thrust coefficient CT of hub_loads_hub alone: the inflow iteration needs only it.
+/// The thrust coefficient CT of hub_loads_hub alone (the inflow iteration needs only it), from
+/// its affine form in the inflow.
 template <class S>
 S thrust_coefficient_hub(const HubLoadInputHub<S>& in) {
-  const S& mu_x = in.mu_x;
-  const S& mu_y = in.mu_y;
-  const S& mu_z = in.mu_z;
-  const S& lambda0 = in.lambda0;
-  const S& lambda1c = in.lambda1c;
-  const S& lambda1s = in.lambda1s;
-  const S& pbar = in.pbar;
-  const S& qbar = in.qbar;
-  const S& theta0 = in.theta0;
-  const S& theta1c = in.theta1c;
-  const S& theta1s = in.theta1s;
-  const S& theta_tw = in.theta_tw;
-  [[maybe_unused]] const S& beta0 = in.beta0;  // unused
-  [[maybe_unused]] const S& beta1c = in.beta1c;  // unused
-  [[maybe_unused]] const S& beta1s = in.beta1s;  // unused
-  const S& dbeta0 = in.dbeta0;
-  const S& dbeta1c = in.dbeta1c;
-  const S& dbeta1s = in.dbeta1s;
-  const S& sigma = in.sigma;
-  const S& lift_slope = in.lift_slope;
-  [[maybe_unused]] const S& cd0 = in.cd0;  // unused
-  const S x0 = 3.0*theta_tw;
-  const S x1 = 3.0*mu_y;
-  const S x2 = 3.0*mu_x;
-  const S x3 = (mu_x*mu_x);
-  const S x4 = 6.0*theta0;
-  const S x5 = (mu_y*mu_y);
-  S acc0 = x0;
-  acc0 += -6.0*lambda0;
-  acc0 += -4.0*dbeta0;
-  acc0 += 4.0*theta0;
-  acc0 += 6.0*mu_z;
-  acc0 += x0*x3;
-  acc0 += x0*x5;
-  acc0 += qbar*x1;
-  acc0 += pbar*x2;
-  acc0 += x3*x4;
-  acc0 += x4*x5;
-  acc0 += -dbeta1c*x1;
-  acc0 += -lambda1c*x1;
-  acc0 += -dbeta1s*x2;
-  acc0 += -lambda1s*x2;
-  acc0 += 6.0*mu_x*theta1s;
-  acc0 += 6.0*mu_y*theta1c;
-  const S CT = ((1.0/24.0))*acc0*lift_slope*sigma;
-  return CT;
+  const Eigen::Matrix<S, 4, 1> c = thrust_inflow_coefficients_hub(in);
+  return c[0] + c[1] * in.lambda0 + c[2] * in.lambda1c + c[3] * in.lambda1s;
 }
 
 // ============================================================================ flybar
