@@ -106,6 +106,28 @@ TEST(Helicopter, TailRotorCantTiltsTheThrustUp) {
   }
 }
 
+// atan2_ad (the lifting surfaces' incidence) takes atan(y / x) for x > 0: the angle of
+// std::atan2 within two ulps over the right half-plane (x = +0: +-pi/2), std::atan2's own
+// elsewhere, and the AD derivative (x dy - y dx) / (x^2 + y^2).
+TEST(Helicopter, Atan2AdIsAtan2) {
+  double worst = 0.0;
+  for (double x : {0.0, 1e-300, 1e-12, 0.003, 0.5, 1.0, 7.0, 1e5, 1e300})
+    for (double y : {-1e300, -3e4, -2.0, -1.0, -0.1, -1e-9, 0.0, 1e-20, 0.25, 1.0, 9.5, 1e8}) {
+      if (x == 0.0 && y == 0.0) continue;
+      const double want = std::atan2(y, x), got = atan2_ad(y, x);
+      worst = std::max(worst, std::abs(got - want) / std::max(std::abs(want), std::numeric_limits<double>::min()));
+      EXPECT_EQ(atan2_ad(y, -x), std::atan2(y, -x)) << y << ", " << -x;  // the left half-plane: atan2 itself
+    }
+  EXPECT_LE(worst, 2.0 * std::numeric_limits<double>::epsilon());
+  EXPECT_EQ(atan2_ad(-2.0, 0.0), -M_PI / 2);
+  using A = AutoDiff<2>;
+  const Eigen::Matrix<A, 2, 1> z = seed_autodiff<2>(Eigen::Vector2d(0.3, 2.5));  // y, x
+  const A a = atan2_ad(z[0], z[1]);
+  EXPECT_NEAR(a.value(), std::atan2(0.3, 2.5), 1e-16);
+  EXPECT_NEAR(a.derivatives()[0], 2.5 / (0.3 * 0.3 + 2.5 * 2.5), 1e-16);
+  EXPECT_NEAR(a.derivatives()[1], -0.3 / (0.3 * 0.3 + 2.5 * 2.5), 1e-16);
+}
+
 // The generated flap forcing (the main rotor's, every evaluation) is the flap matrices'
 // (gamma/8) [B_theta theta + B_omega (pbar, qbar) + B_lambda lambda], in hover and forward flight.
 TEST(Helicopter, FlapForcingIsTheMatricesProduct) {

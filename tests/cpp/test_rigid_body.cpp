@@ -7,6 +7,8 @@
 
 #include "support/jacobian_check.hpp"
 
+#include <cmath>
+#include <limits>
 #include <memory>
 
 using namespace simmodheli;
@@ -121,6 +123,33 @@ TEST(RigidBody, AutodiffJacobianMatchesCentralDifferences) {
       [&](const Eigen::VectorXd& z, Eigen::VectorXd& f) { ode.rhs(0.0, z, f); }, x, rb::kSize,
       Eigen::VectorXd::Constant(rb::kSize, 1e-6));
   EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-7);
+}
+
+// EulerTrig::euler_rates (the rigid body's Q(lambda) w without forming Q) equals the matrix
+// product, in value and in its exact AD derivatives, over attitudes up to the singularity.
+TEST(RigidBody, EulerRatesEqualTheRateMatrixTimesTheRates) {
+  using A = AutoDiff<6>;
+  double worst = 0.0, worst_d = 0.0;
+  for (double phi : {-3.0, -0.7, 0.0, 0.05, 1.2, 3.1})
+    for (double theta : {-1.5, -0.4, 0.0, 0.3, 1.5}) {
+      Eigen::Matrix<double, 6, 1> z;
+      z << phi, theta, 0.4, -0.3, 0.8, -1.1;  // phi, theta, w
+      const Eigen::Matrix<A, 6, 1> za = seed_autodiff<6>(z);
+      const EulerTrig<A> trig(za[0], za[1]);
+      const Vector3<A> w(za[2], za[3], za[4] * za[5]);
+      const Vector3<A> direct = trig.euler_rates(w), product = trig.euler_rate_matrix() * w;
+      for (int i = 0; i < 3; ++i) {
+        const double scale = std::max(1.0, std::abs(product[i].value()));
+        worst = std::max(worst, std::abs(direct[i].value() - product[i].value()) / scale);
+        const double dscale = std::max(1.0, product[i].derivatives().cwiseAbs().maxCoeff());
+        worst_d =
+            std::max(worst_d, (direct[i].derivatives() - product[i].derivatives()).cwiseAbs().maxCoeff() / dscale);
+      }
+    }
+  EXPECT_LE(worst, 4.0 * std::numeric_limits<double>::epsilon());
+  EXPECT_LE(worst_d, 4.0 * std::numeric_limits<double>::epsilon());
+  const EulerTrig<double> near(0.1, M_PI / 2 - 1e-4);
+  EXPECT_THROW(near.euler_rates(Eigen::Vector3d(0.1, 0.2, 0.3)), std::invalid_argument);
 }
 
 TEST(RigidBody, EulerSingularityIsAClearError) {

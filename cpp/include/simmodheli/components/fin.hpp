@@ -26,9 +26,7 @@ class Fin {
                                            p_.fin_stall_angle);
     };
     const S fy = side(a, (1.0 - eps) * p_.fin_area) + side(aw, eps * p_.fin_area);
-    Loads<S> out;
-    out.add_force_at(Eigen::Matrix<S, 3, 1>(S(0.0), fy, S(0.0)), pos_);
-    return out;
+    return Loads<S>::at_point(Eigen::Matrix<S, 3, 1>(S(0.0), fy, S(0.0)), pos_);
   }
 
  private:

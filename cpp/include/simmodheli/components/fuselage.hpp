@@ -31,9 +31,7 @@ class Fuselage {
       a.z() += downwash;
     Eigen::Matrix<S, 3, 1> f;
     for (int i = 0; i < 3; ++i) f[i] = S(0.5 * area_[i]) * rho * a[i] * abs(a[i]);
-    Loads<S> out;
-    out.add_force_at(f, pos_);
-    return out;
+    return Loads<S>::at_point(f, pos_);
   }
 
  private:

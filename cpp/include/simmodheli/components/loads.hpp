@@ -13,6 +13,13 @@ struct Loads {
     force += f;
     moment += r.cast<S>().cross(f);
   }
+  /// The loads of the force f alone, applied at r: f and r x f.
+  static Loads at_point(const Eigen::Matrix<S, 3, 1>& f, const Eigen::Vector3d& r) {
+    Loads out;
+    out.force = f;
+    out.moment = r.cast<S>().cross(f);
+    return out;
+  }
 };
 
 /// Velocity of the air relative to a point r of the body, in body axes, given the body

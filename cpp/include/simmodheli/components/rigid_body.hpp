@@ -69,6 +69,25 @@ struct EulerTrig {
   /// Q(lambda): body rates (p, q, r) -> Euler angle rates. Throws std::invalid_argument
   /// near theta = +-90 deg, where it is singular.
   Matrix3<Scalar> euler_rate_matrix() const {
+    check_singularity();
+    const Scalar tt = st / ct;
+    Matrix3<Scalar> Qm;
+    Qm << Scalar(1), sf * tt, cf * tt,  //
+        Scalar(0), cf, -sf,             //
+        Scalar(0), sf / ct, cf / ct;
+    return Qm;
+  }
+  /// Q(lambda) w, the Euler angle rates of the body rates w, without forming Q (the rigid
+  /// body's, every evaluation); the same std::invalid_argument near theta = +-90 deg.
+  Vector3<Scalar> euler_rates(const Vector3<Scalar>& w) const {
+    check_singularity();
+    const Scalar tt = st / ct;
+    return Vector3<Scalar>(w[0] + sf * tt * w[1] + cf * tt * w[2], cf * w[1] - sf * w[2],
+                           sf / ct * w[1] + cf / ct * w[2]);
+  }
+
+ private:
+  void check_singularity() const {
     const double ct_value = value_of(ct);
     if (!(std::abs(ct_value) >= kEulerSingularityCosine)) {
       std::ostringstream os;
@@ -77,12 +96,6 @@ struct EulerTrig {
          << "); Z-Y-X Euler angles cannot represent this attitude";
       throw std::invalid_argument(os.str());
     }
-    const Scalar tt = st / ct;
-    Matrix3<Scalar> Qm;
-    Qm << Scalar(1), sf * tt, cf * tt,  //
-        Scalar(0), cf, -sf,             //
-        Scalar(0), sf / ct, cf / ct;
-    return Qm;
   }
 };
 
@@ -144,7 +157,7 @@ void RigidBody::derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<
   const Scalar& psi = x[rb::PSI];
 
   const EulerTrig<Scalar> own = trig ? *trig : EulerTrig<Scalar>(phi, theta, psi);
-  const Matrix3<Scalar> Qm = own.euler_rate_matrix();
+  const Vector3<Scalar> lambdadot = own.euler_rates(w);
   const Matrix3<Scalar> Rm = own.rotation_body_to_earth();
   // f_g = R^T (0, 0, m g): the third row of R, since R^T e3 = (R row 3)^T.
   const Vector3<Scalar> fg = Rm.row(2).transpose() * Scalar(mass_ * gravity_);
@@ -153,7 +166,6 @@ void RigidBody::derivatives(const Eigen::MatrixBase<DerivedX>& x, const Vector3<
   const Matrix3<Scalar> Iinv = inertia_inv_.template cast<Scalar>();
   const Vector3<Scalar> vdot = -w.cross(v) + (force + fg) / Scalar(mass_);
   const Vector3<Scalar> wdot = Iinv * (moment - w.cross(I * w));
-  const Vector3<Scalar> lambdadot = Qm * w;
   const Vector3<Scalar> pdot = Rm * v;
   xdot.template segment<3>(rb::U) = vdot;
   xdot.template segment<3>(rb::P) = wdot;

@@ -89,7 +89,7 @@ class TailRotor {
     out.torque = q * S(p_.tr_radius) * out.CQ;
     out.induced_velocity = lambda0 * tip;
     const Eigen::Matrix<S, 3, 1> f = axis_.cast<S>() * out.thrust;
-    out.loads.add_force_at(f, pos_);
+    out.loads = Loads<S>::at_point(f, pos_);
     // Shaft torque reaction about the rotation vector. Taken along the thrust for the
     // anticlockwise main rotor (+y without cant). A rotation vector is a pseudo-vector, so
     // the mirror image of the helicopter (clockwise main rotor) keeps its y component while

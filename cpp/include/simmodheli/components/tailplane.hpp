@@ -30,9 +30,7 @@ class Tailplane {
     // turns a horizontal flow into lift (-z).
     const S fz = rho * surface_normal_force<S>(a.z(), a.x(), 0.5 * p_.tp_area, -p_.tp_incidence, p_.tp_lift_slope,
                                                p_.tp_stall_angle);
-    Loads<S> out;
-    out.add_force_at(Eigen::Matrix<S, 3, 1>(S(0.0), S(0.0), fz), pos_);
-    return out;
+    return Loads<S>::at_point(Eigen::Matrix<S, 3, 1>(S(0.0), S(0.0), fz), pos_);
   }
 
  private:
