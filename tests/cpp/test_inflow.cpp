@@ -7,6 +7,7 @@
 #include <simmodheli/components/inflow.hpp>
 #include <simmodheli/components/main_rotor.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 
 using namespace simmodheli;
@@ -764,7 +765,7 @@ TEST(Inflow, CoupledSolveInTheVortexRingMatchesBisectionInFewIterations) {
   // affine blade-element thrusts of a main and a tail rotor, over the vortex ring, the
   // turbulent wake and forward flight. The evaluations are bounded.
   using A = AutoDiff<1>;
-  int worst_direct = 0, worst_nested = 0, nested_cases = 0;
+  int worst_direct = 0, worst_nested = 0, nested_cases = 0, nested_total = 0;
   for (double b : {0.085, 0.2})
     for (double mu : {0.0, 0.003, 0.01, 0.02, 0.04, 0.06, 0.1})
       for (int k = 0; k <= 40; ++k) {
@@ -789,8 +790,88 @@ TEST(Inflow, CoupledSolveInTheVortexRingMatchesBisectionInFewIterations) {
         worst_direct = std::max(worst_direct, st.direct);
         worst_nested = std::max(worst_nested, st.nested);
         nested_cases += st.nested > 0;
+        nested_total += st.nested;
       }
+  std::printf("nested iteration: %d cases, %.2f evaluations on average, at most %d; direct at most %d\n", nested_cases,
+              double(nested_total) / nested_cases, worst_nested, worst_direct);
   EXPECT_GT(nested_cases, 50);  // the grid reaches into the vortex ring
   EXPECT_LE(worst_direct, 12);
   EXPECT_LE(worst_nested, 10);
+}
+
+TEST(Inflow, HandSlopeMatchesAutoDiffAndCentralDifference) {
+  // momentum_inflow in inflow_detail::Slope (plain doubles, the implicit-function slopes of
+  // its Glauert roots, the nested iteration's scalar) against AutoDiff<1> and a central
+  // difference of the double model, along C_T and along mu_z, over the vortex ring, the
+  // turbulent wake, the windmill brake, climb and forward flight; cold and with warm starts.
+  // Its value is the double model's.
+  using A = AutoDiff<1>;
+  using D = inflow_detail::Slope;
+  const Eigen::Matrix<double, 1, 1> one = Eigen::Matrix<double, 1, 1>::Ones();
+  const double CT = 0.006, lh = std::sqrt(CT / 2.0);
+  int ring_points = 0;
+  double worst_ad = 0.0, worst_fd = 0.0;
+  for_each_glauert_point([&](double Y, double X) {
+    const double mu2 = Y * Y * lh * lh, mu_z = -X * lh;
+    ring_points += vortex_ring_applies(mu2, mu_z, lh * lh);
+    const double l = momentum_inflow<double>(CT, mu2, mu_z);
+    for (int dir = 0; dir < 2; ++dir) {
+      const D ls =
+          dir == 0 ? momentum_inflow<D>(D(CT, 1.0), D(mu2), D(mu_z)) : momentum_inflow<D>(D(CT), D(mu2), D(mu_z, 1.0));
+      const A la =
+          dir == 0 ? momentum_inflow<A>(A(CT, one), A(mu2), A(mu_z)) : momentum_inflow<A>(A(CT), A(mu2), A(mu_z, one));
+      ASSERT_NEAR(ls.v, l, 2e-16 * std::abs(l)) << "Y = " << Y << ", X = " << X;
+      const double ad = la.derivatives()(0);
+      const double h = 1e-5 * (dir == 0 ? CT : lh);
+      const double fd =
+          dir == 0
+              ? (momentum_inflow<double>(CT + h, mu2, mu_z) - momentum_inflow<double>(CT - h, mu2, mu_z)) / (2 * h)
+              : (momentum_inflow<double>(CT, mu2, mu_z + h) - momentum_inflow<double>(CT, mu2, mu_z - h)) / (2 * h);
+      worst_ad = std::max(worst_ad, std::abs(ls.d - ad) / std::abs(ad));
+      worst_fd = std::max(worst_fd, std::abs(ls.d - fd) / (std::abs(ad) + 1e-3));
+      ASSERT_NEAR(ls.d, ad, 1e-12 * std::abs(ad)) << "Y = " << Y << ", X = " << X << ", direction " << dir;
+      // The difference straddles the model's C1 joins (a jump of the curvature): O(h) there.
+      ASSERT_NEAR(ls.d, fd, 1e-4 * std::abs(ad) + 1e-9) << "Y = " << Y << ", X = " << X << ", direction " << dir;
+    }
+    // Warm starts left by a nearby thrust (as in the nested iteration) change neither.
+    inflow_detail::InflowWarmStarts warm;
+    momentum_inflow<D>(D(CT * 1.01, 1.0), D(mu2), D(mu_z), &warm);
+    const D lw = momentum_inflow<D>(D(CT, 1.0), D(mu2), D(mu_z), &warm);
+    const double ad = momentum_inflow<A>(A(CT, one), A(mu2), A(mu_z)).derivatives()(0);
+    ASSERT_NEAR(lw.v, l, 1e-13 * std::abs(l)) << "Y = " << Y << ", X = " << X;
+    ASSERT_NEAR(lw.d, ad, 1e-10 * std::abs(ad)) << "Y = " << Y << ", X = " << X;
+  });
+  EXPECT_GT(ring_points, 300);  // the grid covers the vortex-ring model
+  std::printf("hand slope vs AD: %.1e, vs central difference: %.1e (relative)\n", worst_ad, worst_fd);
+}
+
+TEST(Inflow, CurvatureCorrectedNewtonSavesSteps) {
+  // BasicSafeguardedNewton<true> (the nested iteration's) on r(x) = exp(x) - 2 and on
+  // x^3 + x - 3: the same root as Newton's steps, in fewer iterations.
+  auto run = [](auto newton, auto r, auto d, double x) {
+    int n = 0;
+    for (; n < inflow_detail::kMaxIterations; ++n) {
+      const double next = newton.next(x, r(x), d(x));
+      const bool done = newton.done(next, x, 1e-15, 1e-4);
+      x = next;
+      if (done) break;
+    }
+    return std::make_pair(x, n);
+  };
+  auto r1 = [](double x) { return std::exp(x) - 2.0; };
+  auto d1 = [](double x) { return std::exp(x); };
+  auto r2 = [](double x) { return x * x * x + x - 3.0; };
+  auto d2 = [](double x) { return 3.0 * x * x + 1.0; };
+  for (double x0 : {0.0, 2.0}) {
+    const auto [xn, nn] = run(inflow_detail::BasicSafeguardedNewton<false>(1e-2), r1, d1, x0);
+    const auto [xc, nc] = run(inflow_detail::BasicSafeguardedNewton<true>(1e-2), r1, d1, x0);
+    EXPECT_NEAR(xc, std::log(2.0), 1e-15);
+    EXPECT_NEAR(xn, std::log(2.0), 1e-15);
+    EXPECT_LT(nc, nn) << x0;
+    const auto [yn, mn] = run(inflow_detail::BasicSafeguardedNewton<false>(1e-2), r2, d2, x0);
+    const auto [yc, mc] = run(inflow_detail::BasicSafeguardedNewton<true>(1e-2), r2, d2, x0);
+    EXPECT_NEAR(yc, yn, 1e-15);
+    EXPECT_NEAR(r2(yc), 0.0, 1e-14);
+    EXPECT_LE(mc, mn) << x0;
+  }
 }

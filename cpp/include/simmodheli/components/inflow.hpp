@@ -54,6 +54,50 @@ inline constexpr double kShiftA = leishman(0.0) - 1.0, kShiftB = kK1 + 0.5,
 inline constexpr double kWindmillJoin = -2.2;
 }  // namespace inflow_detail
 
+namespace inflow_detail {
+/// A value with its derivative along one direction, in plain doubles: the scalar of the
+/// nested iteration's residual (solve_inflow), whose only direction is its variable. The
+/// inflow models are templates on it as on the AD scalars; their Glauert roots get the
+/// implicit-function slope (refined_root) in place of the AD types' Newton step, so the
+/// values are the double model's own, operation for operation.
+struct Slope {
+  double v = 0.0, d = 0.0;
+  constexpr explicit Slope(double value = 0.0, double slope = 0.0) : v(value), d(slope) {}
+};
+constexpr Slope operator+(const Slope& a, const Slope& b) { return Slope(a.v + b.v, a.d + b.d); }
+constexpr Slope operator-(const Slope& a, const Slope& b) { return Slope(a.v - b.v, a.d - b.d); }
+constexpr Slope operator*(const Slope& a, const Slope& b) { return Slope(a.v * b.v, a.d * b.v + a.v * b.d); }
+constexpr Slope operator/(const Slope& a, const Slope& b) {
+  const double q = a.v / b.v;
+  return Slope(q, (a.d - q * b.d) / b.v);
+}
+constexpr Slope operator-(const Slope& a) { return Slope(-a.v, -a.d); }
+inline Slope& operator*=(Slope& a, const Slope& b) { return a = a * b; }
+inline Slope sqrt(const Slope& a) {
+  const double r = std::sqrt(a.v);
+  return Slope(r, a.d / (2.0 * r));
+}
+}  // namespace inflow_detail
+inline double value_of(const inflow_detail::Slope& a) { return a.v; }
+
+namespace inflow_detail {
+/// The root x0 of a residual R(x, p) (at the plain values) with the derivatives of x(p):
+/// R is given at x0 in the scalar type (its derivatives are R's partials in the parameters)
+/// with its slope dR/dx. Doubles: x0. AD scalars: one Newton step in the AD type, x0 - R /
+/// slope (the value refined, the derivatives exact by the implicit function theorem).
+/// Slope: x0 with the implicit-function slope -R_p / R_x.
+template <class S>
+S refined_root(double x0, const S& residual, double slope) {
+  if constexpr (std::is_same_v<S, double>) {
+    return x0;
+  } else if constexpr (std::is_same_v<S, Slope>) {
+    return Slope(x0, -residual.d / slope);
+  } else {
+    return S(x0) - residual / S(slope);
+  }
+}
+}  // namespace inflow_detail
+
 /// Axial-flight induced velocity ratio x = v_i / v_h as a function of the climb ratio
 /// Xc = V_c / v_h (climb positive), continuous with its slope (C1) over all states.
 /// Template on the scalar.
@@ -173,7 +217,7 @@ S momentum_inflow(const S& CT, const S& mu2, const S& mu_z, inflow_detail::Inflo
     const double dGs = std::max(dG, 1e-9);
     const S l0(lg);
     const S d = l0 - mzp;
-    return S(sg) * (l0 - (S(2.0) * l0 * sqrt(mu2 + d * d) - ctp) / S(dGs));
+    return S(sg) * inflow_detail::refined_root<S>(lg, S(2.0) * l0 * sqrt(mu2 + d * d) - ctp, dGs);
   }
 }
 
@@ -201,9 +245,12 @@ inline constexpr int kMaxIterations = 250;
 /// go towards the root: Newton's, at most 4 max(|x|, scale), or that much when the slope is
 /// not positive, so a bracket is found after a few steps of geometric growth. One
 /// mechanism for every inflow iteration (glauert_inflow, solve_inflow_direct, solve_inflow).
-class SafeguardedNewton {
+/// Curvature: whether next() corrects Newton's step by the curvature of the last two slopes
+/// (the nested iteration of solve_inflow, whose evaluations are costly).
+template <bool Curvature>
+class BasicSafeguardedNewton {
  public:
-  explicit SafeguardedNewton(double scale, double lo = -HUGE_VAL, double hi = HUGE_VAL)
+  explicit BasicSafeguardedNewton(double scale, double lo = -HUGE_VAL, double hi = HUGE_VAL)
       : lo_(lo), hi_(hi), scale_(scale) {}
   /// The next iterate from x, where the residual is r (not 0) with slope d.
   double next(double x, double r, double d) {
@@ -215,7 +262,15 @@ class SafeguardedNewton {
       lo_ = std::max(lo_, x);
     else
       hi_ = std::min(hi_, x);
-    const double newton = (d > 0.0 && std::isfinite(d)) ? x - r / d : HUGE_VAL;
+    double newton = (d > 0.0 && std::isfinite(d)) ? x - r / d : HUGE_VAL;
+    if (Curvature && newton != HUGE_VAL && x != x_before_ && std::isfinite(d_before_)) {
+      // Newton's step corrected by the curvature from this slope and the one before (the
+      // root of the residual's quadratic model: Halley's step with a secant r''), the
+      // factor kept within [1/2, 2] as in glauert_inflow. From a Newton error e the error
+      // is about |r''' / r'| e^2 |x - x_before| instead of |r'' / r'| e^2: one step fewer.
+      const double c = (d - d_before_) / (x - x_before_), dn = -r / d, q = 1.0 + c * dn / (2.0 * d);
+      if (q >= 0.5 && q <= 2.0) newton = x + dn / q;
+    }
     double n;
     if (bracketed()) {
       const bool take = newton > lo_ && newton < hi_ && std::abs(newton - x) <= 0.5 * step_before_;
@@ -229,7 +284,8 @@ class SafeguardedNewton {
     newton_step_ = n == newton;
     return n;
   }
-  /// Whether the last next() step, Newton's, from x to next (the residual's slope d at x
+  /// Whether the last next() step, Newton's (or with Curvature the corrected one, whose
+  /// error is smaller than the estimate below), from x to next (the residual's slope d at x
   /// and at the iterate before, both given to next()) has converged without evaluating the
   /// residual at next: a step of at most 1e-8 max(|next|, floor) whose error, about
   /// |r'' / (2 r')| (next - x)^2 with r'' from the two slopes, is ten times below done()'s
@@ -257,6 +313,7 @@ class SafeguardedNewton {
   // The iterates and slopes of the last two next() calls (converged_step's curvature).
   double x_last_ = 0.0, d_last_ = HUGE_VAL, x_before_ = 0.0, d_before_ = HUGE_VAL;
 };
+using SafeguardedNewton = BasicSafeguardedNewton<false>;
 
 /// Momentum theory's thrust at the inflow l, C_T = 2 l sqrt(mu^2 + (l - mu_z)^2) (odd in
 /// (C_T, l, mu_z)), with its slope dC_T/dl; at sqrt(...) = 0 (exact hover at l = mu_z) the
@@ -385,7 +442,8 @@ bool solve_inflow_direct(const ThrustValues& thrust_values, double m2, double mz
 }  // namespace inflow_detail
 
 /// What solve_inflow did: the evaluations of the direct iteration's residual and of the
-/// nested iteration's (each one momentum_inflow in AutoDiff<1>; 0 if not needed).
+/// nested iteration's (each one momentum_inflow with its slope, inflow_detail::Slope; 0 if
+/// not needed).
 struct SolveInflowStats {
   int direct = 0, nested = 0;
 };
@@ -447,16 +505,18 @@ std::pair<S, S> solve_inflow(const ThrustValues& thrust_values, const ThrustS& t
     if (stats) ++stats->nested;
     double dc = 0.0;
     const double cv = inflow_detail::thrust_of_s(sv, v2, dc);
-    const A c(cv, Eigen::Matrix<double, 1, 1>::Constant(dc));
-    const A lam = momentum_inflow<A>(c, A(m2), A(mz), &warm);
-    lam_last = lam.value();
-    lam_slope = lam.derivatives()(0);
-    const A r = c - thrust_values(lam);
+    // The inflow and its slope in s in plain doubles (inflow_detail::Slope).
+    using D = inflow_detail::Slope;
+    const D lam = momentum_inflow<D>(D(cv, dc), D(m2), D(mz), &warm);
+    lam_last = lam.v;
+    lam_slope = lam.d;
+    const A r = A(cv, Eigen::Matrix<double, 1, 1>::Constant(dc)) -
+                thrust_values(A(lam.v, Eigen::Matrix<double, 1, 1>::Constant(lam.d)));
     dh = r.derivatives()(0);
     return r.value();
   };
   double sv = inflow_detail::s_of_thrust(ct_start, v2), dh = 0.0, r = 0.0, dc = 0.0;
-  inflow_detail::SafeguardedNewton newton(1e-2);
+  inflow_detail::BasicSafeguardedNewton<true> newton(1e-2);
   const double eps = 4.0 * std::numeric_limits<double>::epsilon();
   bool converged = false;
   int it = 0;

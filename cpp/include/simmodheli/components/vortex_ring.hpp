@@ -74,9 +74,14 @@ Eigen::AutoDiffScalar<D> pow_fixed(const Eigen::AutoDiffScalar<D>& s, double p) 
   out.derivatives() = s.derivatives() * (p * t / v);
   return out;
 }
+inline inflow_detail::Slope pow_fixed(const inflow_detail::Slope& s, double p) {
+  const double t = std::pow(s.v, p);
+  return inflow_detail::Slope(t, s.d * (p * t / s.v));
+}
 
 /// Glauert's root in units of v_h: the largest f with f^2 (Y^2 + (X + f)^2) = 1, with its
-/// slope df/dX; for AD scalars refined by one Newton step (exact first derivatives). warm:
+/// slope df/dX; for AD scalars refined by one Newton step (exact first derivatives), for
+/// inflow_detail::Slope with the implicit-function slope (inflow_detail::refined_root). warm:
 /// a warm start, updated with the root (inflow_detail::GlauertWarmStart), or null.
 template <class S>
 S glauert_ratio(const S& Y2, const S& X, S* dfdX = nullptr, inflow_detail::GlauertWarmStart* warm = nullptr) {
@@ -84,10 +89,20 @@ S glauert_ratio(const S& Y2, const S& X, S* dfdX = nullptr, inflow_detail::Glaue
   const double y2v = value_of(Y2), xv = value_of(X);
   const auto [f0, dG] = glauert_inflow(2.0, y2v, -xv, warm ? warm->start(y2v, xv) : 0.0);
   if (warm) warm->store(y2v, xv, f0);
-  S f(f0);
-  if constexpr (!std::is_same_v<S, double>) {
+  auto refined = [&] {
     const S g0 = S(f0) + X;
-    f = S(f0) - (S(2.0 * f0) * sqrt(Y2 + g0 * g0) - S(2.0)) / S(std::max(dG, 1e-9));
+    return inflow_detail::refined_root<S>(f0, S(2.0 * f0) * sqrt(Y2 + g0 * g0) - S(2.0), std::max(dG, 1e-9));
+  };
+  S f(f0);
+  if constexpr (std::is_same_v<S, inflow_detail::Slope>) {
+    // The implicit-function slopes in Y^2 and X, which the warm start stores (none where
+    // the slope is not finite: then from the residual).
+    inflow_detail::GlauertWarmStart local;
+    if (!warm) local.store(y2v, xv, f0);
+    const inflow_detail::GlauertWarmStart& w = warm ? *warm : local;
+    f = w.f > 0.0 ? S(f0, w.fY * Y2.d + w.fX * X.d) : refined();
+  } else if constexpr (!std::is_same_v<S, double>) {
+    f = refined();
   }
   if (dfdX) {
     const S g = X + f;
