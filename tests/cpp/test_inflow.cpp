@@ -797,6 +797,7 @@ TEST(Inflow, CoupledSolveInTheVortexRingMatchesBisectionInFewIterations) {
   EXPECT_GT(nested_cases, 50);  // the grid reaches into the vortex ring
   EXPECT_LE(worst_direct, 12);
   EXPECT_LE(worst_nested, 10);
+  EXPECT_LE(double(nested_total) / nested_cases, 4.0);  // 3.8 with the curvature-corrected steps
 }
 
 TEST(Inflow, HandSlopeMatchesAutoDiffAndCentralDifference) {
