@@ -38,32 +38,30 @@ py::object setting_to_python(const T& v) {
 
 template <class T>
 void setting_from_python(T& out, const char* name, const py::handle& v) {
-  try {
-    if constexpr (std::is_same_v<T, std::optional<Accuracy>>) {
-      out = v.is_none() ? std::optional<Accuracy>() : accuracy_from_string(v.cast<std::string>());
-    } else if constexpr (std::is_same_v<T, Eigen::VectorXd>) {
-      out = v.is_none() ? Eigen::VectorXd() : v.cast<Eigen::VectorXd>();
-    } else {
-      out = v.cast<T>();
+  if constexpr (std::is_same_v<T, std::optional<Accuracy>>) {
+    if (v.is_none()) {
+      out.reset();
+      return;
     }
-  } catch (const py::cast_error&) {
-    throw std::invalid_argument(std::string("SolverSettings.") + name + ": " + py::repr(v).cast<std::string>() +
-                                " is of the wrong type");
+    std::string preset;
+    cast_field(preset, "SolverSettings", name, v);
+    out = accuracy_from_string(preset);
+  } else if constexpr (std::is_same_v<T, Eigen::VectorXd>) {
+    if (v.is_none())
+      out.resize(0);
+    else
+      cast_field(out, "SolverSettings", name, v);
+  } else {
+    cast_field(out, "SolverSettings", name, v);
   }
 }
 
-// SolverSettings from keywords; an unknown name is refused, listing the settings; a method
-// by a name method_table() does not know is refused, listing the methods.
+// SolverSettings from keywords (fields_from_kwargs); a method by a name method_table() does
+// not know is refused, listing the methods.
 SolverSettings solver_settings_from(const py::kwargs& kwargs) {
-  SolverSettings s;
-  std::size_t used = 0;
-  SolverSettings::fields([&](const char* name, auto member, const char*) {
-    using T = std::remove_reference_t<decltype(s.*member)>;
-    if (!kwargs.contains(name)) return;
-    setting_from_python<T>(s.*member, name, kwargs[py::str(name)]);
-    ++used;
-  });
-  if (used < kwargs.size()) refuse_unknown_keywords<SolverSettings>("SolverSettings", "setting", kwargs);
+  SolverSettings s = fields_from_kwargs<SolverSettings>(
+      "SolverSettings", "setting", kwargs,
+      [](auto& out, const char* name, const py::handle& v) { setting_from_python(out, name, v); });
   if (s.method) method_info(*s.method);  // a bad name is refused here, listing the names
   return s;
 }
