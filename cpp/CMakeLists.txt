@@ -74,10 +74,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # The environments' arithmetic equals numpy's bit for bit: no fused multiply-adds.
   set_source_files_properties(src/batch/env_step.cpp src/batch/env_fleet.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
   # The exact Jacobians (the model in forward-mode AD: 26 directions for the paper's model,
-  # more with the options) at -O2 in Release: measured against -O3 (docs/development.md, build
-  # times), a third faster to run and a quarter faster to compile.
+  # more with the options) below -O3 in Release, measured (docs/development.md, build times):
+  # -O2 runs a third faster than -O3 and compiles a quarter faster; -O1 compiles the paper's
+  # and the one-extension units a quarter faster again and runs them as fast as -O2, but
+  # not the full unit (the same compile time, its Jacobian a few per cent slower): -O2 there.
   set_source_files_properties(src/model/jacobian_paper.cpp src/model/jacobian_one_extension.cpp
-                              src/model/jacobian_full.cpp PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O2>)
+                              PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O1>)
+  set_source_files_properties(src/model/jacobian_full.cpp PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O2>)
 endif()
 
 add_library(simmodheli $<TARGET_OBJECTS:simmodheli_objects>)

@@ -56,7 +56,6 @@ inline constexpr double kMassFlowFloor = 0.5;
 /// (exact derivatives, implicit function theorem). SolverError if the iteration fails.
 template <class S>
 S quasi_steady_thrust(const S& lambda, const S& mu2, const S& mu_z) {
-  using A = AutoDiff<1>;
   using namespace inflow_detail;
   const double l = value_of(lambda), m2 = value_of(mu2), mz = value_of(mu_z);
   double slope = 0.0;
@@ -69,9 +68,10 @@ S quasi_steady_thrust(const S& lambda, const S& mu2, const S& mu_z) {
   bool converged = false;
   int it = 0;
   for (; it < kMaxIterations; ++it) {
-    const A g = momentum_inflow<A>(A(c, Eigen::Matrix<double, 1, 1>::Ones()), A(m2), A(mz));
-    r = g.value() - l;
-    d = g.derivatives()(0);
+    // The residual and its slope in plain doubles (Slope: the double model's values).
+    const Slope g = momentum_inflow<Slope>(Slope(c, 1.0), Slope(m2), Slope(mz));
+    r = g.v - l;
+    d = g.d;
     if (std::abs(r) <= eps * std::max(std::abs(l), kInflowFloor)) {
       converged = true;
       break;
