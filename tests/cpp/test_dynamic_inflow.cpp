@@ -282,10 +282,10 @@ TEST(DynamicInflow, QuasiSteadyThrustInvertsTheMomentumInflow) {
       const double glauert = inflow_detail::momentum_thrust<double>(lambda, mu2, mu_z);
       if (std::abs(glauert - ct) > 1e-6 * ct) ++off_branch;
       const double h = 1e-7;
-      const double dl_dct = (momentum_inflow<double>(ct + h, mu2, mu_z) - momentum_inflow<double>(ct - h, mu2, mu_z)) /
-                            (2.0 * h);
-      const double dl_dmz = (momentum_inflow<double>(ct, mu2, mu_z + h) - momentum_inflow<double>(ct, mu2, mu_z - h)) /
-                            (2.0 * h);
+      const double dl_dct =
+          (momentum_inflow<double>(ct + h, mu2, mu_z) - momentum_inflow<double>(ct - h, mu2, mu_z)) / (2.0 * h);
+      const double dl_dmz =
+          (momentum_inflow<double>(ct, mu2, mu_z + h) - momentum_inflow<double>(ct, mu2, mu_z - h)) / (2.0 * h);
       const A t = quasi_steady_thrust<A>(A(lambda, 2, 0), A(mu2), A(mu_z, 2, 1));
       EXPECT_NEAR(t.value(), ct, 1e-10 * ct);
       EXPECT_NEAR(t.derivatives()(0), 1.0 / dl_dct, 1e-5 / std::abs(dl_dct)) << "mu_z " << mu_z << ", C_T " << ct;
