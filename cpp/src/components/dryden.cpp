@@ -1,14 +1,14 @@
 #include "simmodheli/components/dryden.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "simmodheli/errors.hpp"
+#include "simmodheli/numerics/phi_functions.hpp"
 
 namespace simmodheli {
 
@@ -44,14 +44,18 @@ Eigen::MatrixXd stationary_covariance(const Eigen::MatrixXd& A, const Eigen::Mat
   return 0.5 * (P + P.transpose());
 }
 
-/// L with L L^T = S for a symmetric positive semi-definite S (Cholesky, or the symmetric
-/// square root when rounding makes S barely indefinite).
+/// L with L L^T = S for a symmetric positive semi-definite S of order 1 or 2 (Cholesky, or
+/// the symmetric square root when rounding makes S barely indefinite: for 2 x 2, with the
+/// determinant d clamped at 0, sqrt(S) = (S + sqrt(d) I) / sqrt(trace S + 2 sqrt(d)),
+/// exact for a positive semi-definite S by Cayley-Hamilton).
 Eigen::MatrixXd sqrt_psd(const Eigen::MatrixXd& S) {
+  eigen_assert(S.rows() == S.cols() && S.rows() <= 2);
   Eigen::LLT<Eigen::MatrixXd> llt(S);
   if (llt.info() == Eigen::Success) return llt.matrixL();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
-  const Eigen::VectorXd d = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  return es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose();
+  if (S.rows() == 1) return Eigen::MatrixXd::Constant(1, 1, std::sqrt(std::max(S(0, 0), 0.0)));
+  const double rd = std::sqrt(std::max(S.determinant(), 0.0)), t = S.trace() + 2.0 * rd;
+  if (!(t > 0.0)) return Eigen::MatrixXd::Zero(S.rows(), S.cols());
+  return (S + rd * Eigen::MatrixXd::Identity(S.rows(), S.cols())) / std::sqrt(t);
 }
 
 /// The forming filter of one axis in controllable form, for unit-intensity white noise.
@@ -73,7 +77,7 @@ DrydenTurbulence::Axis discretise(double L, double V, int order, double T) {
   M.topLeftCorner(order, order) = -A * T;
   M.topRightCorner(order, order) = Qc * T;
   M.bottomRightCorner(order, order) = A.transpose() * T;
-  const Eigen::MatrixXd E = M.exp();
+  const Eigen::MatrixXd E = phi_functions(M).phi0;  // numerics/phi_functions.hpp: exp(M)
   const Eigen::MatrixXd F = E.bottomRightCorner(order, order).transpose();
   Eigen::MatrixXd Qd = F * E.topRightCorner(order, order);
   Qd = 0.5 * (Qd + Qd.transpose());
