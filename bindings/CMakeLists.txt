@@ -21,6 +21,10 @@ pybind11_add_module(_core
   fmu.cpp
   run_batch.cpp
 )
+# A unity build in two units of seven files: each binding file alone spends most of its 6 to
+# 39 s of compile CPU on pybind11's headers and its templates, which two units instantiate
+# once each instead of fourteen times (docs/development.md, build times).
+set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 target_link_libraries(_core PRIVATE simmodheli::simmodheli)
 target_compile_definitions(_core PRIVATE SIMMODHELI_VERSION_INFO="${PROJECT_VERSION}")
 install(TARGETS _core LIBRARY DESTINATION simmodheli COMPONENT python)

@@ -47,7 +47,7 @@ E option_value(E*, const char* option, const py::handle& v) {
 
 // ModelOptions from positional values (in ModelOptions::fields() order) and keywords; an
 // unknown keyword, a value given twice or too many values are refused by name.
-ModelOptions options_from(const py::tuple& args, const py::dict& kwargs) {
+ModelOptions model_options_from(const py::tuple& args, const py::dict& kwargs) {
   ModelOptions o;
   std::size_t i = 0, by_name = 0;
   ModelOptions::fields([&](const char* name, auto member, const char*) {
@@ -146,7 +146,7 @@ void bind_helicopter(py::module_& m) {
       "1e-4), trim_unknown, trim_start.");
   py::class_<Helicopter, std::shared_ptr<Helicopter>> cls(m, "HelicopterModel", "The stateless C++ helicopter model.");
   cls.def(py::init([](const HelicopterParameters& p, const py::args& args, const py::kwargs& kwargs) {
-            return std::make_shared<Helicopter>(p, options_from(args, kwargs));
+            return std::make_shared<Helicopter>(p, model_options_from(args, kwargs));
           }),
           "params"_a,
           "HelicopterModel(params, *options, **options): params a HelicopterParameters; the options (model_options(), "
@@ -160,12 +160,12 @@ void bind_helicopter(py::module_& m) {
                       [](const py::tuple& t) {
                         if (t.size() == 2 && py::isinstance<py::dict>(t[1]))
                           return std::make_shared<Helicopter>(t[0].cast<HelicopterParameters>(),
-                                                              options_from(py::tuple(), t[1].cast<py::dict>()));
+                                                              model_options_from(py::tuple(), t[1].cast<py::dict>()));
                         if (t.size() < 1) throw std::invalid_argument("HelicopterModel: bad pickled state");
                         // The older form: the parameters, then the options by position.
                         return std::make_shared<Helicopter>(
                             t[0].cast<HelicopterParameters>(),
-                            options_from(py::tuple(t[py::slice(1, t.size(), 1)]), py::dict()));
+                            model_options_from(py::tuple(t[py::slice(1, t.size(), 1)]), py::dict()));
                       }));
   ModelOptions::fields([&](const char* name, auto member, const char* doc) {
     cls.def_property_readonly(

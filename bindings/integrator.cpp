@@ -98,7 +98,7 @@ void field_from_python(T& out, const char* name, const py::handle& v) {
 
 // IntegratorOptions from positional values (in IntegratorOptions::fields() order) and
 // keywords; an unknown keyword, a value given twice or too many values are refused by name.
-IntegratorOptions options_from(const py::args& args, const py::kwargs& kwargs) {
+IntegratorOptions integrator_options_from(const py::args& args, const py::kwargs& kwargs) {
   IntegratorOptions o;
   std::size_t n = 0;
   IntegratorOptions::fields([&](const char*, auto, const char*) { ++n; });
@@ -133,8 +133,9 @@ const std::string& options_doc() {
 
 void bind_integrator(py::module_& m) {
   py::class_<IntegratorOptions> options(m, "IntegratorOptions", "Method, tolerances and limits of the integrator.");
-  options.def(py::init([](const py::args& args, const py::kwargs& kwargs) { return options_from(args, kwargs); }),
-              options_doc().c_str());
+  options.def(
+      py::init([](const py::args& args, const py::kwargs& kwargs) { return integrator_options_from(args, kwargs); }),
+      options_doc().c_str());
   IntegratorOptions::fields([&](const char* name, auto member, const char* doc) {
     using T = std::remove_reference_t<decltype(std::declval<IntegratorOptions&>().*member)>;
     options.def_property(
