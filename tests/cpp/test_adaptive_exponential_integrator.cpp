@@ -21,6 +21,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "support/test_systems.hpp"
+
 using namespace simmodheli;
 
 namespace {
@@ -34,11 +36,7 @@ IntegratorOptions aetd(double rtol, double atol, double max_step = 0.0) {
   return o;
 }
 
-Eigen::MatrixXd oscillator(double w, double zeta) {
-  Eigen::MatrixXd A(2, 2);
-  A << 0.0, 1.0, -w * w, -2.0 * zeta * w;
-  return A;
-}
+using simmodheli::test::oscillator;
 
 // The stiff nonlinear oscillator of the ETDRK4 tests: x'' = -400 x - 0.5 x' + 30 sin(3x) + cos t + 5 x^2.
 void nonlinear(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) {

@@ -264,34 +264,3 @@ TEST(DynamicInflow, JacobianMatchesCentralDifferences) {
     }
   }
 }
-
-TEST(DynamicInflow, QuasiSteadyThrustInvertsTheMomentumInflow) {
-  // quasi_steady_thrust is momentum_inflow's inverse in the thrust: on Glauert's branch by
-  // its closed form, elsewhere (descent through the vortex ring, where momentum_inflow
-  // blends) by the Newton iteration on the residual's slope in plain doubles. Its AD
-  // derivatives are the implicit function theorem's: dT/dlambda = 1 / (dlambda/dT) and
-  // dT/dmu_z = -(dlambda/dmu_z) / (dlambda/dT), checked against central differences.
-  using A = AutoDiff<2>;
-  const double mu2 = 0.0004;
-  int off_branch = 0;
-  for (double mu_z : {0.02, -0.005, -0.02, -0.035, -0.05, -0.08}) {
-    for (double ct : {0.002, 0.004, 0.006}) {
-      const double lambda = momentum_inflow<double>(ct, mu2, mu_z);
-      const double back = quasi_steady_thrust<double>(lambda, mu2, mu_z);
-      EXPECT_NEAR(back, ct, 1e-10 * ct) << "mu_z " << mu_z << ", C_T " << ct;
-      const double glauert = inflow_detail::momentum_thrust<double>(lambda, mu2, mu_z);
-      if (std::abs(glauert - ct) > 1e-6 * ct) ++off_branch;
-      const double h = 1e-7;
-      const double dl_dct =
-          (momentum_inflow<double>(ct + h, mu2, mu_z) - momentum_inflow<double>(ct - h, mu2, mu_z)) / (2.0 * h);
-      const double dl_dmz =
-          (momentum_inflow<double>(ct, mu2, mu_z + h) - momentum_inflow<double>(ct, mu2, mu_z - h)) / (2.0 * h);
-      const A t = quasi_steady_thrust<A>(A(lambda, 2, 0), A(mu2), A(mu_z, 2, 1));
-      EXPECT_NEAR(t.value(), ct, 1e-10 * ct);
-      EXPECT_NEAR(t.derivatives()(0), 1.0 / dl_dct, 1e-5 / std::abs(dl_dct)) << "mu_z " << mu_z << ", C_T " << ct;
-      EXPECT_NEAR(t.derivatives()(1), -dl_dmz / dl_dct, 1e-5 * (1.0 + std::abs(dl_dmz / dl_dct)))
-          << "mu_z " << mu_z << ", C_T " << ct;
-    }
-  }
-  EXPECT_GT(off_branch, 0) << "no case left Glauert's branch: the iteration was not exercised";
-}

@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "support/test_systems.hpp"
+
 using namespace simmodheli;
 
 namespace {
@@ -42,12 +44,7 @@ Eigen::MatrixXd augmented_phi(const Eigen::MatrixXd& M, int k) {
 
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / b.norm(); }
 
-// A lightly damped oscillator with the rotor's stiffness scale: x'' + 2 zeta w x' + w^2 x = 0.
-Eigen::MatrixXd oscillator(double w, double zeta) {
-  Eigen::MatrixXd A(2, 2);
-  A << 0.0, 1.0, -w * w, -2.0 * zeta * w;
-  return A;
-}
+using simmodheli::test::oscillator;
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 
 #include <simmodheli/autodiff.hpp>
 #include <simmodheli/errors.hpp>
+#include <simmodheli/components/dynamic_inflow.hpp>
 #include <simmodheli/components/inflow.hpp>
 #include <simmodheli/components/main_rotor.hpp>
 
@@ -875,4 +876,23 @@ TEST(Inflow, CurvatureCorrectedNewtonSavesSteps) {
     EXPECT_NEAR(r2(yc), 0.0, 1e-14);
     EXPECT_LE(mc, mn) << x0;
   }
+}
+
+TEST(Inflow, QuasiSteadyThrustInvertsTheMomentumInflow) {
+  // quasi_steady_thrust is momentum_inflow's inverse in the thrust: on Glauert's branch by
+  // its closed form, elsewhere (descent through the vortex ring, where momentum_inflow
+  // blends) by the Newton iteration on the residual's slope in plain doubles. Its AD
+  // derivatives (the iteration's root refined by one Newton step in the AD type) are
+  // checked through the model's Jacobian (JacobianMatchesCentralDifferences, a descent
+  // through the blend, test_dynamic_inflow.cpp).
+  const double mu2 = 0.0004;
+  int off_branch = 0;
+  for (double mu_z : {0.02, -0.005, -0.02, -0.035, -0.05, -0.08}) {
+    for (double ct : {0.002, 0.004, 0.006}) {
+      const double lambda = momentum_inflow<double>(ct, mu2, mu_z);
+      EXPECT_NEAR(quasi_steady_thrust<double>(lambda, mu2, mu_z), ct, 1e-10 * ct) << "mu_z " << mu_z << ", C_T " << ct;
+      if (std::abs(inflow_detail::momentum_thrust<double>(lambda, mu2, mu_z) - ct) > 1e-6 * ct) ++off_branch;
+    }
+  }
+  EXPECT_GT(off_branch, 0) << "no case left Glauert's branch: the iteration was not exercised";
 }

@@ -14,17 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "support/test_systems.hpp"
+
 using namespace simmodheli;
 
 namespace {
 
-// x' = A x with eigenvalues -1 and -322 rad/s, in non-modal coordinates.
-Eigen::Matrix2d stiff_matrix() {
-  Eigen::Matrix2d V;
-  V << 1.0, 0.3, -0.4, 1.0;
-  Eigen::Matrix2d L = Eigen::Vector2d(-1.0, -322.0).asDiagonal();
-  return V * L * V.inverse();
-}
+using simmodheli::test::stiff_matrix;
 
 std::shared_ptr<FunctionOdeSystem> linear_system(const Eigen::Matrix2d& A, bool with_jacobian) {
   FunctionOdeSystem::Jacobian jac = nullptr;

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <memory>
 
+#include "support/batch_members.hpp"
+
 using namespace simmodheli;
 using RowMatrix = SimulatorBatch::RowMatrix;
 
@@ -21,23 +23,14 @@ std::shared_ptr<const Helicopter> model(double mass = xcell60_parameters().mass)
   p.mass = mass;
   return std::make_shared<const Helicopter>(p);
 }
-Eigen::VectorXd start(const Helicopter& h, double u) {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
-  x[rb::Z] = -30.0;
-  x[rb::U] = u;
-  return x;
-}
+using simmodheli::test::start;
 IntegratorOptions fast() {
   IntegratorOptions o;
   o.rtol = 1e-4;
   o.atol = 1e-6;
   return o;
 }
-Eigen::Vector4d input(int member, int k) {
-  // Inputs that change at every sample, differently for each member.
-  return Eigen::Vector4d(0.08 + 0.01 * std::sin(0.3 * k + member), 0.01 * std::cos(0.7 * k), -0.01 + 0.002 * member,
-                         0.06 + 0.005 * std::sin(0.1 * k));
-}
+using simmodheli::test::input;
 }  // namespace
 
 TEST(SimulatorBatch, MembersEqualSimulatorsSteppedAlone) {

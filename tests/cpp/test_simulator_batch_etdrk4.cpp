@@ -14,30 +14,24 @@
 #include <cmath>
 #include <memory>
 
+#include "support/batch_members.hpp"
+
 using namespace simmodheli;
 using RowMatrix = SimulatorBatch::RowMatrix;
 
 namespace {
-std::shared_ptr<const Helicopter> model(double mass = HelicopterParameters{}.mass, ModelOptions opt = {}) {
+std::shared_ptr<const Helicopter> batch_model(double mass = HelicopterParameters{}.mass, ModelOptions opt = {}) {
   HelicopterParameters p;
   p.mass = mass;
   return std::make_shared<const Helicopter>(p, opt);
 }
-Eigen::VectorXd start(const Helicopter& h, double u) {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(h.n_states());
-  x[rb::Z] = -30.0;
-  x[rb::U] = u;
-  return x;
-}
+using simmodheli::test::start;
 IntegratorOptions etdrk4(const Helicopter& h) {
   IntegratorOptions o = accuracy_preset(h, Accuracy::Fast).options;
   EXPECT_EQ(o.method, Method::Etdrk4);
   return o;
 }
-Eigen::Vector4d input(int member, int k) {
-  return Eigen::Vector4d(0.08 + 0.01 * std::sin(0.3 * k + member), 0.01 * std::cos(0.7 * k), -0.01 + 0.002 * member,
-                         0.06 + 0.005 * std::sin(0.1 * k));
-}
+using simmodheli::test::input;
 std::vector<std::unique_ptr<Simulator>> simulators(const std::vector<std::shared_ptr<const Helicopter>>& models,
                                                    const RowMatrix& x0, const IntegratorOptions& o) {
   std::vector<std::unique_ptr<Simulator>> out;
@@ -53,7 +47,7 @@ TEST(SimulatorBatchEtdrk4, GovernedRotorSpeedRelinearisesAsASimulator) {
   // re-linearisations step for step.
   ModelOptions opt;
   opt.rotor_speed = RotorSpeedModel::Governed;
-  const auto h = model(HelicopterParameters{}.mass, opt);
+  const auto h = batch_model(HelicopterParameters{}.mass, opt);
   const TrimResult hover = trim(*h, TrimCondition{});
   ASSERT_TRUE(hover.success) << hover.message;
   const IntegratorOptions o = etdrk4(*h);
@@ -84,13 +78,13 @@ TEST(SimulatorBatchEtdrk4, GovernedRotorSpeedRelinearisesAsASimulator) {
 }
 
 TEST(SimulatorBatchEtdrk4, MembersStartingAtOnePointShareTheirLinearPart) {
-  const auto h = model();
+  const auto h = batch_model();
   const int N = 5;
   RowMatrix x0(N, h->n_states());
   for (int i = 0; i < N; ++i) x0.row(i) = start(*h, 1.0).transpose();
   x0(4, rb::U) = 1.5;  // another state
   std::vector<std::shared_ptr<const Helicopter>> models(N, h);
-  models[3] = model();  // another object, equal parameters: not shared
+  models[3] = batch_model();  // another object, equal parameters: not shared
   const IntegratorOptions o = etdrk4(*h);
   SimulatorBatch batch(models, x0, o);
   RowMatrix U(N, 4), W = RowMatrix::Zero(N, 3);
@@ -126,7 +120,7 @@ TEST(SimulatorBatchEtdrk4, MembersStartingAtOnePointShareTheirLinearPart) {
 }
 
 TEST(SimulatorBatchEtdrk4, FailureFlagsOneMember) {
-  const auto h = model();
+  const auto h = batch_model();
   RowMatrix x0(3, h->n_states());
   for (int i = 0; i < 3; ++i) x0.row(i) = start(*h, 1.0).transpose();
   SimulatorBatch batch({h, h, h}, x0, etdrk4(*h));

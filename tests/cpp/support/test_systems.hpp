@@ -1,9 +1,12 @@
 #pragma once
 // Small ODE systems shared by the integrator tests (CVODE, ARKODE, the fixed-step RK4):
-// the failure paths every integrator must take the same way.
+// the failure paths every integrator must take the same way, a lightly damped oscillator
+// and a stiff linear system.
 #include <simmodheli/errors.hpp>
 #include <simmodheli/numerics/integrator.hpp>
 
+#include <Eigen/Core>
+#include <Eigen/LU>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -41,6 +44,21 @@ inline std::shared_ptr<FunctionOdeSystem> decay_exploding_after_05() {
         if (t > 0.5) throw std::runtime_error("rotor exploded");
         d = -x;
       });
+}
+
+/// A lightly damped oscillator with the rotor's stiffness scale: x'' + 2 zeta w x' + w^2 x = 0.
+inline Eigen::MatrixXd oscillator(double w, double zeta) {
+  Eigen::MatrixXd A(2, 2);
+  A << 0.0, 1.0, -w * w, -2.0 * zeta * w;
+  return A;
+}
+
+/// x' = A x with eigenvalues -1 and -322 rad/s, in non-modal coordinates.
+inline Eigen::Matrix2d stiff_matrix() {
+  Eigen::Matrix2d V;
+  V << 1.0, 0.3, -0.4, 1.0;
+  Eigen::Matrix2d L = Eigen::Vector2d(-1.0, -322.0).asDiagonal();
+  return V * L * V.inverse();
 }
 
 }  // namespace simmodheli::test
