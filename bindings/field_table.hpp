@@ -80,6 +80,32 @@ S fields_from_kwargs(const char* type, const char* what, const pybind11::kwargs&
   return s;
 }
 
+/// S from positional values (in S::fields() order) and keywords, each value converted by
+/// from_python(member, name, value): too many values, a field given both ways and an unknown
+/// keyword are refused by name ("Type: ..."; the unknown one listing the fields).
+template <class S, class FromPython>
+S fields_from_args_kwargs(const char* type, const char* what, const pybind11::tuple& args, const pybind11::dict& kwargs,
+                          FromPython from_python) {
+  S s;
+  std::size_t n = 0;
+  S::fields([&](const char*, auto, const char*) { ++n; });
+  if (args.size() > n)
+    throw std::invalid_argument(std::string(type) + ": " + std::to_string(args.size()) + " positional values, but " +
+                                std::to_string(n) + " " + what + "s");
+  std::size_t i = 0, by_name = 0;
+  S::fields([&](const char* name, auto member, const char*) {
+    const bool positional = i++ < args.size(), named = kwargs.contains(name);
+    if (positional && named) throw std::invalid_argument(std::string(type) + ": " + name + " given twice");
+    if (positional) from_python(s.*member, name, args[i - 1]);
+    if (named) {
+      from_python(s.*member, name, kwargs[pybind11::str(name)]);
+      ++by_name;
+    }
+  });
+  if (by_name < kwargs.size()) refuse_unknown_keywords<S>(type, what, pybind11::kwargs(kwargs));
+  return s;
+}
+
 /// A field's value by pybind11's own conversion; std::invalid_argument naming type.name.
 template <class T>
 void cast_field(T& out, const char* type, const char* name, const pybind11::handle& v) {

@@ -10,6 +10,7 @@
 #include <simmodheli/model/helicopter.hpp>
 
 #include "bindings.hpp"
+#include "field_table.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;
@@ -45,32 +46,13 @@ E option_value(E*, const char* option, const py::handle& v) {
   return option_value<E>(option, v);
 }
 
-// ModelOptions from positional values (in ModelOptions::fields() order) and keywords; an
-// unknown keyword, a value given twice or too many values are refused by name.
+// ModelOptions from positional values and keywords (fields_from_args_kwargs).
 ModelOptions model_options_from(const py::tuple& args, const py::dict& kwargs) {
-  ModelOptions o;
-  std::size_t i = 0, by_name = 0;
-  ModelOptions::fields([&](const char* name, auto member, const char*) {
-    using T = std::remove_reference_t<decltype(o.*member)>;
-    const bool positional = i++ < args.size(), named = kwargs.contains(name);
-    if (positional && named)
-      throw std::invalid_argument(std::string("HelicopterModel: option ") + name + " given twice");
-    if (positional) o.*member = option_value(static_cast<T*>(nullptr), name, args[i - 1]);
-    if (named) {
-      o.*member = option_value(static_cast<T*>(nullptr), name, kwargs[py::str(name)]);
-      ++by_name;
-    }
-  });
-  if (args.size() > i)
-    throw std::invalid_argument("HelicopterModel: " + std::to_string(args.size()) + " option values, but " +
-                                std::to_string(i) + " options");
-  if (by_name < kwargs.size())
-    for (const auto& kv : kwargs) {
-      bool known = false;
-      ModelOptions::fields([&](const char* name, auto, const char*) { known |= kv.first.cast<std::string>() == name; });
-      if (!known) throw std::invalid_argument("HelicopterModel: unknown option '" + kv.first.cast<std::string>() + "'");
-    }
-  return o;
+  return fields_from_args_kwargs<ModelOptions>("HelicopterModel", "option", args, kwargs,
+                                               [](auto& out, const char* name, const py::handle& v) {
+                                                 using T = std::remove_reference_t<decltype(out)>;
+                                                 out = option_value(static_cast<T*>(nullptr), name, v);
+                                               });
 }
 
 // The options as a dict of name: value (enumerators, bools), in fields() order.

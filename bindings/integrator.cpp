@@ -96,28 +96,11 @@ void field_from_python(T& out, const char* name, const py::handle& v) {
   }
 }
 
-// IntegratorOptions from positional values (in IntegratorOptions::fields() order) and
-// keywords; an unknown keyword, a value given twice or too many values are refused by name.
+// IntegratorOptions from positional values and keywords (fields_from_args_kwargs).
 IntegratorOptions integrator_options_from(const py::args& args, const py::kwargs& kwargs) {
-  IntegratorOptions o;
-  std::size_t n = 0;
-  IntegratorOptions::fields([&](const char*, auto, const char*) { ++n; });
-  if (args.size() > n)
-    throw std::invalid_argument("IntegratorOptions: " + std::to_string(args.size()) + " positional values, but " +
-                                std::to_string(n) + " options");
-  std::size_t i = 0, by_name = 0;
-  IntegratorOptions::fields([&](const char* name, auto member, const char*) {
-    using T = std::remove_reference_t<decltype(o.*member)>;
-    const bool positional = i++ < args.size(), named = kwargs.contains(name);
-    if (positional && named) throw std::invalid_argument(std::string("IntegratorOptions: ") + name + " given twice");
-    if (positional) field_from_python<T>(o.*member, name, args[i - 1]);
-    if (named) {
-      field_from_python<T>(o.*member, name, kwargs[py::str(name)]);
-      ++by_name;
-    }
-  });
-  if (by_name < kwargs.size()) refuse_unknown_keywords<IntegratorOptions>("IntegratorOptions", "option", kwargs);
-  return o;
+  return fields_from_args_kwargs<IntegratorOptions>(
+      "IntegratorOptions", "option", args, kwargs,
+      [](auto& out, const char* name, const py::handle& v) { field_from_python(out, name, v); });
 }
 
 // The constructor's doc: every field with its default, from the table.
